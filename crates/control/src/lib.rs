@@ -1,0 +1,2 @@
+//! Controllers for robot force and impedance control (placeholder).
+#![forbid(unsafe_code)]

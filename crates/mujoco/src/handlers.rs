@@ -1,0 +1,62 @@
+//! MuJoCo's global error and warning handlers, installed once.
+//!
+//! MuJoCo 2.2.2's default fatal-error handler prints "Press Enter to exit",
+//! waits on stdin and exits; its warnings go to `MUJOCO_LOG.TXT`. implab runs
+//! headless and in parallel, so [`install`] replaces both:
+//!
+//! - a fatal error prints `MuJoCo fatal error: <message>` to stderr and aborts
+//!   the process at once (it must neither return into MuJoCo nor unwind
+//!   through C frames);
+//! - a warning is appended to a per-thread list that [`take_warnings`]
+//!   drains, so a run (one run per thread) reports its own warnings.
+
+use std::cell::RefCell;
+use std::ffi::{c_char, CStr};
+use std::sync::Once;
+
+use crate::sys;
+
+static INSTALL: Once = Once::new();
+
+thread_local! {
+    static WARNINGS: RefCell<Vec<String>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Installs implab's handlers in place of MuJoCo's defaults. Idempotent; every
+/// constructor of [`crate::Model`] calls it.
+pub fn install() {
+    INSTALL.call_once(|| {
+        // SAFETY: the two globals are plain function pointers that MuJoCo reads
+        // when it reports; writing them once, before any model exists (Once
+        // guarantees a single writer), races with no reader.
+        unsafe {
+            sys::mju_user_error = Some(on_error);
+            sys::mju_user_warning = Some(on_warning);
+        }
+    });
+}
+
+/// Drains the warnings MuJoCo reported on the calling thread since the last call.
+pub fn take_warnings() -> Vec<String> {
+    WARNINGS.with(|w| std::mem::take(&mut *w.borrow_mut()))
+}
+
+fn message(msg: *const c_char) -> String {
+    if msg.is_null() {
+        return String::from("(no message)");
+    }
+    // SAFETY: MuJoCo passes a NUL-terminated string that lives for the call.
+    unsafe { CStr::from_ptr(msg) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+extern "C" fn on_error(msg: *const c_char) {
+    eprintln!("MuJoCo fatal error: {}", message(msg));
+    std::process::abort();
+}
+
+extern "C" fn on_warning(msg: *const c_char) {
+    let text = message(msg);
+    WARNINGS.with(|w| w.borrow_mut().push(text));
+}

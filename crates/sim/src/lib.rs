@@ -1,0 +1,1 @@
+//! Simulation side of implab (placeholder).

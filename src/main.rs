@@ -1,0 +1,2 @@
+//! implab command-line interface (placeholder while the workspace is assembled).
+fn main() {}
