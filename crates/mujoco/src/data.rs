@@ -143,6 +143,12 @@ impl Data {
         // SAFETY: as `step`.
         unsafe { sys::mj_kinematics(self.m(), self.ptr.as_ptr()) }
     }
+    /// Centre-of-mass quantities (`mj_comPos`): subtree centres of mass and
+    /// motion axes, which Jacobians need. Call after [`Data::kinematics`].
+    pub fn com_pos(&mut self) {
+        // SAFETY: as `step`.
+        unsafe { sys::mj_comPos(self.m(), self.ptr.as_ptr()) }
+    }
     /// Computes the constraint-dependent body accelerations and interaction
     /// forces (`mj_rnePostConstraint`), which fill `cacc`, `cfrc_int`, `cfrc_ext`.
     pub fn rne_post_constraint(&mut self) {

@@ -333,6 +333,14 @@ impl Model {
             b = self.body_parent(b);
         }
     }
+    /// The first joint of a body, if it has one.
+    #[must_use]
+    pub fn body_joint(&self, b: BodyId) -> Option<JointId> {
+        let n = self.nbody();
+        let num = self.ints(self.raw().body_jntnum, n)[b.0];
+        let adr = self.ints(self.raw().body_jntadr, n)[b.0];
+        (num > 0).then_some(JointId(adr as usize))
+    }
     /// Body a geom belongs to.
     #[must_use]
     pub fn geom_body(&self, g: GeomId) -> BodyId {

@@ -1,0 +1,65 @@
+<!-- implab default scene: Doosan M1013 + AFT200 + wiping tool on a pedestal, in front of a table with a
+     compliant wiping surface and three dinnerware items. Sources and assumptions: README.md. MuJoCo >= 2.2.2. -->
+<mujoco model="m1013_scene_table">
+  <include file="m1013.xml"/>
+
+  <!-- multiccd: multi-point convex collision (MuJoCo >= 2.2.2). Without it the single-point cylinder-box
+       contact lets the dinnerware rock and sink through the table top. -->
+  <option timestep="0.0005" integrator="Euler" gravity="0 0 -9.81" cone="pyramidal">
+    <flag multiccd="enable"/>
+  </option>
+
+  <statistic center="0.6 0 0.3" extent="1.6"/>
+  <visual>
+    <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
+    <rgba haze="0.15 0.25 0.35 1"/>
+    <global azimuth="150" elevation="-25"/>
+  </visual>
+
+  <asset>
+    <texture type="skybox" builtin="gradient" rgb1="0.3 0.5 0.7" rgb2="0 0 0" width="512" height="3072"/>
+    <texture type="2d" name="groundplane" builtin="checker" mark="edge" rgb1="0.2 0.3 0.4" rgb2="0.1 0.2 0.3" markrgb="0.8 0.8 0.8" width="300" height="300"/>
+    <material name="groundplane" texture="groundplane" texuniform="true" texrepeat="5 5" reflectance="0.2"/>
+  </asset>
+
+  <worldbody>
+    <light pos="0.5 0 2.5" dir="0 0 -1" directional="true"/>
+    <geom name="floor" type="plane" pos="0 0 -0.75" size="0 0 0.05" material="groundplane" contype="1" conaffinity="1"/>
+    <!-- pedestal / mobile base under the robot base (visual only) -->
+    <geom name="pedestal" type="cylinder" pos="0 0 -0.375" size="0.16 0.375" contype="0" conaffinity="0" group="1" rgba="0.25 0.27 0.30 1"/>
+
+    <!-- table: body frame = table surface frame (origin at the top surface centre, z = surface normal) -->
+    <body name="table" pos="0.75 0 0.1">
+      <geom name="table_top" type="box" pos="0 0 -0.02" size="0.5 0.4 0.02" contype="1" conaffinity="1" friction="0.6 0.005 0.0001" rgba="0.55 0.42 0.30 1"/>
+      <geom name="table_leg_1" type="box" pos="0.45 0.35 -0.445" size="0.025 0.025 0.405" contype="0" conaffinity="0" group="1" rgba="0.35 0.27 0.20 1"/>
+      <geom name="table_leg_2" type="box" pos="0.45 -0.35 -0.445" size="0.025 0.025 0.405" contype="0" conaffinity="0" group="1" rgba="0.35 0.27 0.20 1"/>
+      <geom name="table_leg_3" type="box" pos="-0.45 0.35 -0.445" size="0.025 0.025 0.405" contype="0" conaffinity="0" group="1" rgba="0.35 0.27 0.20 1"/>
+      <geom name="table_leg_4" type="box" pos="-0.45 -0.35 -0.445" size="0.025 0.025 0.405" contype="0" conaffinity="0" group="1" rgba="0.35 0.27 0.20 1"/>
+      <!-- compliant wiping plate: contacts only the tool pad (bit 4); stiffness of the slide spring = surface stiffness [N/m] -->
+      <body name="table_surface" pos="0 0 0">
+        <joint name="table_surface_z" type="slide" axis="0 0 1" stiffness="1e6" damping="200" springref="0" armature="0"/>
+        <inertial pos="0 0 -0.004" mass="0.2" diaginertia="0.010667733333333334 0.016667733333333334 0.027333333333333338"/>
+        <geom name="table_surface" type="box" pos="0 0 -0.004" size="0.5 0.4 0.004" contype="4" conaffinity="4" friction="0.3 0.005 0.0001" solref="0.001 1" solimp="0.99 0.99 0.001" rgba="0.62 0.50 0.38 1"/>
+      </body>
+    </body>
+
+    <!-- dinnerware (free bodies resting on the rigid table top, bit 1; the pad and robot can push them, bit 2) -->
+    <body name="dish_plate" pos="0.9 0.22 0.11">
+      <freejoint name="dish_plate_free"/>
+      <geom name="dish_plate" type="cylinder" size="0.13 0.01" mass="0.6" contype="1" conaffinity="3" friction="0.5 0.005 0.0001" rgba="0.95 0.95 0.92 1"/>
+    </body>
+    <body name="dish_bowl" pos="0.55 0.25 0.13">
+      <freejoint name="dish_bowl_free"/>
+      <geom name="dish_bowl" type="cylinder" size="0.075 0.03" mass="0.35" contype="1" conaffinity="3" friction="0.5 0.005 0.0001" rgba="0.95 0.95 0.92 1"/>
+    </body>
+    <body name="dish_cup" pos="1 -0.25 0.15">
+      <freejoint name="dish_cup_free"/>
+      <geom name="dish_cup" type="cylinder" size="0.04 0.05" mass="0.25" contype="1" conaffinity="3" friction="0.5 0.005 0.0001" rgba="0.95 0.95 0.92 1"/>
+    </body>
+  </worldbody>
+
+  <keyframe>
+    <!-- qpos: joint_1..joint_6, table_surface_z, dish_plate (7), dish_bowl (7), dish_cup (7) -->
+    <key name="home" qpos="-0.046016238133 0.398170644079 1.599612205003 0 1.143809804508 -0.046016238133 0 0.9 0.22 0.11 1 0 0 0 0.55 0.25 0.13 1 0 0 0 1 -0.25 0.15 1 0 0 0"/>
+  </keyframe>
+</mujoco>

@@ -1,0 +1,363 @@
+//! [`Plant`]: the simulated M1013 at the table, stepped at the control period
+//! with a zero-order hold on the joint torques.
+//!
+//! One control tick:
+//! 1. [`Plant::observe`] runs `mj_step1` (state at time t: kinematics,
+//!    collision) and returns what the real robot offers: joint positions and
+//!    velocities (encoders) and the AFT200 reading. The reading is made from
+//!    the contact forces MuJoCo's solver computed in the last physics step of
+//!    the previous period.
+//! 2. The controller computes torques from that observation alone.
+//! 3. [`Plant::actuate`] writes the torques (clamped to the actuator limits),
+//!    finishes the step with `mj_step2`, runs the remaining physics steps of
+//!    the period with the same torques, and evaluates the new contact forces.
+//!
+//! [`Plant::truth`] gives the ground truth of the current tick (tool pose and
+//! velocity, true wrench, contact and dinnerware figures) for metrics and
+//! logs only.
+
+use std::sync::Arc;
+
+use implab_mujoco::{handlers, total_warnings, Data, Model, WarningCounts, WARNING_NAMES};
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+use crate::ft::{Aft200, Aft200Config, FtReading, Wrench};
+use crate::scene::{GeomRole, SceneSpec, TableScene, NJ};
+use crate::SimError;
+
+/// What the controller may see at one tick.
+#[derive(Debug, Clone, Copy)]
+pub struct Observation {
+    /// Time, s.
+    pub t_s: f64,
+    /// Encoder joint positions, rad.
+    pub q_rad: [f64; NJ],
+    /// Joint velocities, rad/s.
+    pub qd_rad_s: [f64; NJ],
+    /// The force/torque sensor reading (sensor frame, see [`crate::ft`]).
+    pub ft: FtReading,
+}
+
+/// Contact figures of one physics state.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ContactState {
+    /// True wrench on the tool by everything beyond the sensor, about the
+    /// sensing origin, sensor frame, N and N·m.
+    pub wrench_sensor: Wrench,
+    /// Total normal force between the tool and the table surface, N (≥ 0).
+    pub surface_normal_n: f64,
+    /// Largest magnitude of the summed contact force between the robot/tool and
+    /// one dinnerware body, N.
+    pub dish_force_n: f64,
+    /// Sensor frame rotation in the world frame at that state.
+    pub r_sensor: Matrix3<f64>,
+    /// Sensing origin in the world frame, m.
+    pub sensor_origin_m: Vector3<f64>,
+}
+
+/// Ground truth at the current tick, for metrics and logs only.
+#[derive(Debug, Clone, Copy)]
+pub struct Truth {
+    /// Tool point position, world frame, m.
+    pub tcp_pos_m: Vector3<f64>,
+    /// Tool point orientation, world frame.
+    pub tcp_rot: Rotation3<f64>,
+    /// Tool point linear velocity, world frame, m/s.
+    pub tcp_vel_m_s: Vector3<f64>,
+    /// Tool point angular velocity, world frame, rad/s.
+    pub tcp_omega_rad_s: Vector3<f64>,
+    /// Contact figures from the last physics step.
+    pub contact: ContactState,
+    /// Largest displacement of a dinnerware body from its initial position, m.
+    pub dish_disp_m: f64,
+}
+
+/// The simulated robot, table and sensor of one run.
+pub struct Plant {
+    data: Data,
+    scene: TableScene,
+    spec: SceneSpec,
+    substeps: usize,
+    sensor: Aft200,
+    contact: ContactState,
+    dish_start: Vec<Vector3<f64>>,
+    ctrl_range: [(f64, f64); NJ],
+    warnings: WarningCounts,
+}
+
+impl Plant {
+    /// A plant on `model` (already edited with [`TableScene::apply`]) with the
+    /// given control period, reset to the home pose.
+    ///
+    /// # Errors
+    /// [`SimError::Timing`] if the control period is not a positive whole
+    /// multiple of the physics timestep; [`SimError::Model`] if MuJoCo cannot
+    /// allocate.
+    pub fn new(
+        model: Arc<Model>,
+        scene: TableScene,
+        spec: SceneSpec,
+        control_period_s: f64,
+        sensor: Aft200Config,
+    ) -> Result<Self, SimError> {
+        let substeps = substeps(control_period_s, model.timestep())?;
+        let ctrl_range = scene.actuators.map(|a| model.actuator_ctrlrange(a));
+        let data = Data::new(model)?;
+        let mut plant = Plant {
+            data,
+            scene,
+            spec,
+            substeps,
+            sensor: Aft200::new(sensor),
+            contact: ContactState::default(),
+            dish_start: Vec::new(),
+            ctrl_range,
+            warnings: [0; WARNING_NAMES.len()],
+        };
+        plant.reset();
+        Ok(plant)
+    }
+
+    /// Physics steps per control period.
+    #[must_use]
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+
+    /// The scene ids.
+    #[must_use]
+    pub fn scene(&self) -> &TableScene {
+        &self.scene
+    }
+
+    /// The MuJoCo state, read-only (tests and diagnostics).
+    #[must_use]
+    pub fn data(&self) -> &Data {
+        &self.data
+    }
+
+    /// Back to the home pose with the dinnerware on the table.
+    pub fn reset(&mut self) {
+        self.scene.reset(&mut self.data, &self.spec);
+        self.sensor.reset();
+        self.contact = self.contact_state();
+        self.dish_start = self
+            .scene
+            .dishes
+            .iter()
+            .map(|&b| Vector3::from(self.data.xpos(b)))
+            .collect();
+        self.warnings = self.data.warning_counts();
+        handlers::take_warnings();
+    }
+
+    /// Sets the robot joints (rad) and velocities (rad/s), leaving the rest of
+    /// the state, and recomputes the forward pass.
+    pub fn set_robot_state(&mut self, q_rad: &[f64; NJ], qd_rad_s: &[f64; NJ]) {
+        for i in 0..NJ {
+            self.data.qpos_mut()[self.scene.qpos_adr[i]] = q_rad[i];
+            self.data.qvel_mut()[self.scene.dof_adr[i]] = qd_rad_s[i];
+        }
+        self.data.forward();
+        self.contact = self.contact_state();
+    }
+
+    /// Starts a control tick: state at the current time, and the observation
+    /// the controller may use.
+    pub fn observe(&mut self) -> Observation {
+        self.data.step1();
+        let (qpos, qvel) = (self.data.qpos(), self.data.qvel());
+        let q_rad = self.scene.qpos_adr.map(|a| qpos[a]);
+        let qd_rad_s = self.scene.dof_adr.map(|a| qvel[a]);
+        let t_s = self.data.time();
+        let ft = self.sensor.measure(t_s, &self.contact.wrench_sensor);
+        Observation {
+            t_s,
+            q_rad,
+            qd_rad_s,
+            ft,
+        }
+    }
+
+    /// Ground truth of the current tick (call after [`Plant::observe`]).
+    #[must_use]
+    pub fn truth(&self) -> Truth {
+        let s = self.scene.tcp;
+        let v = self.data.site_velocity(s);
+        let dish_disp_m = self
+            .scene
+            .dishes
+            .iter()
+            .zip(&self.dish_start)
+            .map(|(&b, p0)| (Vector3::from(self.data.xpos(b)) - p0).norm())
+            .fold(0.0, f64::max);
+        Truth {
+            tcp_pos_m: Vector3::from(self.data.site_xpos(s)),
+            tcp_rot: rot(self.data.site_xmat(s)),
+            tcp_omega_rad_s: Vector3::new(v[0], v[1], v[2]),
+            tcp_vel_m_s: Vector3::new(v[3], v[4], v[5]),
+            contact: self.contact,
+            dish_disp_m,
+        }
+    }
+
+    /// Applies joint torques (N·m, clamped to the actuator limits) for one
+    /// control period and returns the torques applied.
+    ///
+    /// # Errors
+    /// [`SimError::Diverged`] if the state became non-finite or MuJoCo warned.
+    pub fn actuate(&mut self, tau_nm: &[f64; NJ]) -> Result<[f64; NJ], SimError> {
+        let mut applied = [0.0; NJ];
+        for i in 0..NJ {
+            let (lo, hi) = self.ctrl_range[i];
+            applied[i] = tau_nm[i].clamp(lo, hi);
+            if !tau_nm[i].is_finite() {
+                return Err(SimError::Diverged {
+                    time_s: self.data.time(),
+                    reason: format!("controller commanded a non-finite torque on joint {}", i + 1),
+                });
+            }
+        }
+        let ctrl = self.data.ctrl_mut();
+        for (i, a) in self.scene.actuators.iter().enumerate() {
+            ctrl[a.index()] = applied[i];
+        }
+        self.data.step2();
+        for _ in 1..self.substeps {
+            self.data.step();
+        }
+        self.check()?;
+        self.contact = self.contact_state();
+        Ok(applied)
+    }
+
+    fn check(&mut self) -> Result<(), SimError> {
+        let time_s = self.data.time();
+        if let Err(what) = self.data.check_finite() {
+            return Err(SimError::Diverged {
+                time_s,
+                reason: format!("non-finite {what}"),
+            });
+        }
+        let now = self.data.warning_counts();
+        if total_warnings(&now) > total_warnings(&self.warnings) {
+            let kinds: Vec<&str> = now
+                .iter()
+                .zip(&self.warnings)
+                .zip(WARNING_NAMES)
+                .filter(|((n, o), _)| n > o)
+                .map(|(_, name)| name)
+                .collect();
+            let text = handlers::take_warnings().join("; ");
+            self.warnings = now;
+            return Err(SimError::Diverged {
+                time_s,
+                reason: format!("MuJoCo warning: {} {text}", kinds.join(", ")),
+            });
+        }
+        Ok(())
+    }
+
+    /// Contact figures from the forces of the last physics step.
+    fn contact_state(&self) -> ContactState {
+        let d = &self.data;
+        let r_sensor = rot(d.site_xmat(self.scene.ft_site)).into_inner();
+        let origin = Vector3::from(d.site_xpos(self.scene.ft_site));
+        let mut f_tool = Vector3::zeros();
+        let mut m_tool = Vector3::zeros();
+        let mut normal = 0.0;
+        let mut dish = vec![Vector3::zeros(); self.scene.dishes.len()];
+        let role = &self.scene.geom_role;
+        for c in d.contacts() {
+            let (r1, r2) = (role[c.geom1.index()], role[c.geom2.index()]);
+            let involves_tool = r1 == GeomRole::Tool || r2 == GeomRole::Tool;
+            let robotish = |r: GeomRole| r == GeomRole::Tool || r == GeomRole::Robot;
+            let involves_dish = (r1 == GeomRole::Dish && robotish(r2))
+                || (r2 == GeomRole::Dish && robotish(r1));
+            if !involves_tool && !involves_dish {
+                continue;
+            }
+            let f = d.contact_force(c.index);
+            let fr = &c.frame;
+            // force on geom2 in the world frame; geom1 gets the opposite
+            let f_on_2 = Vector3::new(
+                f[0] * fr[0] + f[1] * fr[3] + f[2] * fr[6],
+                f[0] * fr[1] + f[1] * fr[4] + f[2] * fr[7],
+                f[0] * fr[2] + f[1] * fr[5] + f[2] * fr[8],
+            );
+            if involves_tool {
+                let f_on_tool = if r2 == GeomRole::Tool { f_on_2 } else { -f_on_2 };
+                let p = Vector3::from(c.pos);
+                f_tool += f_on_tool;
+                m_tool += (p - origin).cross(&f_on_tool);
+                if r1 == GeomRole::Surface || r2 == GeomRole::Surface {
+                    normal += f[0];
+                }
+            }
+            if involves_dish {
+                let (dish_geom, f_on_dish) = if r2 == GeomRole::Dish {
+                    (c.geom2, f_on_2)
+                } else {
+                    (c.geom1, -f_on_2)
+                };
+                let b = d.model().geom_body(dish_geom);
+                if let Some(k) = self
+                    .scene
+                    .dishes
+                    .iter()
+                    .position(|&db| d.model().body_in_subtree(b, db))
+                {
+                    dish[k] += f_on_dish;
+                }
+            }
+        }
+        let rt = r_sensor.transpose();
+        let mut wrench_sensor = Wrench::zeros();
+        wrench_sensor.fixed_rows_mut::<3>(0).copy_from(&(rt * f_tool));
+        wrench_sensor.fixed_rows_mut::<3>(3).copy_from(&(rt * m_tool));
+        ContactState {
+            wrench_sensor,
+            surface_normal_n: normal,
+            dish_force_n: dish.iter().map(|f| f.norm()).fold(0.0, f64::max),
+            r_sensor,
+            sensor_origin_m: origin,
+        }
+    }
+}
+
+/// Physics steps per control period.
+///
+/// # Errors
+/// [`SimError::Timing`] unless the period is a positive whole multiple of the timestep.
+pub fn substeps(control_period_s: f64, timestep_s: f64) -> Result<usize, SimError> {
+    let ratio = control_period_s / timestep_s;
+    let n = ratio.round();
+    if !(control_period_s > 0.0 && timestep_s > 0.0)
+        || n < 1.0
+        || (ratio - n).abs() > 1e-9 * ratio.max(1.0)
+    {
+        return Err(SimError::Timing {
+            control_period_s,
+            timestep_s,
+        });
+    }
+    Ok(n as usize)
+}
+
+fn rot(m: [f64; 9]) -> Rotation3<f64> {
+    Rotation3::from_matrix_unchecked(Matrix3::from_row_slice(&m))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn control_period_must_be_a_whole_multiple() {
+        assert_eq!(substeps(0.001, 0.0005).unwrap(), 2);
+        assert_eq!(substeps(0.001, 0.001).unwrap(), 1);
+        assert!(substeps(0.001, 0.0003).is_err());
+        assert!(substeps(0.0001, 0.0005).is_err());
+        assert!(substeps(0.0, 0.0005).is_err());
+    }
+}

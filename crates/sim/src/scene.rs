@@ -1,0 +1,259 @@
+//! The M1013 table scene: names resolved once, the table pose and surface
+//! stiffness applied to a model copy, the dinnerware placed on the table.
+//!
+//! The table body's frame is the table surface frame: origin at the centre of
+//! the top face, z along the surface normal. The tool presses a thin plate
+//! (`table_surface`) on a slide joint along that normal, whose spring and
+//! damper give the environment a normal stiffness in N/m and damping in
+//! N·s/m; the pad–plate contact itself is made near-rigid, so the realised
+//! stiffness is the joint's (see the scene README).
+
+use implab_mujoco::{ActuatorId, BodyId, Data, GeomId, JointId, KeyId, Model, SiteId};
+use nalgebra::{Isometry3, Quaternion, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+use crate::SimError;
+
+/// Number of robot joints.
+pub const NJ: usize = 6;
+
+/// Joint names of the M1013, base to flange.
+pub const JOINT_NAMES: [&str; NJ] = [
+    "joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6",
+];
+
+/// Pose of the table surface frame in the world (= robot base) frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TablePose {
+    /// Centre of the top surface, m.
+    pub position_m: Vector3<f64>,
+    /// Roll, pitch, yaw about fixed x, y, z (R = Rz·Ry·Rx), rad.
+    pub rpy_rad: Vector3<f64>,
+}
+
+impl TablePose {
+    /// The rotation of the surface frame.
+    #[must_use]
+    pub fn rotation(&self) -> Rotation3<f64> {
+        Rotation3::from_euler_angles(self.rpy_rad.x, self.rpy_rad.y, self.rpy_rad.z)
+    }
+
+    /// The surface frame as an isometry.
+    #[must_use]
+    pub fn isometry(&self) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::from(self.position_m),
+            UnitQuaternion::from_rotation_matrix(&self.rotation()),
+        )
+    }
+}
+
+/// The world as it is in one run: table pose and surface mechanics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SceneSpec {
+    /// True pose of the table surface.
+    pub table: TablePose,
+    /// Normal stiffness of the table surface, N/m.
+    pub surface_stiffness_n_m: f64,
+    /// Normal damping of the table surface, N·s/m.
+    pub surface_damping_n_s_m: f64,
+}
+
+/// Ids of the scene's named objects, and the dinnerware layout relative to the table.
+#[derive(Debug, Clone)]
+pub struct TableScene {
+    /// Robot joints, base to flange.
+    pub joints: [JointId; NJ],
+    /// `qpos` addresses of the robot joints.
+    pub qpos_adr: [usize; NJ],
+    /// `qvel` addresses of the robot joints.
+    pub dof_adr: [usize; NJ],
+    /// Torque actuators, one per joint.
+    pub actuators: [ActuatorId; NJ],
+    /// The robot's root body.
+    pub base: BodyId,
+    /// First body beyond the sensor (the tool side, `wiper`).
+    pub tool: BodyId,
+    /// The tool point site (`tcp`).
+    pub tcp: SiteId,
+    /// The sensing site (`ft_sensor`).
+    pub ft_site: SiteId,
+    /// The table body (its frame is the surface frame).
+    pub table: BodyId,
+    /// The compliant surface plate's slide joint.
+    pub surface_joint: JointId,
+    /// The compliant surface plate's body.
+    pub surface_body: BodyId,
+    /// The plate's contact geom.
+    pub surface_geom: GeomId,
+    /// Dinnerware bodies (names starting with `dish_`).
+    pub dishes: Vec<BodyId>,
+    /// Free-joint `qpos` address of each dish.
+    pub dish_qpos_adr: Vec<usize>,
+    /// Pose of each dish in the table surface frame, from the home keyframe.
+    pub dish_in_table: Vec<Isometry3<f64>>,
+    /// The `home` keyframe.
+    pub home: KeyId,
+    /// Per geom: 0 other, 1 robot or tool, 2 tool beyond the sensor, 3 dinnerware.
+    pub geom_role: Vec<GeomRole>,
+}
+
+/// What a geom is, for sorting contacts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GeomRole {
+    /// The world, the table and everything else.
+    Other,
+    /// A robot link or the sensor's robot side.
+    Robot,
+    /// The tool beyond the sensor (what the sensor weighs).
+    Tool,
+    /// A dinnerware geom.
+    Dish,
+    /// The compliant table surface.
+    Surface,
+}
+
+impl TableScene {
+    /// Resolves every name the simulation needs on a freshly loaded scene
+    /// (before the table is moved).
+    ///
+    /// # Errors
+    /// [`SimError::Model`] naming a missing object.
+    pub fn resolve(model: &Model) -> Result<Self, SimError> {
+        let mut joints = Vec::with_capacity(NJ);
+        let mut actuators = Vec::with_capacity(NJ);
+        for (i, name) in JOINT_NAMES.iter().enumerate() {
+            joints.push(model.joint(name)?);
+            actuators.push(model.actuator(&format!("act_{}", i + 1))?);
+        }
+        let joints: [JointId; NJ] = joints.try_into().expect("six joints");
+        let actuators: [ActuatorId; NJ] = actuators.try_into().expect("six actuators");
+        let base = model.body("base_link")?;
+        let tool = model.body("wiper")?;
+        let table = model.body("table")?;
+        let surface_body = model.body("table_surface")?;
+        let surface_geom = model.geom("table_surface")?;
+        let home = model.key("home")?;
+
+        let table0 = Isometry3::from_parts(
+            Translation3::from(Vector3::from(model.body_pos(table))),
+            quat(model.body_quat(table)),
+        );
+        let key = model.key_qpos(home).to_vec();
+        let mut dishes = Vec::new();
+        let mut dish_qpos_adr = Vec::new();
+        let mut dish_in_table = Vec::new();
+        for b in model.bodies() {
+            let Some(name) = model.body_name(b) else { continue };
+            if !name.starts_with("dish_") {
+                continue;
+            }
+            let j = model.body_joint(b).ok_or_else(|| SimError::Scene {
+                message: format!("dinnerware body `{name}` needs a free joint"),
+            })?;
+            let a = model.jnt_qposadr(j);
+            let world = Isometry3::from_parts(
+                Translation3::new(key[a], key[a + 1], key[a + 2]),
+                quat([key[a + 3], key[a + 4], key[a + 5], key[a + 6]]),
+            );
+            dishes.push(b);
+            dish_qpos_adr.push(a);
+            dish_in_table.push(table0.inverse() * world);
+        }
+        let geom_role = model
+            .geoms()
+            .map(|g| {
+                let b = model.geom_body(g);
+                if g == surface_geom {
+                    GeomRole::Surface
+                } else if model.body_in_subtree(b, tool) {
+                    GeomRole::Tool
+                } else if model.body_in_subtree(b, base) {
+                    GeomRole::Robot
+                } else if dishes.iter().any(|&d| model.body_in_subtree(b, d)) {
+                    GeomRole::Dish
+                } else {
+                    GeomRole::Other
+                }
+            })
+            .collect();
+        let surface_joint = model.joint("table_surface_z")?;
+        Ok(TableScene {
+            qpos_adr: joints.map(|j| model.jnt_qposadr(j)),
+            dof_adr: joints.map(|j| model.jnt_dofadr(j)),
+            joints,
+            actuators,
+            base,
+            tool,
+            tcp: model.site("tcp")?,
+            ft_site: model.site("ft_sensor")?,
+            table,
+            surface_joint,
+            surface_body,
+            surface_geom,
+            dishes,
+            dish_qpos_adr,
+            dish_in_table,
+            home,
+            geom_role,
+        })
+    }
+
+    /// Writes the table pose and the surface mechanics into a model copy.
+    /// The plate's spring rest position is offset so that, under its own
+    /// weight, it rests exactly at the surface (no sag at low stiffness).
+    ///
+    /// # Errors
+    /// [`SimError::Scene`] for a non-positive stiffness or negative damping.
+    pub fn apply(&self, model: &mut Model, spec: &SceneSpec) -> Result<(), SimError> {
+        if !(spec.surface_stiffness_n_m.is_finite() && spec.surface_stiffness_n_m > 0.0) {
+            return Err(SimError::Scene {
+                message: format!(
+                    "table surface stiffness must be positive, got {} N/m",
+                    spec.surface_stiffness_n_m
+                ),
+            });
+        }
+        if !(spec.surface_damping_n_s_m.is_finite() && spec.surface_damping_n_s_m >= 0.0) {
+            return Err(SimError::Scene {
+                message: format!(
+                    "table surface damping must be non-negative, got {} N·s/m",
+                    spec.surface_damping_n_s_m
+                ),
+            });
+        }
+        let q = spec.table.isometry().rotation;
+        model.set_body_pose(
+            self.table,
+            spec.table.position_m.into(),
+            [q.w, q.i, q.j, q.k],
+        );
+        model.jnt_stiffness_mut()[self.surface_joint.index()] = spec.surface_stiffness_n_m;
+        let dof = model.jnt_dofadr(self.surface_joint);
+        model.dof_damping_mut()[dof] = spec.surface_damping_n_s_m;
+        let g = Vector3::from(model.gravity());
+        let normal = spec.table.rotation() * Vector3::z();
+        let weight_along_axis = model.body_subtreemass(self.surface_body) * g.dot(&normal);
+        let adr = model.jnt_qposadr(self.surface_joint);
+        model.qpos_spring_mut()[adr] = -weight_along_axis / spec.surface_stiffness_n_m;
+        Ok(())
+    }
+
+    /// Resets a state to the home keyframe with the dinnerware placed on the
+    /// table at its pose in `spec`, and runs the forward pass.
+    pub fn reset(&self, data: &mut Data, spec: &SceneSpec) {
+        data.reset_keyframe(self.home);
+        let table = spec.table.isometry();
+        for (&a, local) in self.dish_qpos_adr.iter().zip(&self.dish_in_table) {
+            let world = table * local;
+            let q = world.rotation;
+            let qpos = data.qpos_mut();
+            qpos[a..a + 3].copy_from_slice(world.translation.vector.as_slice());
+            qpos[a + 3..a + 7].copy_from_slice(&[q.w, q.i, q.j, q.k]);
+        }
+        data.forward();
+    }
+}
+
+fn quat(q: [f64; 4]) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]))
+}

@@ -1,0 +1,16 @@
+//! implab: a testbed for robot force and impedance control on MuJoCo 2.2.
+//!
+//! A scenario file ([`scenario`]) describes the world (the M1013 at a table
+//! with dinnerware), the plan and the controller; [`run`] closes the 1 kHz
+//! loop between the simulated plant (`implab-sim`) and the controller
+//! (`implab-control`) and records a [`trace::Trace`]; [`metrics`] turns it
+//! into the impedance-accuracy figures of the metrics contract; [`record`]
+//! and [`plot`] write CSV and PNG.
+
+pub mod metrics;
+pub mod plot;
+pub mod record;
+pub mod run;
+pub mod scenario;
+pub mod trace;
+pub mod trajectory;

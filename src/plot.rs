@@ -1,0 +1,738 @@
+//! PNG plots of one run, drawn with plotters on its bitmap backend.
+//!
+//! Every figure is [`WIDTH_PX`] × [`HEIGHT_PX`] with large type and thick lines, so that it
+//! stays readable when shrunk to one journal column. Series differ by colour *and* line
+//! style (solid, dashed, short-dashed, dotted), so they stay apart in grey print.
+//! Non-finite samples are skipped: a series is broken where it is NaN, and a series with
+//! no finite sample shows in the legend as "(no data)". The text uses DejaVu Sans,
+//! embedded from `assets/fonts/DejaVuSans.ttf` (licence in `assets/fonts/LICENSE`) and
+//! registered with plotters once per process.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::{register_font, FontStyle};
+
+use crate::trace::Trace;
+
+/// Width of every plot, px.
+pub const WIDTH_PX: u32 = 1600;
+/// Height of every plot, px.
+pub const HEIGHT_PX: u32 = 1200;
+
+/// DejaVu Sans (Bitstream Vera licence), embedded so that plots need no system font.
+static FONT_TTF: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/assets/fonts/DejaVuSans.ttf"
+));
+
+/// Font family name the plots use; [`FONT_TTF`] is registered under it.
+const FONT: &str = "sans-serif";
+const TITLE_PX: u32 = 48;
+const AXIS_DESC_PX: u32 = 40;
+const TICK_PX: u32 = 34;
+const LEGEND_PX: u32 = 34;
+const LINE_PX: u32 = 4;
+/// Longest polyline drawn per segment; longer ones are reduced by min/max buckets, which
+/// keeps every peak.
+const MAX_POINTS: usize = 4000;
+
+/// Why a plot could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The embedded font could not be registered with plotters.
+    #[error("cannot register the embedded plot font: {0}")]
+    Font(String),
+    /// Drawing or writing the PNG failed (e.g. the directory does not exist).
+    #[error("cannot draw {path}: {msg}")]
+    Draw {
+        /// The PNG being written.
+        path: PathBuf,
+        /// The plotters error.
+        msg: String,
+    },
+}
+
+/// Registers [`FONT_TTF`] under [`FONT`], once per process.
+fn ensure_font() -> Result<(), PlotError> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            register_font(FONT, FontStyle::Normal, FONT_TTF)
+                .map_err(|_| "assets/fonts/DejaVuSans.ttf is not a valid TrueType font".into())
+        })
+        .clone()
+        .map_err(PlotError::Font)
+}
+
+/// Line style of a series.
+#[derive(Debug, Clone, Copy)]
+enum Dash {
+    Solid,
+    /// Long dashes.
+    Dashed,
+    /// Short dashes.
+    Short,
+    /// Dots.
+    Dotted,
+}
+
+impl Dash {
+    /// Dash and gap length, px (`None` for solid).
+    fn pattern(self) -> Option<(u32, u32)> {
+        match self {
+            Dash::Solid => None,
+            Dash::Dashed => Some((22, 12)),
+            Dash::Short => Some((10, 10)),
+            Dash::Dotted => Some((4, 10)),
+        }
+    }
+}
+
+/// Colour-blind-safe palette (Okabe & Ito).
+const BLUE: RGBColor = RGBColor(0, 114, 178);
+const ORANGE: RGBColor = RGBColor(230, 159, 0);
+const VERMILION: RGBColor = RGBColor(213, 94, 0);
+const GREEN: RGBColor = RGBColor(0, 158, 115);
+const INK: RGBColor = RGBColor(0, 0, 0);
+
+/// One curve of a panel.
+struct Series {
+    label: String,
+    color: RGBColor,
+    dash: Dash,
+    /// Finite stretches of the curve, each decimated to at most [`MAX_POINTS`].
+    segments: Vec<Vec<(f64, f64)>>,
+}
+
+impl Series {
+    /// A curve from `(t, y)` samples; non-finite ones break it.
+    fn new(
+        label: &str,
+        color: RGBColor,
+        dash: Dash,
+        pts: impl IntoIterator<Item = (f64, f64)>,
+    ) -> Self {
+        let mut segments = Vec::new();
+        let mut cur = Vec::new();
+        for (x, y) in pts {
+            if x.is_finite() && y.is_finite() {
+                cur.push((x, y));
+            } else if !cur.is_empty() {
+                segments.push(decimate(std::mem::take(&mut cur)));
+            }
+        }
+        if !cur.is_empty() {
+            segments.push(decimate(cur));
+        }
+        Self {
+            label: label.to_owned(),
+            color,
+            dash,
+            segments,
+        }
+    }
+
+    fn points(&self) -> impl Iterator<Item = &(f64, f64)> {
+        self.segments.iter().flatten()
+    }
+}
+
+/// Reduces a polyline to at most about [`MAX_POINTS`] points, keeping the min and the max
+/// of each bucket in time order.
+fn decimate(pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    if pts.len() <= MAX_POINTS {
+        return pts;
+    }
+    let bucket = pts.len().div_ceil(MAX_POINTS / 2);
+    let mut out = Vec::with_capacity(MAX_POINTS + 2);
+    for chunk in pts.chunks(bucket) {
+        let (mut lo, mut hi) = (0, 0);
+        for (k, p) in chunk.iter().enumerate() {
+            if p.1 < chunk[lo].1 {
+                lo = k;
+            }
+            if p.1 > chunk[hi].1 {
+                hi = k;
+            }
+        }
+        out.push(chunk[lo.min(hi)]);
+        if lo != hi {
+            out.push(chunk[lo.max(hi)]);
+        }
+    }
+    out
+}
+
+/// `[lo, hi]` of the values padded by 5 % (or to a unit-free minimum span when flat);
+/// `default` when there is no value.
+fn padded_range(values: impl Iterator<Item = f64>, default: (f64, f64)) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    if !(lo.is_finite() && hi.is_finite()) {
+        return default;
+    }
+    let span = hi - lo;
+    let pad = if span > 0.0 {
+        0.05 * span
+    } else {
+        (0.05 * lo.abs()).max(1e-6)
+    };
+    (lo - pad, hi + pad)
+}
+
+/// What one panel shows. All panels of a figure list the same curves in the same
+/// order; the figure's legend is taken from them.
+struct Panel {
+    y_desc: String,
+    /// Whether to write the time axis description under this panel.
+    x_desc: bool,
+    series: Vec<Series>,
+}
+
+/// A tick label with about `decimals` decimals, trailing zeros dropped, a true minus
+/// sign and no "−0".
+fn tick_label(v: f64, decimals: usize) -> String {
+    let mut s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s = s.trim_end_matches('0').trim_end_matches('.').to_owned();
+    }
+    if s.trim_start_matches('-').chars().all(|c| c == '0') {
+        return "0".to_owned();
+    }
+    s.replacen('-', "−", 1)
+}
+
+/// Decimals that resolve a tick step of about a sixth of `span`.
+fn tick_decimals(span: f64) -> usize {
+    if !(span.is_finite() && span > 0.0) {
+        return 2;
+    }
+    (-(span / 6.0).log10().floor()).clamp(0.0, 12.0) as usize
+}
+
+/// Draws one panel; errors are returned as text.
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    t_range: (f64, f64),
+) -> Result<(), String> {
+    let (y0, y1) = padded_range(
+        panel.series.iter().flat_map(|s| s.points().map(|p| p.1)),
+        (-1.0, 1.0),
+    );
+    let mut chart = ChartBuilder::on(area)
+        .margin(14)
+        .margin_right(36)
+        .x_label_area_size(if panel.x_desc { 100 } else { 56 })
+        .y_label_area_size(200)
+        .build_cartesian_2d(t_range.0..t_range.1, y0..y1)
+        .map_err(|e| e.to_string())?;
+    let x_dec = tick_decimals(t_range.1 - t_range.0);
+    let y_dec = tick_decimals(y1 - y0);
+    let x_fmt = |v: &f64| tick_label(*v, x_dec);
+    let y_fmt = |v: &f64| tick_label(*v, y_dec);
+    let mut mesh = chart.configure_mesh();
+    mesh.y_desc(panel.y_desc.as_str())
+        .axis_desc_style((FONT, AXIS_DESC_PX))
+        .label_style((FONT, TICK_PX))
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(215, 215, 215).stroke_width(1))
+        .axis_style(INK.stroke_width(2))
+        .x_labels(8)
+        .y_labels(6)
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt);
+    if panel.x_desc {
+        mesh.x_desc("time (s)");
+    }
+    mesh.draw().map_err(|e| e.to_string())?;
+
+    for s in &panel.series {
+        let style = s.color.stroke_width(LINE_PX);
+        for seg in &s.segments {
+            let to_px = |p: &(f64, f64)| {
+                let (x, y) = chart.backend_coord(p);
+                (f64::from(x), f64::from(y))
+            };
+            let pieces = stroke_pieces(seg, to_px, s.dash.pattern());
+            chart
+                .draw_series(
+                    pieces
+                        .into_iter()
+                        .map(|[a, b]| PathElement::new(vec![a, b], style)),
+                )
+                .map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(())
+}
+
+/// Splits a polyline into the two-point pieces to stroke: all of it when `pattern` is
+/// `None`, else its dashes of `(dash, gap)` px measured along the curve on screen
+/// (`to_px` maps a point to pixels).
+///
+/// Thick lines are stroked piece by piece because plotters joins the segments of a
+/// thick polyline with unlimited miters, which spike on noisy data.
+fn stroke_pieces(
+    pts: &[(f64, f64)],
+    to_px: impl Fn(&(f64, f64)) -> (f64, f64),
+    pattern: Option<(u32, u32)>,
+) -> Vec<[(f64, f64); 2]> {
+    let Some((dash, gap)) = pattern else {
+        return pts.windows(2).map(|w| [w[0], w[1]]).collect();
+    };
+    let (dash, gap) = (f64::from(dash.max(1)), f64::from(gap));
+    let lerp =
+        |a: (f64, f64), b: (f64, f64), t: f64| (a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t);
+    let mut out = Vec::new();
+    let (mut on, mut left) = (true, dash);
+    for w in pts.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let (pa, pb) = (to_px(&a), to_px(&b));
+        let len = (pb.0 - pa.0).hypot(pb.1 - pa.1);
+        if len == 0.0 {
+            continue;
+        }
+        let mut t = 0.0;
+        while t < 1.0 {
+            let t_end = (t + left / len).min(1.0);
+            if on {
+                out.push([lerp(a, b, t), lerp(a, b, t_end)]);
+            }
+            left -= (t_end - t) * len;
+            t = t_end;
+            if left <= 1e-9 {
+                on = !on;
+                left = if on { dash } else { gap };
+            }
+        }
+    }
+    out
+}
+
+/// Sample line of a legend entry, px.
+const LEGEND_LINE_PX: i32 = 64;
+/// Gap between the sample line and its label, and between entries, px.
+const LEGEND_GAP_PX: i32 = 14;
+const LEGEND_ROW_PX: i32 = 46;
+
+/// One legend entry: label, colour, dash.
+type LegendItem = (String, RGBColor, Dash);
+
+/// Lays the legend entries out in rows that fit `width` px: `(x, row)` of each entry.
+fn legend_layout<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    items: &[LegendItem],
+    width: i32,
+) -> Vec<(i32, i32)> {
+    let font: TextStyle = (FONT, LEGEND_PX).into();
+    let mut out = Vec::with_capacity(items.len());
+    let (mut x, mut row) = (0, 0);
+    for (label, _, _) in items {
+        let text_w = area.estimate_text_size(label, &font).map_or(
+            label.chars().count() as i32 * LEGEND_PX as i32 / 2,
+            |(w, _)| w as i32,
+        );
+        let w = LEGEND_LINE_PX + LEGEND_GAP_PX + text_w;
+        if x > 0 && x + w > width {
+            x = 0;
+            row += 1;
+        }
+        out.push((x, row));
+        x += w + 3 * LEGEND_GAP_PX;
+    }
+    out
+}
+
+/// Draws the legend entries at the positions of [`legend_layout`], centred rows.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    items: &[LegendItem],
+    layout: &[(i32, i32)],
+) -> Result<(), String> {
+    let font = (FONT, LEGEND_PX)
+        .into_font()
+        .color(&INK)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    let (w, _) = area.dim_in_pixel();
+    // Centre each row: its right end is the right end of its last entry.
+    let row_end = |row: i32| {
+        items
+            .iter()
+            .zip(layout)
+            .filter(|(_, &(_, r))| r == row)
+            .map(|((label, _, _), &(x, _))| {
+                let tw = area
+                    .estimate_text_size(label, &font)
+                    .map_or(0, |(tw, _)| tw as i32);
+                x + LEGEND_LINE_PX + LEGEND_GAP_PX + tw
+            })
+            .max()
+            .unwrap_or(0)
+    };
+    for ((label, color, dash), &(x, row)) in items.iter().zip(layout) {
+        let x = x + (w as i32 - row_end(row)) / 2;
+        let y = LEGEND_ROW_PX / 2 + row * LEGEND_ROW_PX;
+        let line = vec![(x, y), (x + LEGEND_LINE_PX, y)];
+        let style = color.stroke_width(LINE_PX);
+        match dash.pattern() {
+            None => area.draw(&PathElement::new(line, style)),
+            Some((d, g)) => area.draw(&DashedPathElement::new(line, d, g, style)),
+        }
+        .map_err(|e| e.to_string())?;
+        area.draw(&Text::new(
+            label.as_str(),
+            (x + LEGEND_LINE_PX + LEGEND_GAP_PX, y),
+            font.clone(),
+        ))
+        .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// Writes a PNG of `panels` laid out in `rows` × `cols` (row-major) under `title`.
+fn draw_figure(
+    trace: &Trace,
+    path: &Path,
+    title: &str,
+    (rows, cols): (usize, usize),
+    panels: &[Panel],
+) -> Result<(), PlotError> {
+    ensure_font()?;
+    let err = |msg: String| PlotError::Draw {
+        path: path.to_owned(),
+        msg,
+    };
+    // Time axis: the run's span, no padding.
+    let (lo, hi) = trace
+        .t_s
+        .iter()
+        .filter(|t| t.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &t| {
+            (lo.min(t), hi.max(t))
+        });
+    let t_range = if !lo.is_finite() {
+        (0.0, 1.0)
+    } else if hi > lo {
+        (lo, hi)
+    } else {
+        (lo - 0.5, hi + 0.5)
+    };
+    let root = BitMapBackend::new(path, (WIDTH_PX, HEIGHT_PX)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let body = root
+        .margin(16, 8, 8, 8)
+        .titled(title, (FONT, TITLE_PX))
+        .map_err(|e| err(e.to_string()))?;
+    // One legend for the figure, above the panels; a curve with no finite sample in
+    // any panel is marked "(no data)".
+    let items: Vec<LegendItem> = panels
+        .first()
+        .map(|p| {
+            p.series
+                .iter()
+                .enumerate()
+                .map(|(j, s)| {
+                    let empty = panels
+                        .iter()
+                        .all(|p| p.series.get(j).map_or(true, |s| s.segments.is_empty()));
+                    let label = if empty {
+                        format!("{} (no data)", s.label)
+                    } else {
+                        s.label.clone()
+                    };
+                    (label, s.color, s.dash)
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let layout = legend_layout(&body, &items, WIDTH_PX as i32 - 40);
+    let legend_rows = layout.iter().map(|&(_, r)| r + 1).max().unwrap_or(0);
+    let (legend, body) = body.split_vertically(legend_rows * LEGEND_ROW_PX + 8);
+    draw_legend(&legend, &items, &layout).map_err(err)?;
+    let areas = body.split_evenly((rows, cols));
+    for (area, panel) in areas.iter().zip(panels) {
+        draw_panel(area, panel, t_range).map_err(err)?;
+    }
+    root.present().map_err(|e| err(e.to_string()))
+}
+
+/// `(t, f(i))` for every sample the trace has both of.
+fn xy<'a, T>(
+    trace: &'a Trace,
+    v: &'a [T],
+    f: impl Fn(&T) -> f64 + 'a,
+) -> impl Iterator<Item = (f64, f64)> + 'a {
+    trace.t_s.iter().zip(v).map(move |(&t, x)| (t, f(x)))
+}
+
+/// Plots the tool-point position: three stacked panels x, y, z (m) against time (s),
+/// each with the desired `p_d`, the impedance reference `p_r` and the actual (true) `p`.
+///
+/// # Errors
+/// [`PlotError`] when the font cannot be registered or the PNG cannot be drawn or
+/// written.
+pub fn plot_position(trace: &Trace, path: &Path, title: &str) -> Result<(), PlotError> {
+    let panels: Vec<Panel> = ["x", "y", "z"]
+        .iter()
+        .enumerate()
+        .map(|(k, axis)| Panel {
+            y_desc: format!("{axis} (m)"),
+            x_desc: k == 2,
+            series: vec![
+                Series::new(
+                    "p (actual)",
+                    BLUE,
+                    Dash::Solid,
+                    xy(trace, &trace.p_m, |v| v[k]),
+                ),
+                Series::new(
+                    "p_r (impedance reference)",
+                    ORANGE,
+                    Dash::Dashed,
+                    xy(trace, &trace.p_r_m, |v| v[k]),
+                ),
+                Series::new(
+                    "p_d (desired)",
+                    INK,
+                    Dash::Dotted,
+                    xy(trace, &trace.p_d_m, |v| v[k]),
+                ),
+            ],
+        })
+        .collect();
+    draw_figure(trace, path, title, (3, 1), &panels)
+}
+
+/// Plots the normal force (N) against time (s): the true normal contact force, the
+/// pressing force `−F_int,z` true and as the controller measured it (negated so that all
+/// curves share the sign of the contact force: `F_int,z < 0` when pressing down), and the
+/// desired force `F_des` where it is defined.
+///
+/// # Errors
+/// [`PlotError`] when the font cannot be registered or the PNG cannot be drawn or
+/// written.
+pub fn plot_force(trace: &Trace, path: &Path, title: &str) -> Result<(), PlotError> {
+    let panel = Panel {
+        y_desc: "normal force (N)".to_owned(),
+        x_desc: true,
+        // Drawn in this order: the (noisy) measurement underneath.
+        series: vec![
+            Series::new(
+                "−F_int,z (measured by the controller)",
+                GREEN,
+                Dash::Solid,
+                xy(trace, &trace.f_int_meas, |w| -w[2]),
+            ),
+            Series::new(
+                "contact normal force (true)",
+                BLUE,
+                Dash::Dashed,
+                xy(trace, &trace.contact_normal_n, |&f| f),
+            ),
+            Series::new(
+                "−F_int,z (true)",
+                VERMILION,
+                Dash::Short,
+                xy(trace, &trace.f_int_true, |w| -w[2]),
+            ),
+            Series::new(
+                "F_des (desired)",
+                INK,
+                Dash::Dotted,
+                xy(trace, &trace.f_des_n, |&f| f),
+            ),
+        ],
+    };
+    draw_figure(trace, path, title, (1, 1), &[panel])
+}
+
+/// Plots the sensor-frame wrench against time (s), true (ideal sensor) against the
+/// reading delivered to the controller: six panels, forces Fx, Fy, Fz (N) on the left,
+/// moments Tx, Ty, Tz (N·m) on the right.
+///
+/// # Errors
+/// [`PlotError`] when the font cannot be registered or the PNG cannot be drawn or
+/// written.
+pub fn plot_wrench_true_vs_measured(
+    trace: &Trace,
+    path: &Path,
+    title: &str,
+) -> Result<(), PlotError> {
+    // Row-major 3 × 2 layout: row r holds force axis r and moment axis r.
+    let names = [
+        "Fx (N)",
+        "Tx (N·m)",
+        "Fy (N)",
+        "Ty (N·m)",
+        "Fz (N)",
+        "Tz (N·m)",
+    ];
+    let panels: Vec<Panel> = (0..6)
+        .map(|cell| {
+            let (row, col) = (cell / 2, cell % 2);
+            let k = row + 3 * col;
+            Panel {
+                y_desc: names[cell].to_owned(),
+                x_desc: row == 2,
+                // The (noisy) measurement underneath the truth.
+                series: vec![
+                    Series::new(
+                        "measured (delivered to the controller)",
+                        ORANGE,
+                        Dash::Solid,
+                        xy(trace, &trace.ft_meas, |w| w[k]),
+                    ),
+                    Series::new(
+                        "true (ideal sensor)",
+                        BLUE,
+                        Dash::Dashed,
+                        xy(trace, &trace.ft_true, |w| w[k]),
+                    ),
+                ],
+            }
+        })
+        .collect();
+    draw_figure(trace, path, title, (3, 2), &panels)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Vector3, Vector6};
+
+    /// A 3 s run at 1 kHz: approach, contact from 1 s with a 10 N desired force, some
+    /// NaN samples and an empty `p_r_m`.
+    fn synthetic() -> Trace {
+        let n = 3000;
+        let mut tr = Trace::default();
+        for i in 0..n {
+            let t = i as f64 * 1e-3;
+            let contact = t >= 1.0;
+            let z = if contact { 0.1 - 0.01 } else { 0.2 - 0.11 * t };
+            tr.t_s.push(t);
+            tr.p_d_m.push(Vector3::new(
+                0.4 + 0.01 * t,
+                0.05 * (2.0 * t).sin(),
+                z - 0.005,
+            ));
+            tr.p_m.push(Vector3::new(
+                0.4 + 0.01 * t - 0.001,
+                0.05 * (2.0 * t).sin(),
+                z,
+            ));
+            let f = if contact {
+                10.0 + 4.0 * (-(t - 1.0) / 0.05).exp() * (60.0 * (t - 1.0)).sin()
+            } else {
+                0.0
+            };
+            let noise = 0.3 * (1234.5 * t).sin();
+            tr.contact_normal_n.push(f);
+            tr.f_int_true
+                .push(Vector6::new(0.5, -0.2, -f, 0.01, 0.02, 0.0));
+            tr.f_int_meas
+                .push(Vector6::new(0.5, -0.2, -f + noise, 0.01, 0.02, 0.0));
+            tr.f_des_n.push(if contact { 10.0 } else { f64::NAN });
+            tr.ft_true.push(Vector6::new(
+                0.5,
+                -0.2,
+                f,
+                0.1 * f * 0.01,
+                -0.05 * f * 0.01,
+                0.001,
+            ));
+            tr.ft_meas.push(Vector6::new(
+                0.5 + noise,
+                -0.2 + noise,
+                f + noise,
+                0.001 * f + 0.01 * noise,
+                -0.0005 * f,
+                0.001,
+            ));
+        }
+        tr.p_m[1500].y = f64::NAN;
+        tr.ft_meas[2000][2] = f64::INFINITY;
+        tr
+    }
+
+    fn out(name: &str) -> PathBuf {
+        std::env::temp_dir().join(format!("implab-plot-{}-{name}.png", std::process::id()))
+    }
+
+    /// Checks the PNG signature, the IHDR size and the file size, then deletes it.
+    fn check_png(path: &Path) {
+        let bytes = std::fs::read(path).expect("PNG written");
+        assert!(bytes.len() > 10_000, "{} bytes only", bytes.len());
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        assert_eq!(&bytes[12..16], b"IHDR");
+        let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+        let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+        assert_eq!((w, h), (WIDTH_PX, HEIGHT_PX));
+        assert_eq!(&bytes[bytes.len() - 8..bytes.len() - 4], b"IEND");
+        if std::env::var_os("IMPLAB_KEEP_PLOTS").is_none() {
+            std::fs::remove_file(path).unwrap();
+        }
+    }
+
+    #[test]
+    fn plots_a_synthetic_trace() {
+        let tr = synthetic();
+        let p = out("position");
+        plot_position(&tr, &p, "Position: synthetic press").unwrap();
+        check_png(&p);
+        let p = out("force");
+        plot_force(&tr, &p, "Normal force: synthetic press").unwrap();
+        check_png(&p);
+        let p = out("wrench");
+        plot_wrench_true_vs_measured(&tr, &p, "Sensor wrench: true vs measured").unwrap();
+        check_png(&p);
+    }
+
+    #[test]
+    fn empty_trace_still_plots() {
+        let tr = Trace::default();
+        let p = out("empty");
+        plot_force(&tr, &p, "empty").unwrap();
+        check_png(&p);
+    }
+
+    #[test]
+    fn missing_directory_is_an_error() {
+        let p = std::env::temp_dir()
+            .join("implab-no-such-dir-for-plot-test")
+            .join("x.png");
+        let e = plot_position(&synthetic(), &p, "x").unwrap_err();
+        assert!(matches!(e, PlotError::Draw { .. }), "{e}");
+    }
+
+    #[test]
+    fn dashes_follow_the_screen_length() {
+        // Identity pixel map; a 100 px line in 20 px dashes with 10 px gaps.
+        let pts = [(0.0, 0.0), (40.0, 0.0), (100.0, 0.0)];
+        let pieces = stroke_pieces(&pts, |p| *p, Some((20, 10)));
+        let on: f64 = pieces.iter().map(|[a, b]| b.0 - a.0).sum();
+        // Dashes 0–20, 30–40 + 40–50, 60–80, 90–100.
+        assert!((on - 70.0).abs() < 1e-9, "{pieces:?}");
+        assert_eq!(pieces[0], [(0.0, 0.0), (20.0, 0.0)]);
+        assert_eq!(pieces.last().unwrap(), &[(90.0, 0.0), (100.0, 0.0)]);
+        assert_eq!(stroke_pieces(&pts, |p| *p, None).len(), 2);
+    }
+
+    #[test]
+    fn decimation_keeps_peaks() {
+        let mut pts: Vec<(f64, f64)> = (0..100_000).map(|i| (f64::from(i), 0.0)).collect();
+        pts[54_321].1 = 7.0;
+        pts[77_777].1 = -3.0;
+        let d = decimate(pts);
+        assert!(d.len() <= MAX_POINTS + 2);
+        assert!(d.contains(&(54_321.0, 7.0)));
+        assert!(d.contains(&(77_777.0, -3.0)));
+        assert!(d.windows(2).all(|w| w[0].0 < w[1].0));
+    }
+}

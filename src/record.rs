@@ -1,0 +1,98 @@
+//! The time-series CSV of a run: one row per control tick, SI units in every
+//! column name, base frame unless the column says `sensor`.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::trace::Trace;
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+const WRENCH: [&str; 6] = ["fx_n", "fy_n", "fz_n", "mx_nm", "my_nm", "mz_nm"];
+
+/// The column names, in order.
+#[must_use]
+pub fn header(n_joints: usize) -> Vec<String> {
+    let mut h = vec!["t_s".to_string()];
+    for (prefix, unit) in [
+        ("p", "m"),
+        ("p_d", "m"),
+        ("p_r", "m"),
+        ("v", "m_s"),
+        ("v_d", "m_s"),
+        ("rot_err", "rad"),
+    ] {
+        h.extend(AXES.iter().map(|a| format!("{prefix}_{a}_{unit}")));
+    }
+    for prefix in ["f_int_true", "f_int_meas", "ft_sensor_true", "ft_sensor_meas"] {
+        h.extend(WRENCH.iter().map(|w| format!("{prefix}_{w}")));
+    }
+    h.extend(
+        [
+            "contact_normal_n",
+            "f_des_n",
+            "dish_force_n",
+            "dish_disp_m",
+            "planned_contact",
+        ]
+        .map(String::from),
+    );
+    h.extend((1..=n_joints).map(|i| format!("q{i}_rad")));
+    h.extend((1..=n_joints).map(|i| format!("tau{i}_nm")));
+    h
+}
+
+/// Writes the trace as CSV.
+///
+/// # Errors
+/// Any I/O error.
+pub fn write_csv(trace: &Trace, out: impl Write) -> csv::Result<()> {
+    let n_joints = trace.q_rad.first().map_or(0, Vec::len);
+    let mut w = csv::Writer::from_writer(out);
+    w.write_record(header(n_joints))?;
+    let mut row: Vec<String> = Vec::new();
+    for k in 0..trace.len() {
+        row.clear();
+        row.push(format!("{:.6}", trace.t_s[k]));
+        for v in [
+            &trace.p_m[k],
+            &trace.p_d_m[k],
+            &trace.p_r_m[k],
+            &trace.v_m_s[k],
+            &trace.v_d_m_s[k],
+            &trace.rot_err_rad[k],
+        ] {
+            row.extend(v.iter().map(|x| format!("{x:.9e}")));
+        }
+        for v in [
+            &trace.f_int_true[k],
+            &trace.f_int_meas[k],
+            &trace.ft_true[k],
+            &trace.ft_meas[k],
+        ] {
+            row.extend(v.iter().map(|x| format!("{x:.6e}")));
+        }
+        for x in [
+            trace.contact_normal_n[k],
+            trace.f_des_n[k],
+            trace.dish_force_n[k],
+            trace.dish_disp_m[k],
+        ] {
+            row.push(format!("{x:.6e}"));
+        }
+        row.push(u8::from(trace.planned_contact[k]).to_string());
+        row.extend(trace.q_rad[k].iter().map(|x| format!("{x:.9e}")));
+        row.extend(trace.tau_nm[k].iter().map(|x| format!("{x:.6e}")));
+        w.write_record(&row)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// Writes the trace as CSV to a file.
+///
+/// # Errors
+/// Any I/O error, naming nothing: the caller adds the path.
+pub fn write_csv_file(trace: &Trace, path: &Path) -> csv::Result<()> {
+    let f = std::fs::File::create(path)?;
+    write_csv(trace, std::io::BufWriter::new(f))
+}
