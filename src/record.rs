@@ -23,7 +23,12 @@ pub fn header(n_joints: usize) -> Vec<String> {
     ] {
         h.extend(AXES.iter().map(|a| format!("{prefix}_{a}_{unit}")));
     }
-    for prefix in ["f_int_true", "f_int_meas", "ft_sensor_true", "ft_sensor_meas"] {
+    for prefix in [
+        "f_int_true",
+        "f_int_meas",
+        "ft_sensor_true",
+        "ft_sensor_meas",
+    ] {
         h.extend(WRENCH.iter().map(|w| format!("{prefix}_{w}")));
     }
     h.extend(

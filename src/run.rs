@@ -145,7 +145,14 @@ pub fn run(sc: &Scenario) -> anyhow::Result<RunResult> {
         diag6(imp.damping_n_s_m, 0.0),
         diag6(imp.stiffness_n_m, 0.0),
     );
-    imp_params.active = [imp.active[0], imp.active[1], imp.active[2], false, false, false];
+    imp_params.active = [
+        imp.active[0],
+        imp.active[1],
+        imp.active[2],
+        false,
+        false,
+        false,
+    ];
     let mut filter = ImpedanceFilter::new(imp_params, period)?;
     filter.set_task_frame(plan.rotation());
     let mut tdc = Tdc::new(

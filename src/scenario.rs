@@ -356,10 +356,17 @@ mod tests {
     fn unknown_key_names_file_line_and_key() {
         let text = GOOD.replace("[table]\n", "[table]\nstifness = 3\n");
         let err = parse(&text).unwrap_err();
-        let line = text.lines().position(|l| l.starts_with("stifness")).unwrap() + 1;
+        let line = text
+            .lines()
+            .position(|l| l.starts_with("stifness"))
+            .unwrap()
+            + 1;
         assert_eq!(err.line, Some(line), "{err}");
         let msg = err.to_string();
-        assert!(msg.contains("test.toml") && msg.contains("stifness"), "{msg}");
+        assert!(
+            msg.contains("test.toml") && msg.contains("stifness"),
+            "{msg}"
+        );
     }
 
     #[test]

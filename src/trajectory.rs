@@ -72,7 +72,8 @@ impl Trajectory {
     /// −normal of the planned surface from the approach point on.
     #[must_use]
     pub fn press_and_wipe(start: Isometry3<f64>, task: &PressAndWipe) -> Self {
-        let tool_down = task.surface.rotation * UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
+        let tool_down = task.surface.rotation
+            * UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
         let at = |xy: [f64; 2], h: f64| {
             let p = task.surface * Point3::new(xy[0], xy[1], h);
             Isometry3::from_parts(p.coords.into(), tool_down)
@@ -111,9 +112,7 @@ impl Trajectory {
     /// Total duration, s.
     #[must_use]
     pub fn duration_s(&self) -> f64 {
-        self.segments
-            .last()
-            .map_or(0.0, |s| s.t0_s + s.duration_s)
+        self.segments.last().map_or(0.0, |s| s.t0_s + s.duration_s)
     }
 
     /// The desired state at time `t_s` (held at the end after the last segment).
@@ -183,9 +182,9 @@ mod tests {
             assert_relative_eq!(fd_v, tr.at(t).v_m_s, epsilon = 1e-6);
             let fd_a = (tr.at(t + h).v_m_s - tr.at(t - h).v_m_s) / (2.0 * h);
             assert_relative_eq!(fd_a, tr.at(t).a_m_s2, epsilon = 1e-5);
-            let r1 = tr.at(t + h).rot;
-            let r0 = tr.at(t - h).rot;
-            let fd_w = (r1 * r0.transpose()).scaled_axis() / (2.0 * h);
+            let r1 = UnitQuaternion::from_rotation_matrix(&tr.at(t + h).rot);
+            let r0 = UnitQuaternion::from_rotation_matrix(&tr.at(t - h).rot);
+            let fd_w = (r1 * r0.inverse()).scaled_axis() / (2.0 * h);
             assert_relative_eq!(fd_w, tr.at(t).omega_rad_s, epsilon = 1e-6);
         }
         // held after the end

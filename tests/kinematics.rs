@@ -41,7 +41,10 @@ fn urdf_fk_and_jacobian_match_mujoco_for_1000_random_configurations() {
     let (mut worst_pos, mut worst_rot, mut worst_jac) = (0.0f64, 0.0f64, 0.0f64);
     for _ in 0..1000 {
         let q = SVector::<f64, 6>::from_fn(|i, _| {
-            rng.uniform(limits[i].lower.max(-std::f64::consts::PI), limits[i].upper.min(std::f64::consts::PI))
+            rng.uniform(
+                limits[i].lower.max(-std::f64::consts::PI),
+                limits[i].upper.min(std::f64::consts::PI),
+            )
         });
         for i in 0..6 {
             data.qpos_mut()[qadr[i]] = q[i];
@@ -63,6 +66,9 @@ fn urdf_fk_and_jacobian_match_mujoco_for_1000_random_configurations() {
         }
     }
     assert!(worst_pos < 1e-9, "tool position differs by {worst_pos:e} m");
-    assert!(worst_rot < 1e-9, "tool orientation differs by {worst_rot:e}");
+    assert!(
+        worst_rot < 1e-9,
+        "tool orientation differs by {worst_rot:e}"
+    );
     assert!(worst_jac < 1e-9, "Jacobian differs by {worst_jac:e}");
 }

@@ -30,13 +30,14 @@ fn models() -> Vec<PathBuf> {
 fn every_model_compiles_and_steps_one_second_without_warning() {
     let files = models();
     assert!(
-        files.iter().any(|f| f.ends_with("doosan_m1013/scene_table.xml")),
+        files
+            .iter()
+            .any(|f| f.ends_with("doosan_m1013/scene_table.xml")),
         "the M1013 table scene is among {files:?}"
     );
     for file in files {
-        let model = Arc::new(
-            Model::from_xml(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display())),
-        );
+        let model =
+            Arc::new(Model::from_xml(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display())));
         let mut data = Data::new(model.clone()).unwrap();
         if let Ok(home) = model.key("home") {
             data.reset_keyframe(home);
@@ -67,6 +68,10 @@ fn every_model_compiles_and_steps_one_second_without_warning() {
 fn every_model_folder_has_a_readme() {
     for file in models() {
         let readme = file.parent().unwrap().join("README.md");
-        assert!(readme.is_file(), "{} has no README.md beside it", file.display());
+        assert!(
+            readme.is_file(),
+            "{} has no README.md beside it",
+            file.display()
+        );
     }
 }

@@ -39,7 +39,7 @@
       <body name="table_surface" pos="0 0 0">
         <joint name="table_surface_z" type="slide" axis="0 0 1" stiffness="1e6" damping="200" springref="0" armature="0"/>
         <inertial pos="0 0 -0.004" mass="0.2" diaginertia="0.010667733333333334 0.016667733333333334 0.027333333333333338"/>
-        <geom name="table_surface" type="box" pos="0 0 -0.004" size="0.5 0.4 0.004" contype="4" conaffinity="4" friction="0.3 0.005 0.0001" solref="0.001 1" solimp="0.99 0.99 0.001" rgba="0.62 0.50 0.38 1"/>
+        <geom name="table_surface" type="box" pos="0 0 -0.004" size="0.5 0.4 0.004" contype="4" conaffinity="4" friction="0.3 0.005 0.0001" solref="0.002 1" solimp="0.99 0.99 0.001" rgba="0.62 0.50 0.38 1"/>
       </body>
     </body>
 

@@ -445,9 +445,9 @@ impl<const N: usize> Chain<N> {
         &self.joints
     }
 
-    /// Constant pose of the tip frame in the frame of the last body (m), the
-    /// folded fixed joints after the last movable joint. Identity for `N = 0`
-    /// chains means base = tip.
+    /// Constant pose of the tip frame in the frame of the last body (the base
+    /// frame if `N = 0`), translation in m: the fixed joints after the last
+    /// movable joint, folded.
     #[must_use]
     pub fn tip_offset(&self) -> &Isometry3<f64> {
         &self.tip_offset

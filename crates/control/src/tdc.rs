@@ -16,7 +16,9 @@
 //!   measured torque; `M̄_x(t−L)` is the stored previous `M̄_x`.
 //! - `ẋ = J q̇` from the measured joint velocities; the delayed acceleration is
 //!   the backward difference `ẍ(t−L) ≈ (ẋ(t) − ẋ(t−L))/L`, i.e. the mean
-//!   acceleration over the period in which `F(t−L)` acted.
+//!   acceleration over the period in which `F(t−L)` acted (each `ẋ` with the
+//!   Jacobian of its own tick). It needs no extra filtering state; encoder
+//!   noise enters amplified by `M̄_x/L`, as in any TDC.
 //! - Orientation rows use the rotation-vector error
 //!   [`rot_err`](crate::spatial::rot_err) for `x_r − x` and the angular
 //!   velocity for `ẋ`.

@@ -368,4 +368,3 @@ impl std::fmt::Debug for Data {
         f.debug_struct("Data").field("time", &self.time()).finish()
     }
 }
-

@@ -33,15 +33,24 @@ fn library_is_2_2() {
 
 #[test]
 fn load_error_names_the_file_and_the_problem() {
-    let err = Model::from_xml_str("broken.xml", "<mujoco><worldbody><body><geom type=\"nonsense\"/></body></worldbody></mujoco>")
-        .unwrap_err();
+    let err = Model::from_xml_str(
+        "broken.xml",
+        "<mujoco><worldbody><body><geom type=\"nonsense\"/></body></worldbody></mujoco>",
+    )
+    .unwrap_err();
     let text = err.to_string();
     assert!(matches!(err, MjError::Load { .. }), "{text}");
     assert!(text.contains("broken.xml"), "{text}");
-    assert!(text.to_lowercase().contains("nonsense") || text.contains("type"), "{text}");
+    assert!(
+        text.to_lowercase().contains("nonsense") || text.contains("type"),
+        "{text}"
+    );
 
     let missing = Model::from_xml("/nonexistent/dir/scene.xml").unwrap_err();
-    assert!(missing.to_string().contains("/nonexistent/dir/scene.xml"), "{missing}");
+    assert!(
+        missing.to_string().contains("/nonexistent/dir/scene.xml"),
+        "{missing}"
+    );
 }
 
 #[test]
@@ -75,11 +84,18 @@ fn resting_box_contact_force_equals_its_weight_and_points_up() {
         }
     }
     let weight = 2.0 * 9.81;
-    assert!((up_on_box[2] - weight).abs() < 1e-3 * weight, "{up_on_box:?}");
+    assert!(
+        (up_on_box[2] - weight).abs() < 1e-3 * weight,
+        "{up_on_box:?}"
+    );
     assert!(up_on_box[0].abs() < 1e-6 && up_on_box[1].abs() < 1e-6);
     // the force sensor at the top site carries nothing above it
     let s = m.sensor("f").unwrap();
-    assert!(d.sensor(s).iter().all(|v| v.abs() < 1e-6), "{:?}", d.sensor(s));
+    assert!(
+        d.sensor(s).iter().all(|v| v.abs() < 1e-6),
+        "{:?}",
+        d.sensor(s)
+    );
 }
 
 #[test]
@@ -154,5 +170,8 @@ fn fatal_error_aborts_without_waiting_for_stdin() {
     let out = child.wait_with_output().unwrap();
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("MuJoCo fatal error: deliberate test error"), "{stderr}");
+    assert!(
+        stderr.contains("MuJoCo fatal error: deliberate test error"),
+        "{stderr}"
+    );
 }

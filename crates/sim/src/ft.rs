@@ -171,7 +171,10 @@ mod tests {
             ..Aft200Config::default()
         });
         let out: Vec<f64> = (0..8)
-            .map(|k| s.measure(k as f64 * 1e-3, &w(if k >= 2 { 1.0 } else { 0.0 })).wrench[0])
+            .map(|k| {
+                s.measure(k as f64 * 1e-3, &w(if k >= 2 { 1.0 } else { 0.0 }))
+                    .wrench[0]
+            })
             .collect();
         assert_eq!(out, vec![0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0]);
     }
@@ -198,13 +201,20 @@ mod tests {
         let tcp = Vector3::new(0.5, 0.0, 0.25);
         let f = f_int_at_point(&reading, &r, &origin, &tcp);
         assert!((f[2] + 10.0).abs() < 1e-12, "robot pushes the table down");
-        assert!(f.fixed_rows::<3>(3).norm() < 1e-12, "force through both points");
+        assert!(
+            f.fixed_rows::<3>(3).norm() < 1e-12,
+            "force through both points"
+        );
         // a lateral force at the tcp gives a moment about the sensor but none at the tcp
         let f_tool = Vector3::new(2.0, 0.0, 0.0);
         let m_origin = (tcp - origin).cross(&f_tool);
         let mut reading = Wrench::zeros();
-        reading.fixed_rows_mut::<3>(0).copy_from(&(r.transpose() * f_tool));
-        reading.fixed_rows_mut::<3>(3).copy_from(&(r.transpose() * m_origin));
+        reading
+            .fixed_rows_mut::<3>(0)
+            .copy_from(&(r.transpose() * f_tool));
+        reading
+            .fixed_rows_mut::<3>(3)
+            .copy_from(&(r.transpose() * m_origin));
         let f = f_int_at_point(&reading, &r, &origin, &tcp);
         assert!(f.fixed_rows::<3>(3).norm() < 1e-12);
         assert!((f[0] + 2.0).abs() < 1e-12);

@@ -214,7 +214,10 @@ impl Plant {
             if !tau_nm[i].is_finite() {
                 return Err(SimError::Diverged {
                     time_s: self.data.time(),
-                    reason: format!("controller commanded a non-finite torque on joint {}", i + 1),
+                    reason: format!(
+                        "controller commanded a non-finite torque on joint {}",
+                        i + 1
+                    ),
                 });
             }
         }
@@ -272,8 +275,8 @@ impl Plant {
             let (r1, r2) = (role[c.geom1.index()], role[c.geom2.index()]);
             let involves_tool = r1 == GeomRole::Tool || r2 == GeomRole::Tool;
             let robotish = |r: GeomRole| r == GeomRole::Tool || r == GeomRole::Robot;
-            let involves_dish = (r1 == GeomRole::Dish && robotish(r2))
-                || (r2 == GeomRole::Dish && robotish(r1));
+            let involves_dish =
+                (r1 == GeomRole::Dish && robotish(r2)) || (r2 == GeomRole::Dish && robotish(r1));
             if !involves_tool && !involves_dish {
                 continue;
             }
@@ -286,7 +289,11 @@ impl Plant {
                 f[0] * fr[2] + f[1] * fr[5] + f[2] * fr[8],
             );
             if involves_tool {
-                let f_on_tool = if r2 == GeomRole::Tool { f_on_2 } else { -f_on_2 };
+                let f_on_tool = if r2 == GeomRole::Tool {
+                    f_on_2
+                } else {
+                    -f_on_2
+                };
                 let p = Vector3::from(c.pos);
                 f_tool += f_on_tool;
                 m_tool += (p - origin).cross(&f_on_tool);
@@ -313,8 +320,12 @@ impl Plant {
         }
         let rt = r_sensor.transpose();
         let mut wrench_sensor = Wrench::zeros();
-        wrench_sensor.fixed_rows_mut::<3>(0).copy_from(&(rt * f_tool));
-        wrench_sensor.fixed_rows_mut::<3>(3).copy_from(&(rt * m_tool));
+        wrench_sensor
+            .fixed_rows_mut::<3>(0)
+            .copy_from(&(rt * f_tool));
+        wrench_sensor
+            .fixed_rows_mut::<3>(3)
+            .copy_from(&(rt * m_tool));
         ContactState {
             wrench_sensor,
             surface_normal_n: normal,

@@ -143,7 +143,9 @@ impl TableScene {
         let mut dish_qpos_adr = Vec::new();
         let mut dish_in_table = Vec::new();
         for b in model.bodies() {
-            let Some(name) = model.body_name(b) else { continue };
+            let Some(name) = model.body_name(b) else {
+                continue;
+            };
             if !name.starts_with("dish_") {
                 continue;
             }

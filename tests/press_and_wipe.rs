@@ -1,0 +1,66 @@
+//! The default scenario end to end: it runs without diverging, and while the
+//! tool presses the stiff table its steady normal force is the metrics
+//! oracle `K_d·k_e/(K_d + k_e)·(s − z_d)` within 5 %.
+
+use std::path::Path;
+
+use implab::scenario::Scenario;
+
+fn default_scenario() -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/press_and_wipe.toml");
+    Scenario::load(&path).unwrap()
+}
+
+#[test]
+fn press_hold_force_matches_the_impedance_oracle() {
+    let sc = default_scenario();
+    let result = implab::run::run(&sc).unwrap();
+    assert!(result.divergence.is_none(), "{:?}", result.divergence);
+
+    let r = &sc.raw;
+    let k_d = r.impedance.stiffness_n_m[2];
+    let k_e = r.table.stiffness_n_m;
+    let depth = r.trajectory.press_depth_m;
+    let oracle = k_d * k_e / (k_d + k_e) * depth;
+    // the last half of the press hold, before the wipe starts
+    let tr = &r.trajectory;
+    let hold_end = tr.approach_s + tr.descend_s + tr.press_s;
+    let window = (hold_end - 0.5 * tr.press_s)..hold_end;
+    let forces: Vec<f64> = result
+        .trace
+        .t_s
+        .iter()
+        .zip(&result.trace.contact_normal_n)
+        .filter(|(t, _)| window.contains(*t))
+        .map(|(_, f)| *f)
+        .collect();
+    assert!(forces.len() > 100);
+    assert!(
+        forces.iter().all(|&f| f > 0.5),
+        "contact held through the press window"
+    );
+    let mean = forces.iter().sum::<f64>() / forces.len() as f64;
+    assert!(
+        (mean - oracle).abs() < 0.05 * oracle,
+        "steady normal force {mean:.3} N, oracle {oracle:.3} N"
+    );
+    // the sensor saw what the contacts did: controller-side F_int,z against truth
+    let last = result.trace.len() / 2;
+    let (meas, truth) = (result.trace.f_int_meas[last], result.trace.f_int_true[last]);
+    let (fm, ft) = (meas.fixed_rows::<3>(0), truth.fixed_rows::<3>(0));
+    assert!((fm - ft).norm() < 1e-4 * (1.0 + ft.norm()), "{fm} vs {ft}");
+}
+
+#[test]
+fn every_scenario_file_parses() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut n = 0;
+    for f in std::fs::read_dir(dir).unwrap() {
+        let f = f.unwrap().path();
+        if f.extension().is_some_and(|e| e == "toml") {
+            Scenario::load(&f).unwrap_or_else(|e| panic!("{e}"));
+            n += 1;
+        }
+    }
+    assert!(n >= 1);
+}
