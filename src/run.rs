@@ -16,7 +16,8 @@ use implab_control::{
 };
 use implab_mujoco::Model;
 use implab_sim::{
-    f_int_at_point, Aft200Config, Plant, SceneSpec, SimError, TablePose, TableScene, NJ,
+    f_int_at_point, Aft200Config, Plant, SceneSpec, SimError, SurfaceParams, TablePose, TableScene,
+    NJ,
 };
 use nalgebra::{Isometry3, SVector, Vector3, Vector6};
 
@@ -67,8 +68,12 @@ impl World {
                 position_m: Vector3::from(t.position_m),
                 rpy_rad: Vector3::from(t.rpy_rad),
             },
-            surface_stiffness_n_m: t.stiffness_n_m,
-            surface_damping_n_s_m: t.damping_n_s_m,
+            surface: SurfaceParams {
+                stiffness_n_m: t.stiffness_n_m,
+                damping_n_s_m: t.damping_n_s_m,
+                friction: t.friction,
+                slip_speed_m_s: t.slip_speed_m_s,
+            },
         };
         let mut model = base;
         model.set_timestep(sc.raw.sim.timestep_s);

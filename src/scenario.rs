@@ -88,6 +88,20 @@ pub struct TableSection {
     pub stiffness_n_m: f64,
     /// Normal damping of the surface, N·s/m.
     pub damping_n_s_m: f64,
+    /// Coulomb friction coefficient between the tool pad and the surface.
+    #[serde(default = "default_friction")]
+    pub friction: f64,
+    /// Slip speed of the friction regularisation, m/s (viscous below it).
+    #[serde(default = "default_slip_speed")]
+    pub slip_speed_m_s: f64,
+}
+
+fn default_friction() -> f64 {
+    0.3
+}
+
+fn default_slip_speed() -> f64 {
+    1e-3
 }
 
 /// `[plan]`: the table pose the trajectory is planned on.
@@ -276,6 +290,8 @@ fn validate(r: &RawScenario) -> Result<(), Invalid> {
     finite("table.rpy_rad", &r.table.rpy_rad)?;
     positive("table.stiffness_n_m", r.table.stiffness_n_m)?;
     non_negative("table.damping_n_s_m", r.table.damping_n_s_m)?;
+    non_negative("table.friction", r.table.friction)?;
+    positive("table.slip_speed_m_s", r.table.slip_speed_m_s)?;
     if let Some(p) = &r.plan.table_position_m {
         finite("plan.table_position_m", p)?;
     }
@@ -371,7 +387,7 @@ mod tests {
 
     #[test]
     fn bad_value_names_its_line() {
-        let text = GOOD.replace("stiffness_n_m = 1.0e6", "stiffness_n_m = -5.0");
+        let text = GOOD.replace("stiffness_n_m = 1.0e5", "stiffness_n_m = -5.0");
         let err = parse(&text).unwrap_err();
         let line = text.lines().position(|l| l.contains("-5.0")).unwrap() + 1;
         assert_eq!(err.line, Some(line), "{err}");

@@ -47,7 +47,7 @@
                       <site name="ft_sensor" pos="0 0 0" size="0.006" rgba="1 0 0 1" group="3"/>
                       <geom name="aft200_tool_side" type="cylinder" pos="0 0 -0.005375" size="0.04 0.005375" contype="2" conaffinity="0" rgba="0.22 0.22 0.24 1"/>
                       <geom name="tool_adapter" type="cylinder" pos="0 0 0.02" size="0.03 0.02" contype="2" conaffinity="0" rgba="0.77 0.78 0.80 1"/>
-                      <geom name="tool_pad" type="box" pos="0 0 0.045" size="0.03 0.03 0.005" contype="6" conaffinity="4" friction="0.3 0.005 0.0001" solref="0.002 1" solimp="0.99 0.99 0.001" rgba="0.15 0.45 0.85 1"/>
+                      <geom name="tool_pad" type="box" pos="0 0 0.045" size="0.03 0.03 0.005" contype="2" conaffinity="0" rgba="0.15 0.45 0.85 1"/>
                       <site name="tcp" pos="0 0 0.05" size="0.005" rgba="0 1 0 1" group="3"/>
                     </body>
                   </body>

@@ -35,12 +35,9 @@
       <geom name="table_leg_2" type="box" pos="0.45 -0.35 -0.445" size="0.025 0.025 0.405" contype="0" conaffinity="0" group="1" rgba="0.35 0.27 0.20 1"/>
       <geom name="table_leg_3" type="box" pos="-0.45 0.35 -0.445" size="0.025 0.025 0.405" contype="0" conaffinity="0" group="1" rgba="0.35 0.27 0.20 1"/>
       <geom name="table_leg_4" type="box" pos="-0.45 -0.35 -0.445" size="0.025 0.025 0.405" contype="0" conaffinity="0" group="1" rgba="0.35 0.27 0.20 1"/>
-      <!-- compliant wiping plate: contacts only the tool pad (bit 4); stiffness of the slide spring = surface stiffness [N/m] -->
-      <body name="table_surface" pos="0 0 0">
-        <joint name="table_surface_z" type="slide" axis="0 0 1" stiffness="1e6" damping="200" springref="0" armature="0"/>
-        <inertial pos="0 0 -0.004" mass="0.2" diaginertia="0.010667733333333334 0.016667733333333334 0.027333333333333338"/>
-        <geom name="table_surface" type="box" pos="0 0 -0.004" size="0.5 0.4 0.004" contype="4" conaffinity="4" friction="0.3 0.005 0.0001" solref="0.002 1" solimp="0.99 0.99 0.001" rgba="0.62 0.50 0.38 1"/>
-      </body>
+      <!-- The surface the tool presses is not a MuJoCo contact: implab applies a spring-damper
+           in N/m and N·s/m (with friction) to the tool pad at this body's top face z = 0
+           (crates/sim/src/surface.rs). The pad does not collide with table_top (contype bits). -->
     </body>
 
     <!-- dinnerware (free bodies resting on the rigid table top, bit 1; the pad and robot can push them, bit 2) -->
@@ -59,7 +56,7 @@
   </worldbody>
 
   <keyframe>
-    <!-- qpos: joint_1..joint_6, table_surface_z, dish_plate (7), dish_bowl (7), dish_cup (7) -->
-    <key name="home" qpos="-0.046016238133 0.398170644079 1.599612205003 0 1.143809804508 -0.046016238133 0 0.9 0.22 0.11 1 0 0 0 0.55 0.25 0.13 1 0 0 0 1 -0.25 0.15 1 0 0 0"/>
+    <!-- qpos: joint_1..joint_6, dish_plate (7), dish_bowl (7), dish_cup (7) -->
+    <key name="home" qpos="-0.046016238133 0.398170644079 1.599612205003 0 1.143809804508 -0.046016238133 0.9 0.22 0.11 1 0 0 0 0.55 0.25 0.13 1 0 0 0 1 -0.25 0.15 1 0 0 0"/>
   </keyframe>
 </mujoco>

@@ -222,18 +222,68 @@ impl Data {
         v[9 * b.0..9 * b.0 + 9].try_into().expect("9 values")
     }
 
+    /// Position of a geom in the world frame, m.
+    #[must_use]
+    pub fn geom_xpos(&self, g: GeomId) -> [f64; 3] {
+        let v = self.reals(self.raw().geom_xpos, 3 * self.model.ngeom());
+        [v[3 * g.0], v[3 * g.0 + 1], v[3 * g.0 + 2]]
+    }
+    /// Orientation of a geom in the world frame, row-major 3×3 rotation.
+    #[must_use]
+    pub fn geom_xmat(&self, g: GeomId) -> [f64; 9] {
+        let v = self.reals(self.raw().geom_xmat, 9 * self.model.ngeom());
+        v[9 * g.0..9 * g.0 + 9].try_into().expect("9 values")
+    }
+
+    /// Adds a force (N) and torque (N·m), both in the world frame, applied at
+    /// a world point (m) of a body, to `qfrc_applied` (`mj_applyFT`). Call
+    /// after kinematics and `mj_comPos` of the current state.
+    pub fn apply_force_at_point(
+        &mut self,
+        force: [f64; 3],
+        torque: [f64; 3],
+        point: [f64; 3],
+        body: BodyId,
+    ) {
+        let target = self.raw().qfrc_applied;
+        // SAFETY: the three inputs hold 3 values each, the body id is valid and
+        // qfrc_applied (nv values) belongs to this state.
+        unsafe {
+            sys::mj_applyFT(
+                self.m(),
+                self.ptr.as_ptr(),
+                force.as_ptr(),
+                torque.as_ptr(),
+                point.as_ptr(),
+                body.0 as i32,
+                target,
+            )
+        }
+    }
+
     /// Linear and angular velocity of a site, world frame (`mj_objectVelocity`):
     /// `[ω (rad/s); v (m/s)]` as MuJoCo orders it.
     #[must_use]
     pub fn site_velocity(&self, s: SiteId) -> [f64; 6] {
+        self.object_velocity(sys::mjtObj_::mjOBJ_SITE, s.0)
+    }
+
+    /// Linear and angular velocity of a geom's frame origin, world frame
+    /// (`mj_objectVelocity`): `[ω (rad/s); v (m/s)]` as MuJoCo orders it.
+    #[must_use]
+    pub fn geom_velocity(&self, g: GeomId) -> [f64; 6] {
+        self.object_velocity(sys::mjtObj_::mjOBJ_GEOM, g.0)
+    }
+
+    fn object_velocity(&self, obj: sys::mjtObj, id: usize) -> [f64; 6] {
         let mut res = [0.0; 6];
-        // SAFETY: the site id is valid for this model; res holds 6 values.
+        // SAFETY: the id is valid for this model and kind; res holds 6 values.
         unsafe {
             sys::mj_objectVelocity(
                 self.m(),
                 self.ptr.as_ptr(),
-                sys::mjtObj_::mjOBJ_SITE as i32,
-                s.0 as i32,
+                obj as i32,
+                id as i32,
                 res.as_mut_ptr(),
                 0,
             )

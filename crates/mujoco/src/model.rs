@@ -416,6 +416,11 @@ impl Model {
         }
     }
 
+    /// Size parameters of a geom (meaning per geom type, e.g. box half-sizes), m.
+    #[must_use]
+    pub fn geom_size(&self, g: GeomId) -> [f64; 3] {
+        vec3(self.reals(self.raw().geom_size, 3 * self.ngeom()), g.0)
+    }
     /// Joint spring stiffness (N/m or N·m/rad) of every joint.
     #[must_use]
     pub fn jnt_stiffness(&self) -> &[f64] {

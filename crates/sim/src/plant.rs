@@ -3,14 +3,16 @@
 //!
 //! One control tick:
 //! 1. [`Plant::observe`] runs `mj_step1` (state at time t: kinematics,
-//!    collision) and returns what the real robot offers: joint positions and
-//!    velocities (encoders) and the AFT200 reading. The reading is made from
-//!    the contact forces MuJoCo's solver computed in the last physics step of
-//!    the previous period.
+//!    collision), evaluates the table surface force on the pad
+//!    ([`crate::surface`]) and returns what the real robot offers: joint
+//!    positions and velocities (encoders) and the AFT200 reading. The reading
+//!    holds the surface force at time t and the MuJoCo contact forces (the
+//!    tool against dinnerware) of the last physics step.
 //! 2. The controller computes torques from that observation alone.
 //! 3. [`Plant::actuate`] writes the torques (clamped to the actuator limits),
-//!    finishes the step with `mj_step2`, runs the remaining physics steps of
-//!    the period with the same torques, and evaluates the new contact forces.
+//!    finishes the step with `mj_step2`, and runs the remaining physics steps
+//!    of the period with the same torques (the surface force is re-evaluated
+//!    before every physics step).
 //!
 //! [`Plant::truth`] gives the ground truth of the current tick (tool pose and
 //! velocity, true wrench, contact and dinnerware figures) for metrics and
@@ -23,6 +25,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use crate::ft::{Aft200, Aft200Config, FtReading, Wrench};
 use crate::scene::{GeomRole, SceneSpec, TableScene, NJ};
+use crate::surface::Surface;
 use crate::SimError;
 
 /// What the controller may see at one tick.
@@ -44,7 +47,7 @@ pub struct ContactState {
     /// True wrench on the tool by everything beyond the sensor, about the
     /// sensing origin, sensor frame, N and N·m.
     pub wrench_sensor: Wrench,
-    /// Total normal force between the tool and the table surface, N (≥ 0).
+    /// Total normal force of the table surface on the tool pad, N (≥ 0).
     pub surface_normal_n: f64,
     /// Largest magnitude of the summed contact force between the robot/tool and
     /// one dinnerware body, N.
@@ -66,7 +69,7 @@ pub struct Truth {
     pub tcp_vel_m_s: Vector3<f64>,
     /// Tool point angular velocity, world frame, rad/s.
     pub tcp_omega_rad_s: Vector3<f64>,
-    /// Contact figures from the last physics step.
+    /// Contact figures of the current state.
     pub contact: ContactState,
     /// Largest displacement of a dinnerware body from its initial position, m.
     pub dish_disp_m: f64,
@@ -79,6 +82,8 @@ pub struct Plant {
     spec: SceneSpec,
     substeps: usize,
     sensor: Aft200,
+    surface: Surface,
+    mj_contacts: ToolContacts,
     contact: ContactState,
     dish_start: Vec<Vector3<f64>>,
     ctrl_range: [(f64, f64); NJ],
@@ -102,6 +107,7 @@ impl Plant {
     ) -> Result<Self, SimError> {
         let substeps = substeps(control_period_s, model.timestep())?;
         let ctrl_range = scene.actuators.map(|a| model.actuator_ctrlrange(a));
+        let surface = scene.surface(&spec);
         let data = Data::new(model)?;
         let mut plant = Plant {
             data,
@@ -109,6 +115,8 @@ impl Plant {
             spec,
             substeps,
             sensor: Aft200::new(sensor),
+            surface,
+            mj_contacts: ToolContacts::default(),
             contact: ContactState::default(),
             dish_start: Vec::new(),
             ctrl_range,
@@ -140,7 +148,7 @@ impl Plant {
     pub fn reset(&mut self) {
         self.scene.reset(&mut self.data, &self.spec);
         self.sensor.reset();
-        self.contact = self.contact_state();
+        self.refresh_contacts();
         self.dish_start = self
             .scene
             .dishes
@@ -159,13 +167,22 @@ impl Plant {
             self.data.qvel_mut()[self.scene.dof_adr[i]] = qd_rad_s[i];
         }
         self.data.forward();
-        self.contact = self.contact_state();
+        self.refresh_contacts();
+    }
+
+    /// Contact figures of a state fresh from a forward pass.
+    fn refresh_contacts(&mut self) {
+        self.mj_contacts = self.mujoco_contacts();
+        let surface = self.apply_surface();
+        self.contact = self.contact_state(&surface);
     }
 
     /// Starts a control tick: state at the current time, and the observation
     /// the controller may use.
     pub fn observe(&mut self) -> Observation {
         self.data.step1();
+        let surface = self.apply_surface();
+        self.contact = self.contact_state(&surface);
         let (qpos, qvel) = (self.data.qpos(), self.data.qvel());
         let q_rad = self.scene.qpos_adr.map(|a| qpos[a]);
         let qd_rad_s = self.scene.dof_adr.map(|a| qvel[a]);
@@ -227,10 +244,12 @@ impl Plant {
         }
         self.data.step2();
         for _ in 1..self.substeps {
-            self.data.step();
+            self.data.step1();
+            self.apply_surface();
+            self.data.step2();
         }
         self.check()?;
-        self.contact = self.contact_state();
+        self.mj_contacts = self.mujoco_contacts();
         Ok(applied)
     }
 
@@ -261,15 +280,41 @@ impl Plant {
         Ok(())
     }
 
-    /// Contact figures from the forces of the last physics step.
-    fn contact_state(&self) -> ContactState {
+    /// Evaluates the surface force on the four corners of the pad's contact
+    /// face (its +z face, away from the flange) for the current state
+    /// (after kinematics and velocities) and writes it to `qfrc_applied`.
+    fn apply_surface(&mut self) -> ToolContacts {
+        let pad = self.scene.pad;
+        let body = self.data.model().geom_body(pad);
+        let size = self.data.model().geom_size(pad);
+        let centre = Vector3::from(self.data.geom_xpos(pad));
+        let r = rot(self.data.geom_xmat(pad));
+        let vel = self.data.geom_velocity(pad);
+        let omega = Vector3::new(vel[0], vel[1], vel[2]);
+        let v_centre = Vector3::new(vel[3], vel[4], vel[5]);
+        self.data.qfrc_applied_mut().fill(0.0);
+        let mut out = ToolContacts::default();
+        for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+            let arm = r * Vector3::new(sx * size[0], sy * size[1], size[2]);
+            let p = centre + arm;
+            let v = v_centre + omega.cross(&arm);
+            if let Some(f) = self.surface.point_force(&p, &v, 0.25) {
+                self.data
+                    .apply_force_at_point(f.force_n.into(), [0.0; 3], p.into(), body);
+                out.force += f.force_n;
+                out.moment_about_world_origin += p.cross(&f.force_n);
+                out.surface_normal_n += f.normal_n;
+            }
+        }
+        out
+    }
+
+    /// Forces of MuJoCo's own contacts on the tool and on the dinnerware, from
+    /// the last physics step (contact list and solver forces agree then).
+    fn mujoco_contacts(&self) -> ToolContacts {
         let d = &self.data;
-        let r_sensor = rot(d.site_xmat(self.scene.ft_site)).into_inner();
-        let origin = Vector3::from(d.site_xpos(self.scene.ft_site));
-        let mut f_tool = Vector3::zeros();
-        let mut m_tool = Vector3::zeros();
-        let mut normal = 0.0;
-        let mut dish = vec![Vector3::zeros(); self.scene.dishes.len()];
+        let mut out = ToolContacts::default();
+        let mut dish = [Vector3::zeros(); MAX_DISHES];
         let role = &self.scene.geom_role;
         for c in d.contacts() {
             let (r1, r2) = (role[c.geom1.index()], role[c.geom2.index()]);
@@ -294,12 +339,8 @@ impl Plant {
                 } else {
                     -f_on_2
                 };
-                let p = Vector3::from(c.pos);
-                f_tool += f_on_tool;
-                m_tool += (p - origin).cross(&f_on_tool);
-                if r1 == GeomRole::Surface || r2 == GeomRole::Surface {
-                    normal += f[0];
-                }
+                out.force += f_on_tool;
+                out.moment_about_world_origin += Vector3::from(c.pos).cross(&f_on_tool);
             }
             if involves_dish {
                 let (dish_geom, f_on_dish) = if r2 == GeomRole::Dish {
@@ -314,26 +355,55 @@ impl Plant {
                     .iter()
                     .position(|&db| d.model().body_in_subtree(b, db))
                 {
-                    dish[k] += f_on_dish;
+                    dish[k.min(MAX_DISHES - 1)] += f_on_dish;
                 }
             }
         }
+        out.dish_force_n = dish.iter().map(|f| f.norm()).fold(0.0, f64::max);
+        out
+    }
+
+    /// The sensor-frame wrench and contact figures from the surface part (now)
+    /// and the MuJoCo part (last physics step).
+    fn contact_state(&self, surface: &ToolContacts) -> ContactState {
+        let d = &self.data;
+        let r_sensor = rot(d.site_xmat(self.scene.ft_site)).into_inner();
+        let origin = Vector3::from(d.site_xpos(self.scene.ft_site));
+        let f = surface.force + self.mj_contacts.force;
+        let m_world =
+            surface.moment_about_world_origin + self.mj_contacts.moment_about_world_origin;
+        let m_origin = m_world - origin.cross(&f);
         let rt = r_sensor.transpose();
         let mut wrench_sensor = Wrench::zeros();
-        wrench_sensor
-            .fixed_rows_mut::<3>(0)
-            .copy_from(&(rt * f_tool));
+        wrench_sensor.fixed_rows_mut::<3>(0).copy_from(&(rt * f));
         wrench_sensor
             .fixed_rows_mut::<3>(3)
-            .copy_from(&(rt * m_tool));
+            .copy_from(&(rt * m_origin));
         ContactState {
             wrench_sensor,
-            surface_normal_n: normal,
-            dish_force_n: dish.iter().map(|f| f.norm()).fold(0.0, f64::max),
+            surface_normal_n: surface.surface_normal_n,
+            dish_force_n: self.mj_contacts.dish_force_n,
             r_sensor,
             sensor_origin_m: origin,
         }
     }
+}
+
+/// Most dinnerware bodies a scene may hold (a fixed bound keeps the per-step
+/// contact pass allocation-free).
+const MAX_DISHES: usize = 16;
+
+/// Forces on the tool from one source, world frame.
+#[derive(Debug, Clone, Copy, Default)]
+struct ToolContacts {
+    /// Total force on the tool, N.
+    force: Vector3<f64>,
+    /// Total moment on the tool about the world origin, N·m.
+    moment_about_world_origin: Vector3<f64>,
+    /// Normal force of the table surface, N.
+    surface_normal_n: f64,
+    /// Largest summed force between the robot/tool and one dish, N.
+    dish_force_n: f64,
 }
 
 /// Physics steps per control period.

@@ -2,15 +2,14 @@
 //! stiffness applied to a model copy, the dinnerware placed on the table.
 //!
 //! The table body's frame is the table surface frame: origin at the centre of
-//! the top face, z along the surface normal. The tool presses a thin plate
-//! (`table_surface`) on a slide joint along that normal, whose spring and
-//! damper give the environment a normal stiffness in N/m and damping in
-//! N·s/m; the pad–plate contact itself is made near-rigid, so the realised
-//! stiffness is the joint's (see the scene README).
+//! the top face, z along the surface normal. The tool pad presses that face
+//! through the compliant surface law of [`crate::surface`] (N/m, N·s/m); the
+//! dinnerware rests on the rigid top through MuJoCo's own contacts.
 
 use implab_mujoco::{ActuatorId, BodyId, Data, GeomId, JointId, KeyId, Model, SiteId};
 use nalgebra::{Isometry3, Quaternion, Rotation3, Translation3, UnitQuaternion, Vector3};
 
+use crate::surface::{Surface, SurfaceParams};
 use crate::SimError;
 
 /// Number of robot joints.
@@ -52,10 +51,8 @@ impl TablePose {
 pub struct SceneSpec {
     /// True pose of the table surface.
     pub table: TablePose,
-    /// Normal stiffness of the table surface, N/m.
-    pub surface_stiffness_n_m: f64,
-    /// Normal damping of the table surface, N·s/m.
-    pub surface_damping_n_s_m: f64,
+    /// Mechanics of the surface the tool presses.
+    pub surface: SurfaceParams,
 }
 
 /// Ids of the scene's named objects, and the dinnerware layout relative to the table.
@@ -79,12 +76,10 @@ pub struct TableScene {
     pub ft_site: SiteId,
     /// The table body (its frame is the surface frame).
     pub table: BodyId,
-    /// The compliant surface plate's slide joint.
-    pub surface_joint: JointId,
-    /// The compliant surface plate's body.
-    pub surface_body: BodyId,
-    /// The plate's contact geom.
-    pub surface_geom: GeomId,
+    /// Half extents of the table top along the surface x and y axes, m.
+    pub table_half_extent_m: [f64; 2],
+    /// The tool's contact pad (a box), on which the surface acts.
+    pub pad: GeomId,
     /// Dinnerware bodies (names starting with `dish_`).
     pub dishes: Vec<BodyId>,
     /// Free-joint `qpos` address of each dish.
@@ -130,8 +125,9 @@ impl TableScene {
         let base = model.body("base_link")?;
         let tool = model.body("wiper")?;
         let table = model.body("table")?;
-        let surface_body = model.body("table_surface")?;
-        let surface_geom = model.geom("table_surface")?;
+        let pad = model.geom("tool_pad")?;
+        let top = model.geom("table_top")?;
+        let top_size = model.geom_size(top);
         let home = model.key("home")?;
 
         let table0 = Isometry3::from_parts(
@@ -165,9 +161,7 @@ impl TableScene {
             .geoms()
             .map(|g| {
                 let b = model.geom_body(g);
-                if g == surface_geom {
-                    GeomRole::Surface
-                } else if model.body_in_subtree(b, tool) {
+                if model.body_in_subtree(b, tool) {
                     GeomRole::Tool
                 } else if model.body_in_subtree(b, base) {
                     GeomRole::Robot
@@ -178,7 +172,6 @@ impl TableScene {
                 }
             })
             .collect();
-        let surface_joint = model.joint("table_surface_z")?;
         Ok(TableScene {
             qpos_adr: joints.map(|j| model.jnt_qposadr(j)),
             dof_adr: joints.map(|j| model.jnt_dofadr(j)),
@@ -189,9 +182,8 @@ impl TableScene {
             tcp: model.site("tcp")?,
             ft_site: model.site("ft_sensor")?,
             table,
-            surface_joint,
-            surface_body,
-            surface_geom,
+            table_half_extent_m: [top_size[0], top_size[1]],
+            pad,
             dishes,
             dish_qpos_adr,
             dish_in_table,
@@ -200,28 +192,40 @@ impl TableScene {
         })
     }
 
-    /// Writes the table pose and the surface mechanics into a model copy.
-    /// The plate's spring rest position is offset so that, under its own
-    /// weight, it rests exactly at the surface (no sag at low stiffness).
+    /// Writes the table pose into a model copy and checks the surface mechanics.
     ///
     /// # Errors
-    /// [`SimError::Scene`] for a non-positive stiffness or negative damping.
+    /// [`SimError::Scene`] for a non-positive stiffness, a negative damping or
+    /// friction, or a non-positive slip speed.
     pub fn apply(&self, model: &mut Model, spec: &SceneSpec) -> Result<(), SimError> {
-        if !(spec.surface_stiffness_n_m.is_finite() && spec.surface_stiffness_n_m > 0.0) {
-            return Err(SimError::Scene {
-                message: format!(
-                    "table surface stiffness must be positive, got {} N/m",
-                    spec.surface_stiffness_n_m
-                ),
-            });
-        }
-        if !(spec.surface_damping_n_s_m.is_finite() && spec.surface_damping_n_s_m >= 0.0) {
-            return Err(SimError::Scene {
-                message: format!(
-                    "table surface damping must be non-negative, got {} N·s/m",
-                    spec.surface_damping_n_s_m
-                ),
-            });
+        let p = &spec.surface;
+        for (ok, what, v) in [
+            (
+                p.stiffness_n_m > 0.0,
+                "stiffness (N/m) must be positive",
+                p.stiffness_n_m,
+            ),
+            (
+                p.damping_n_s_m >= 0.0,
+                "damping (N·s/m) must be ≥ 0",
+                p.damping_n_s_m,
+            ),
+            (
+                p.friction >= 0.0,
+                "friction coefficient must be ≥ 0",
+                p.friction,
+            ),
+            (
+                p.slip_speed_m_s > 0.0,
+                "slip speed (m/s) must be positive",
+                p.slip_speed_m_s,
+            ),
+        ] {
+            if !(ok && v.is_finite()) {
+                return Err(SimError::Scene {
+                    message: format!("table surface {what}, got {v}"),
+                });
+            }
         }
         let q = spec.table.isometry().rotation;
         model.set_body_pose(
@@ -229,15 +233,17 @@ impl TableScene {
             spec.table.position_m.into(),
             [q.w, q.i, q.j, q.k],
         );
-        model.jnt_stiffness_mut()[self.surface_joint.index()] = spec.surface_stiffness_n_m;
-        let dof = model.jnt_dofadr(self.surface_joint);
-        model.dof_damping_mut()[dof] = spec.surface_damping_n_s_m;
-        let g = Vector3::from(model.gravity());
-        let normal = spec.table.rotation() * Vector3::z();
-        let weight_along_axis = model.body_subtreemass(self.surface_body) * g.dot(&normal);
-        let adr = model.jnt_qposadr(self.surface_joint);
-        model.qpos_spring_mut()[adr] = -weight_along_axis / spec.surface_stiffness_n_m;
         Ok(())
+    }
+
+    /// The compliant surface of a scene spec.
+    #[must_use]
+    pub fn surface(&self, spec: &SceneSpec) -> Surface {
+        Surface {
+            frame: spec.table.isometry(),
+            half_extent_m: self.table_half_extent_m,
+            params: spec.surface,
+        }
     }
 
     /// Resets a state to the home keyframe with the dinnerware placed on the
