@@ -235,30 +235,11 @@ impl Data {
         v[9 * g.0..9 * g.0 + 9].try_into().expect("9 values")
     }
 
-    /// Adds a force (N) and torque (N·m), both in the world frame, applied at
-    /// a world point (m) of a body, to `qfrc_applied` (`mj_applyFT`). Call
-    /// after kinematics and `mj_comPos` of the current state.
-    pub fn apply_force_at_point(
-        &mut self,
-        force: [f64; 3],
-        torque: [f64; 3],
-        point: [f64; 3],
-        body: BodyId,
-    ) {
-        let target = self.raw().qfrc_applied;
-        // SAFETY: the three inputs hold 3 values each, the body id is valid and
-        // qfrc_applied (nv values) belongs to this state.
-        unsafe {
-            sys::mj_applyFT(
-                self.m(),
-                self.ptr.as_ptr(),
-                force.as_ptr(),
-                torque.as_ptr(),
-                point.as_ptr(),
-                body.0 as i32,
-                target,
-            )
-        }
+    /// Centre of mass of a body in the world frame, m.
+    #[must_use]
+    pub fn xipos(&self, b: BodyId) -> [f64; 3] {
+        let v = self.reals(self.raw().xipos, 3 * self.model.nbody());
+        [v[3 * b.0], v[3 * b.0 + 1], v[3 * b.0 + 2]]
     }
 
     /// Linear and angular velocity of a site, world frame (`mj_objectVelocity`):

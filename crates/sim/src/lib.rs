@@ -13,7 +13,7 @@ pub mod scene;
 pub mod surface;
 
 pub use ft::{f_int_at_point, Aft200, Aft200Config, FtReading, Wrench};
-pub use plant::{substeps, ContactState, Observation, Plant, Truth};
+pub use plant::{substeps, ContactState, Observation, Plant, Truth, WrenchSource};
 pub use scene::{GeomRole, SceneSpec, TablePose, TableScene, JOINT_NAMES, NJ};
 pub use surface::{PointForce, Surface, SurfaceParams};
 

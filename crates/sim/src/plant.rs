@@ -28,6 +28,20 @@ use crate::scene::{GeomRole, SceneSpec, TableScene, NJ};
 use crate::surface::Surface;
 use crate::SimError;
 
+/// What the sensor's true wrench contains.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WrenchSource {
+    /// Only the contact forces on the tool beyond the sensor (an ideal,
+    /// gravity-free tool; `F_int` needs no compensation).
+    #[default]
+    Contacts,
+    /// What a real AFT200 measures: the internal wrench between the sensor's
+    /// two halves, so the reading also holds the gravity and inertial load of
+    /// the tool beyond the sensor (from MuJoCo's `force`/`torque` sensors on
+    /// the sensing site, negated into implab's convention).
+    Physical,
+}
+
 /// What the controller may see at one tick.
 #[derive(Debug, Clone, Copy)]
 pub struct Observation {
@@ -45,8 +59,11 @@ pub struct Observation {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ContactState {
     /// True wrench on the tool by everything beyond the sensor, about the
-    /// sensing origin, sensor frame, N and N·m.
+    /// sensing origin, sensor frame, N and N·m (contact forces only).
     pub wrench_sensor: Wrench,
+    /// What a real sensor sees: `wrench_sensor` plus the tool's own gravity
+    /// and inertial load, sensor frame, N and N·m (from the last physics step).
+    pub wrench_physical: Wrench,
     /// Total normal force of the table surface on the tool pad, N (≥ 0).
     pub surface_normal_n: f64,
     /// Largest magnitude of the summed contact force between the robot/tool and
@@ -82,6 +99,7 @@ pub struct Plant {
     spec: SceneSpec,
     substeps: usize,
     sensor: Aft200,
+    source: WrenchSource,
     surface: Surface,
     mj_contacts: ToolContacts,
     contact: ContactState,
@@ -115,6 +133,7 @@ impl Plant {
             spec,
             substeps,
             sensor: Aft200::new(sensor),
+            source: WrenchSource::default(),
             surface,
             mj_contacts: ToolContacts::default(),
             contact: ContactState::default(),
@@ -124,6 +143,11 @@ impl Plant {
         };
         plant.reset();
         Ok(plant)
+    }
+
+    /// Chooses what the sensor measures (default: contacts only).
+    pub fn set_wrench_source(&mut self, source: WrenchSource) {
+        self.source = source;
     }
 
     /// Physics steps per control period.
@@ -187,7 +211,11 @@ impl Plant {
         let q_rad = self.scene.qpos_adr.map(|a| qpos[a]);
         let qd_rad_s = self.scene.dof_adr.map(|a| qvel[a]);
         let t_s = self.data.time();
-        let ft = self.sensor.measure(t_s, &self.contact.wrench_sensor);
+        let true_wrench = match self.source {
+            WrenchSource::Contacts => self.contact.wrench_sensor,
+            WrenchSource::Physical => self.contact.wrench_physical,
+        };
+        let ft = self.sensor.measure(t_s, &true_wrench);
         Observation {
             t_s,
             q_rad,
@@ -282,7 +310,9 @@ impl Plant {
 
     /// Evaluates the surface force on the four corners of the pad's contact
     /// face (its +z face, away from the flange) for the current state
-    /// (after kinematics and velocities) and writes it to `qfrc_applied`.
+    /// (after kinematics and velocities) and applies it to the pad's body
+    /// through `xfrc_applied` (force and moment about the body's centre of
+    /// mass), where MuJoCo's own force/torque sensors see it too.
     fn apply_surface(&mut self) -> ToolContacts {
         let pad = self.scene.pad;
         let body = self.data.model().geom_body(pad);
@@ -292,20 +322,23 @@ impl Plant {
         let vel = self.data.geom_velocity(pad);
         let omega = Vector3::new(vel[0], vel[1], vel[2]);
         let v_centre = Vector3::new(vel[3], vel[4], vel[5]);
-        self.data.qfrc_applied_mut().fill(0.0);
         let mut out = ToolContacts::default();
         for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
             let arm = r * Vector3::new(sx * size[0], sy * size[1], size[2]);
             let p = centre + arm;
             let v = v_centre + omega.cross(&arm);
             if let Some(f) = self.surface.point_force(&p, &v, 0.25) {
-                self.data
-                    .apply_force_at_point(f.force_n.into(), [0.0; 3], p.into(), body);
                 out.force += f.force_n;
                 out.moment_about_world_origin += p.cross(&f.force_n);
                 out.surface_normal_n += f.normal_n;
             }
         }
+        let com = Vector3::from(self.data.xipos(body));
+        let moment_about_com = out.moment_about_world_origin - com.cross(&out.force);
+        let b = body.index();
+        let xfrc = &mut self.data.xfrc_applied_mut()[6 * b..6 * b + 6];
+        xfrc[..3].copy_from_slice(out.force.as_slice());
+        xfrc[3..].copy_from_slice(moment_about_com.as_slice());
         out
     }
 
@@ -379,8 +412,16 @@ impl Plant {
         wrench_sensor
             .fixed_rows_mut::<3>(3)
             .copy_from(&(rt * m_origin));
+        let mut wrench_physical = Wrench::zeros();
+        for (k, v) in d.sensor(self.scene.ft_force).iter().enumerate() {
+            wrench_physical[k] = -v;
+        }
+        for (k, v) in d.sensor(self.scene.ft_torque).iter().enumerate() {
+            wrench_physical[3 + k] = -v;
+        }
         ContactState {
             wrench_sensor,
+            wrench_physical,
             surface_normal_n: surface.surface_normal_n,
             dish_force_n: self.mj_contacts.dish_force_n,
             r_sensor,

@@ -6,7 +6,7 @@
 //! through the compliant surface law of [`crate::surface`] (N/m, N·s/m); the
 //! dinnerware rests on the rigid top through MuJoCo's own contacts.
 
-use implab_mujoco::{ActuatorId, BodyId, Data, GeomId, JointId, KeyId, Model, SiteId};
+use implab_mujoco::{ActuatorId, BodyId, Data, GeomId, JointId, KeyId, Model, SensorId, SiteId};
 use nalgebra::{Isometry3, Quaternion, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use crate::surface::{Surface, SurfaceParams};
@@ -74,6 +74,11 @@ pub struct TableScene {
     pub tcp: SiteId,
     /// The sensing site (`ft_sensor`).
     pub ft_site: SiteId,
+    /// MuJoCo's force sensor at the sensing site (`ft_force`): the force the
+    /// robot side exerts on the tool side, site frame.
+    pub ft_force: SensorId,
+    /// MuJoCo's torque sensor at the sensing site (`ft_torque`), about the site.
+    pub ft_torque: SensorId,
     /// The table body (its frame is the surface frame).
     pub table: BodyId,
     /// Half extents of the table top along the surface x and y axes, m.
@@ -181,6 +186,8 @@ impl TableScene {
             tool,
             tcp: model.site("tcp")?,
             ft_site: model.site("ft_sensor")?,
+            ft_force: model.sensor("ft_force")?,
+            ft_torque: model.sensor("ft_torque")?,
             table,
             table_half_extent_m: [top_size[0], top_size[1]],
             pad,
