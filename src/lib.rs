@@ -7,10 +7,15 @@
 //! into the impedance-accuracy figures of the metrics contract; [`record`]
 //! and [`plot`] write CSV and PNG.
 
+pub mod bench;
+pub mod check;
 pub mod metrics;
 pub mod plot;
+pub mod plot_sweep;
 pub mod record;
 pub mod run;
 pub mod scenario;
+pub mod sweep;
 pub mod trace;
+pub mod trace_csv;
 pub mod trajectory;

@@ -1,10 +1,14 @@
 //! The `implab` command line.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
+use anyhow::{bail, Context};
 use clap::{Parser, Subcommand};
 use implab::scenario::Scenario;
+use implab::sweep::{self, Status, SweepOptions};
 
 /// Testbed for robot force and impedance control on MuJoCo 2.2.
 #[derive(Debug, Parser)]
@@ -24,19 +28,69 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Run a scenario's `[sweep]` on every core and write `summary.csv`.
+    Sweep {
+        /// The scenario file (TOML) with a `[sweep]` section.
+        scenario: PathBuf,
+        /// Output folder (default: the scenario's `output_dir`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: every core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Also write every run's trace, metrics and plots.
+        #[arg(long)]
+        trace: bool,
+        /// Run even if the sweep expands to more than its `max_runs`.
+        #[arg(long)]
+        yes: bool,
+        /// Keep the runs an interrupted sweep finished and run only the rest.
+        #[arg(long)]
+        resume: bool,
+    },
+    /// Re-draw the plots of a run folder or a sweep folder from its CSVs
+    /// (PNG and SVG), without re-running.
+    Plot {
+        /// A run's output folder (with `trace.csv`) or a sweep's (with `summary.csv`).
+        dir: PathBuf,
+    },
+    /// Measure the loop against bare `mj_step`, the controllers' tick times,
+    /// sweep scaling and sweep memory.
+    Bench {
+        /// The scenario to measure on.
+        #[arg(default_value = "scenarios/press_and_wipe.toml")]
+        scenario: PathBuf,
+        /// Skip the memory measurement (it runs sweeps of 100 and 1000 runs).
+        #[arg(long)]
+        no_memory: bool,
+    },
+    /// Run scenarios with an `[expect]` section and fail naming each figure
+    /// that misses its bound.
+    Check {
+        /// Scenario files or folders of them.
+        #[arg(required = true)]
+        paths: Vec<PathBuf>,
+    },
 }
 
-/// Exit code: the run diverged (its outputs are written and flag it).
-const EXIT_DIVERGED: u8 = 1;
+/// Exit code: a run diverged, or a checked figure regressed.
+const EXIT_FAILED: u8 = 1;
 /// Exit code: bad input (scenario, model, paths) or an I/O failure.
 const EXIT_ERROR: u8 = 2;
+/// Exit code: a sweep stopped by Ctrl-C (128 + SIGINT).
+const EXIT_INTERRUPTED: u8 = 130;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match run(cli) {
-        Ok(code) => code,
-        Err(e) => {
+    // a MuJoCo fatal error arrives as a panic (see implab_mujoco::handlers)
+    match std::panic::catch_unwind(|| run(cli)) {
+        Ok(Ok(code)) => code,
+        Ok(Err(e)) => {
             eprintln!("error: {e:#}");
+            ExitCode::from(EXIT_ERROR)
+        }
+        Err(_) => {
+            eprintln!("error: the run stopped on an internal error (message above)");
             ExitCode::from(EXIT_ERROR)
         }
     }
@@ -44,30 +98,213 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
-        Command::Run { scenario, out } => {
-            let sc = Scenario::load(&scenario)?;
-            let dir = out.unwrap_or_else(|| sc.raw.output_dir.clone());
-            eprintln!("implab: running {} ({})", sc.raw.name, scenario.display());
-            let result = implab::run::run(&sc)?;
-            implab::run::write_outputs(&sc, &result, &dir)?;
-            let ticks = result.trace.len();
+        Command::Run { scenario, out } => run_one(&scenario, out),
+        Command::Sweep {
+            scenario,
+            out,
+            jobs,
+            trace,
+            yes,
+            resume,
+        } => run_sweep(&scenario, out, jobs, trace, yes, resume),
+        Command::Check { paths } => check(&paths),
+        Command::Plot { dir } => {
+            let written = implab::plot_sweep::plot_dir(&dir)
+                .with_context(|| format!("plotting {}", dir.display()))?;
+            if written.is_empty() {
+                bail!("{} holds no trace.csv or summary.csv", dir.display());
+            }
             eprintln!(
-                "implab: {ticks} ticks ({:.2} s simulated) in {:.3} s wall; outputs in {}",
-                result.trace.t_s.last().copied().unwrap_or(0.0),
-                result.wall_s,
+                "implab: wrote {} plots under {}",
+                written.len(),
                 dir.display()
             );
-            for (name, value, note) in result.metrics.to_rows() {
-                match note {
-                    Some(n) => eprintln!("  {name:<20} {value:>12.6e}  ({n})"),
-                    None => eprintln!("  {name:<20} {value:>12.6e}"),
-                }
-            }
-            if let Some((t, why)) = &result.divergence {
-                eprintln!("implab: the run diverged at t = {t:.4} s: {why}");
-                return Ok(ExitCode::from(EXIT_DIVERGED));
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench {
+            scenario,
+            no_memory,
+        } => {
+            let exe = std::env::current_exe().context("locating the implab binary")?;
+            let rows = implab::bench::bench(&scenario, &exe, !no_memory)?;
+            println!("| measurement | value | target |\n|---|---|---|");
+            for r in rows {
+                println!("| {} | {} | {} |", r.what, r.value, r.target);
             }
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+fn run_one(scenario: &Path, out: Option<PathBuf>) -> anyhow::Result<ExitCode> {
+    let sc = Scenario::load(scenario)?;
+    let dir = out.unwrap_or_else(|| sc.raw.output_dir.clone());
+    eprintln!("implab: running {} ({})", sc.raw.name, scenario.display());
+    let result = implab::run::run(&sc)?;
+    implab::run::write_outputs(&sc, &result, &dir)?;
+    eprintln!(
+        "implab: {} ticks ({:.2} s simulated) in {:.3} s wall; outputs in {}",
+        result.trace.len(),
+        result.trace.t_s.last().copied().unwrap_or(0.0),
+        result.wall_s,
+        dir.display()
+    );
+    for (name, value, note) in result.metrics.to_rows() {
+        match note {
+            Some(n) => eprintln!("  {name:<20} {value:>12.6e}  ({n})"),
+            None => eprintln!("  {name:<20} {value:>12.6e}"),
+        }
+    }
+    if let Some((t, why)) = &result.divergence {
+        eprintln!("implab: the run diverged at t = {t:.4} s: {why}");
+        return Ok(ExitCode::from(EXIT_FAILED));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_sweep(
+    scenario: &Path,
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    trace: bool,
+    yes: bool,
+    resume: bool,
+) -> anyhow::Result<ExitCode> {
+    let sc = Scenario::load(scenario)?;
+    let Some(sw) = &sc.raw.sweep else {
+        bail!("{} has no [sweep] section", scenario.display());
+    };
+    let n = sweep::count(sw);
+    if n == 0 {
+        bail!("{}: the sweep expands to no run", scenario.display());
+    }
+    if n > sw.max_runs && !yes {
+        bail!(
+            "{}: the sweep expands to {n} runs, more than its max_runs = {}; \
+             pass --yes to run them all or raise sweep.max_runs",
+            scenario.display(),
+            sw.max_runs
+        );
+    }
+    let runs = sweep::expand(&sc)?;
+    let jobs = jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(usize::from)
+            .unwrap_or(1)
+    });
+    let out_dir = out.unwrap_or_else(|| sc.raw.output_dir.clone());
+    eprintln!(
+        "implab: {} runs of {} on {jobs} threads into {}",
+        runs.len(),
+        sc.raw.name,
+        out_dir.display()
+    );
+    // Ctrl-C: finish the runs in flight, start no new one, keep every row;
+    // a second Ctrl-C leaves at once (the finished rows are on disk already)
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(i32::from(EXIT_INTERRUPTED));
+        }
+        eprintln!("\nimplab: stopping after the runs in flight (Ctrl-C again to quit now)");
+    })
+    .context("installing the Ctrl-C handler")?;
+    let start = std::time::Instant::now();
+    let outcome = sweep::run_sweep(
+        &runs,
+        &SweepOptions {
+            jobs,
+            trace,
+            out_dir: out_dir.clone(),
+            progress: true,
+            resume,
+            stop: Some(stop),
+        },
+    )?;
+    if let Some(mib) = implab::bench::peak_rss_mib() {
+        eprintln!("implab: peak memory {mib:.1} MiB");
+    }
+    let finished = outcome.status.iter().flatten().count();
+    if outcome.interrupted() {
+        eprintln!(
+            "implab: interrupted after {finished} of {} runs; their rows are in {}; \
+             `implab sweep --resume` runs the rest",
+            runs.len(),
+            out_dir.join("summary.partial.csv").display()
+        );
+        return Ok(ExitCode::from(EXIT_INTERRUPTED));
+    }
+    eprintln!(
+        "implab: {} ok, {} diverged, {} failed ({} resumed) in {:.1} s; summary {}",
+        outcome.count(Status::Ok),
+        outcome.count(Status::Diverged),
+        outcome.count(Status::Failed),
+        outcome.resumed,
+        start.elapsed().as_secs_f64(),
+        outcome.summary.display()
+    );
+    Ok(if outcome.count(Status::Ok) == runs.len() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_FAILED)
+    })
+}
+
+/// Scenario files under the given paths (folders are searched one level deep).
+fn scenario_files(paths: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    for p in paths {
+        if p.is_dir() {
+            let mut found: Vec<PathBuf> = std::fs::read_dir(p)
+                .with_context(|| format!("reading {}", p.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| f.extension().is_some_and(|e| e == "toml"))
+                .collect();
+            found.sort();
+            files.extend(found);
+        } else if p.is_file() {
+            files.push(p.clone());
+        } else {
+            bail!("{}: no such file or folder", p.display());
+        }
+    }
+    Ok(files)
+}
+
+fn check(paths: &[PathBuf]) -> anyhow::Result<ExitCode> {
+    let files = scenario_files(paths)?;
+    let mut scenarios = Vec::new();
+    for f in &files {
+        let sc = Scenario::load(f)?;
+        if let Some(e) = &sc.raw.expect {
+            let bounds = implab::check::parse(e)
+                .map_err(|(k, m)| anyhow::anyhow!("{}: `{k}`: {m}", f.display()))?;
+            scenarios.push((sc, bounds));
+        }
+    }
+    if scenarios.is_empty() {
+        bail!("no scenario with an [expect] section under the given paths");
+    }
+    let mut regressions = 0;
+    for (sc, bounds) in &scenarios {
+        let result = implab::run::run(sc)?;
+        let missed = implab::check::evaluate(bounds, &result.metrics);
+        if missed.is_empty() {
+            println!("ok    {} ({} bounds)", sc.path.display(), bounds.len());
+        }
+        for r in &missed {
+            println!("FAIL  {}: {r}", sc.path.display());
+        }
+        regressions += missed.len();
+    }
+    println!(
+        "{} scenarios checked, {regressions} regressions",
+        scenarios.len()
+    );
+    Ok(if regressions == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_FAILED)
+    })
 }

@@ -219,6 +219,34 @@ pub struct Metrics {
     pub diverge_reason: String,
 }
 
+/// Names of the figures of [`Metrics::to_rows`], in that order.
+pub const NAMES: [&str; 21] = [
+    "free_track_rms_m",
+    "imp_track_rms_m",
+    "imp_track_max_m",
+    "imp_resid_rms_n",
+    "imp_resid_rel",
+    "k_id_rel_err",
+    "b_id_rel_err",
+    "force_err_rms_n",
+    "force_ss_err_n",
+    "force_overshoot_pct",
+    "force_settle_s",
+    "impact_peak_n",
+    "contact_loss_frac",
+    "dish_peak_force_n",
+    "dish_disp_max_m",
+    "pos_converge_s",
+    "force_converge_s",
+    "ctrl_tick_p50_us",
+    "ctrl_tick_p99_us",
+    "diverged",
+    "diverge_reason",
+];
+
+/// The figures measured with the wall clock (not reproducible run to run).
+pub const TIMING_NAMES: [&str; 2] = ["ctrl_tick_p50_us", "ctrl_tick_p99_us"];
+
 impl Metrics {
     /// The figures in contract order as `(name, value, note)`.
     ///
@@ -1344,5 +1372,21 @@ mod tests {
         assert_eq!(std::fs::read_to_string(&json_path).unwrap(), json);
         std::fs::remove_file(csv_path).unwrap();
         std::fs::remove_file(json_path).unwrap();
+    }
+
+    #[test]
+    fn names_match_rows() {
+        let m = compute(
+            &Trace::default(),
+            &MetricsConfig::new(
+                Vector3::repeat(1.0),
+                Vector3::repeat(1.0),
+                Vector3::repeat(1.0),
+            ),
+            &[],
+            None,
+        );
+        let names: Vec<&str> = m.to_rows().iter().map(|r| r.0).collect();
+        assert_eq!(names, NAMES);
     }
 }

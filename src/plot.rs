@@ -1,5 +1,7 @@
-//! PNG plots of one run, drawn with plotters on its bitmap backend.
+//! PNG and SVG plots of one run, drawn with plotters on its bitmap or SVG backend.
 //!
+//! The image format follows the extension of the path ([`ImageFormat::from_path`]):
+//! `.svg` writes a vector SVG, anything else a PNG.
 //! Every figure is [`WIDTH_PX`] × [`HEIGHT_PX`] with large type and thick lines, so that it
 //! stays readable when shrunk to one journal column. Series differ by colour *and* line
 //! style (solid, dashed, short-dashed, dotted), so they stay apart in grey print.
@@ -17,6 +19,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{register_font, FontStyle};
 
+use crate::metrics::MetricsConfig;
 use crate::trace::Trace;
 
 /// Width of every plot, px.
@@ -30,13 +33,14 @@ static FONT_TTF: &[u8] = include_bytes!(concat!(
     "/assets/fonts/DejaVuSans.ttf"
 ));
 
-/// Font family name the plots use; [`FONT_TTF`] is registered under it.
-const FONT: &str = "sans-serif";
+/// Font family name the plots use; [`FONT_TTF`] is registered under it (and SVG viewers
+/// fall back to their own sans-serif face).
+pub(crate) const FONT: &str = "sans-serif";
 const TITLE_PX: u32 = 48;
 const AXIS_DESC_PX: u32 = 40;
 const TICK_PX: u32 = 34;
 const LEGEND_PX: u32 = 34;
-const LINE_PX: u32 = 4;
+pub(crate) const LINE_PX: u32 = 4;
 /// Longest polyline drawn per segment; longer ones are reduced by min/max buckets, which
 /// keeps every peak.
 const MAX_POINTS: usize = 4000;
@@ -47,18 +51,83 @@ pub enum PlotError {
     /// The embedded font could not be registered with plotters.
     #[error("cannot register the embedded plot font: {0}")]
     Font(String),
-    /// Drawing or writing the PNG failed (e.g. the directory does not exist).
+    /// Drawing or writing the image failed (e.g. the directory does not exist).
     #[error("cannot draw {path}: {msg}")]
     Draw {
-        /// The PNG being written.
+        /// The image being written.
         path: PathBuf,
         /// The plotters error.
         msg: String,
     },
 }
 
+/// The file format of a plot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ImageFormat {
+    /// A PNG raster image (plotters' bitmap backend).
+    Png,
+    /// An SVG vector image; its text is SVG text in the `sans-serif` family.
+    Svg,
+}
+
+impl ImageFormat {
+    /// The format a path asks for: [`ImageFormat::Svg`] when its extension is `svg` (any
+    /// case), else [`ImageFormat::Png`].
+    #[must_use]
+    pub fn from_path(path: &Path) -> Self {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("svg") => ImageFormat::Svg,
+            _ => ImageFormat::Png,
+        }
+    }
+
+    /// The file extension of the format, without the dot.
+    #[must_use]
+    pub fn extension(self) -> &'static str {
+        match self {
+            ImageFormat::Png => "png",
+            ImageFormat::Svg => "svg",
+        }
+    }
+}
+
+/// A picture that can be drawn on any plotters backend.
+pub(crate) trait Figure {
+    /// Draws the picture on `root` (already filled white); `format` is the format being
+    /// written. Errors are returned as text.
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        format: ImageFormat,
+    ) -> Result<(), String>;
+}
+
+/// Writes `fig` to `path`, `size` px, as PNG or SVG by the path's extension.
+pub(crate) fn render(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<(), PlotError> {
+    ensure_font()?;
+    let err = |msg: String| PlotError::Draw {
+        path: path.to_owned(),
+        msg,
+    };
+    let format = ImageFormat::from_path(path);
+    match format {
+        ImageFormat::Png => {
+            let root = BitMapBackend::new(path, size).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+            fig.draw(&root, format).map_err(err)?;
+            root.present().map_err(|e| err(e.to_string()))
+        }
+        ImageFormat::Svg => {
+            let root = SVGBackend::new(path, size).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+            fig.draw(&root, format).map_err(err)?;
+            root.present().map_err(|e| err(e.to_string()))
+        }
+    }
+}
+
 /// Registers [`FONT_TTF`] under [`FONT`], once per process.
-fn ensure_font() -> Result<(), PlotError> {
+pub(crate) fn ensure_font() -> Result<(), PlotError> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {
@@ -71,7 +140,7 @@ fn ensure_font() -> Result<(), PlotError> {
 
 /// Line style of a series.
 #[derive(Debug, Clone, Copy)]
-enum Dash {
+pub(crate) enum Dash {
     Solid,
     /// Long dashes.
     Dashed,
@@ -83,7 +152,7 @@ enum Dash {
 
 impl Dash {
     /// Dash and gap length, px (`None` for solid).
-    fn pattern(self) -> Option<(u32, u32)> {
+    pub(crate) fn pattern(self) -> Option<(u32, u32)> {
         match self {
             Dash::Solid => None,
             Dash::Dashed => Some((22, 12)),
@@ -94,11 +163,13 @@ impl Dash {
 }
 
 /// Colour-blind-safe palette (Okabe & Ito).
-const BLUE: RGBColor = RGBColor(0, 114, 178);
-const ORANGE: RGBColor = RGBColor(230, 159, 0);
-const VERMILION: RGBColor = RGBColor(213, 94, 0);
-const GREEN: RGBColor = RGBColor(0, 158, 115);
-const INK: RGBColor = RGBColor(0, 0, 0);
+pub(crate) const BLUE: RGBColor = RGBColor(0, 114, 178);
+pub(crate) const ORANGE: RGBColor = RGBColor(230, 159, 0);
+pub(crate) const VERMILION: RGBColor = RGBColor(213, 94, 0);
+pub(crate) const GREEN: RGBColor = RGBColor(0, 158, 115);
+pub(crate) const SKY: RGBColor = RGBColor(86, 180, 233);
+pub(crate) const PURPLE: RGBColor = RGBColor(204, 121, 167);
+pub(crate) const INK: RGBColor = RGBColor(0, 0, 0);
 
 /// One curve of a panel.
 struct Series {
@@ -197,7 +268,7 @@ struct Panel {
 
 /// A tick label with about `decimals` decimals, trailing zeros dropped, a true minus
 /// sign and no "−0".
-fn tick_label(v: f64, decimals: usize) -> String {
+pub(crate) fn tick_label(v: f64, decimals: usize) -> String {
     let mut s = format!("{v:.decimals$}");
     if s.contains('.') {
         s = s.trim_end_matches('0').trim_end_matches('.').to_owned();
@@ -221,6 +292,7 @@ fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
     t_range: (f64, f64),
+    format: ImageFormat,
 ) -> Result<(), String> {
     let (y0, y1) = padded_range(
         panel.series.iter().flat_map(|s| s.points().map(|p| p.1)),
@@ -263,9 +335,9 @@ fn draw_panel<DB: DrawingBackend>(
             let pieces = stroke_pieces(seg, to_px, s.dash.pattern());
             chart
                 .draw_series(
-                    pieces
+                    polylines(pieces, format)
                         .into_iter()
-                        .map(|[a, b]| PathElement::new(vec![a, b], style)),
+                        .map(|line| PathElement::new(line, style)),
                 )
                 .map_err(|e| e.to_string())?;
         }
@@ -279,7 +351,7 @@ fn draw_panel<DB: DrawingBackend>(
 ///
 /// Thick lines are stroked piece by piece because plotters joins the segments of a
 /// thick polyline with unlimited miters, which spike on noisy data.
-fn stroke_pieces(
+pub(crate) fn stroke_pieces(
     pts: &[(f64, f64)],
     to_px: impl Fn(&(f64, f64)) -> (f64, f64),
     pattern: Option<(u32, u32)>,
@@ -311,6 +383,24 @@ fn stroke_pieces(
                 on = !on;
                 left = if on { dash } else { gap };
             }
+        }
+    }
+    out
+}
+
+/// The polylines to stroke for the two-point `pieces` of [`stroke_pieces`]: each piece
+/// alone for PNG (plotters' bitmap backend joins the segments of a thick polyline with
+/// unlimited miters, which spike on noisy data), chains of touching pieces for SVG
+/// (whose renderers limit miters), which keeps the file small.
+pub(crate) fn polylines(pieces: Vec<[(f64, f64); 2]>, format: ImageFormat) -> Vec<Vec<(f64, f64)>> {
+    if format == ImageFormat::Png {
+        return pieces.into_iter().map(|[a, b]| vec![a, b]).collect();
+    }
+    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+    for [a, b] in pieces {
+        match out.last_mut() {
+            Some(line) if line.last() == Some(&a) => line.push(b),
+            _ => out.push(vec![a, b]),
         }
     }
     out
@@ -396,71 +486,91 @@ fn draw_legend<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Writes a PNG of `panels` laid out in `rows` × `cols` (row-major) under `title`.
+/// A figure of time-series panels laid out in `rows` × `cols` (row-major) under a title.
+struct TimeFigure<'a> {
+    trace: &'a Trace,
+    title: &'a str,
+    grid: (usize, usize),
+    panels: &'a [Panel],
+}
+
+/// Writes `panels` laid out in `rows` × `cols` (row-major) under `title`, as PNG or SVG by
+/// the extension of `path`.
 fn draw_figure(
     trace: &Trace,
     path: &Path,
     title: &str,
-    (rows, cols): (usize, usize),
+    grid: (usize, usize),
     panels: &[Panel],
 ) -> Result<(), PlotError> {
-    ensure_font()?;
-    let err = |msg: String| PlotError::Draw {
-        path: path.to_owned(),
-        msg,
+    let fig = TimeFigure {
+        trace,
+        title,
+        grid,
+        panels,
     };
-    // Time axis: the run's span, no padding.
-    let (lo, hi) = trace
-        .t_s
-        .iter()
-        .filter(|t| t.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &t| {
-            (lo.min(t), hi.max(t))
-        });
-    let t_range = if !lo.is_finite() {
-        (0.0, 1.0)
-    } else if hi > lo {
-        (lo, hi)
-    } else {
-        (lo - 0.5, hi + 0.5)
-    };
-    let root = BitMapBackend::new(path, (WIDTH_PX, HEIGHT_PX)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let body = root
-        .margin(16, 8, 8, 8)
-        .titled(title, (FONT, TITLE_PX))
-        .map_err(|e| err(e.to_string()))?;
-    // One legend for the figure, above the panels; a curve with no finite sample in
-    // any panel is marked "(no data)".
-    let items: Vec<LegendItem> = panels
-        .first()
-        .map(|p| {
-            p.series
+    render(path, (WIDTH_PX, HEIGHT_PX), &fig)
+}
+
+impl Figure for TimeFigure<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        format: ImageFormat,
+    ) -> Result<(), String> {
+        let panels = self.panels;
+        // Time axis: the run's span, no padding.
+        let (lo, hi) = self
+            .trace
+            .t_s
+            .iter()
+            .filter(|t| t.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &t| {
+                (lo.min(t), hi.max(t))
+            });
+        let t_range = if !lo.is_finite() {
+            (0.0, 1.0)
+        } else if hi > lo {
+            (lo, hi)
+        } else {
+            (lo - 0.5, hi + 0.5)
+        };
+        let body = root
+            .margin(16, 8, 8, 8)
+            .titled(self.title, (FONT, TITLE_PX))
+            .map_err(|e| e.to_string())?;
+        // One legend for the figure, above the panels: every curve label of every panel,
+        // once, in order of appearance; a curve with no finite sample in any panel is
+        // marked "(no data)".
+        let mut items: Vec<LegendItem> = Vec::new();
+        let mut seen: Vec<&str> = Vec::new();
+        for s in panels.iter().flat_map(|p| &p.series) {
+            if seen.contains(&s.label.as_str()) {
+                continue;
+            }
+            seen.push(&s.label);
+            let empty = panels
                 .iter()
-                .enumerate()
-                .map(|(j, s)| {
-                    let empty = panels
-                        .iter()
-                        .all(|p| p.series.get(j).map_or(true, |s| s.segments.is_empty()));
-                    let label = if empty {
-                        format!("{} (no data)", s.label)
-                    } else {
-                        s.label.clone()
-                    };
-                    (label, s.color, s.dash)
-                })
-                .collect()
-        })
-        .unwrap_or_default();
-    let layout = legend_layout(&body, &items, WIDTH_PX as i32 - 40);
-    let legend_rows = layout.iter().map(|&(_, r)| r + 1).max().unwrap_or(0);
-    let (legend, body) = body.split_vertically(legend_rows * LEGEND_ROW_PX + 8);
-    draw_legend(&legend, &items, &layout).map_err(err)?;
-    let areas = body.split_evenly((rows, cols));
-    for (area, panel) in areas.iter().zip(panels) {
-        draw_panel(area, panel, t_range).map_err(err)?;
+                .flat_map(|p| &p.series)
+                .filter(|o| o.label == s.label)
+                .all(|o| o.segments.is_empty());
+            let label = if empty {
+                format!("{} (no data)", s.label)
+            } else {
+                s.label.clone()
+            };
+            items.push((label, s.color, s.dash));
+        }
+        let layout = legend_layout(&body, &items, WIDTH_PX as i32 - 40);
+        let legend_rows = layout.iter().map(|&(_, r)| r + 1).max().unwrap_or(0);
+        let (legend, body) = body.split_vertically(legend_rows * LEGEND_ROW_PX + 8);
+        draw_legend(&legend, &items, &layout)?;
+        let areas = body.split_evenly(self.grid);
+        for (area, panel) in areas.iter().zip(panels) {
+            draw_panel(area, panel, t_range, format)?;
+        }
+        Ok(())
     }
-    root.present().map_err(|e| err(e.to_string()))
 }
 
 /// `(t, f(i))` for every sample the trace has both of.
@@ -476,8 +586,8 @@ fn xy<'a, T>(
 /// each with the desired `p_d`, the impedance reference `p_r` and the actual (true) `p`.
 ///
 /// # Errors
-/// [`PlotError`] when the font cannot be registered or the PNG cannot be drawn or
-/// written.
+/// [`PlotError`] when the font cannot be registered or the image cannot be drawn
+/// or written.
 pub fn plot_position(trace: &Trace, path: &Path, title: &str) -> Result<(), PlotError> {
     let panels: Vec<Panel> = ["x", "y", "z"]
         .iter()
@@ -516,8 +626,8 @@ pub fn plot_position(trace: &Trace, path: &Path, title: &str) -> Result<(), Plot
 /// desired force `F_des` where it is defined.
 ///
 /// # Errors
-/// [`PlotError`] when the font cannot be registered or the PNG cannot be drawn or
-/// written.
+/// [`PlotError`] when the font cannot be registered or the image cannot be drawn
+/// or written.
 pub fn plot_force(trace: &Trace, path: &Path, title: &str) -> Result<(), PlotError> {
     let panel = Panel {
         y_desc: "normal force (N)".to_owned(),
@@ -558,8 +668,8 @@ pub fn plot_force(trace: &Trace, path: &Path, title: &str) -> Result<(), PlotErr
 /// moments Tx, Ty, Tz (N·m) on the right.
 ///
 /// # Errors
-/// [`PlotError`] when the font cannot be registered or the PNG cannot be drawn or
-/// written.
+/// [`PlotError`] when the font cannot be registered or the image cannot be drawn
+/// or written.
 pub fn plot_wrench_true_vs_measured(
     trace: &Trace,
     path: &Path,
@@ -600,6 +710,135 @@ pub fn plot_wrench_true_vs_measured(
         })
         .collect();
     draw_figure(trace, path, title, (3, 2), &panels)
+}
+
+/// The translational impedance residual of every sample,
+/// ‖M_d Δẍ + B_d Δẋ + K_d Δx − F_int‖ (N) with Δ = desired − true, in the task frame of
+/// `target` on its active axes, with the true `F_int`: the per-sample quantity whose RMS
+/// over the contact phase is the metric `imp_resid_rms_n`. The accelerations are the
+/// trace's, or central differences of its velocities when it has none. Empty when the
+/// trace lacks positions, velocities or `F_int`.
+#[must_use]
+pub fn impedance_residual(trace: &Trace, target: &MetricsConfig) -> Vec<f64> {
+    let n = trace.len();
+    let lens = [
+        trace.p_d_m.len(),
+        trace.v_d_m_s.len(),
+        trace.p_m.len(),
+        trace.v_m_s.len(),
+        trace.f_int_true.len(),
+    ];
+    if lens.iter().any(|&l| l != n) {
+        return Vec::new();
+    }
+    let accel = |a: &[nalgebra::Vector3<f64>], v: &[nalgebra::Vector3<f64>]| {
+        if a.len() == n {
+            a.to_vec()
+        } else {
+            crate::trace_csv::derivative(&trace.t_s, v)
+        }
+    };
+    let a_d = accel(&trace.a_d_m_s2, &trace.v_d_m_s);
+    let a = accel(&trace.a_m_s2, &trace.v_m_s);
+    let r = target.task_rot.inverse();
+    let mask = nalgebra::Vector3::from_fn(|k, _| if target.active[k] { 1.0 } else { 0.0 });
+    (0..n)
+        .map(|i| {
+            let f = trace.f_int_true[i].fixed_rows::<3>(0).into_owned();
+            let e = target.m_d.component_mul(&(r * (a_d[i] - a[i])))
+                + target
+                    .b_d
+                    .component_mul(&(r * (trace.v_d_m_s[i] - trace.v_m_s[i])))
+                + target
+                    .k_d
+                    .component_mul(&(r * (trace.p_d_m[i] - trace.p_m[i])))
+                - r * f;
+            e.component_mul(&mask).norm()
+        })
+        .collect()
+}
+
+/// Plots the impedance error against time (s) without a target impedance: the
+/// inner-loop error ‖p − p_r‖ (mm) and, in the second panel, only ‖F_int‖; the impedance
+/// residual needs the target impedance and shows as "(no data)". Use
+/// [`plot_impedance_error_with`] to draw it.
+///
+/// # Errors
+/// [`PlotError`] when the font cannot be registered or the image cannot be drawn
+/// or written.
+pub fn plot_impedance_error(trace: &Trace, path: &Path, title: &str) -> Result<(), PlotError> {
+    plot_impedance_error_with(trace, None, path, title)
+}
+
+/// Plots the impedance error against time (s) in two panels:
+/// - the inner-loop error ‖p − p_r‖ (mm), true position against the impedance reference
+///   (what `imp_track_rms_m` averages over the contact phase);
+/// - the translational impedance residual ‖M_d Δẍ + B_d Δẋ + K_d Δx − F_int‖ (N),
+///   Δ = desired − true, on the active axes of `target` in its task frame, as
+///   `imp_resid_rms_n` defines it (with the true `F_int`), beside ‖F_int‖ on the same
+///   axes for scale. The residual needs `target` (it shows as "(no data)" without one);
+///   the accelerations are the trace's, or central differences of its velocities when
+///   the trace has none (as after [`crate::trace_csv::read_csv`]).
+///
+/// Unlike the metric, the curves cover the whole run, free phase included.
+///
+/// # Errors
+/// [`PlotError`] when the font cannot be registered or the image cannot be drawn
+/// or written.
+pub fn plot_impedance_error_with(
+    trace: &Trace,
+    target: Option<&MetricsConfig>,
+    path: &Path,
+    title: &str,
+) -> Result<(), PlotError> {
+    let inner = Series::new(
+        "‖p − p_r‖ (inner-loop error)",
+        BLUE,
+        Dash::Solid,
+        trace
+            .t_s
+            .iter()
+            .zip(trace.p_m.iter().zip(&trace.p_r_m))
+            .map(|(&t, (p, r))| (t, 1e3 * (p - r).norm())),
+    );
+    let mask =
+        |active: [bool; 3]| nalgebra::Vector3::from_fn(|k, _| if active[k] { 1.0 } else { 0.0 });
+    let active = target.map_or([true; 3], |c| c.active);
+    let to_task = target.map(|c| c.task_rot.inverse());
+    let force: Vec<(f64, f64)> = trace
+        .t_s
+        .iter()
+        .zip(&trace.f_int_true)
+        .map(|(&t, w)| {
+            let f = w.fixed_rows::<3>(0).into_owned();
+            let f = to_task.map_or(f, |r| r * f);
+            (t, f.component_mul(&mask(active)).norm())
+        })
+        .collect();
+    let resid: Vec<(f64, f64)> = target.map_or_else(Vec::new, |cfg| {
+        trace
+            .t_s
+            .iter()
+            .copied()
+            .zip(impedance_residual(trace, cfg))
+            .collect()
+    });
+    let panels = [
+        Panel {
+            y_desc: "‖p − p_r‖ (mm)".to_owned(),
+            x_desc: false,
+            series: vec![inner],
+        },
+        Panel {
+            y_desc: "force (N)".to_owned(),
+            x_desc: true,
+            series: vec![
+                Series::new("‖F_int‖ (true)", INK, Dash::Dotted, force),
+                Series::new("impedance residual", VERMILION, Dash::Solid, resid),
+            ],
+        },
+    ];
+    draw_figure(trace, path, title, (2, 1), &panels)
 }
 
 #[cfg(test)]
@@ -692,6 +931,73 @@ mod tests {
         let p = out("wrench");
         plot_wrench_true_vs_measured(&tr, &p, "Sensor wrench: true vs measured").unwrap();
         check_png(&p);
+        let p = out("imp_error");
+        plot_impedance_error(&tr, &p, "Impedance error: synthetic press").unwrap();
+        check_png(&p);
+        // SVG by extension: vector text, one polyline per unbroken curve stretch.
+        let p = out("force").with_extension("svg");
+        assert_eq!(ImageFormat::from_path(&p), ImageFormat::Svg);
+        assert_eq!(ImageFormat::from_path(Path::new("a.SVG")), ImageFormat::Svg);
+        assert_eq!(ImageFormat::from_path(Path::new("a.png")), ImageFormat::Png);
+        assert_eq!(ImageFormat::from_path(Path::new("a")), ImageFormat::Png);
+        plot_force(&tr, &p, "Normal force: synthetic press").unwrap();
+        let text = std::fs::read_to_string(&p).unwrap();
+        assert!(text.starts_with("<svg") || text.starts_with("<?xml"));
+        assert!(text.contains("<text") && text.trim_end().ends_with("</svg>"));
+        assert!(text.len() > 10_000);
+        std::fs::remove_file(&p).unwrap();
+    }
+
+    #[test]
+    fn residual_is_the_metric_per_sample() {
+        // A press with a wrong impedance: the RMS of the plotted residual over the
+        // contact phase is the metric.
+        let mut tr = Trace::default();
+        for i in 0..1500 {
+            let t = i as f64 * 1e-3;
+            let c = t >= 0.5;
+            let dz = if c {
+                0.01 + 0.002 * (9.0 * t).sin()
+            } else {
+                0.0
+            };
+            tr.t_s.push(t);
+            tr.p_d_m.push(Vector3::new(0.5, 0.0, 0.1 - dz));
+            tr.p_r_m.push(Vector3::new(0.5, 0.0, 0.1));
+            tr.p_m.push(Vector3::new(0.5 + 1e-4 * t, 0.0, 0.1));
+            tr.v_d_m_s
+                .push(Vector3::new(0.0, 0.0, 0.018 * (9.0 * t).cos()));
+            tr.v_m_s.push(Vector3::new(1e-4, 0.0, 0.0));
+            tr.a_d_m_s2.push(Vector3::zeros());
+            tr.a_m_s2.push(Vector3::zeros());
+            let f = if c { 10.0 + (5.0 * t).sin() } else { 0.0 };
+            tr.f_int_true
+                .push(Vector6::new(0.1, 0.0, -f, 0.0, 0.0, 0.0));
+            tr.contact_normal_n.push(f);
+        }
+        let mut cfg = MetricsConfig::new(
+            Vector3::repeat(2.0),
+            Vector3::repeat(600.0),
+            Vector3::repeat(1000.0),
+        );
+        cfg.active = [false, false, true];
+        let r = impedance_residual(&tr, &cfg);
+        assert_eq!(r.len(), tr.len());
+        let contact: Vec<f64> = r
+            .iter()
+            .zip(&tr.contact_normal_n)
+            .filter(|(_, &f)| f > crate::metrics::DEFAULT_CONTACT_THRESHOLD_N)
+            .map(|(x, _)| *x)
+            .collect();
+        let rms = (contact.iter().map(|x| x * x).sum::<f64>() / contact.len() as f64).sqrt();
+        let want = crate::metrics::compute(&tr, &cfg, &[], None).imp_resid_rms_n;
+        assert!(rms > 1.0, "{rms}");
+        assert!((rms - want.value).abs() < 1e-9 * rms, "{rms} vs {want:?}");
+        // Without accelerations they come from the velocities.
+        tr.a_m_s2.clear();
+        assert_eq!(impedance_residual(&tr, &cfg).len(), tr.len());
+        tr.v_m_s.pop();
+        assert!(impedance_residual(&tr, &cfg).is_empty());
     }
 
     #[test]

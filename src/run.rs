@@ -10,14 +10,17 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context;
+use implab_control::joint::{DlsIk, IkParams};
 use implab_control::{
-    CartesianState, Chain, ImpedanceFilter, ImpedanceParams, JointMeasurement, TaskTarget, Tdc,
-    TdcParams,
+    AxisMode, CartesianState, Chain, DbIc, DbIcParams, FuzzyImpedanceParams,
+    FuzzyImpedanceRegulator, FuzzyPd, FuzzyPdParams, ImpedanceFilter, ImpedanceParams, InnerLoop,
+    JointMeasurement, JointPd, JointPid, JointPidParams, NominalModel, Payload, TaskTarget, Tdc,
+    TdcParams, TdcPid, ToolCompensation,
 };
 use implab_mujoco::Model;
 use implab_sim::{
-    f_int_at_point, Aft200Config, Plant, SceneSpec, SimError, SurfaceParams, TablePose, TableScene,
-    NJ,
+    f_int_at_point, Plant, RobotTruth, SceneSpec, SimError, SurfaceParams, TablePose, TableScene,
+    WrenchSource, NJ,
 };
 use nalgebra::{Isometry3, SVector, Vector3, Vector6};
 
@@ -25,6 +28,11 @@ use crate::metrics::{self, Metrics, MetricsConfig};
 use crate::scenario::Scenario;
 use crate::trace::Trace;
 use crate::trajectory::{PressAndWipe, Trajectory};
+
+/// Half-width of the fuzzy impedance regulator's position-error universe, m.
+const FUZZY_E_RANGE_M: f64 = 0.005;
+/// Half-width of its error-rate universe, m/s.
+const FUZZY_ED_RANGE_M_S: f64 = 0.05;
 
 /// Task rows of the inner loop: full 6-D pose (x, y, z, rx, ry, rz).
 const TASK_ROWS: [usize; 6] = [0, 1, 2, 3, 4, 5];
@@ -42,6 +50,8 @@ pub struct RunResult {
     pub divergence: Option<(f64, String)>,
     /// Wall time of the whole simulation loop, s.
     pub wall_s: f64,
+    /// The target impedance and phases the metrics were computed with.
+    pub metrics_config: MetricsConfig,
 }
 
 /// The world of a scenario: the scene model edited with the true table.
@@ -55,13 +65,21 @@ pub struct World {
 }
 
 impl World {
-    /// Loads the scene of a scenario and applies its table.
+    /// Loads the scene of a scenario and applies its table and robot truth.
     ///
     /// # Errors
     /// MuJoCo load errors (naming the file) and scene errors.
-    pub fn build(sc: &Scenario) -> anyhow::Result<Self> {
-        let base = Model::from_xml(&sc.scene_path)?;
-        let scene = TableScene::resolve(&base)?;
+    pub fn load(sc: &Scenario) -> anyhow::Result<Self> {
+        Self::build(sc, &Model::from_xml(&sc.scene_path)?)
+    }
+
+    /// Applies a scenario's table and robot truth to a copy of an already
+    /// loaded scene model (sweeps load each scene once).
+    ///
+    /// # Errors
+    /// Scene errors.
+    pub fn build(sc: &Scenario, base: &Model) -> anyhow::Result<Self> {
+        let mut scene = TableScene::resolve(base)?;
         let t = &sc.raw.table;
         let spec = SceneSpec {
             table: TablePose {
@@ -75,9 +93,21 @@ impl World {
                 slip_speed_m_s: t.slip_speed_m_s,
             },
         };
-        let mut model = base;
+        let w = &sc.raw.world;
+        for (name, xy) in &w.dish_xy_m {
+            scene.set_dish_xy(base, name, *xy)?;
+        }
+        let mut model = base.clone();
         model.set_timestep(sc.raw.sim.timestep_s);
         scene.apply(&mut model, &spec)?;
+        let truth = RobotTruth {
+            payload_kg: w.payload_kg,
+            link_mass_scale: w.link_mass_scale.unwrap_or(1.0),
+            armature_scale: w.armature_scale.unwrap_or(1.0),
+            frictionloss_nm: w.joint_frictionloss_nm,
+            damping_nm_s_rad: w.joint_damping_nm_s_rad,
+        };
+        scene.apply_robot_truth(&mut model, &truth)?;
         Ok(World {
             model: Arc::new(model),
             scene,
@@ -99,23 +129,190 @@ fn diag6(lin: [f64; 3], rot: f64) -> Vector6<f64> {
     Vector6::new(lin[0], lin[1], lin[2], rot, rot, rot)
 }
 
-/// Runs a scenario to its end (or its divergence).
+/// Checks that every waypoint of the plan is a pose the arm can reach (inverse
+/// kinematics from the start configuration, within joint limits, to 0.1 mm
+/// and 1 mrad).
+///
+/// # Errors
+/// The first unreachable waypoint, naming the scenario.
+fn check_reach(
+    sc: &Scenario,
+    chain: &Chain<NJ>,
+    q_start: &SVector<f64, NJ>,
+    traj: &Trajectory,
+) -> anyhow::Result<()> {
+    const NAMES: [&str; 7] = [
+        "start",
+        "approach",
+        "press",
+        "wipe start",
+        "wipe end",
+        "hold",
+        "retract",
+    ];
+    let ik = DlsIk::new(
+        IkParams {
+            max_iters: 500,
+            tol: 1e-5,
+            ..IkParams::default()
+        },
+        TASK_ROWS,
+    )?;
+    let mut q = *q_start;
+    for (i, pose) in traj.waypoints().iter().enumerate() {
+        let (sol, _, residual) = ik.solve(chain, pose, &q);
+        let e = implab_control::pose_err(pose, &chain.fk(&sol));
+        let (dp, dr) = (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm());
+        if dp > 1e-4 || dr > 1e-3 {
+            let p = pose.translation.vector;
+            anyhow::bail!(
+                "{}: the {} pose ({:.3}, {:.3}, {:.3}) m is out of the arm's reach \
+                 (closest: {:.1} mm and {:.1} mrad away; IK residual {residual:.2e})",
+                sc.path.display(),
+                NAMES.get(i).unwrap_or(&"trajectory"),
+                p.x,
+                p.y,
+                p.z,
+                dp * 1e3,
+                dr * 1e3
+            );
+        }
+        q = sol;
+    }
+    Ok(())
+}
+
+/// Duration of a scenario's trajectory, s.
+#[must_use]
+pub fn duration_s(sc: &Scenario) -> f64 {
+    let t = &sc.raw.trajectory;
+    t.approach_s + t.descend_s + t.press_s + t.wipe_s + t.hold_s + t.retract_s
+}
+
+/// Runs a scenario to its end (or its divergence), loading its scene.
 ///
 /// # Errors
 /// Bad models or parameters (before the loop starts).
 pub fn run(sc: &Scenario) -> anyhow::Result<RunResult> {
-    let world = World::build(sc)?;
+    run_in(sc, World::load(sc)?)
+}
+
+/// The controller's nominal dynamic model from the URDF chain.
+fn nominal_model(sc: &Scenario, chain: &Chain<NJ>) -> anyhow::Result<NominalModel<NJ>> {
+    let n = &sc.raw.nominal;
+    Ok(NominalModel::from_chain(chain)
+        .with_armature(SVector::from(n.armature_kg_m2))?
+        .with_mass_scale(n.mass_scale)?
+        .with_payload(Payload::point(n.payload_kg, Vector3::zeros()))?)
+}
+
+/// The inner loop a scenario names, behind one interface.
+fn inner_loop(
+    sc: &Scenario,
+    chain: &Chain<NJ>,
+    period: f64,
+) -> anyhow::Result<Box<dyn InnerLoop<NJ>>> {
+    let r = &sc.raw.tdc;
+    let params = TdcParams::new(
+        SVector::from(r.m_bar),
+        SVector::from(r.k1),
+        SVector::from(r.k2),
+        period,
+    );
+    let j = &sc.raw.joint;
+    let (kp, ki, kd) = (
+        SVector::from(j.kp_nm_rad),
+        SVector::from(j.ki_nm_rad_s),
+        SVector::from(j.kd_nm_s_rad),
+    );
+    let ik = IkParams::default();
+    Ok(match sc.raw.controller.inner.as_str() {
+        "tdc_pid" => Box::new(TdcPid::new(params, TASK_ROWS)?),
+        "joint_pid" => Box::new(
+            JointPid::new(JointPidParams::new(kp, ki, kd, period), TASK_ROWS, ik)?
+                .with_gravity_compensation(nominal_model(sc, chain)?),
+        ),
+        "joint_pd" => Box::new(
+            JointPd::new(kp, kd, TASK_ROWS, ik)?
+                .with_gravity_compensation(nominal_model(sc, chain)?),
+        ),
+        "fuzzy_pd" => Box::new(
+            FuzzyPd::new(
+                FuzzyPdParams::new(
+                    kp,
+                    kd,
+                    SVector::repeat(j.fuzzy_e_range_rad),
+                    SVector::repeat(j.fuzzy_ed_range_rad_s),
+                ),
+                TASK_ROWS,
+                ik,
+            )?
+            .with_gravity_compensation(nominal_model(sc, chain)?),
+        ),
+        "dbic" => {
+            // the target impedance of the scenario on the compliant axes; elsewhere
+            // the error dynamics of the TDC gains (ë + K1 ė + K2 e = F/M_d)
+            let imp = &sc.raw.impedance;
+            let m = Vector6::new(
+                imp.mass_kg[0],
+                imp.mass_kg[1],
+                imp.mass_kg[2],
+                0.1,
+                0.1,
+                0.1,
+            );
+            let (mut b, mut k) = (Vector6::zeros(), Vector6::zeros());
+            for i in 0..6 {
+                let compliant = i < 3 && imp.active[i];
+                b[i] = if compliant {
+                    imp.damping_n_s_m[i]
+                } else {
+                    m[i] * r.k1[i]
+                };
+                k[i] = if compliant {
+                    imp.stiffness_n_m[i]
+                } else {
+                    m[i] * r.k2[i]
+                };
+            }
+            Box::new(DbIc::new(
+                DbIcParams::new(m, b, k),
+                TASK_ROWS,
+                nominal_model(sc, chain)?,
+            )?)
+        }
+        _ => Box::new(Tdc::new(params, TASK_ROWS)?),
+    })
+}
+
+/// Runs a scenario in a world already built for it.
+///
+/// # Errors
+/// Bad models or parameters (before the loop starts).
+pub fn run_in(sc: &Scenario, world: World) -> anyhow::Result<RunResult> {
     let r = &sc.raw;
     let period = r.sim.control_period_s;
     let chain = Chain::<NJ>::from_urdf_file(&sc.urdf_path, "base_link", "tcp")
         .with_context(|| format!("reading {}", sc.urdf_path.display()))?;
     let sensor_chain = Chain::<NJ>::from_urdf_file(&sc.urdf_path, "base_link", "ft_sensor")
         .with_context(|| format!("reading {}", sc.urdf_path.display()))?;
-    let sensor = Aft200Config {
-        rate_hz: r.sensor.rate_hz,
-        latency_samples: r.sensor.latency_samples,
-    };
+    let sensor = r
+        .sensor
+        .config(r.seed)
+        .map_err(|(k, m)| anyhow::anyhow!("{}: `{k}`: {m}", sc.path.display()))?;
+    let physical = r.sensor.mode == "physical";
+    let gravity = Vector3::from(world.model.gravity());
     let mut plant = Plant::new(world.model.clone(), world.scene, world.spec, period, sensor)?;
+    if physical {
+        plant.set_wrench_source(WrenchSource::Physical);
+    }
+    let tool = ToolCompensation::new(
+        r.controller.tool_mass_kg,
+        Vector3::from(r.controller.tool_com_m),
+    )?;
+    let mut rezero = r.sensor.rezero_at_s.clone();
+    rezero.sort_by(f64::total_cmp);
+    let mut rezero = rezero.into_iter().peekable();
     if let Some(q) = r.robot.start_q_rad {
         plant.set_robot_state(&q, &[0.0; NJ]);
     }
@@ -144,6 +341,8 @@ pub fn run(sc: &Scenario) -> anyhow::Result<RunResult> {
         },
     );
 
+    check_reach(sc, &chain, &SVector::from(first.q_rad), &traj)?;
+
     let imp = &r.impedance;
     let mut imp_params = ImpedanceParams::new(
         diag6(imp.mass_kg, 1.0),
@@ -160,15 +359,33 @@ pub fn run(sc: &Scenario) -> anyhow::Result<RunResult> {
     ];
     let mut filter = ImpedanceFilter::new(imp_params, period)?;
     filter.set_task_frame(plan.rotation());
-    let mut tdc = Tdc::new(
-        TdcParams::new(
-            SVector::from(r.tdc.m_bar),
-            SVector::from(r.tdc.k1),
-            SVector::from(r.tdc.k2),
+    let ctl = &r.controller;
+    let force_tracking = ctl.outer == "force_tracking";
+    if force_tracking {
+        let mut modes = [AxisMode::Impedance; 6];
+        for (m, &a) in modes.iter_mut().zip(&imp.active) {
+            if a {
+                *m = AxisMode::ForceTracking;
+            }
+        }
+        filter.set_axis_modes(modes);
+    }
+    let mut regulator = if ctl.fuzzy_impedance {
+        Some(FuzzyImpedanceRegulator::new(
+            FuzzyImpedanceParams::new(
+                imp_params,
+                Vector6::repeat(FUZZY_E_RANGE_M),
+                Vector6::repeat(FUZZY_ED_RANGE_M_S),
+            ),
             period,
-        ),
-        TASK_ROWS,
-    )?;
+        )?)
+    } else {
+        None
+    };
+    // DB-IC realises the impedance itself: its target is x_d, not x_r
+    let dbic = ctl.inner == "dbic";
+    let mut inner = inner_loop(sc, &chain, period)?;
+    let normal = plan.rotation() * Vector3::z();
 
     let n_ticks = (traj.duration_s() / period).round() as usize + 1;
     let mut trace = Trace::default();
@@ -194,9 +411,16 @@ pub fn run(sc: &Scenario) -> anyhow::Result<RunResult> {
         };
         let tcp = chain.fk(&q);
         let ft = sensor_chain.fk(&q);
+        let r_sensor = ft.rotation.to_rotation_matrix().into_inner();
+        // a physical reading carries the tool's weight: remove the believed one
+        let reading = if physical {
+            tool.compensate(&obs.ft.wrench, &r_sensor, &gravity, None)
+        } else {
+            obs.ft.wrench
+        };
         let f_int = f_int_at_point(
-            &obs.ft.wrench,
-            &ft.rotation.to_rotation_matrix().into_inner(),
+            &reading,
+            &r_sensor,
             &ft.translation.vector,
             &tcp.translation.vector,
         );
@@ -209,10 +433,32 @@ pub fn run(sc: &Scenario) -> anyhow::Result<RunResult> {
             twist: stack(&d.v_m_s, &d.omega_rad_s),
             accel: stack(&d.a_m_s2, &d.alpha_rad_s2),
         };
+        // for DB-IC the filter still runs, as the ideal impedance response to the
+        // measured force (the x_r its accuracy is judged against)
         let reference = filter.reference(&desired, &dev);
-        let target = TaskTarget::from_cartesian(&reference, &TASK_ROWS);
-        let out = tdc.update(&chain, &meas, &target, &f_int);
-        dev = filter.step_base(&f_int);
+        let target =
+            TaskTarget::from_cartesian(if dbic { &desired } else { &reference }, &TASK_ROWS);
+        let out = inner.update(&chain, &meas, &target, &f_int);
+        // the desired normal force acts only where the plan expects contact
+        let f_des = if force_tracking && d.planned_contact {
+            ctl.f_des_n
+        } else {
+            0.0
+        };
+        if let Some(reg) = regulator.as_mut() {
+            let e_base = d.p_m - tcp.translation.vector;
+            let e_task = stack(&(plan.rotation().transpose() * e_base), &Vector3::zeros());
+            reg.apply(&mut filter, &e_task)?;
+        }
+        dev = if force_tracking {
+            let mut f_des_base = Vector6::zeros();
+            f_des_base
+                .fixed_rows_mut::<3>(0)
+                .copy_from(&(-normal * f_des));
+            filter.step_base_with_desired(&f_int, &f_des_base)
+        } else {
+            filter.step_base(&f_int)
+        };
         tick_times_us.push(tick.elapsed().as_secs_f64() * 1e6);
 
         // ---- ground truth, for the record only
@@ -239,7 +485,11 @@ pub fn run(sc: &Scenario) -> anyhow::Result<RunResult> {
         trace.ft_true.push(c.wrench_sensor);
         trace.ft_meas.push(obs.ft.wrench);
         trace.contact_normal_n.push(c.surface_normal_n);
-        trace.f_des_n.push(f64::NAN);
+        trace.f_des_n.push(if force_tracking && d.planned_contact {
+            ctl.f_des_n
+        } else {
+            f64::NAN
+        });
         trace.dish_force_n.push(c.dish_force_n);
         trace.dish_disp_m.push(truth.dish_disp_m);
         trace.q_rad.push(obs.q_rad.to_vec());
@@ -254,6 +504,10 @@ pub fn run(sc: &Scenario) -> anyhow::Result<RunResult> {
                 break;
             }
             Err(e) => return Err(e.into()),
+        }
+        if rezero.peek().is_some_and(|&t_z| t + 0.5 * period >= t_z) {
+            rezero.next();
+            plant.rezero_sensor();
         }
         obs = plant.observe();
     }
@@ -274,12 +528,14 @@ pub fn run(sc: &Scenario) -> anyhow::Result<RunResult> {
         tick_times_us,
         divergence,
         wall_s,
+        metrics_config: cfg,
     })
 }
 
 /// Writes a run's outputs into `dir`: `trace.csv`, `metrics.csv`,
-/// `metrics.json`, `position.png`, `force.png`, `wrench.png` and a copy of the
-/// scenario.
+/// `metrics.json`, the plots `position`, `force`, `wrench` and
+/// `impedance_error` as PNG and SVG, and `scenario.toml`: the scenario as
+/// this run used it (with a sweep's values and seed).
 ///
 /// # Errors
 /// I/O errors naming the file.
@@ -299,11 +555,22 @@ pub fn write_outputs(sc: &Scenario, result: &RunResult, dir: &Path) -> anyhow::R
         .write_json(&p)
         .with_context(|| format!("writing {}", p.display()))?;
     let title = &sc.raw.name;
-    crate::plot::plot_position(&result.trace, &dir.join("position.png"), title)?;
-    crate::plot::plot_force(&result.trace, &dir.join("force.png"), title)?;
-    crate::plot::plot_wrench_true_vs_measured(&result.trace, &dir.join("wrench.png"), title)?;
+    let tr = &result.trace;
+    for ext in ["png", "svg"] {
+        let file = |name: &str| dir.join(format!("{name}.{ext}"));
+        crate::plot::plot_position(tr, &file("position"), title)?;
+        crate::plot::plot_force(tr, &file("force"), title)?;
+        crate::plot::plot_wrench_true_vs_measured(tr, &file("wrench"), title)?;
+        crate::plot::plot_impedance_error_with(
+            tr,
+            Some(&result.metrics_config),
+            &file("impedance_error"),
+            title,
+        )?;
+    }
     let p = dir.join("scenario.toml");
-    std::fs::copy(&sc.path, &p).with_context(|| format!("writing {}", p.display()))?;
+    let text = toml::to_string(&sc.doc).context("writing the scenario as run")?;
+    std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
     Ok(())
 }
 

@@ -51,6 +51,299 @@ pub struct RawScenario {
     /// The force/torque sensor.
     #[serde(default)]
     pub sensor: SensorSection,
+    /// Which controller runs.
+    #[serde(default)]
+    pub controller: ControllerSection,
+    /// How the simulated robot differs from the controller's URDF model.
+    #[serde(default)]
+    pub world: WorldSection,
+    /// Gains of the joint-space inner loops.
+    #[serde(default)]
+    pub joint: JointSection,
+    /// The controller's nominal dynamic model.
+    #[serde(default)]
+    pub nominal: NominalSection,
+    /// Parameter sweep (optional).
+    #[serde(default)]
+    pub sweep: Option<SweepSection>,
+    /// Bounds on metrics checked by `implab check` (optional).
+    #[serde(default)]
+    pub expect: Option<toml::Table>,
+}
+
+/// `[controller]`: the outer loop and the inner loop under it.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSection {
+    /// Inner loop: `tdc` (eq. 6), `tdc_pid` (eq. 7), `joint_pid` (joint PID
+    /// with nominal gravity compensation: the commercial baseline),
+    /// `joint_pd`, `fuzzy_pd` (paper 001) or `dbic` (dynamics-based impedance
+    /// control from the nominal model; it replaces the outer loop).
+    #[serde(default = "default_inner")]
+    pub inner: String,
+    /// Outer loop: `impedance` (eq. 1: x_r from x_d and F_int) or
+    /// `force_tracking` (the impedance driven by F_int − F_des on the
+    /// compliant axes, paper 001).
+    #[serde(default = "default_outer")]
+    pub outer: String,
+    /// Desired normal force while contact is planned, N (pressing is
+    /// positive); used by `force_tracking`.
+    #[serde(default)]
+    pub f_des_n: f64,
+    /// Regulate B_d and K_d with the fuzzy impedance regulator (paper 001).
+    #[serde(default)]
+    pub fuzzy_impedance: bool,
+    /// The tool mass beyond the sensor the controller believes in, kg (for
+    /// gravity compensation of a `physical` sensor reading).
+    #[serde(default = "default_tool_mass")]
+    pub tool_mass_kg: f64,
+    /// The believed tool centre of mass in the sensor frame, m.
+    #[serde(default = "default_tool_com")]
+    pub tool_com_m: [f64; 3],
+}
+
+/// Tool mass beyond the sensor in the URDF (`wiper` link), kg.
+pub const URDF_TOOL_MASS_KG: f64 = 0.435_362_805_928_928;
+/// Tool centre of mass in the sensor frame in the URDF, m.
+pub const URDF_TOOL_COM_M: [f64; 3] = [0.0, 0.0, 0.015_894_228_961_093_642];
+
+fn default_tool_mass() -> f64 {
+    URDF_TOOL_MASS_KG
+}
+
+fn default_tool_com() -> [f64; 3] {
+    URDF_TOOL_COM_M
+}
+
+fn default_inner() -> String {
+    "tdc".into()
+}
+
+fn default_outer() -> String {
+    "impedance".into()
+}
+
+impl Default for ControllerSection {
+    fn default() -> Self {
+        ControllerSection {
+            inner: default_inner(),
+            outer: default_outer(),
+            f_des_n: 0.0,
+            fuzzy_impedance: false,
+            tool_mass_kg: default_tool_mass(),
+            tool_com_m: default_tool_com(),
+        }
+    }
+}
+
+/// The inner loops a scenario can name.
+pub const INNER_LOOPS: [&str; 6] = [
+    "tdc",
+    "tdc_pid",
+    "joint_pid",
+    "joint_pd",
+    "fuzzy_pd",
+    "dbic",
+];
+
+/// `[joint]`: gains of the joint-space inner loops, per joint.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointSection {
+    /// Proportional gains, N·m/rad.
+    #[serde(default = "default_kp")]
+    pub kp_nm_rad: [f64; 6],
+    /// Integral gains, N·m/(rad·s).
+    #[serde(default = "default_ki")]
+    pub ki_nm_rad_s: [f64; 6],
+    /// Derivative gains, N·m·s/rad.
+    #[serde(default = "default_kd")]
+    pub kd_nm_s_rad: [f64; 6],
+    /// Fuzzy PD: half-width of the position-error universe, rad.
+    #[serde(default = "default_e_range")]
+    pub fuzzy_e_range_rad: f64,
+    /// Fuzzy PD: half-width of the velocity-error universe, rad/s.
+    #[serde(default = "default_ed_range")]
+    pub fuzzy_ed_range_rad_s: f64,
+}
+
+/// Joint gains for a 30 rad/s joint bandwidth with the M1013's inertia
+/// (armature + links: about 8, 8, 3, 0.7, 0.7, 0.7 kg·m²): kp = I·ω².
+fn default_kp() -> [f64; 6] {
+    [7200.0, 7200.0, 2700.0, 630.0, 630.0, 630.0]
+}
+
+/// ki = kp·ω/10.
+fn default_ki() -> [f64; 6] {
+    [21600.0, 21600.0, 8100.0, 1890.0, 1890.0, 1890.0]
+}
+
+/// kd = 2·I·ω.
+fn default_kd() -> [f64; 6] {
+    [480.0, 480.0, 180.0, 42.0, 42.0, 42.0]
+}
+
+fn default_e_range() -> f64 {
+    0.01
+}
+
+fn default_ed_range() -> f64 {
+    0.1
+}
+
+impl Default for JointSection {
+    fn default() -> Self {
+        JointSection {
+            kp_nm_rad: default_kp(),
+            ki_nm_rad_s: default_ki(),
+            kd_nm_s_rad: default_kd(),
+            fuzzy_e_range_rad: default_e_range(),
+            fuzzy_ed_range_rad_s: default_ed_range(),
+        }
+    }
+}
+
+/// `[nominal]`: the controller's dynamic model (from the URDF) where it needs
+/// one (joint_pid, joint_pd, fuzzy_pd gravity compensation; dbic).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NominalSection {
+    /// Armature per joint, kg·m² (the URDF has none; default: the M1013's
+    /// reflected rotor inertia).
+    #[serde(default = "default_armature")]
+    pub armature_kg_m2: [f64; 6],
+    /// Factor on the URDF link masses.
+    #[serde(default = "unit")]
+    pub mass_scale: f64,
+    /// Payload at the tool point the controller believes in, kg.
+    #[serde(default)]
+    pub payload_kg: f64,
+}
+
+fn default_armature() -> [f64; 6] {
+    implab_control::M1013_ARMATURE_KG_M2
+}
+
+impl Default for NominalSection {
+    fn default() -> Self {
+        NominalSection {
+            armature_kg_m2: default_armature(),
+            mass_scale: 1.0,
+            payload_kg: 0.0,
+        }
+    }
+}
+
+/// `[world]`: the truth the simulation holds where it differs from the
+/// controller's nominal (URDF) model. Every default leaves MuJoCo as built.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldSection {
+    /// Extra payload at the tool point, kg (the controller does not know it).
+    #[serde(default)]
+    pub payload_kg: f64,
+    /// Factor on every robot link mass and inertia (1: as modelled).
+    pub link_mass_scale: Option<f64>,
+    /// Factor on every joint's armature (reflected rotor inertia).
+    pub armature_scale: Option<f64>,
+    /// Joint dry friction per joint, N·m (replaces the model's).
+    pub joint_frictionloss_nm: Option<[f64; 6]>,
+    /// Joint viscous damping per joint, N·m·s/rad (replaces the model's).
+    pub joint_damping_nm_s_rad: Option<[f64; 6]>,
+    /// Dinnerware positions on the table, table-frame (x, y) in m, by body name
+    /// (`dish_plate`, `dish_bowl`, `dish_cup`); unnamed dishes stay.
+    #[serde(default)]
+    pub dish_xy_m: std::collections::BTreeMap<String, [f64; 2]>,
+}
+
+/// `[sweep]`: a deterministic set of runs around the base scenario.
+///
+/// Grid axes form a Cartesian product; random axes draw a value per run from
+/// the run's own seed; every combination is repeated for `seeds` seeds.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSection {
+    /// Replicates of every grid point with different seeds.
+    #[serde(default = "one")]
+    pub seeds: usize,
+    /// Random draws per grid point (for the `random` axes).
+    #[serde(default = "one")]
+    pub samples: usize,
+    /// Largest number of runs accepted without `--yes`.
+    #[serde(default = "default_max_runs")]
+    pub max_runs: usize,
+    /// Grid axes.
+    #[serde(default)]
+    pub grid: Vec<GridAxis>,
+    /// Random axes.
+    #[serde(default)]
+    pub random: Vec<RandomAxis>,
+}
+
+fn one() -> usize {
+    1
+}
+
+fn default_max_runs() -> usize {
+    10_000
+}
+
+/// One grid axis: either explicit `values`, or `from`/`to`/`steps` with `spacing`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridAxis {
+    /// Dotted scenario key, e.g. `table.stiffness_n_m` or `plan.table_position_m[2]`.
+    pub key: String,
+    /// Explicit values (numbers, strings or booleans).
+    pub values: Option<Vec<toml::Value>>,
+    /// First value of a range.
+    pub from: Option<f64>,
+    /// Last value of a range.
+    pub to: Option<f64>,
+    /// Number of values of a range (≥ 2).
+    pub steps: Option<usize>,
+    /// `linear` (default) or `log`.
+    #[serde(default)]
+    pub spacing: Spacing,
+}
+
+/// Spacing of a grid range.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Spacing {
+    /// Evenly spaced values.
+    #[default]
+    Linear,
+    /// Evenly spaced logarithms (all values > 0).
+    Log,
+}
+
+/// One random axis.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomAxis {
+    /// Dotted scenario key.
+    pub key: String,
+    /// The distribution.
+    pub distribution: Distribution,
+    /// Lower bound (uniform).
+    pub low: Option<f64>,
+    /// Upper bound (uniform).
+    pub high: Option<f64>,
+    /// Mean (normal).
+    pub mean: Option<f64>,
+    /// Standard deviation (normal).
+    pub std: Option<f64>,
+}
+
+/// Distribution of a random axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Distribution {
+    /// Uniform on [low, high].
+    Uniform,
+    /// Normal with mean and std.
+    Normal,
 }
 
 /// `[sim]`
@@ -167,28 +460,120 @@ pub struct TdcSection {
     pub k2: [f64; 6],
 }
 
-/// `[sensor]`: the emulated AFT200.
+/// `[sensor]`: the emulated AFT200. Start from a preset, then override.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSection {
+    /// `ideal` (no non-ideality), `datasheet` (σ 0.4 N / 0.025 N·m) or
+    /// `measured` (σ 0.125 / 0.17 / 0.24 N, drift −0.02 N/min on Fz); both
+    /// AFT200 presets quantise at the CAN step and saturate at the assumed
+    /// ±200 N / ±10 N·m.
+    #[serde(default = "default_preset")]
+    pub preset: String,
+    /// What the sensor measures: `contacts` (contact forces only) or
+    /// `physical` (also the tool's gravity and inertial load, as a real sensor).
+    #[serde(default = "default_mode")]
+    pub mode: String,
     /// Output rate, Hz (100–1000).
     #[serde(default = "default_rate")]
     pub rate_hz: f64,
     /// Latency, whole output samples.
     #[serde(default)]
     pub latency_samples: usize,
+    /// Factor on the preset's noise σ.
+    #[serde(default = "unit")]
+    pub noise_scale: f64,
+    /// Power-on bias per axis (Fx, Fy, Fz in N; Tx, Ty, Tz in N·m).
+    pub bias: Option<[f64; 6]>,
+    /// Drift per axis, N/min and N·m/min (replaces the preset's).
+    pub drift_per_min: Option<[f64; 6]>,
+    /// Quantisation: `can` (0.01 N, 0.002 N·m), `resolution` (0.15 N,
+    /// 0.015 N·m) or `none` (default: the preset's).
+    pub quantisation: Option<String>,
+    /// First-order low-pass cut-off the controller's driver applies, Hz.
+    pub lowpass_cutoff_hz: Option<f64>,
+    /// Times at which the controller re-zeroes the sensor (bias command), s.
+    #[serde(default)]
+    pub rezero_at_s: Vec<f64>,
 }
 
 fn default_rate() -> f64 {
     1000.0
 }
 
+fn default_preset() -> String {
+    "ideal".into()
+}
+
+fn default_mode() -> String {
+    "contacts".into()
+}
+
+fn unit() -> f64 {
+    1.0
+}
+
 impl Default for SensorSection {
     fn default() -> Self {
         SensorSection {
+            preset: default_preset(),
+            mode: default_mode(),
             rate_hz: default_rate(),
             latency_samples: 0,
+            noise_scale: 1.0,
+            bias: None,
+            drift_per_min: None,
+            quantisation: None,
+            lowpass_cutoff_hz: None,
+            rezero_at_s: Vec::new(),
         }
+    }
+}
+
+impl SensorSection {
+    /// The sensor settings of this section, with the run's seed.
+    ///
+    /// # Errors
+    /// `(key, message)` for an unknown preset, mode or quantisation, or a bad value.
+    pub fn config(&self, seed: u64) -> Result<implab_sim::Aft200Config, Invalid> {
+        use implab_sim::{Aft200Config, Wrench};
+        let mut c = match self.preset.as_str() {
+            "ideal" => Aft200Config::ideal(),
+            "datasheet" => Aft200Config::datasheet(),
+            "measured" => Aft200Config::measured(),
+            other => {
+                return Err((
+                    "sensor.preset".into(),
+                    format!("unknown preset `{other}`; one of ideal, datasheet, measured"),
+                ))
+            }
+        };
+        c.rate_hz = self.rate_hz;
+        c.latency_samples = self.latency_samples;
+        c.noise_sigma *= self.noise_scale;
+        if let Some(b) = self.bias {
+            c.bias = Wrench::from_row_slice(&b);
+        }
+        if let Some(d) = self.drift_per_min {
+            c.drift_per_min = Wrench::from_row_slice(&d);
+        }
+        match self.quantisation.as_deref() {
+            None => {}
+            Some("can") => c.quant_step = Some(Aft200Config::can_step()),
+            Some("resolution") => c.quant_step = Some(Aft200Config::stated_resolution()),
+            Some("none") => c.quant_step = None,
+            Some(other) => {
+                return Err((
+                    "sensor.quantisation".into(),
+                    format!("unknown quantisation `{other}`; one of can, resolution, none"),
+                ))
+            }
+        }
+        c.lowpass_cutoff_hz = self.lowpass_cutoff_hz;
+        c.seed = seed;
+        c.validate()
+            .map_err(|e| (format!("sensor.{}", e.field), e.message))?;
+        Ok(c)
     }
 }
 
@@ -197,6 +582,10 @@ impl Default for SensorSection {
 pub struct Scenario {
     /// The file it came from.
     pub path: PathBuf,
+    /// The file's text (for locating keys in later errors).
+    pub text: String,
+    /// The parsed TOML document (sweeps edit copies of it).
+    pub doc: toml::Table,
     /// The settings as written, validated.
     pub raw: RawScenario,
     /// Scene file, resolved.
@@ -225,11 +614,13 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError`] naming the file, line and key.
     pub fn parse(path: &Path, text: &str) -> Result<Self, ScenarioError> {
-        let raw: RawScenario = toml::from_str(text).map_err(|e| ScenarioError {
+        let syntax = |e: toml::de::Error| ScenarioError {
             path: path.to_path_buf(),
             line: e.span().map(|s| line_of_offset(text, s.start)),
             message: e.message().to_string(),
-        })?;
+        };
+        let doc: toml::Table = toml::from_str(text).map_err(syntax)?;
+        let raw: RawScenario = toml::from_str(text).map_err(syntax)?;
         let fail = |key: &str, message: String| ScenarioError {
             path: path.to_path_buf(),
             line: line_of_key(text, key),
@@ -246,6 +637,8 @@ impl Scenario {
         }
         Ok(Scenario {
             path: path.to_path_buf(),
+            text: text.to_string(),
+            doc,
             raw,
             scene_path,
             urdf_path,
@@ -253,7 +646,8 @@ impl Scenario {
     }
 }
 
-type Invalid = (String, String);
+/// A validation failure: the dotted key and what is wrong with it.
+pub type Invalid = (String, String);
 
 fn positive(key: &str, v: f64) -> Result<(), Invalid> {
     if v.is_finite() && v > 0.0 {
@@ -278,7 +672,11 @@ fn finite(key: &str, v: &[f64]) -> Result<(), Invalid> {
     }
 }
 
-fn validate(r: &RawScenario) -> Result<(), Invalid> {
+/// Checks every value of a parsed scenario; the error names the key.
+///
+/// # Errors
+/// `(key, message)` of the first bad value.
+pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     positive("sim.timestep_s", r.sim.timestep_s)?;
     positive("sim.control_period_s", r.sim.control_period_s)?;
     implab_sim::substeps(r.sim.control_period_s, r.sim.timestep_s)
@@ -324,11 +722,150 @@ fn validate(r: &RawScenario) -> Result<(), Invalid> {
         non_negative("tdc.k1", r.tdc.k1[k])?;
         non_negative("tdc.k2", r.tdc.k2[k])?;
     }
+    if !INNER_LOOPS.contains(&r.controller.inner.as_str()) {
+        return Err((
+            "controller.inner".into(),
+            format!(
+                "unknown inner loop `{}`; one of {}",
+                r.controller.inner,
+                INNER_LOOPS.join(", ")
+            ),
+        ));
+    }
+    if !["impedance", "force_tracking"].contains(&r.controller.outer.as_str()) {
+        return Err((
+            "controller.outer".into(),
+            format!(
+                "unknown outer loop `{}`; one of impedance, force_tracking",
+                r.controller.outer
+            ),
+        ));
+    }
+    non_negative("controller.f_des_n", r.controller.f_des_n)?;
+    let j = &r.joint;
+    for (key, v) in [
+        ("joint.kp_nm_rad", &j.kp_nm_rad),
+        ("joint.ki_nm_rad_s", &j.ki_nm_rad_s),
+        ("joint.kd_nm_s_rad", &j.kd_nm_s_rad),
+    ] {
+        for &x in v {
+            non_negative(key, x)?;
+        }
+    }
+    positive("joint.fuzzy_e_range_rad", j.fuzzy_e_range_rad)?;
+    positive("joint.fuzzy_ed_range_rad_s", j.fuzzy_ed_range_rad_s)?;
+    for &a in &r.nominal.armature_kg_m2 {
+        non_negative("nominal.armature_kg_m2", a)?;
+    }
+    positive("nominal.mass_scale", r.nominal.mass_scale)?;
+    non_negative("nominal.payload_kg", r.nominal.payload_kg)?;
+    let w = &r.world;
+    non_negative("world.payload_kg", w.payload_kg)?;
+    if let Some(v) = w.link_mass_scale {
+        positive("world.link_mass_scale", v)?;
+    }
+    if let Some(v) = w.armature_scale {
+        non_negative("world.armature_scale", v)?;
+    }
+    for (key, v) in [
+        ("world.joint_frictionloss_nm", &w.joint_frictionloss_nm),
+        ("world.joint_damping_nm_s_rad", &w.joint_damping_nm_s_rad),
+    ] {
+        if let Some(v) = v {
+            for &x in v {
+                non_negative(key, x)?;
+            }
+        }
+    }
+    for xy in w.dish_xy_m.values() {
+        finite("world.dish_xy_m", xy)?;
+    }
+    if let Some(sw) = &r.sweep {
+        validate_sweep(sw)?;
+    }
+    if let Some(e) = &r.expect {
+        crate::check::parse(e)?;
+    }
     if !(100.0..=1000.0).contains(&r.sensor.rate_hz) {
         return Err((
             "sensor.rate_hz".into(),
             format!("the AFT200 outputs 100–1000 Hz, got {}", r.sensor.rate_hz),
         ));
+    }
+    non_negative("sensor.noise_scale", r.sensor.noise_scale)?;
+    if !["contacts", "physical"].contains(&r.sensor.mode.as_str()) {
+        return Err((
+            "sensor.mode".into(),
+            format!(
+                "unknown mode `{}`; one of contacts, physical",
+                r.sensor.mode
+            ),
+        ));
+    }
+    finite("sensor.rezero_at_s", &r.sensor.rezero_at_s)?;
+    r.sensor.config(r.seed)?;
+    non_negative("controller.tool_mass_kg", r.controller.tool_mass_kg)?;
+    finite("controller.tool_com_m", &r.controller.tool_com_m)?;
+    Ok(())
+}
+
+fn validate_sweep(sw: &SweepSection) -> Result<(), Invalid> {
+    if sw.seeds == 0 || sw.samples == 0 {
+        return Err(("sweep.seeds".into(), "seeds and samples must be ≥ 1".into()));
+    }
+    for g in &sw.grid {
+        let ranged = g.from.is_some() || g.to.is_some() || g.steps.is_some();
+        match (&g.values, ranged) {
+            (Some(v), false) if !v.is_empty() => {}
+            (Some(_), false) => {
+                return Err(("sweep.grid".into(), format!("`{}` has no values", g.key)))
+            }
+            (None, true) => {
+                let (Some(a), Some(b), Some(n)) = (g.from, g.to, g.steps) else {
+                    return Err((
+                        "sweep.grid".into(),
+                        format!("`{}`: a range needs from, to and steps", g.key),
+                    ));
+                };
+                if n < 2 || !a.is_finite() || !b.is_finite() {
+                    return Err((
+                        "sweep.grid".into(),
+                        format!("`{}`: steps ≥ 2 and finite bounds", g.key),
+                    ));
+                }
+                if g.spacing == Spacing::Log && (a <= 0.0 || b <= 0.0) {
+                    return Err((
+                        "sweep.grid".into(),
+                        format!("`{}`: log spacing needs positive bounds", g.key),
+                    ));
+                }
+            }
+            _ => {
+                return Err((
+                    "sweep.grid".into(),
+                    format!("`{}`: give either values or from/to/steps", g.key),
+                ))
+            }
+        }
+    }
+    for a in &sw.random {
+        let ok = match a.distribution {
+            Distribution::Uniform => {
+                matches!((a.low, a.high), (Some(l), Some(h)) if l.is_finite() && h.is_finite() && l <= h)
+            }
+            Distribution::Normal => {
+                matches!((a.mean, a.std), (Some(m), Some(s)) if m.is_finite() && s.is_finite() && s >= 0.0)
+            }
+        };
+        if !ok {
+            return Err((
+                "sweep.random".into(),
+                format!(
+                    "`{}`: uniform needs low ≤ high, normal needs mean and std ≥ 0",
+                    a.key
+                ),
+            ));
+        }
     }
     Ok(())
 }
@@ -338,8 +875,8 @@ fn line_of_offset(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
 }
 
-/// 1-based line where a dotted key (`table.stiffness_n_m`) is defined.
-fn line_of_key(text: &str, key: &str) -> Option<usize> {
+/// 1-based line where a dotted key (`table.stiffness_n_m`) is defined, if it is.
+pub fn line_of_key(text: &str, key: &str) -> Option<usize> {
     let doc = toml_edit::ImDocument::parse(text.to_string()).ok()?;
     let mut item = doc.as_item();
     let mut span = None;

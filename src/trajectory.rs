@@ -20,8 +20,9 @@ pub struct Desired {
     pub omega_rad_s: Vector3<f64>,
     /// Angular acceleration, rad/s².
     pub alpha_rad_s2: Vector3<f64>,
-    /// Whether this instant is in a planned contact phase (the desired point
-    /// lies below the planned surface).
+    /// Whether this instant is in a planned contact phase: the press, wipe and
+    /// hold segments, where the desired point is at its depth below the planned
+    /// surface (not the descent and retract that cross it).
     pub planned_contact: bool,
 }
 
@@ -47,7 +48,7 @@ fn min_jerk(tau: f64, duration_s: f64) -> (f64, f64, f64) {
 #[derive(Debug, Clone)]
 pub struct Trajectory {
     segments: Vec<Segment>,
-    surface: Isometry3<f64>,
+    contact_segments: std::ops::Range<usize>,
 }
 
 /// The geometry and timing of a press-and-wipe task, in the planned table frame.
@@ -105,8 +106,17 @@ impl Trajectory {
             .collect();
         Trajectory {
             segments,
-            surface: task.surface,
+            // press, wipe, hold
+            contact_segments: 2..5,
         }
+    }
+
+    /// The poses the segments run between, start first.
+    #[must_use]
+    pub fn waypoints(&self) -> Vec<Isometry3<f64>> {
+        let mut w: Vec<Isometry3<f64>> = self.segments.iter().map(|s| s.from).collect();
+        w.extend(self.segments.last().map(|s| s.to));
+        w
     }
 
     /// Total duration, s.
@@ -118,12 +128,12 @@ impl Trajectory {
     /// The desired state at time `t_s` (held at the end after the last segment).
     #[must_use]
     pub fn at(&self, t_s: f64) -> Desired {
-        let seg = self
+        let index = self
             .segments
             .iter()
-            .find(|s| t_s < s.t0_s + s.duration_s)
-            .or(self.segments.last())
-            .expect("a trajectory has segments");
+            .position(|s| t_s < s.t0_s + s.duration_s)
+            .unwrap_or(self.segments.len() - 1);
+        let seg = &self.segments[index];
         let (s, ds, dds) = if seg.duration_s > 0.0 {
             min_jerk((t_s - seg.t0_s) / seg.duration_s, seg.duration_s)
         } else {
@@ -135,7 +145,6 @@ impl Trajectory {
         let axis_angle = rel.scaled_axis(); // base frame rotation vector
         let rot = (UnitQuaternion::from_scaled_axis(axis_angle * s) * seg.from.rotation)
             .to_rotation_matrix();
-        let depth = (self.surface.inverse() * Point3::from(p_m)).z;
         Desired {
             p_m,
             v_m_s: dp * ds,
@@ -143,7 +152,7 @@ impl Trajectory {
             rot,
             omega_rad_s: axis_angle * ds,
             alpha_rad_s2: axis_angle * dds,
-            planned_contact: depth < 0.0,
+            planned_contact: self.contact_segments.contains(&index),
         }
     }
 }
@@ -174,6 +183,10 @@ mod tests {
         let d = tr.at(3.5);
         assert_relative_eq!(d.p_m, Vector3::new(0.55, 0.0, 0.09), epsilon = 1e-12);
         assert!(d.planned_contact);
+        assert!(
+            !tr.at(2.9).planned_contact,
+            "the descent is not planned contact"
+        );
         assert_relative_eq!(d.rot * Vector3::z(), -Vector3::z(), epsilon = 1e-12);
         assert!(!tr.at(1.0).planned_contact);
         let h = 1e-6;

@@ -44,11 +44,24 @@ fn press_hold_force_matches_the_impedance_oracle() {
         (mean - oracle).abs() < 0.05 * oracle,
         "steady normal force {mean:.3} N, oracle {oracle:.3} N"
     );
-    // the sensor saw what the contacts did: controller-side F_int,z against truth
-    let last = result.trace.len() / 2;
-    let (meas, truth) = (result.trace.f_int_meas[last], result.trace.f_int_true[last]);
-    let (fm, ft) = (meas.fixed_rows::<3>(0), truth.fixed_rows::<3>(0));
-    assert!((fm - ft).norm() < 1e-4 * (1.0 + ft.norm()), "{fm} vs {ft}");
+    // the controller's F_int (the AFT200 reading, tool-compensated) agrees with
+    // the contacts on average over the same window (its noise averages out)
+    let tr = &result.trace;
+    let in_window: Vec<usize> = (0..tr.len())
+        .filter(|&k| window.contains(&tr.t_s[k]))
+        .collect();
+    let mean_z = |v: &Vec<nalgebra::Vector6<f64>>| {
+        in_window.iter().map(|&k| v[k][2]).sum::<f64>() / in_window.len() as f64
+    };
+    let (meas, truth) = (mean_z(&tr.f_int_meas), mean_z(&tr.f_int_true));
+    assert!(
+        (meas - truth).abs() < 0.02 * truth.abs(),
+        "measured {meas} N, true {truth} N"
+    );
+    assert!(
+        truth < 0.0,
+        "the robot pushes the table down: F_int,z = {truth} N"
+    );
 }
 
 #[test]

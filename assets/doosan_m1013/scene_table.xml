@@ -6,7 +6,6 @@
   <!-- multiccd: multi-point convex collision (MuJoCo >= 2.2.2). Without it the single-point cylinder-box
        contact lets the dinnerware rock and sink through the table top. -->
   <option timestep="0.0005" integrator="Euler" gravity="0 0 -9.81" cone="pyramidal">
-    <flag multiccd="enable"/>
   </option>
 
   <statistic center="0.6 0 0.3" extent="1.6"/>
@@ -30,7 +29,10 @@
 
     <!-- table: body frame = table surface frame (origin at the top surface centre, z = surface normal) -->
     <body name="table" pos="0.75 0 0.1">
-      <geom name="table_top" type="box" pos="0 0 -0.02" size="0.5 0.4 0.02" contype="1" conaffinity="1" friction="0.6 0.005 0.0001" rgba="0.55 0.42 0.30 1"/>
+      <geom name="table_top" type="box" pos="0 0 -0.02" size="0.5 0.4 0.02" contype="0" conaffinity="0" group="1" friction="0.6 0.005 0.0001" rgba="0.55 0.42 0.30 1"/>
+      <!-- the dinnerware rests on this plane (cylinder-plane contacts are analytic and multi-point,
+           cheaper than multiccd on the box); it is infinite for collisions, like every MuJoCo plane -->
+      <geom name="table_plane" type="plane" pos="0 0 0" size="0.5 0.4 0.01" contype="1" conaffinity="1" friction="0.6 0.005 0.0001" rgba="0 0 0 0"/>
       <geom name="table_leg_1" type="box" pos="0.45 0.35 -0.445" size="0.025 0.025 0.405" contype="0" conaffinity="0" group="1" rgba="0.35 0.27 0.20 1"/>
       <geom name="table_leg_2" type="box" pos="0.45 -0.35 -0.445" size="0.025 0.025 0.405" contype="0" conaffinity="0" group="1" rgba="0.35 0.27 0.20 1"/>
       <geom name="table_leg_3" type="box" pos="-0.45 0.35 -0.445" size="0.025 0.025 0.405" contype="0" conaffinity="0" group="1" rgba="0.35 0.27 0.20 1"/>

@@ -41,6 +41,8 @@ fn main() {
         .allowlist_type("mj.*")
         .allowlist_var("mj.*")
         .default_enum_style(bindgen::EnumVariation::ModuleConsts)
+        // a fatal MuJoCo error unwinds (as a Rust panic) through MuJoCo's frames
+        .override_abi(bindgen::Abi::CUnwind, ".*")
         .derive_copy(false)
         .derive_debug(false)
         .layout_tests(true)

@@ -12,15 +12,25 @@
 //! `Φ = exp(A·L)` and the input vector `Γ = ∫₀ᴸ exp(A s) ds · b` are computed in
 //! closed form once, when the parameters are set.
 //!
+//! Two modes per axis ([`AxisMode`]): pure impedance (eq. 1, optionally
+//! offset by a desired force, [`ImpedanceFilter::step_with_desired`]) and
+//! force tracking as in paper 001 (`M ë + B ė = F_int − F_des`, the
+//! stiffness ignored, so the steady force equals `F_des` wherever the surface
+//! is). Rotations: rows 3–5 act on the rotation-vector (geodesic) orientation
+//! error, see [`ImpedanceFilter::reference`].
+//!
 //! Signs: `F_int` is the force (and moment) the robot exerts on the environment
 //! (see `shared/reference/metrics.md`). Pressing down on a table (`F_int,z < 0`)
 //! with stiffness `K_z` gives `e_z = F/K < 0` in steady state, i.e. the reference
 //! `x_r = x_d − e` moves *up*, away from the table: the robot yields.
 
-use nalgebra::{Matrix2, Rotation3, Vector2, Vector3, Vector6};
+use nalgebra::{Matrix2, Rotation3, UnitQuaternion, Vector2, Vector3, Vector6};
 
 use crate::error::{check_non_negative, check_positive, ControlError};
-use crate::spatial::{rot_exp, rotate_from_frame, rotate_to_frame, CartesianState};
+use crate::spatial::{
+    rot_exp, rotate_from_frame, rotate_to_frame, so3_left_jacobian, so3_left_jacobian_dot_times,
+    CartesianState,
+};
 
 /// Desired impedance, diagonal in the task frame.
 ///
@@ -56,13 +66,42 @@ impl ImpedanceParams {
     /// # Errors
     /// [`ControlError::InvalidParam`] naming the first offending entry, e.g. `m_d[2]`.
     pub fn validate(&self) -> Result<(), ControlError> {
+        // Names are only formatted on failure: validation of good parameters
+        // does not allocate (set_params may run every tick).
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        let non_neg = |v: f64| v.is_finite() && v >= 0.0;
         for i in (0..6).filter(|&i| self.active[i]) {
-            check_positive(format!("m_d[{i}]"), self.m_d[i])?;
-            check_non_negative(format!("b_d[{i}]"), self.b_d[i])?;
-            check_non_negative(format!("k_d[{i}]"), self.k_d[i])?;
+            if !pos(self.m_d[i]) {
+                check_positive(format!("m_d[{i}]"), self.m_d[i])?;
+            }
+            if !non_neg(self.b_d[i]) {
+                check_non_negative(format!("b_d[{i}]"), self.b_d[i])?;
+            }
+            if !non_neg(self.k_d[i]) {
+                check_non_negative(format!("k_d[{i}]"), self.k_d[i])?;
+            }
         }
         Ok(())
     }
+}
+
+/// How one task axis of an [`ImpedanceFilter`] uses the interaction force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AxisMode {
+    /// Pure impedance, eq. (1) of paper 000: `M ë + B ė + K e = F_int − F_des`
+    /// (with `F_des = 0`, the default of [`ImpedanceFilter::step`], exactly eq. 1).
+    /// In contact with a surface of stiffness `k_e` the steady force depends on
+    /// where the surface is: `|F_ss| = K k_e/(K + k_e)·depth` for `F_des = 0`.
+    #[default]
+    Impedance,
+    /// Force tracking (paper 001): the stiffness of this axis is ignored
+    /// (treated as 0), so the deviation is driven by the force error alone,
+    /// `M ë + B ė = F_int − F_des`. At rest `ë = ė = 0`, hence `F_int = F_des`
+    /// wherever the surface actually is (the deviation integrates the force
+    /// error, with rate `(F_int − F_des)/B`). Without contact (`F_int = 0`) the
+    /// reference moves towards the expected surface at the speed `|F_des|/B`:
+    /// ramp `F_des` up only near contact.
+    ForceTracking,
 }
 
 /// Exact zero-order-hold discretisation of `m ë + b ė + k e = f` over one period.
@@ -187,6 +226,7 @@ pub struct ImpedanceFilter {
     period_s: f64,
     r_task: Rotation3<f64>,
     axes: [AxisModel; 6],
+    modes: [AxisMode; 6],
     e: Vector6<f64>,
     e_dot: Vector6<f64>,
 }
@@ -205,6 +245,7 @@ impl ImpedanceFilter {
             period_s,
             r_task: Rotation3::identity(),
             axes: [AxisModel::inactive(); 6],
+            modes: [AxisMode::Impedance; 6],
             e: Vector6::zeros(),
             e_dot: Vector6::zeros(),
         };
@@ -222,8 +263,11 @@ impl ImpedanceFilter {
         self.params = params;
         for i in 0..6 {
             if params.active[i] {
-                self.axes[i] =
-                    AxisModel::new(params.m_d[i], params.b_d[i], params.k_d[i], self.period_s);
+                let k = match self.modes[i] {
+                    AxisMode::Impedance => params.k_d[i],
+                    AxisMode::ForceTracking => 0.0,
+                };
+                self.axes[i] = AxisModel::new(params.m_d[i], params.b_d[i], k, self.period_s);
             } else {
                 self.axes[i] = AxisModel::inactive();
                 self.e[i] = 0.0;
@@ -231,6 +275,31 @@ impl ImpedanceFilter {
             }
         }
         Ok(())
+    }
+
+    /// Choose per task axis between pure impedance and force tracking (see
+    /// [`AxisMode`]); recomputes the discretisation, keeps the state.
+    /// Default: all [`AxisMode::Impedance`].
+    pub fn set_axis_modes(&mut self, modes: [AxisMode; 6]) {
+        self.modes = modes;
+        let p = self.params;
+        // The parameters were validated when set; only the stiffness use changes.
+        if self.set_params(p).is_err() {
+            unreachable!("parameters were validated before");
+        }
+    }
+
+    /// [`set_axis_modes`](Self::set_axis_modes) in builder form.
+    #[must_use]
+    pub fn with_axis_modes(mut self, modes: [AxisMode; 6]) -> Self {
+        self.set_axis_modes(modes);
+        self
+    }
+
+    /// The per-axis modes, task frame order `[x, y, z, rx, ry, rz]`.
+    #[must_use]
+    pub fn axis_modes(&self) -> &[AxisMode; 6] {
+        &self.modes
     }
 
     /// Set the task frame: `r_task` is its rotation in the base frame (e.g. its z
@@ -295,6 +364,31 @@ impl ImpedanceFilter {
         }
     }
 
+    /// Advance one period driven by the force error `f_int_task − f_des_task`
+    /// (N; N·m, task frame, both held over the period): on every active axis
+    /// `M ë + B ė + K' e = F_int − F_des` with `K' = K` on
+    /// [`AxisMode::Impedance`] axes and `K' = 0` on [`AxisMode::ForceTracking`]
+    /// axes. `F_des` follows the `F_int` sign convention: a desired 4 N push
+    /// down onto a table is `F_des,z = −4`. `step_with_desired(f, 0)` equals `step(f)`.
+    pub fn step_with_desired(
+        &mut self,
+        f_int_task: &Vector6<f64>,
+        f_des_task: &Vector6<f64>,
+    ) -> ImpedanceOutput {
+        self.step(&(f_int_task - f_des_task))
+    }
+
+    /// [`step_with_desired`](Self::step_with_desired) with both wrenches in the
+    /// base frame (N; N·m, about the tool point), rotated into the task frame first.
+    pub fn step_base_with_desired(
+        &mut self,
+        f_int_base: &Vector6<f64>,
+        f_des_base: &Vector6<f64>,
+    ) -> ImpedanceOutput {
+        let f_task = rotate_to_frame(&self.r_task, &(f_int_base - f_des_base));
+        self.step(&f_task)
+    }
+
     /// [`step`](Self::step) with the wrench given in the base frame (N; N·m,
     /// about the tool point); it is rotated into the task frame first.
     pub fn step_base(&mut self, f_int_base: &Vector6<f64>) -> ImpedanceOutput {
@@ -306,28 +400,49 @@ impl ImpedanceFilter {
     /// deviation, with `E = R_task·e` etc. the deviation rotated to the base frame:
     ///
     /// - translation: `p_r = p_d − E_lin`, `v_r = v_d − Ė_lin`, `a_r = a_d − Ë_lin`;
-    /// - orientation: `R_r = exp(−E_rot)·R_d`, so that
-    ///   [`rot_err`](crate::spatial::rot_err)`(R_d, R_r) = E_rot` exactly;
-    ///   `ω_r = ω_d − Ė_rot`, `α_r = α_d − Ë_rot`. The angular rates treat the
-    ///   rotation-vector deviation as a small angle (they omit the SO(3)
-    ///   exponential's Jacobian, an error of order `|e_rot|·|ė_rot|`).
+    /// - orientation: `R_r = exp([φ]×)·R_d` with `φ = −E_rot`, so that
+    ///   [`rot_err`](crate::spatial::rot_err)`(R_d, R_r) = E_rot` exactly (the
+    ///   rotational impedance acts on this proper, geodesic orientation error,
+    ///   not on Euler-angle differences). Its exact derivatives (spatial angular
+    ///   velocity and acceleration, [`so3_left_jacobian`]):
+    ///   `ω_r = J_l(φ) φ̇ + exp(φ) ω_d`,
+    ///   `α_r = J_l(φ) φ̈ + J̇_l(φ) φ̇ + (J_l(φ) φ̇) × (exp(φ) ω_d) + exp(φ) α_d`,
+    ///   with `φ̇ = −Ė_rot`, `φ̈ = −Ë_rot`. For small `E_rot` these reduce to
+    ///   `ω_d − Ė_rot` and `α_d − Ë_rot`.
     ///
-    /// The task frame is taken as constant in time.
+    /// The task frame is taken as constant in time. The impedance itself
+    /// (see [`step`](Self::step)) is integrated in these exponential
+    /// coordinates: `M_d ë + B_d ė + K_d e = m_int` per task axis on the
+    /// rotation vector `e_rot`, so `K_d` is a proper rotational spring
+    /// (isotropic `K_d` gives a restoring moment along the rotation axis).
     #[must_use]
     pub fn reference(&self, desired: &CartesianState, dev: &ImpedanceOutput) -> CartesianState {
         let e = rotate_from_frame(&self.r_task, &dev.e);
         let e_dot = rotate_from_frame(&self.r_task, &dev.e_dot);
         let e_ddot = rotate_from_frame(&self.r_task, &dev.e_ddot);
-        let e_lin: Vector3<f64> = e.fixed_rows::<3>(0).into_owned();
-        let e_rot: Vector3<f64> = e.fixed_rows::<3>(3).into_owned();
+        let lin = |v: &Vector6<f64>| -> Vector3<f64> { v.fixed_rows::<3>(0).into_owned() };
+        let ang = |v: &Vector6<f64>| -> Vector3<f64> { v.fixed_rows::<3>(3).into_owned() };
+        let phi = -ang(&e);
+        let phi_dot = -ang(&e_dot);
+        let phi_ddot = -ang(&e_ddot);
+        let a = rot_exp(&phi);
+        let jl = so3_left_jacobian(&phi);
+        let w_a = jl * phi_dot;
+        let w_d = a * ang(&desired.twist);
+        let omega = w_a + w_d;
+        let alpha = jl * phi_ddot
+            + so3_left_jacobian_dot_times(&phi, &phi_dot)
+            + w_a.cross(&w_d)
+            + a * ang(&desired.accel);
         let mut pose = desired.pose;
-        pose.translation.vector -= e_lin;
-        pose.rotation = nalgebra::UnitQuaternion::from_rotation_matrix(&rot_exp(&-e_rot))
-            * desired.pose.rotation;
+        pose.translation.vector -= lin(&e);
+        pose.rotation = UnitQuaternion::from_rotation_matrix(&a) * desired.pose.rotation;
+        let v = lin(&desired.twist) - lin(&e_dot);
+        let acc = lin(&desired.accel) - lin(&e_ddot);
         CartesianState {
             pose,
-            twist: desired.twist - e_dot,
-            accel: desired.accel - e_ddot,
+            twist: Vector6::new(v.x, v.y, v.z, omega.x, omega.y, omega.z),
+            accel: Vector6::new(acc.x, acc.y, acc.z, alpha.x, alpha.y, alpha.z),
         }
     }
 }
@@ -337,7 +452,7 @@ mod tests {
     use super::*;
     use crate::spatial::rot_err;
     use approx::assert_relative_eq;
-    use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+    use nalgebra::{Isometry3, Translation3};
 
     /// Analytic zero-state step response of `m ë + b ė + k e = f`.
     fn analytic_step(m: f64, b: f64, k: f64, f: f64, t: f64) -> (f64, f64) {

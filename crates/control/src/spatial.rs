@@ -59,6 +59,52 @@ pub fn rot_exp(v: &Vector3<f64>) -> Rotation3<f64> {
     Rotation3::new(*v)
 }
 
+/// Coefficients `a = (1 − cos θ)/θ²`, `b = (θ − sin θ)/θ³` and their
+/// derivatives divided by `θ`, `a'/θ`, `b'/θ`; Taylor series for small `θ`.
+fn so3_coeffs(theta: f64) -> (f64, f64, f64, f64) {
+    let t2 = theta * theta;
+    if theta < 0.05 {
+        let t4 = t2 * t2;
+        (
+            0.5 - t2 / 24.0 + t4 / 720.0,
+            1.0 / 6.0 - t2 / 120.0 + t4 / 5040.0,
+            -1.0 / 12.0 + t2 / 180.0 - t4 / 6720.0,
+            -1.0 / 60.0 + t2 / 1260.0 - t4 / 60480.0,
+        )
+    } else {
+        let (s, c) = theta.sin_cos();
+        let t3 = t2 * theta;
+        let a = (1.0 - c) / t2;
+        let b = (theta - s) / t3;
+        let da = s / t2 - 2.0 * (1.0 - c) / t3;
+        let db = (1.0 - c) / t3 - 3.0 * (theta - s) / (t3 * theta);
+        (a, b, da / theta, db / theta)
+    }
+}
+
+/// Left Jacobian of SO(3), `J_l(φ) = I + a[φ]× + b[φ]×²` with
+/// `a = (1 − cos θ)/θ²`, `b = (θ − sin θ)/θ³`, `θ = |φ|` (dimensionless).
+///
+/// For `R(t) = exp([φ(t)]×)` the spatial (base-frame) angular velocity is
+/// `ω = J_l(φ) φ̇`.
+#[must_use]
+pub fn so3_left_jacobian(phi: &Vector3<f64>) -> nalgebra::Matrix3<f64> {
+    let (a, b, _, _) = so3_coeffs(phi.norm());
+    let k = phi.cross_matrix();
+    nalgebra::Matrix3::identity() + k * a + k * k * b
+}
+
+/// `J̇_l(φ) φ̇`, the velocity-product part of the angular acceleration of
+/// `exp([φ(t)]×)`: `α = J_l(φ) φ̈ + J̇_l(φ) φ̇` (rad/s² for φ̇ in rad/s).
+#[must_use]
+pub fn so3_left_jacobian_dot_times(phi: &Vector3<f64>, phi_dot: &Vector3<f64>) -> Vector3<f64> {
+    let (_, b, da_t, db_t) = so3_coeffs(phi.norm());
+    // θ̇·a'(θ) = (φ·φ̇)·a'(θ)/θ, likewise for b; [φ̇]×φ̇ = 0, [φ]×[φ̇]×φ̇ = 0.
+    let pd = phi.dot(phi_dot);
+    let c1 = phi.cross(phi_dot);
+    c1 * (da_t * pd) + phi.cross(&c1) * (db_t * pd) + phi_dot.cross(&c1) * b
+}
+
 /// Pose error `[p_target − p; rot_err(R_target, R)]` (m; rad), base frame.
 ///
 /// The linear part is the position difference of the two frame origins, the
@@ -167,6 +213,46 @@ mod tests {
         let e1 = rot_err(&target, &r1);
         assert!(e1.norm() < e0.norm());
         assert_relative_eq!(e1, e0 * 0.99, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn left_jacobian_gives_the_angular_velocity_and_acceleration() {
+        // φ(t) = φ0 + v t + ½ w t²; compare with central differences of exp(φ(t)).
+        for (phi0, v, w) in [
+            (
+                Vector3::new(0.3, -0.5, 0.9),
+                Vector3::new(1.0, 0.2, -0.7),
+                Vector3::new(-2.0, 1.0, 0.5),
+            ),
+            (
+                Vector3::new(1e-3, 2e-3, -1e-3),
+                Vector3::new(0.4, -0.3, 0.1),
+                Vector3::new(0.3, 0.0, -1.0),
+            ),
+            (
+                Vector3::new(0.02, 0.01, -0.03),
+                Vector3::new(-0.5, 0.8, 0.2),
+                Vector3::zeros(),
+            ),
+        ] {
+            let phi = |t: f64| phi0 + v * t + w * (0.5 * t * t);
+            let omega_fd =
+                |t: f64, h: f64| rot_err(&rot_exp(&phi(t + h)), &rot_exp(&phi(t - h))) / (2.0 * h);
+            let h = 1e-5;
+            let omega = so3_left_jacobian(&phi0) * v;
+            assert_relative_eq!(omega, omega_fd(0.0, h), epsilon = 1e-8);
+            let alpha = so3_left_jacobian(&phi0) * w + so3_left_jacobian_dot_times(&phi0, &v);
+            let h2 = 1e-4;
+            let alpha_fd = (omega_fd(h2, 1e-6) - omega_fd(-h2, 1e-6)) / (2.0 * h2);
+            assert_relative_eq!(alpha, alpha_fd, epsilon = 1e-5);
+        }
+        // Series and closed form agree at the switch.
+        let a = so3_coeffs(0.05 - 1e-12);
+        let b = so3_coeffs(0.05 + 1e-12);
+        assert_relative_eq!(a.0, b.0, epsilon = 1e-12);
+        assert_relative_eq!(a.1, b.1, epsilon = 1e-12);
+        assert_relative_eq!(a.2, b.2, epsilon = 1e-10);
+        assert_relative_eq!(a.3, b.3, epsilon = 1e-10);
     }
 
     #[test]

@@ -159,7 +159,7 @@ impl<const N: usize> TdcParams<N> {
 }
 
 /// Check that `rows` are distinct indices into a 6-vector.
-fn validate_rows<const N: usize>(rows: &[usize; N]) -> Result<(), ControlError> {
+pub(crate) fn validate_rows<const N: usize>(rows: &[usize; N]) -> Result<(), ControlError> {
     for (i, &r) in rows.iter().enumerate() {
         if r >= 6 {
             return Err(ControlError::invalid(
@@ -259,7 +259,7 @@ impl<const N: usize> TaskState<N> {
 }
 
 /// `J⁻¹`, or the damped least-squares inverse near a singularity (see module docs).
-fn invert_task_jacobian<const N: usize>(
+pub(crate) fn invert_task_jacobian<const N: usize>(
     j: &SMatrix<f64, N, N>,
     cond_max: f64,
     lambda_max: f64,

@@ -1,9 +1,12 @@
 //! The interface shared by all inner (position) loops, and its data types.
 //!
 //! An inner loop turns a task-space reference `x_r` (from the impedance
-//! filter) and the robot's measurements into joint torques. TDC ([`crate::Tdc`])
-//! and its PID form ([`crate::TdcPid`]) implement [`InnerLoop`]; later loops
-//! (joint PID, fuzzy PD, dynamics-based impedance control) plug in the same way.
+//! filter) and the robot's measurements into joint torques. Implementations:
+//! TDC ([`crate::Tdc`]) and its PID form ([`crate::TdcPid`]); the joint-space
+//! loops behind an inverse kinematics, [`crate::JointPid`] (with gravity
+//! compensation), [`crate::JointPd`] and [`crate::FuzzyPd`]; and
+//! [`crate::DbIc`], for which the target is the desired trajectory `x_d`
+//! itself (it imposes the impedance through the model, no filter in front).
 
 use nalgebra::{Isometry3, SVector, Vector6};
 

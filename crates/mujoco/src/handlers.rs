@@ -4,9 +4,13 @@
 //! waits on stdin and exits; its warnings go to `MUJOCO_LOG.TXT`. implab runs
 //! headless and in parallel, so [`install`] replaces both:
 //!
-//! - a fatal error prints `MuJoCo fatal error: <message>` to stderr and aborts
-//!   the process at once (it must neither return into MuJoCo nor unwind
-//!   through C frames);
+//! - a fatal error becomes a Rust panic carrying [`MjFatal`]: MuJoCo's error
+//!   handler must not return, and every MuJoCo function is bound with the
+//!   `C-unwind` ABI, so the panic unwinds through MuJoCo's frames (Debian
+//!   builds them with unwind tables) to the caller. The `Data` it happened in
+//!   is left inconsistent and must be dropped; models stay valid (MuJoCo never
+//!   writes a model while stepping). A sweep catches it and records the run as
+//!   failed; the other runs go on;
 //! - a warning is appended to a per-thread list that [`take_warnings`]
 //!   drains, so a run (one run per thread) reports its own warnings.
 
@@ -51,12 +55,23 @@ fn message(msg: *const c_char) -> String {
         .into_owned()
 }
 
-extern "C" fn on_error(msg: *const c_char) {
-    eprintln!("MuJoCo fatal error: {}", message(msg));
-    std::process::abort();
+/// The payload of the panic a MuJoCo fatal error raises.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct MjFatal(pub String);
+
+impl std::fmt::Display for MjFatal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "MuJoCo fatal error: {}", self.0)
+    }
 }
 
-extern "C" fn on_warning(msg: *const c_char) {
+extern "C-unwind" fn on_error(msg: *const c_char) {
+    let fatal = MjFatal(message(msg));
+    eprintln!("{fatal}");
+    std::panic::panic_any(fatal);
+}
+
+extern "C-unwind" fn on_warning(msg: *const c_char) {
     let text = message(msg);
     WARNINGS.with(|w| w.borrow_mut().push(text));
 }

@@ -351,6 +351,21 @@ impl Model {
     pub fn site_body(&self, s: SiteId) -> BodyId {
         BodyId(self.ints(self.raw().site_bodyid, self.nsite())[s.0] as usize)
     }
+    /// A joint's range (lower, upper) in rad or m, if the joint is limited.
+    #[must_use]
+    pub fn jnt_range(&self, j: JointId) -> Option<(f64, f64)> {
+        let n = self.njnt();
+        let raw = self.raw();
+        let limited = if n == 0 {
+            false
+        } else {
+            // SAFETY: jnt_limited holds njnt bytes of this model.
+            let flags = unsafe { std::slice::from_raw_parts(raw.jnt_limited, n) };
+            flags[j.0] != 0
+        };
+        let r = self.reals(raw.jnt_range, 2 * n);
+        limited.then(|| (r[2 * j.0], r[2 * j.0 + 1]))
+    }
     /// Address of a joint's first coordinate in `qpos`.
     #[must_use]
     pub fn jnt_qposadr(&self, j: JointId) -> usize {
@@ -370,6 +385,11 @@ impl Model {
         (adr, dim)
     }
 
+    /// Position of a site in its body's frame, m.
+    #[must_use]
+    pub fn site_pos(&self, s: SiteId) -> [f64; 3] {
+        vec3(self.reals(self.raw().site_pos, 3 * self.nsite()), s.0)
+    }
     /// Mass of a body, kg.
     #[must_use]
     pub fn body_mass(&self, b: BodyId) -> f64 {
@@ -421,6 +441,64 @@ impl Model {
     pub fn geom_size(&self, g: GeomId) -> [f64; 3] {
         vec3(self.reals(self.raw().geom_size, 3 * self.ngeom()), g.0)
     }
+    /// Inertial frame of a body: centre of mass in the body frame (m), the
+    /// principal axes as a quaternion (w, x, y, z) in the body frame, and the
+    /// principal moments (kg·m²).
+    #[must_use]
+    pub fn body_inertial(&self, b: BodyId) -> ([f64; 3], [f64; 4], [f64; 3]) {
+        let n = self.nbody();
+        let raw = self.raw();
+        let ipos = vec3(self.reals(raw.body_ipos, 3 * n), b.0);
+        let q = self.reals(raw.body_iquat, 4 * n);
+        let iquat = [q[4 * b.0], q[4 * b.0 + 1], q[4 * b.0 + 2], q[4 * b.0 + 3]];
+        let inertia = vec3(self.reals(raw.body_inertia, 3 * n), b.0);
+        (ipos, iquat, inertia)
+    }
+
+    /// Replaces a body's mass (kg) and inertial frame (as [`Model::body_inertial`]
+    /// returns it). Call [`Model::recompute_constants`] after the last edit.
+    pub fn set_body_inertial(
+        &mut self,
+        b: BodyId,
+        mass_kg: f64,
+        ipos: [f64; 3],
+        iquat: [f64; 4],
+        inertia: [f64; 3],
+    ) {
+        let n = self.nbody();
+        let raw = self.raw();
+        let (mp, pp, qp, ip) = (
+            raw.body_mass,
+            raw.body_ipos,
+            raw.body_iquat,
+            raw.body_inertia,
+        );
+        self.reals_mut(mp, n)[b.0] = mass_kg;
+        self.reals_mut(pp, 3 * n)[3 * b.0..3 * b.0 + 3].copy_from_slice(&ipos);
+        self.reals_mut(qp, 4 * n)[4 * b.0..4 * b.0 + 4].copy_from_slice(&iquat);
+        self.reals_mut(ip, 3 * n)[3 * b.0..3 * b.0 + 3].copy_from_slice(&inertia);
+    }
+
+    /// Recomputes the constants MuJoCo derives from masses and the reference
+    /// pose (`mj_setConst`: subtree masses, inverse weights used to scale
+    /// constraints, …). Call after editing masses, inertias or armature.
+    ///
+    /// # Errors
+    /// [`MjError::Alloc`] if MuJoCo cannot allocate its scratch state.
+    pub fn recompute_constants(&mut self) -> Result<(), MjError> {
+        // SAFETY: the model is valid; the scratch data is made for it and
+        // freed before returning.
+        unsafe {
+            let d = sys::mj_makeData(self.ptr.as_ptr());
+            if d.is_null() {
+                return Err(MjError::Alloc("mjData"));
+            }
+            sys::mj_setConst(self.ptr.as_ptr(), d);
+            sys::mj_deleteData(d);
+        }
+        Ok(())
+    }
+
     /// Joint spring stiffness (N/m or N·m/rad) of every joint.
     #[must_use]
     pub fn jnt_stiffness(&self) -> &[f64] {

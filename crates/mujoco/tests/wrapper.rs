@@ -137,7 +137,7 @@ fn bad_state_raises_a_warning_counter_and_a_reported_warning() {
     assert!(!std::path::Path::new("MUJOCO_LOG.TXT").exists());
 }
 
-/// Run by `fatal_error_aborts_without_waiting_for_stdin` in a child process.
+/// Run by `fatal_error_ends_the_process_without_waiting_for_stdin` in a child process.
 #[test]
 #[ignore = "helper: raises a MuJoCo fatal error on purpose"]
 fn raise_fatal_error() {
@@ -147,7 +147,28 @@ fn raise_fatal_error() {
 }
 
 #[test]
-fn fatal_error_aborts_without_waiting_for_stdin() {
+fn fatal_error_is_a_panic_that_leaves_the_library_usable() {
+    let _ = box_model();
+    let caught = std::panic::catch_unwind(|| {
+        // SAFETY: the installed handler panics instead of returning or exiting.
+        unsafe { implab_mujoco::sys::mju_error(c"deliberate test error".as_ptr()) };
+    })
+    .unwrap_err();
+    let fatal = caught
+        .downcast_ref::<handlers::MjFatal>()
+        .expect("an MjFatal payload");
+    assert_eq!(fatal.0, "deliberate test error");
+    // a fresh model and state still work
+    let m = box_model();
+    let mut d = Data::new(m).unwrap();
+    for _ in 0..10 {
+        d.step();
+    }
+    assert!(d.check_finite().is_ok());
+}
+
+#[test]
+fn fatal_error_ends_the_process_without_waiting_for_stdin() {
     let exe = std::env::current_exe().unwrap();
     let start = Instant::now();
     let mut child = Command::new(exe)

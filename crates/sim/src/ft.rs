@@ -7,16 +7,51 @@
 //! parallel to the flange: z points out of the flange, away from the robot).
 //! Pressing the tool straight down onto a table with a force F therefore reads
 //! `Fz = −F` when the tool points down: the table pushes the tool back toward
-//! the robot, along −z of the sensor.
+//! the robot, along −z of the sensor. Equivalently, the reading is the
+//! negative of the wrench the robot side pushes on the tool through the
+//! sensor; in the physical mode it therefore also holds the tool's own
+//! gravity and inertial load (a still tool pointing down reads `Fz = +m·g`),
+//! see `implab_control::tool_comp`.
 //!
 //! The interaction force of eq. (1) of the first paper, `F_int`, is the force
 //! the robot exerts on the environment, in the base frame: `F_int = −R_s·f`,
 //! with the moment moved to the tool point ([`f_int_at_point`]).
 //!
-//! [`Aft200`] turns the true wrench into the reading the controller gets. Its
-//! pipeline is `true wrench → sample-and-hold at the output rate → latency in
-//! whole samples`; noise, bias, drift, quantisation and saturation are later
-//! stages of the same pipeline ([`Aft200Config`] carries their settings).
+//! # Signal pipeline of [`Aft200`]
+//! Facts: `shared/reference/aft200.md` (cited below as "facts §n"). Per
+//! output sample `k`, at the sample time `τ_k = t₀ + k / rate_hz` (`t₀` the
+//! first [`Aft200::measure`] after power-on), in this order:
+//!
+//! 1. **Physical signal**: `x = w_true(τ_k) + bias + drift_per_min·(τ_k − t₀)/60`.
+//!    The strain gauges see the true load plus the electrical offset of the
+//!    bridges and its slow thermal drift.
+//! 2. **Noise**: `x += σ ⊙ n`, `n` six independent standard normals from the
+//!    sensor's own seeded stream (white noise is only ever observed at the
+//!    sampling instants, so drawing it per output sample is exact).
+//! 3. **Internal sampling** at the output rate: steps 1–5 run once per output
+//!    sample, independently of how often `measure` is called. When a call
+//!    covers several sample instants, the input is interpolated linearly
+//!    between the previous and the current call; a sample due at the call
+//!    time uses the current wrench exactly.
+//! 4. **Saturation** of the raw (untared) signal at `±rated_range` per axis,
+//!    setting [`FtReading::overload`]: the transducer's range is physical, so
+//!    a tare does not extend it.
+//! 5. **Tare and quantisation** of the transmitted value: the offset stored by
+//!    [`Aft200::rezero`] is subtracted inside the sensor (as by the bias
+//!    command, facts §3), then the value is rounded to the nearest multiple of
+//!    `quant_step` per axis (the CAN format's LSB, facts §3).
+//! 6. **Latency** of `latency_samples` whole output samples (transport and
+//!    driver), the overload flag travelling with its sample.
+//! 7. **User low-pass** (optional): a first-order filter updated once per
+//!    delivered sample, `y ← y + α·(x − y)`, `α = 1 − exp(−2π·f_c/rate_hz)`,
+//!    as a user would configure in their driver.
+//!
+//! Between output samples the last output is held. Everything is
+//! deterministic: the noise comes from xoshiro256++ seeded through
+//! SplitMix64 and is turned into normals by Marsaglia's polar method with a
+//! logarithm written in plain IEEE arithmetic, so a seed gives bit-identical
+//! noise on every platform and thread count. Nothing allocates after
+//! [`Aft200::new`].
 
 use nalgebra::{Matrix3, Vector3, Vector6};
 
@@ -24,21 +59,235 @@ use nalgebra::{Matrix3, Vector3, Vector6};
 /// and about the point its context states.
 pub type Wrench = Vector6<f64>;
 
-/// Settings of the emulated sensor.
+/// Axis names, for messages: `Fx, Fy, Fz, Tx, Ty, Tz`.
+pub const AXIS_NAMES: [&str; 6] = ["Fx", "Fy", "Fz", "Tx", "Ty", "Tz"];
+
+/// Tolerance, as a fraction of the output period, within which a call at
+/// (or just before) a sample instant takes that sample: it keeps a 1 kHz
+/// sensor on a 1 kHz loop sampling every tick despite rounding of the
+/// simulation clock.
+const SAMPLE_TOLERANCE: f64 = 1e-4;
+
+/// Settings of the emulated sensor, one field per stage of the pipeline (see
+/// the [module documentation](self) for the order).
+///
+/// [`Default`] is [`Aft200Config::ideal`]. Presets: [`Aft200Config::ideal`],
+/// [`Aft200Config::datasheet`], [`Aft200Config::measured`]. Facts:
+/// `shared/reference/aft200.md`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Aft200Config {
-    /// Output rate, Hz (the AFT200 offers 100–1000 Hz; 1000 Hz default).
+    /// Output rate, Hz, 100–1000 (facts §2: configurable 100–1000 Hz,
+    /// 1000 Hz maximum). Default 1000 Hz.
     pub rate_hz: f64,
     /// Latency, whole output samples (0: the newest sample is delivered).
+    /// Default 0: no latency figure is published (assumption).
     pub latency_samples: usize,
+    /// Power-on offset per axis, N (rows 0–2) and N·m (rows 3–5), present
+    /// until a [`Aft200::rezero`]. Default 0 in every preset: no power-on
+    /// offset figure is published.
+    pub bias: Wrench,
+    /// Linear drift per axis since power-on, N/min (rows 0–2) and N·m/min
+    /// (rows 3–5). Default 0; the `measured` preset has Fz −0.020 N/min
+    /// (facts §5: warm sensor, 120 min, R² = 0.995).
+    pub drift_per_min: Wrench,
+    /// Standard deviation of the white noise per axis, N (rows 0–2) and N·m
+    /// (rows 3–5). Default 0; see the presets for their sources.
+    pub noise_sigma: Wrench,
+    /// Seed of this sensor's noise stream: the same seed gives the same
+    /// sequence; give every sensor instance its own seed.
+    pub seed: u64,
+    /// Rated range per axis, `±` N (rows 0–2) and `±` N·m (rows 3–5); the
+    /// raw signal is clipped to it and [`FtReading::overload`] set. `None`:
+    /// no saturation. The AFT200's range is **not published**: the presets
+    /// use [`Aft200Config::assumed_rated_range`] (±200 N, ±10 N·m, an
+    /// assumption). An axis may be `f64::INFINITY`.
+    pub rated_range: Option<Wrench>,
+    /// Quantisation step per axis, N (rows 0–2) and N·m (rows 3–5). `None`:
+    /// no quantisation. The presets use [`Aft200Config::can_step`]
+    /// (0.01 N / 0.002 N·m, facts §3); [`Aft200Config::stated_resolution`]
+    /// (0.15 N / 0.015 N·m, facts §2) is the alternative.
+    pub quant_step: Option<Wrench>,
+    /// Cut-off of the optional first-order low-pass applied to the delivered
+    /// samples, Hz. `None` (default): no filter.
+    pub lowpass_cutoff_hz: Option<f64>,
 }
 
 impl Default for Aft200Config {
     fn default() -> Self {
+        Self::ideal()
+    }
+}
+
+/// A setting of [`Aft200Config`] out of its valid range.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct Aft200ConfigError {
+    /// The field, with the axis index where applicable, e.g. `noise_sigma[2]`.
+    pub field: String,
+    /// What is wrong, with the offending value.
+    pub message: String,
+}
+
+impl Aft200ConfigError {
+    fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Self {
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+}
+
+impl Aft200Config {
+    /// The largest accepted latency, samples (10 s at 1 kHz); it bounds the
+    /// ring buffer allocated at construction.
+    pub const MAX_LATENCY_SAMPLES: usize = 10_000;
+
+    /// The ideal sensor: 1000 Hz, no latency, bias, drift, noise,
+    /// saturation, quantisation or filter. The reading is the true wrench
+    /// sampled at the output rate. This is [`Default`].
+    #[must_use]
+    pub fn ideal() -> Self {
         Aft200Config {
             rate_hz: 1000.0,
             latency_samples: 0,
+            bias: Wrench::zeros(),
+            drift_per_min: Wrench::zeros(),
+            noise_sigma: Wrench::zeros(),
+            seed: 0,
+            rated_range: None,
+            quant_step: None,
+            lowpass_cutoff_hz: None,
         }
+    }
+
+    /// The manual's figures (second hand, facts §2): noise σ 0.4 N per force
+    /// axis and 0.025 N·m per torque axis ("noise-free resolution (standard
+    /// deviation)"), 1000 Hz, CAN quantisation (facts §3), the assumed rated
+    /// range; no drift (the manual gives none), no bias, latency or filter.
+    #[must_use]
+    pub fn datasheet() -> Self {
+        Aft200Config {
+            noise_sigma: Wrench::new(0.4, 0.4, 0.4, 0.025, 0.025, 0.025),
+            rated_range: Some(Self::assumed_rated_range()),
+            quant_step: Some(Self::can_step()),
+            ..Self::ideal()
+        }
+    }
+
+    /// A real AFT200-D80-C as measured by a third party (facts §5): force
+    /// noise σ Fx 0.125, Fy 0.17, Fz 0.24 N (mid-points of the measured
+    /// 0.11–0.14 / 0.16–0.18 / 0.20–0.28 N, taken at 500 Hz and used here at
+    /// every rate: assumption), Fz drift −0.020 N/min; torque noise 0.025 N·m
+    /// from the manual because **no measured torque figure exists**. CAN
+    /// quantisation, the assumed rated range, 1000 Hz, no bias, latency or
+    /// filter.
+    #[must_use]
+    pub fn measured() -> Self {
+        Aft200Config {
+            noise_sigma: Wrench::new(0.125, 0.17, 0.24, 0.025, 0.025, 0.025),
+            drift_per_min: Wrench::new(0.0, 0.0, -0.020, 0.0, 0.0, 0.0),
+            rated_range: Some(Self::assumed_rated_range()),
+            quant_step: Some(Self::can_step()),
+            ..Self::ideal()
+        }
+    }
+
+    /// The LSB of the CAN (and EtherCAT) data format: 0.01 N and 0.002 N·m
+    /// (`raw/100 − 300` N, `raw/500 − 50` N·m; facts §3).
+    #[must_use]
+    pub fn can_step() -> Wrench {
+        Wrench::new(0.01, 0.01, 0.01, 0.002, 0.002, 0.002)
+    }
+
+    /// The manual's stated resolution, 0.15 N and 0.015 N·m (facts §2; the
+    /// torque figure has one source only), as a quantisation step.
+    #[must_use]
+    pub fn stated_resolution() -> Wrench {
+        Wrench::new(0.15, 0.15, 0.15, 0.015, 0.015, 0.015)
+    }
+
+    /// The assumed rated range, ±200 N and ±10 N·m per axis. **Assumption**:
+    /// the AFT200's range is not published (facts §0); 200 N follows the
+    /// AFT150's naming pattern (150 N nominal, facts §6), 10 N·m is a guess
+    /// for an 80 mm sensor (the AFT150-D50 has 7.5 N·m nominal).
+    #[must_use]
+    pub fn assumed_rated_range() -> Wrench {
+        Wrench::new(200.0, 200.0, 200.0, 10.0, 10.0, 10.0)
+    }
+
+    /// The same settings with another noise seed.
+    #[must_use]
+    pub fn with_seed(self, seed: u64) -> Self {
+        Aft200Config { seed, ..self }
+    }
+
+    /// Checks every setting: `rate_hz` in 100–1000, `latency_samples` ≤
+    /// [`Self::MAX_LATENCY_SAMPLES`], `bias` and `drift_per_min` finite,
+    /// `noise_sigma` finite and ≥ 0, `rated_range` > 0, `quant_step` finite
+    /// and > 0, `lowpass_cutoff_hz` finite and > 0.
+    ///
+    /// # Errors
+    /// The first offending setting, named by its field (and axis index).
+    pub fn validate(&self) -> Result<(), Aft200ConfigError> {
+        if !(self.rate_hz.is_finite() && (100.0..=1000.0).contains(&self.rate_hz)) {
+            return Err(Aft200ConfigError::new(
+                "rate_hz",
+                format!("the AFT200 outputs 100–1000 Hz, got {}", self.rate_hz),
+            ));
+        }
+        if self.latency_samples > Self::MAX_LATENCY_SAMPLES {
+            return Err(Aft200ConfigError::new(
+                "latency_samples",
+                format!(
+                    "must be at most {}, got {}",
+                    Self::MAX_LATENCY_SAMPLES,
+                    self.latency_samples
+                ),
+            ));
+        }
+        let per_axis = |name: &str, w: &Wrench, ok: fn(f64) -> bool, rule: &str| match w
+            .iter()
+            .position(|&v| !ok(v))
+        {
+            Some(i) => Err(Aft200ConfigError::new(
+                format!("{name}[{i}]"),
+                format!("{} must be {rule}, got {}", AXIS_NAMES[i], w[i]),
+            )),
+            None => Ok(()),
+        };
+        per_axis("bias", &self.bias, f64::is_finite, "finite")?;
+        per_axis(
+            "drift_per_min",
+            &self.drift_per_min,
+            f64::is_finite,
+            "finite",
+        )?;
+        per_axis(
+            "noise_sigma",
+            &self.noise_sigma,
+            |v| v.is_finite() && v >= 0.0,
+            "finite and >= 0",
+        )?;
+        if let Some(r) = &self.rated_range {
+            per_axis("rated_range", r, |v| v > 0.0, "> 0")?;
+        }
+        if let Some(q) = &self.quant_step {
+            per_axis(
+                "quant_step",
+                q,
+                |v| v.is_finite() && v > 0.0,
+                "finite and > 0",
+            )?;
+        }
+        if let Some(fc) = self.lowpass_cutoff_hz {
+            if !(fc.is_finite() && fc > 0.0) {
+                return Err(Aft200ConfigError::new(
+                    "lowpass_cutoff_hz",
+                    format!("must be finite and > 0, got {fc}"),
+                ));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -51,37 +300,92 @@ pub struct FtReading {
     pub overload: bool,
 }
 
+impl FtReading {
+    fn zero() -> Self {
+        FtReading {
+            wrench: Wrench::zeros(),
+            overload: false,
+        }
+    }
+}
+
 /// The emulated AFT200: a deterministic signal model from the true wrench to
-/// the reading.
+/// the reading (pipeline in the [module documentation](self)).
 #[derive(Debug, Clone)]
 pub struct Aft200 {
     config: Aft200Config,
-    /// Ring buffer of output samples, newest at `head`.
-    history: Vec<Wrench>,
+    /// Output period, s.
+    period_s: f64,
+    /// `α` of the user low-pass, if any.
+    lowpass_alpha: Option<f64>,
+    /// Whether any noise σ is non-zero.
+    noisy: bool,
+    /// Ring buffer of transmitted samples, newest at `head`.
+    history: Vec<FtReading>,
     head: usize,
-    next_sample_s: f64,
+    /// Index of the next sample due, counted from power-on.
+    next_index: u64,
     primed: bool,
+    /// Time of the first `measure` after power-on, s.
+    power_on_s: f64,
+    /// Time and true wrench of the last `measure` call.
+    last_t_s: f64,
+    last_true: Wrench,
+    /// Offset subtracted since the last re-zero, N and N·m.
+    tare: Wrench,
+    /// State of the user low-pass.
+    filtered: Wrench,
+    /// The reading held until the next sample.
+    output: FtReading,
+    rng: NoiseRng,
 }
 
 impl Aft200 {
-    /// A sensor with the given settings.
+    /// A sensor with the given settings, powered on.
     ///
     /// # Panics
-    /// If the rate is not positive and finite.
+    /// If [`Aft200Config::validate`] fails; use [`Aft200::try_new`] to get
+    /// the error instead.
     #[must_use]
     pub fn new(config: Aft200Config) -> Self {
-        assert!(
-            config.rate_hz.is_finite() && config.rate_hz > 0.0,
-            "sensor rate must be positive"
-        );
-        let history = vec![Wrench::zeros(); config.latency_samples + 1];
-        Aft200 {
+        match Self::try_new(config) {
+            Ok(s) => s,
+            Err(e) => panic!("invalid AFT200 settings: {e}"),
+        }
+    }
+
+    /// A sensor with the given settings, powered on.
+    ///
+    /// # Errors
+    /// The first invalid setting ([`Aft200Config::validate`]).
+    pub fn try_new(config: Aft200Config) -> Result<Self, Aft200ConfigError> {
+        config.validate()?;
+        let period_s = 1.0 / config.rate_hz;
+        let lowpass_alpha = config
+            .lowpass_cutoff_hz
+            .map(|fc| -(-2.0 * std::f64::consts::PI * fc * period_s).exp_m1());
+        let noisy = config.noise_sigma.iter().any(|&s| s > 0.0);
+        let history = vec![FtReading::zero(); config.latency_samples + 1];
+        let rng = NoiseRng::new(config.seed);
+        let mut s = Aft200 {
             config,
+            period_s,
+            lowpass_alpha,
+            noisy,
             history,
             head: 0,
-            next_sample_s: 0.0,
+            next_index: 0,
             primed: false,
-        }
+            power_on_s: 0.0,
+            last_t_s: 0.0,
+            last_true: Wrench::zeros(),
+            tare: Wrench::zeros(),
+            filtered: Wrench::zeros(),
+            output: FtReading::zero(),
+            rng,
+        };
+        s.reset();
+        Ok(s)
     }
 
     /// The settings.
@@ -90,39 +394,212 @@ impl Aft200 {
         &self.config
     }
 
-    /// Restarts the sensor (power-on).
-    pub fn reset(&mut self) {
-        self.history.iter_mut().for_each(|w| *w = Wrench::zeros());
-        self.head = 0;
-        self.next_sample_s = 0.0;
-        self.primed = false;
+    /// The offset the sensor subtracts since the last [`Aft200::rezero`]
+    /// (zero after power-on), N and N·m, sensor frame.
+    #[must_use]
+    pub fn tare_offset(&self) -> &Wrench {
+        &self.tare
     }
 
-    /// Feeds the true wrench at time `t_s` and returns the current reading.
-    /// Between output samples the last sample is held.
+    /// Restarts the sensor (power-on): empties the latency pipeline and the
+    /// filter, forgets the tare, restarts the drift clock at the next
+    /// [`Aft200::measure`] and restarts the noise stream from the seed, so a
+    /// reset sensor repeats its readings exactly.
+    pub fn reset(&mut self) {
+        self.history.fill(FtReading::zero());
+        self.head = 0;
+        self.next_index = 0;
+        self.primed = false;
+        self.power_on_s = 0.0;
+        self.last_t_s = 0.0;
+        self.last_true = Wrench::zeros();
+        self.tare = Wrench::zeros();
+        self.filtered = Wrench::zeros();
+        self.output = FtReading::zero();
+        self.rng = NoiseRng::new(self.config.seed);
+    }
+
+    /// The bias command: from the next output sample on, the current load
+    /// (the true wrench of the last [`Aft200::measure`]) plus bias plus drift
+    /// at `t_s` reads as zero; later changes of load and drift show as they
+    /// come. Samples already in the latency pipeline and the user low-pass
+    /// are not affected (the command acts inside the sensor). The stored
+    /// offset is noise-free: the real zero-set's own scatter is not modelled.
+    pub fn rezero(&mut self, t_s: f64) {
+        let drift_min = if self.primed {
+            (t_s - self.power_on_s) / 60.0
+        } else {
+            0.0
+        };
+        self.tare = self.last_true + self.config.bias + self.config.drift_per_min * drift_min;
+    }
+
+    /// Feeds the true wrench at time `t_s` (s; on or after the previous call)
+    /// and returns the current reading: the newest delivered sample, held
+    /// between output samples.
     pub fn measure(&mut self, t_s: f64, true_wrench: &Wrench) -> FtReading {
-        let period = 1.0 / self.config.rate_hz;
-        // a small tolerance keeps a 1 kHz sensor on a 1 kHz loop sampling every tick
-        if !self.primed || t_s + 1e-9 >= self.next_sample_s {
-            let n = self.history.len();
-            self.head = (self.head + 1) % n;
-            self.history[self.head] = *true_wrench;
-            if !self.primed {
-                self.history.iter_mut().for_each(|w| *w = *true_wrench);
-                self.primed = true;
-                self.next_sample_s = t_s;
-            }
-            while self.next_sample_s <= t_s + 1e-9 {
-                self.next_sample_s += period;
+        let tol = SAMPLE_TOLERANCE * self.period_s;
+        if !self.primed {
+            self.power_on_s = t_s;
+            let s = self.acquire(t_s, true_wrench);
+            self.history.fill(s);
+            self.filtered = s.wrench;
+            self.output = s;
+            self.primed = true;
+            self.next_index = 1;
+        } else {
+            let (t_prev, w_prev) = (self.last_t_s, self.last_true);
+            loop {
+                let tau = self.power_on_s + self.next_index as f64 * self.period_s;
+                if tau > t_s + tol {
+                    break;
+                }
+                let w = if tau >= t_s - tol || t_s <= t_prev {
+                    *true_wrench
+                } else {
+                    // the sample instant lies between two calls
+                    let a = ((tau - t_prev) / (t_s - t_prev)).clamp(0.0, 1.0);
+                    w_prev + (true_wrench - w_prev) * a
+                };
+                let s = self.acquire(tau, &w);
+                self.deliver(s);
+                self.next_index += 1;
             }
         }
-        let n = self.history.len();
-        let delayed = self.history[(self.head + n - self.config.latency_samples) % n];
+        self.last_t_s = t_s;
+        self.last_true = *true_wrench;
+        self.output
+    }
+
+    /// Stages 1–5 for one sample at time `tau_s`.
+    fn acquire(&mut self, tau_s: f64, true_wrench: &Wrench) -> FtReading {
+        let c = &self.config;
+        let drift_min = (tau_s - self.power_on_s) / 60.0;
+        let mut x = true_wrench + c.bias + c.drift_per_min * drift_min;
+        if self.noisy {
+            for pair in 0..3 {
+                let (a, b) = self.rng.normal_pair();
+                x[2 * pair] += c.noise_sigma[2 * pair] * a;
+                x[2 * pair + 1] += c.noise_sigma[2 * pair + 1] * b;
+            }
+        }
+        let mut overload = false;
+        if let Some(r) = &c.rated_range {
+            for i in 0..6 {
+                if x[i] > r[i] {
+                    x[i] = r[i];
+                    overload = true;
+                } else if x[i] < -r[i] {
+                    x[i] = -r[i];
+                    overload = true;
+                }
+            }
+        }
+        x -= self.tare;
+        if let Some(q) = &c.quant_step {
+            for i in 0..6 {
+                x[i] = (x[i] / q[i]).round() * q[i];
+            }
+        }
         FtReading {
-            wrench: delayed,
-            overload: false,
+            wrench: x,
+            overload,
         }
     }
+
+    /// Stages 6–7: pushes a transmitted sample and updates the output.
+    fn deliver(&mut self, s: FtReading) {
+        let n = self.history.len();
+        self.head = (self.head + 1) % n;
+        self.history[self.head] = s;
+        let delayed = self.history[(self.head + n - self.config.latency_samples) % n];
+        self.output = match self.lowpass_alpha {
+            Some(alpha) => {
+                self.filtered += (delayed.wrench - self.filtered) * alpha;
+                FtReading {
+                    wrench: self.filtered,
+                    overload: delayed.overload,
+                }
+            }
+            None => delayed,
+        };
+    }
+}
+
+/// The sensor's noise source: xoshiro256++ seeded through SplitMix64, normals
+/// by Marsaglia's polar method. Bit-identical on every IEEE-754 platform.
+#[derive(Debug, Clone)]
+struct NoiseRng {
+    s: [u64; 4],
+}
+
+impl NoiseRng {
+    fn new(seed: u64) -> Self {
+        let mut sm = seed;
+        let mut next = || {
+            sm = sm.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = sm;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        };
+        NoiseRng {
+            s: [next(), next(), next(), next()],
+        }
+    }
+
+    fn next_u64(&mut self) -> u64 {
+        let s = &mut self.s;
+        let out = s[0].wrapping_add(s[3]).rotate_left(23).wrapping_add(s[0]);
+        let t = s[1] << 17;
+        s[2] ^= s[0];
+        s[3] ^= s[1];
+        s[1] ^= s[2];
+        s[0] ^= s[3];
+        s[2] ^= t;
+        s[3] = s[3].rotate_left(45);
+        out
+    }
+
+    /// Uniform on [−1, 1), multiples of 2⁻⁵².
+    fn uniform_pm1(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 52) as f64) - 1.0
+    }
+
+    /// Two independent standard normals.
+    fn normal_pair(&mut self) -> (f64, f64) {
+        loop {
+            let u = self.uniform_pm1();
+            let v = self.uniform_pm1();
+            let s = u * u + v * v;
+            if s > 0.0 && s < 1.0 {
+                let f = (-2.0 * ln(s) / s).sqrt();
+                return (u * f, v * f);
+            }
+        }
+    }
+}
+
+/// Natural logarithm of a positive normal number in plain IEEE arithmetic
+/// (no platform libm), accurate to a few ulp: `x = m·2ᵉ`, `m ∈ [√½, √2)`,
+/// `ln m = 2·atanh((m − 1)/(m + 1))` by its series.
+fn ln(x: f64) -> f64 {
+    debug_assert!(x.is_normal() && x > 0.0);
+    let bits = x.to_bits();
+    let mut e = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let mut m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    if m > std::f64::consts::SQRT_2 {
+        m *= 0.5;
+        e += 1;
+    }
+    let s = (m - 1.0) / (m + 1.0);
+    let s2 = s * s;
+    // Σ s2ᵏ/(2k+1), k = 0..=13; s2 ≤ 0.0295, so s2¹⁴ < 1e-21
+    let mut p = 0.0;
+    for k in (0..14).rev() {
+        p = p * s2 + 1.0 / f64::from(2 * k + 1);
+    }
+    2.0 * s * p + e as f64 * std::f64::consts::LN_2
 }
 
 /// Converts a sensor-frame reading into `F_int` at a point, in the base frame:
@@ -189,6 +666,116 @@ mod tests {
             .map(|k| s.measure(k as f64 * 1e-3, &w(k as f64)).wrench[0])
             .collect();
         assert_eq!(out, vec![0.0, 0.0, 0.0, 0.0, 4.0, 4.0, 4.0, 4.0, 8.0]);
+    }
+
+    #[test]
+    fn slow_calls_still_count_latency_in_sensor_samples() {
+        // 1 kHz sensor read every 5 ms, 5 samples of latency = 5 ms: a step at
+        // t = 10 ms shows at t = 15 ms, not at 35 ms
+        let mut s = Aft200::new(Aft200Config {
+            latency_samples: 5,
+            ..Aft200Config::default()
+        });
+        let out: Vec<f64> = (0..6)
+            .map(|k| {
+                let t = k as f64 * 5e-3;
+                s.measure(t, &w(if k >= 2 { 1.0 } else { 0.0 })).wrench[0]
+            })
+            .collect();
+        assert_eq!(out, vec![0.0, 0.0, 0.0, 1.0, 1.0, 1.0]);
+    }
+
+    #[test]
+    fn own_ln_matches_std_ln() {
+        let mut x = 1e-30_f64;
+        while x < 1.0 {
+            let (a, b) = (ln(x), x.ln());
+            assert!(
+                (a - b).abs() <= 4.0 * f64::EPSILON * b.abs().max(1.0),
+                "{x}: {a} vs {b}"
+            );
+            x *= 1.001_37;
+        }
+        for x in [0.5, 0.707, 0.708, 0.999_999, 1.0 - 1e-15, 0.25, 1e-300] {
+            let (a, b) = (ln(x), x.ln());
+            assert!((a - b).abs() <= 4.0 * f64::EPSILON * b.abs().max(1e-15) + 1e-30);
+        }
+    }
+
+    #[test]
+    fn prng_matches_the_reference_algorithms() {
+        // SplitMix64 from seed 0 starts with 0xE220A8397B1DCDAF (Vigna's reference)
+        assert_eq!(NoiseRng::new(0).s[0], 0xE220_A839_7B1D_CDAF);
+        // xoshiro256++ from state [1, 2, 3, 4]: rotl(1 + 4, 23) + 1
+        let mut r = NoiseRng { s: [1, 2, 3, 4] };
+        let reference = [
+            41_943_041,
+            58_720_359,
+            3_588_806_011_781_223,
+            3_591_011_842_654_386,
+        ];
+        for want in reference {
+            assert_eq!(r.next_u64(), want);
+        }
+        // uniforms stay in [-1, 1) and normals are finite
+        let mut r = NoiseRng::new(7);
+        for _ in 0..10_000 {
+            let u = r.uniform_pm1();
+            assert!((-1.0..1.0).contains(&u));
+            let (a, b) = r.normal_pair();
+            assert!(a.is_finite() && b.is_finite());
+        }
+    }
+
+    #[test]
+    fn validate_names_the_field() {
+        let bad = |c: Aft200Config| c.validate().unwrap_err().field;
+        let base = Aft200Config::datasheet;
+        assert_eq!(
+            bad(Aft200Config {
+                rate_hz: 50.0,
+                ..base()
+            }),
+            "rate_hz"
+        );
+        let mut c = base();
+        c.noise_sigma[2] = -0.1;
+        assert_eq!(bad(c), "noise_sigma[2]");
+        let mut c = base();
+        c.quant_step.as_mut().unwrap()[4] = 0.0;
+        assert_eq!(bad(c), "quant_step[4]");
+        let mut c = base();
+        c.rated_range.as_mut().unwrap()[0] = -1.0;
+        assert_eq!(bad(c), "rated_range[0]");
+        let mut c = base();
+        c.drift_per_min[1] = f64::NAN;
+        assert_eq!(bad(c), "drift_per_min[1]");
+        assert_eq!(
+            bad(Aft200Config {
+                lowpass_cutoff_hz: Some(0.0),
+                ..base()
+            }),
+            "lowpass_cutoff_hz"
+        );
+        let e = Aft200Config {
+            rate_hz: 2000.0,
+            ..base()
+        }
+        .validate()
+        .unwrap_err();
+        assert!(e.to_string().starts_with("rate_hz: "), "{e}");
+        for c in [
+            Aft200Config::ideal(),
+            Aft200Config::datasheet(),
+            Aft200Config::measured(),
+        ] {
+            c.validate().unwrap();
+        }
+        assert!(Aft200::try_new(Aft200Config {
+            rate_hz: 0.0,
+            ..base()
+        })
+        .is_err());
     }
 
     #[test]

@@ -11,11 +11,13 @@ pub mod ft;
 pub mod plant;
 pub mod scene;
 pub mod surface;
+pub mod truth;
 
 pub use ft::{f_int_at_point, Aft200, Aft200Config, FtReading, Wrench};
 pub use plant::{substeps, ContactState, Observation, Plant, Truth, WrenchSource};
 pub use scene::{GeomRole, SceneSpec, TablePose, TableScene, JOINT_NAMES, NJ};
 pub use surface::{PointForce, Surface, SurfaceParams};
+pub use truth::RobotTruth;
 
 use implab_mujoco::MjError;
 

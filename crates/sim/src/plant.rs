@@ -105,6 +105,7 @@ pub struct Plant {
     contact: ContactState,
     dish_start: Vec<Vector3<f64>>,
     ctrl_range: [(f64, f64); NJ],
+    joint_range: [Option<(f64, f64)>; NJ],
     warnings: WarningCounts,
 }
 
@@ -125,6 +126,7 @@ impl Plant {
     ) -> Result<Self, SimError> {
         let substeps = substeps(control_period_s, model.timestep())?;
         let ctrl_range = scene.actuators.map(|a| model.actuator_ctrlrange(a));
+        let joint_range = scene.joints.map(|j| model.jnt_range(j));
         let surface = scene.surface(&spec);
         let data = Data::new(model)?;
         let mut plant = Plant {
@@ -139,10 +141,16 @@ impl Plant {
             contact: ContactState::default(),
             dish_start: Vec::new(),
             ctrl_range,
+            joint_range,
             warnings: [0; WARNING_NAMES.len()],
         };
         plant.reset();
         Ok(plant)
+    }
+
+    /// Sends the sensor its bias command: the current load reads zero from now on.
+    pub fn rezero_sensor(&mut self) {
+        self.sensor.rezero(self.data.time());
     }
 
     /// Chooses what the sensor measures (default: contacts only).
@@ -289,6 +297,31 @@ impl Plant {
                 reason: format!("non-finite {what}"),
             });
         }
+        let qpos = self.data.qpos();
+        for (i, range) in self.joint_range.iter().enumerate() {
+            let q = qpos[self.scene.qpos_adr[i]];
+            if let Some((lo, hi)) = range {
+                if q < lo - JOINT_LIMIT_SLACK_RAD || q > hi + JOINT_LIMIT_SLACK_RAD {
+                    return Err(SimError::Diverged {
+                        time_s,
+                        reason: format!(
+                            "joint {} left its limits: {q:.4} rad outside [{lo:.4}, {hi:.4}]",
+                            i + 1
+                        ),
+                    });
+                }
+            }
+        }
+        let tcp = Vector3::from(self.data.site_xpos(self.scene.tcp));
+        if tcp.norm() > WORKSPACE_RADIUS_M {
+            return Err(SimError::Diverged {
+                time_s,
+                reason: format!(
+                    "the tool left the workspace: {:.3} m from the base",
+                    tcp.norm()
+                ),
+            });
+        }
         let now = self.data.warning_counts();
         if total_warnings(&now) > total_warnings(&self.warnings) {
             let kinds: Vec<&str> = now
@@ -429,6 +462,14 @@ impl Plant {
         }
     }
 }
+
+/// How far past a joint limit the state may go before the run counts as
+/// diverged, rad (the soft limit constraint lets it pass a little).
+const JOINT_LIMIT_SLACK_RAD: f64 = 0.05;
+
+/// Distance of the tool point from the base beyond which the run counts as
+/// diverged, m (the M1013 reaches 1.3 m from its shoulder).
+const WORKSPACE_RADIUS_M: f64 = 2.0;
 
 /// Most dinnerware bodies a scene may hold (a fixed bound keeps the per-step
 /// contact pass allocation-free).

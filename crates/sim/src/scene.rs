@@ -243,6 +243,25 @@ impl TableScene {
         Ok(())
     }
 
+    /// Moves a dinnerware body to table-frame (x, y), m, keeping its height
+    /// and orientation on the table.
+    ///
+    /// # Errors
+    /// [`SimError::Scene`] if the scene has no dinnerware body of that name.
+    pub fn set_dish_xy(&mut self, model: &Model, name: &str, xy: [f64; 2]) -> Result<(), SimError> {
+        let k = self
+            .dishes
+            .iter()
+            .position(|&b| model.body_name(b).as_deref() == Some(name))
+            .ok_or_else(|| SimError::Scene {
+                message: format!("no dinnerware body named `{name}`"),
+            })?;
+        let t = &mut self.dish_in_table[k].translation;
+        t.x = xy[0];
+        t.y = xy[1];
+        Ok(())
+    }
+
     /// The compliant surface of a scene spec.
     #[must_use]
     pub fn surface(&self, spec: &SceneSpec) -> Surface {

@@ -1,0 +1,190 @@
+//! `implab bench`: the speed of the loop against the physical limit of the
+//! engine, the controllers' tick times, sweep scaling, and sweep memory.
+//!
+//! Everything is measured in one process on the machine at hand (the memory
+//! figures in child processes, so that each sweep's peak is its own).
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::Context;
+use implab_mujoco::Data;
+
+use crate::run::{self, World};
+use crate::scenario::{Scenario, INNER_LOOPS};
+use crate::sweep::{self, SweepOptions};
+
+/// One line of the report.
+#[derive(Debug, Clone)]
+pub struct Row {
+    /// What was measured.
+    pub what: String,
+    /// The figure, with its unit.
+    pub value: String,
+    /// The target, where the issue sets one.
+    pub target: String,
+}
+
+/// Peak resident memory of this process so far (`VmHWM`), MiB, where the
+/// system tells it.
+#[must_use]
+pub fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}
+
+/// Bare `mj_step` throughput on the scenario's world: physics steps per second.
+fn bare_step_rate(sc: &Scenario, steps: usize) -> anyhow::Result<f64> {
+    let world = World::load(sc)?;
+    let mut data = Data::new(world.model.clone())?;
+    world.scene.reset(&mut data, &world.spec);
+    // hold the arm roughly still with the home gravity torque, as the loop would
+    let bias = data.qfrc_bias().to_vec();
+    for (i, a) in world.scene.actuators.iter().enumerate() {
+        data.ctrl_mut()[a.index()] = bias[world.scene.dof_adr[i]];
+    }
+    let start = Instant::now();
+    for _ in 0..steps {
+        data.step();
+    }
+    Ok(steps as f64 / start.elapsed().as_secs_f64())
+}
+
+fn percentile(v: &mut [f64], p: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * p).round() as usize]
+}
+
+/// Runs the benchmark on a scenario (the default press-and-wipe) and returns
+/// the report. `exe` is the implab binary, for the memory measurements.
+///
+/// # Errors
+/// Loading the scenario or its models, writing the temporary sweeps.
+pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> anyhow::Result<Vec<Row>> {
+    let sc = Scenario::load(scenario)?;
+    let mut rows = Vec::new();
+    let substeps = implab_sim::substeps(sc.raw.sim.control_period_s, sc.raw.sim.timestep_s)?;
+    let ticks = (run::duration_s(&sc) / sc.raw.sim.control_period_s).round() as usize + 1;
+    let steps = ticks * substeps;
+    let bare = bare_step_rate(&sc, steps)?;
+    rows.push(Row {
+        what: "bare mj_step".into(),
+        value: format!("{:.0} steps/s ({:.2} µs/step)", bare, 1e6 / bare),
+        target: "the physical limit".into(),
+    });
+    for inner in INNER_LOOPS {
+        let mut s = sc.clone();
+        s.raw.controller.inner = inner.to_string();
+        let world = World::load(&s)?;
+        let result = run::run_in(&s, world)?;
+        let loop_rate = (result.trace.len() * substeps) as f64 / result.wall_s;
+        let mut ticks = result.tick_times_us.clone();
+        let (p50, p99) = (percentile(&mut ticks, 0.5), percentile(&mut ticks, 0.99));
+        rows.push(Row {
+            what: format!("closed loop, {inner}"),
+            value: format!(
+                "{:.0} steps/s, ratio {:.2} to bare; {:.2} s simulated in {:.3} s",
+                loop_rate,
+                loop_rate / bare,
+                result.trace.t_s.last().copied().unwrap_or(0.0),
+                result.wall_s
+            ),
+            target: "ratio ≥ 0.9".into(),
+        });
+        rows.push(Row {
+            what: format!("controller tick, {inner}"),
+            value: format!("p50 {p50:.2} µs, p99 {p99:.2} µs"),
+            target: "p99 < 20 µs".into(),
+        });
+    }
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let runs = short_sweep(&sc, 4 * cores)?;
+    let mut times = Vec::new();
+    for jobs in [1, cores] {
+        let dir = std::env::temp_dir().join(format!("implab-bench-{}-{jobs}", std::process::id()));
+        let start = Instant::now();
+        sweep::run_sweep(&runs, &SweepOptions::new(jobs, dir.clone()))?;
+        times.push(start.elapsed().as_secs_f64());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+    rows.push(Row {
+        what: format!("sweep of {} runs", runs.len()),
+        value: format!(
+            "--jobs 1: {:.2} s, --jobs {cores}: {:.2} s, parallel efficiency {:.2}",
+            times[0],
+            times[1],
+            times[0] / (cores as f64 * times[1])
+        ),
+        target: "efficiency ≥ 0.9".into(),
+    });
+    if memory {
+        for n in [100, 1000] {
+            let mib = sweep_peak_memory(&sc, exe, n)?;
+            rows.push(Row {
+                what: format!("peak memory, sweep of {n} runs"),
+                value: format!("{mib:.1} MiB"),
+                target: "flat in the number of runs".into(),
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// A sweep of `n` short runs (0.6 s of simulated pressing each) over seeds.
+fn short_sweep(sc: &Scenario, n: usize) -> anyhow::Result<Vec<sweep::RunSpec>> {
+    let text = short_sweep_text(sc, n)?;
+    let sc = Scenario::parse(&sc.path, &text)?;
+    Ok(sweep::expand(&sc)?)
+}
+
+fn short_sweep_text(sc: &Scenario, n: usize) -> anyhow::Result<String> {
+    let mut doc = sc.doc.clone();
+    doc.remove("expect");
+    doc.remove("sweep");
+    for (key, v) in [
+        ("trajectory.approach_s", 0.1),
+        ("trajectory.descend_s", 0.2),
+        ("trajectory.press_s", 0.1),
+        ("trajectory.wipe_s", 0.1),
+        ("trajectory.hold_s", 0.05),
+        ("trajectory.retract_s", 0.05),
+    ] {
+        sweep::set_key(&mut doc, key, toml::Value::Float(v)).map_err(anyhow::Error::msg)?;
+    }
+    let mut text = toml::to_string(&doc).context("writing the bench sweep")?;
+    text.push_str(&format!("\n[sweep]\nseeds = {n}\nmax_runs = {n}\n"));
+    Ok(text)
+}
+
+/// Peak RSS (MiB) of an `implab sweep` child running `n` short runs.
+fn sweep_peak_memory(sc: &Scenario, exe: &Path, n: usize) -> anyhow::Result<f64> {
+    let dir = std::env::temp_dir().join(format!("implab-bench-mem-{}-{n}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    // the scenario's relative paths resolve against its own folder
+    let file = sc
+        .path
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(format!(".bench_memory_{}_{n}.toml", std::process::id()));
+    std::fs::write(&file, short_sweep_text(sc, n)?)?;
+    let out = std::process::Command::new(exe)
+        .arg("sweep")
+        .arg(&file)
+        .arg("--out")
+        .arg(&dir)
+        .output();
+    std::fs::remove_file(&file).ok();
+    std::fs::remove_dir_all(&dir).ok();
+    let out = out.context("starting an implab sweep")?;
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    stderr
+        .lines()
+        .find_map(|l| l.strip_prefix("implab: peak memory "))
+        .and_then(|v| v.trim_end_matches(" MiB").parse().ok())
+        .with_context(|| format!("the sweep printed no peak memory: {stderr}"))
+}

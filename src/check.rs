@@ -1,0 +1,186 @@
+//! `[expect]`: bounds on a scenario's metrics, and the check that turns CI red
+//! when a controller gets less accurate.
+//!
+//! ```toml
+//! [expect]
+//! imp_track_rms_m = "< 6e-5"     # measured 4.0e-5; margin +50 %
+//! diverged = "== 0"
+//! ```
+//! Operators: `<`, `<=`, `>`, `>=`, `==`. A NaN figure fails every bound.
+
+use crate::metrics::{Metrics, NAMES};
+
+/// One bound on one figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bound {
+    /// The figure's name (a metrics-contract name).
+    pub metric: String,
+    /// The comparison.
+    pub op: Op,
+    /// The value compared against.
+    pub value: f64,
+}
+
+/// A comparison operator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Op {
+    /// Strictly below.
+    Lt,
+    /// At most.
+    Le,
+    /// Strictly above.
+    Gt,
+    /// At least.
+    Ge,
+    /// Equal.
+    Eq,
+}
+
+impl Op {
+    fn text(self) -> &'static str {
+        match self {
+            Op::Lt => "<",
+            Op::Le => "<=",
+            Op::Gt => ">",
+            Op::Ge => ">=",
+            Op::Eq => "==",
+        }
+    }
+}
+
+impl std::fmt::Display for Bound {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} {} {}", self.metric, self.op.text(), self.value)
+    }
+}
+
+impl Bound {
+    /// Whether a value satisfies the bound (NaN never does).
+    #[must_use]
+    pub fn holds(&self, v: f64) -> bool {
+        match self.op {
+            Op::Lt => v < self.value,
+            Op::Le => v <= self.value,
+            Op::Gt => v > self.value,
+            Op::Ge => v >= self.value,
+            Op::Eq => v == self.value,
+        }
+    }
+}
+
+/// Parses an `[expect]` table.
+///
+/// # Errors
+/// `(key, message)` for an unknown figure or a malformed bound.
+pub fn parse(table: &toml::Table) -> Result<Vec<Bound>, (String, String)> {
+    let mut out = Vec::new();
+    for (metric, v) in table {
+        let key = format!("expect.{metric}");
+        if !NAMES.contains(&metric.as_str()) || metric == "diverge_reason" {
+            return Err((
+                key,
+                format!("`{metric}` is not a figure of the metrics contract"),
+            ));
+        }
+        let text = v
+            .as_str()
+            .ok_or_else(|| {
+                (
+                    key.clone(),
+                    "a bound is a string such as \"< 5e-4\"".to_string(),
+                )
+            })?
+            .trim();
+        let (op, rest) = [
+            ("<=", Op::Le),
+            (">=", Op::Ge),
+            ("==", Op::Eq),
+            ("<", Op::Lt),
+            (">", Op::Gt),
+        ]
+        .iter()
+        .find_map(|(p, op)| text.strip_prefix(p).map(|r| (*op, r)))
+        .ok_or_else(|| {
+            (
+                key.clone(),
+                format!("`{text}` does not start with <, <=, >, >= or =="),
+            )
+        })?;
+        let value: f64 = rest
+            .trim()
+            .parse()
+            .map_err(|_| (key.clone(), format!("`{}` is not a number", rest.trim())))?;
+        out.push(Bound {
+            metric: metric.clone(),
+            op,
+            value,
+        });
+    }
+    Ok(out)
+}
+
+/// A bound that a run missed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Regression {
+    /// The bound.
+    pub bound: Bound,
+    /// The run's value.
+    pub value: f64,
+}
+
+impl std::fmt::Display for Regression {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} = {} (bound: {})",
+            self.bound.metric, self.value, self.bound
+        )
+    }
+}
+
+/// The bounds a run's metrics miss.
+#[must_use]
+pub fn evaluate(bounds: &[Bound], metrics: &Metrics) -> Vec<Regression> {
+    let rows = metrics.to_rows();
+    bounds
+        .iter()
+        .filter_map(|b| {
+            let value = rows
+                .iter()
+                .find(|r| r.0 == b.metric)
+                .map_or(f64::NAN, |r| r.1);
+            (!b.holds(value)).then(|| Regression {
+                bound: b.clone(),
+                value,
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table(text: &str) -> toml::Table {
+        toml::from_str(text).unwrap()
+    }
+
+    #[test]
+    fn bounds_parse_and_hold() {
+        let b = parse(&table("imp_track_rms_m = \"< 5e-4\"\ndiverged = \"== 0\"")).unwrap();
+        assert_eq!(b.len(), 2);
+        let rms = b.iter().find(|b| b.metric == "imp_track_rms_m").unwrap();
+        assert!(rms.holds(4e-4) && !rms.holds(5e-4) && !rms.holds(f64::NAN));
+        assert_eq!(rms.to_string(), "imp_track_rms_m < 0.0005");
+    }
+
+    #[test]
+    fn bad_bounds_name_the_key() {
+        let e = parse(&table("nonsense_m = \"< 1\"")).unwrap_err();
+        assert_eq!(e.0, "expect.nonsense_m");
+        let e = parse(&table("imp_track_rms_m = \"about 1\"")).unwrap_err();
+        assert!(e.1.contains("about 1"));
+        let e = parse(&table("imp_track_rms_m = 1.0")).unwrap_err();
+        assert!(e.1.contains("string"));
+    }
+}

@@ -1,0 +1,649 @@
+//! Sweeps: a scenario's `[sweep]` expanded into runs, run in parallel, and
+//! summarised one row per run.
+//!
+//! Expansion is deterministic: grid axes form a Cartesian product in file
+//! order (the first axis varies slowest), each grid point gets `samples`
+//! random draws and each of those `seeds` replicates. Run `i` is `run_<i>`,
+//! its seed is derived from the base seed and `i` alone, so ids, seeds and
+//! results never depend on the thread count or on scheduling.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+
+use anyhow::Context;
+use implab_mujoco::Model;
+use rayon::prelude::*;
+use serde::Deserialize;
+
+use crate::metrics::{NAMES, TIMING_NAMES};
+use crate::run::{self, World};
+use crate::scenario::{
+    Distribution, GridAxis, RawScenario, Scenario, ScenarioError, Spacing, SweepSection,
+};
+
+/// One run of a sweep.
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    /// Position in the expansion.
+    pub index: usize,
+    /// Stable id, `run_<index>`.
+    pub id: String,
+    /// Seed of this run (sensor noise and every other random process).
+    pub seed: u64,
+    /// The swept values of this run, by dotted key, in axis order.
+    pub params: Vec<(String, toml::Value)>,
+    /// The scenario of this run.
+    pub scenario: Scenario,
+}
+
+/// SplitMix64: a small, fast, well-mixed generator for seeds and draws.
+#[derive(Debug, Clone)]
+pub struct SplitMix64(pub u64);
+
+impl SplitMix64 {
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform on [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Standard normal (Box–Muller).
+    pub fn normal(&mut self) -> f64 {
+        let u1 = 1.0 - self.unit();
+        let u2 = self.unit();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+}
+
+/// The seed of run `index` of a sweep with base seed `base` (63 bits, so that
+/// it is a valid TOML integer too).
+#[must_use]
+pub fn run_seed(base: u64, index: usize) -> u64 {
+    let mut g = SplitMix64(base ^ (index as u64).wrapping_mul(0xD6E8_FEB8_6659_FD93));
+    g.next_u64() >> 1
+}
+
+/// The values of one grid axis.
+fn grid_values(axis: &GridAxis) -> Vec<toml::Value> {
+    if let Some(v) = &axis.values {
+        return v.clone();
+    }
+    let (a, b, n) = (
+        axis.from.unwrap_or(0.0),
+        axis.to.unwrap_or(0.0),
+        axis.steps.unwrap_or(2),
+    );
+    (0..n)
+        .map(|i| {
+            let t = i as f64 / (n - 1) as f64;
+            let v = match axis.spacing {
+                Spacing::Linear => a + (b - a) * t,
+                Spacing::Log => (a.ln() + (b.ln() - a.ln()) * t).exp(),
+            };
+            toml::Value::Float(v)
+        })
+        .collect()
+}
+
+/// Number of runs a sweep expands to.
+#[must_use]
+pub fn count(sw: &SweepSection) -> usize {
+    sw.grid
+        .iter()
+        .map(|g| grid_values(g).len())
+        .product::<usize>()
+        .saturating_mul(sw.samples)
+        .saturating_mul(sw.seeds)
+}
+
+/// Expands a scenario's sweep (a scenario without one is a single run).
+///
+/// # Errors
+/// A run whose values make the scenario invalid, naming the key and the run.
+pub fn expand(sc: &Scenario) -> Result<Vec<RunSpec>, ScenarioError> {
+    let Some(sw) = &sc.raw.sweep else {
+        return Ok(vec![RunSpec {
+            index: 0,
+            id: "run_00000".into(),
+            seed: sc.raw.seed,
+            params: Vec::new(),
+            scenario: sc.clone(),
+        }]);
+    };
+    let axes: Vec<Vec<toml::Value>> = sw.grid.iter().map(grid_values).collect();
+    let n_grid: usize = axes.iter().map(Vec::len).product();
+    let mut base_doc = sc.doc.clone();
+    materialise_plan(&mut base_doc);
+    let mut runs = Vec::with_capacity(count(sw));
+    for g in 0..n_grid {
+        // mixed-radix digits of g, first axis slowest
+        let mut rem = g;
+        let mut picks = vec![0; axes.len()];
+        for (k, a) in axes.iter().enumerate().rev() {
+            picks[k] = rem % a.len();
+            rem /= a.len();
+        }
+        for sample in 0..sw.samples {
+            for rep in 0..sw.seeds {
+                let index = (g * sw.samples + sample) * sw.seeds + rep;
+                let seed = run_seed(sc.raw.seed, index);
+                let mut params: Vec<(String, toml::Value)> = sw
+                    .grid
+                    .iter()
+                    .zip(&picks)
+                    .zip(&axes)
+                    .map(|((axis, &p), vals)| (axis.key.clone(), vals[p].clone()))
+                    .collect();
+                // random draws depend on the grid point and sample, not on the seed replicate
+                let mut rng = SplitMix64(run_seed(sc.raw.seed ^ 0x5EED, g * sw.samples + sample));
+                for a in &sw.random {
+                    let v = match a.distribution {
+                        Distribution::Uniform => {
+                            let (l, h) = (a.low.unwrap_or(0.0), a.high.unwrap_or(0.0));
+                            l + (h - l) * rng.unit()
+                        }
+                        Distribution::Normal => {
+                            a.mean.unwrap_or(0.0) + a.std.unwrap_or(0.0) * rng.normal()
+                        }
+                    };
+                    params.push((a.key.clone(), toml::Value::Float(v)));
+                }
+                let id = format!("run_{index:05}");
+                let scenario = with_params(sc, &base_doc, &params, seed, &id)?;
+                runs.push(RunSpec {
+                    index,
+                    id,
+                    seed,
+                    params,
+                    scenario,
+                });
+            }
+        }
+    }
+    Ok(runs)
+}
+
+/// `[plan]` defaults to the true table; write it out so its elements can be swept.
+fn materialise_plan(doc: &mut toml::Table) {
+    let table = doc.get("table").and_then(|t| t.as_table()).cloned();
+    let plan = doc
+        .entry("plan")
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    if let (Some(t), Some(p)) = (table, plan.as_table_mut()) {
+        for (from, to) in [
+            ("position_m", "table_position_m"),
+            ("rpy_rad", "table_rpy_rad"),
+        ] {
+            if !p.contains_key(to) {
+                let v = t
+                    .get(from)
+                    .cloned()
+                    .unwrap_or_else(|| toml::Value::Array(vec![toml::Value::Float(0.0); 3]));
+                p.insert(to.into(), v);
+            }
+        }
+    }
+}
+
+/// The scenario of one run: the base document with the run's values and seed.
+fn with_params(
+    sc: &Scenario,
+    base: &toml::Table,
+    params: &[(String, toml::Value)],
+    seed: u64,
+    id: &str,
+) -> Result<Scenario, ScenarioError> {
+    let fail = |key: &str, message: String| ScenarioError {
+        path: sc.path.clone(),
+        line: crate::scenario::line_of_key(&sc.text, "sweep"),
+        message: format!("sweep {id}: `{key}`: {message}"),
+    };
+    let mut doc = base.clone();
+    for (key, value) in params {
+        set_key(&mut doc, key, value.clone()).map_err(|m| fail(key, m))?;
+    }
+    doc.insert("seed".into(), toml::Value::Integer(seed as i64));
+    let raw = RawScenario::deserialize(toml::Value::Table(doc.clone()))
+        .map_err(|e| fail("sweep", e.message().to_string()))?;
+    crate::scenario::validate(&raw).map_err(|(key, m)| fail(&key, m))?;
+    // a sweep may change the files too
+    let dir = sc.path.parent().unwrap_or(Path::new("."));
+    let (scene_path, urdf_path) = (dir.join(&raw.sim.scene), dir.join(&raw.sim.urdf));
+    for (key, p) in [("sim.scene", &scene_path), ("sim.urdf", &urdf_path)] {
+        if !p.is_file() {
+            return Err(fail(key, format!("no such file {}", p.display())));
+        }
+    }
+    Ok(Scenario {
+        doc,
+        raw,
+        scene_path,
+        urdf_path,
+        ..sc.clone()
+    })
+}
+
+/// Sets a dotted key (`a.b`, `a.b[2]`) in a TOML table, creating missing
+/// tables; an integer slot takes an integral float as an integer.
+///
+/// # Errors
+/// A message naming what is missing or mistyped.
+pub fn set_key(doc: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let (last, path) = parts.split_last().ok_or("empty key")?;
+    let mut table = doc;
+    for p in path {
+        table = table
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .ok_or_else(|| format!("`{p}` is not a table"))?;
+    }
+    let (name, index) = match last.split_once('[') {
+        Some((n, rest)) => {
+            let i = rest
+                .strip_suffix(']')
+                .and_then(|i| i.parse::<usize>().ok())
+                .ok_or_else(|| format!("bad index in `{last}`"))?;
+            (n, Some(i))
+        }
+        None => (*last, None),
+    };
+    let slot = match index {
+        None => table.entry(name.to_string()).or_insert(value.clone()),
+        Some(i) => table
+            .get_mut(name)
+            .and_then(|v| v.as_array_mut())
+            .ok_or_else(|| format!("`{name}` is not an array in the scenario"))?
+            .get_mut(i)
+            .ok_or_else(|| format!("`{name}` has no element {i}"))?,
+    };
+    *slot = match (&*slot, value) {
+        (toml::Value::Integer(_), toml::Value::Float(f)) if f.fract() == 0.0 => {
+            toml::Value::Integer(f as i64)
+        }
+        (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
+        (_, v) => v,
+    };
+    Ok(())
+}
+
+/// How one run of a sweep ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// It ran to its end.
+    Ok,
+    /// It diverged (its figures are not trusted).
+    Diverged,
+    /// It could not run or crashed.
+    Failed,
+}
+
+impl Status {
+    /// The word in the summary's `status` column.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Diverged => "diverged",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// Options of a sweep.
+#[derive(Debug, Clone)]
+pub struct SweepOptions {
+    /// Worker threads.
+    pub jobs: usize,
+    /// Write each run's trace, metrics and plots into `<out>/<run_id>/`.
+    pub trace: bool,
+    /// Output folder.
+    pub out_dir: PathBuf,
+    /// Show a progress bar.
+    pub progress: bool,
+    /// Keep the runs already in `summary.partial.csv` and run only the rest.
+    pub resume: bool,
+    /// Set from outside (Ctrl-C) to stop starting new runs.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+impl SweepOptions {
+    /// Options for `jobs` threads into `out_dir`, no traces, no progress bar.
+    #[must_use]
+    pub fn new(jobs: usize, out_dir: PathBuf) -> Self {
+        SweepOptions {
+            jobs,
+            trace: false,
+            out_dir,
+            progress: false,
+            resume: false,
+            stop: None,
+        }
+    }
+}
+
+/// What a sweep produced.
+#[derive(Debug, Clone)]
+pub struct SweepOutcome {
+    /// The summary CSV (written only when every run finished).
+    pub summary: PathBuf,
+    /// Status of every run, in run order (None: not run, the sweep was stopped).
+    pub status: Vec<Option<Status>>,
+    /// Runs taken from an earlier, interrupted sweep (`resume`).
+    pub resumed: usize,
+}
+
+impl SweepOutcome {
+    /// Whether the sweep was stopped before every run finished.
+    #[must_use]
+    pub fn interrupted(&self) -> bool {
+        self.status.iter().any(Option::is_none)
+    }
+
+    /// Number of runs that ended with `status`.
+    #[must_use]
+    pub fn count(&self, status: Status) -> usize {
+        self.status.iter().filter(|&&s| s == Some(status)).count()
+    }
+}
+
+/// The summary columns before the parameters.
+const LEAD: [&str; 3] = ["run_id", "seed", "status"];
+
+/// One finished run: its summary row and its wall-clock tick times.
+type Finished = (Status, Vec<String>, [f64; 2]);
+
+/// Runs every run of a sweep and writes `summary.csv` (a row per run, in run
+/// order) and `timing.csv`. Each finished run is also appended, as one write,
+/// to `summary.partial.csv`, so a sweep killed at any moment keeps every
+/// finished row intact; `resume` reruns only what that file lacks.
+///
+/// # Errors
+/// Loading the scene, writing the outputs, or resuming into a folder that
+/// holds a different sweep.
+pub fn run_sweep(runs: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<SweepOutcome> {
+    std::fs::create_dir_all(&opts.out_dir)
+        .with_context(|| format!("creating {}", opts.out_dir.display()))?;
+    let param_names: Vec<String> = runs
+        .first()
+        .map(|r| r.params.iter().map(|(k, _)| k.clone()).collect())
+        .unwrap_or_default();
+    let header = header(&param_names);
+    let mut partial_header = header.clone();
+    partial_header.extend(TIMING_NAMES.iter().map(|s| s.to_string()));
+    let partial_path = opts.out_dir.join("summary.partial.csv");
+    let done = if opts.resume {
+        read_partial(&partial_path, &partial_header)?
+    } else {
+        BTreeMap::new()
+    };
+    // (re)start the partial file with the rows kept, so a truncated last line is dropped
+    let mut text = csv_line(&partial_header);
+    for r in runs {
+        if let Some(row) = done.get(&r.id) {
+            text.push_str(&csv_line(row));
+        }
+    }
+    write_atomically(&partial_path, &text)?;
+    let partial = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&partial_path)
+        .with_context(|| format!("opening {}", partial_path.display()))?;
+    let partial = Mutex::new(partial);
+
+    // each distinct scene is parsed once; runs copy and edit it; a scene that
+    // does not load fails the runs that use it, not the sweep
+    let mut bases: BTreeMap<PathBuf, Result<Arc<Model>, String>> = BTreeMap::new();
+    for r in runs.iter().filter(|r| !done.contains_key(&r.id)) {
+        if let std::collections::btree_map::Entry::Vacant(e) =
+            bases.entry(r.scenario.scene_path.clone())
+        {
+            let m = Model::from_xml(e.key()).map(Arc::new).map_err(|e| e.to_string());
+            e.insert(m);
+        }
+    }
+    let bar = progress_bar(runs.len(), opts.progress);
+    bar.inc(done.len() as u64);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.max(1))
+        .build()
+        .context("starting the worker threads")?;
+    let stopped = || opts.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst));
+    let rows: Vec<Option<Finished>> = pool.install(|| {
+        runs.par_iter()
+            .map(|r| {
+                if let Some(row) = done.get(&r.id) {
+                    return Some(from_partial(row, header.len()));
+                }
+                if stopped() {
+                    return None;
+                }
+                let finished = match &bases[&r.scenario.scene_path] {
+                    Ok(base) => one_run(r, base, opts),
+                    Err(why) => {
+                        let row = vec![r.id.clone(), r.seed.to_string()];
+                        let params = r.params.iter().map(|(_, v)| value_text(v)).collect();
+                        failed_row(row, params, why)
+                    }
+                };
+                let mut line = finished.1.clone();
+                line.extend(finished.2.iter().map(|v| format!("{v}")));
+                if let Ok(mut f) = partial.lock() {
+                    // one write per row; a failed append costs crash-safety, not the result
+                    let _ = f
+                        .write_all(csv_line(&line).as_bytes())
+                        .and_then(|()| f.flush());
+                }
+                bar.inc(1);
+                Some(finished)
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let summary = opts.out_dir.join("summary.csv");
+    let status: Vec<Option<Status>> = rows.iter().map(|r| r.as_ref().map(|f| f.0)).collect();
+    let outcome = SweepOutcome {
+        summary: summary.clone(),
+        status,
+        resumed: done.len(),
+    };
+    if outcome.interrupted() {
+        return Ok(outcome);
+    }
+    let mut text = csv_line(&header);
+    let mut timing = String::from("run_id,ctrl_tick_p50_us,ctrl_tick_p99_us\n");
+    for (r, (_, row, [p50, p99])) in runs.iter().zip(rows.iter().flatten()) {
+        text.push_str(&csv_line(row));
+        timing.push_str(&format!("{},{p50},{p99}\n", r.id));
+    }
+    write_atomically(&opts.out_dir.join("timing.csv"), &timing)?;
+    write_atomically(&summary, &text)?;
+    let _ = std::fs::remove_file(&partial_path);
+    Ok(outcome)
+}
+
+/// Writes a file through a temporary sibling and a rename.
+fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
+}
+
+/// The finished rows of an interrupted sweep, by run id; lines that are not
+/// whole rows (cut by a kill) are dropped.
+fn read_partial(path: &Path, header: &[String]) -> anyhow::Result<BTreeMap<String, Vec<String>>> {
+    let mut out = BTreeMap::new();
+    if !path.exists() {
+        return Ok(out);
+    }
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let found: Vec<String> = reader.headers()?.iter().map(String::from).collect();
+    if found != header {
+        anyhow::bail!(
+            "{} belongs to a different sweep (its columns differ); resume into a fresh folder",
+            path.display()
+        );
+    }
+    let complete = text.ends_with('\n');
+    let records: Vec<csv::StringRecord> = reader.records().filter_map(Result::ok).collect();
+    let n = records.len();
+    for (i, rec) in records.into_iter().enumerate() {
+        // a last line without its newline was cut mid-write
+        if rec.len() == header.len() && (complete || i + 1 < n) {
+            out.insert(rec[0].to_string(), rec.iter().map(String::from).collect());
+        }
+    }
+    Ok(out)
+}
+
+/// A finished run read back from the partial file.
+fn from_partial(row: &[String], summary_len: usize) -> Finished {
+    let status = match row[2].as_str() {
+        "ok" => Status::Ok,
+        "diverged" => Status::Diverged,
+        _ => Status::Failed,
+    };
+    let timing = [
+        row[summary_len].parse().unwrap_or(f64::NAN),
+        row[summary_len + 1].parse().unwrap_or(f64::NAN),
+    ];
+    (status, row[..summary_len].to_vec(), timing)
+}
+
+fn progress_bar(n: usize, show: bool) -> indicatif::ProgressBar {
+    if !show {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(n as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{elapsed_precise} [{bar:40}] {pos}/{len} runs, eta {eta}",
+    ) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+/// The metrics of the summary: every figure but the wall-clock ones (those
+/// go to `timing.csv`, so that the summary is reproducible bit for bit) and
+/// `diverge_reason` (the last column, as text).
+fn summary_metrics() -> impl Iterator<Item = &'static str> {
+    NAMES
+        .into_iter()
+        .filter(|n| !TIMING_NAMES.contains(n) && *n != "diverge_reason")
+}
+
+/// The summary header for these parameter names.
+#[must_use]
+pub fn header(params: &[String]) -> Vec<String> {
+    let mut h: Vec<String> = LEAD.iter().map(|s| s.to_string()).collect();
+    h.extend(params.iter().cloned());
+    h.extend(summary_metrics().map(String::from));
+    h.push("diverge_reason".into());
+    h
+}
+
+fn one_run(r: &RunSpec, base: &Model, opts: &SweepOptions) -> (Status, Vec<String>, [f64; 2]) {
+    let mut row = vec![r.id.clone(), r.seed.to_string()];
+    let params: Vec<String> = r.params.iter().map(|(_, v)| value_text(v)).collect();
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let world = World::build(&r.scenario, base)?;
+        let result = run::run_in(&r.scenario, world)?;
+        if opts.trace {
+            run::write_outputs(&r.scenario, &result, &opts.out_dir.join(&r.id))?;
+        }
+        anyhow::Ok(result)
+    }));
+    match outcome {
+        Ok(Ok(result)) => {
+            let status = if result.divergence.is_some() {
+                Status::Diverged
+            } else {
+                Status::Ok
+            };
+            row.push(status.as_str().into());
+            row.extend(params);
+            let rows = result.metrics.to_rows();
+            let value = |name: &str| rows.iter().find(|r| r.0 == name).map_or(f64::NAN, |r| r.1);
+            row.extend(summary_metrics().map(|n| format!("{}", value(n))));
+            let timing = TIMING_NAMES.map(value);
+            row.push(
+                result
+                    .divergence
+                    .map(|(t, why)| format!("t = {t:.4} s: {why}"))
+                    .unwrap_or_default(),
+            );
+            (status, row, timing)
+        }
+        Ok(Err(e)) => failed_row(row, params, &format!("{e:#}")),
+        Err(panic) => {
+            let why = panic
+                .downcast_ref::<implab_mujoco::handlers::MjFatal>()
+                .map(ToString::to_string)
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "panic".into());
+            failed_row(row, params, &format!("crashed: {why}"))
+        }
+    }
+}
+
+fn failed_row(
+    mut row: Vec<String>,
+    params: Vec<String>,
+    why: &str,
+) -> (Status, Vec<String>, [f64; 2]) {
+    row.push(Status::Failed.as_str().into());
+    row.extend(params);
+    row.extend(summary_metrics().map(|_| "NaN".to_string()));
+    row.push(why.to_string());
+    (Status::Failed, row, [f64::NAN; 2])
+}
+
+/// A parameter value as the summary writes it.
+fn value_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        toml::Value::Float(f) => format!("{f}"),
+        other => other.to_string(),
+    }
+}
+
+/// One CSV line with its newline, quoting fields that need it.
+fn csv_line(fields: &[String]) -> String {
+    let mut line = fields
+        .iter()
+        .map(|f| {
+            if f.contains([',', '"', '\n', '\r']) {
+                format!("\"{}\"", f.replace('"', "\"\""))
+            } else {
+                f.clone()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(",");
+    line.push('\n');
+    line
+}
+
+/// Where a sweep writes by default: the scenario's output folder.
+#[must_use]
+pub fn default_out(sc: &Scenario) -> &Path {
+    &sc.raw.output_dir
+}

@@ -1,0 +1,44 @@
+//! Shared by the integration tests: short scenarios in temporary folders.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The repository root.
+pub fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A fresh temporary folder for one test.
+pub fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("implab-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The press-and-hold scenario, shortened to about 2.6 s of simulated time,
+/// with its asset paths made absolute so it can live anywhere.
+pub fn short_scenario_text() -> String {
+    let mut text = std::fs::read_to_string(root().join("scenarios/press_and_hold.toml")).unwrap();
+    for (from, to) in [
+        ("approach_s = 2.0", "approach_s = 0.5"),
+        ("descend_s = 2.0", "descend_s = 1.0"),
+        ("press_s = 3.0", "press_s = 0.5"),
+        ("retract_s = 1.0", "retract_s = 0.3"),
+    ] {
+        assert!(text.contains(from), "{from}");
+        text = text.replace(from, to);
+    }
+    let text = text.replace("../assets/", &format!("{}/assets/", root().display()));
+    // the shipped bounds belong to the full-length scenario
+    text.split("\n[expect]").next().unwrap().to_string()
+}
+
+/// Runs the implab binary.
+pub fn implab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_implab"))
+        .args(args)
+        .output()
+        .unwrap()
+}

@@ -1,0 +1,356 @@
+//! Bad input costs seconds, not a night of results: every bad input is a clear
+//! error with exit code 2 and no output; a diverging run is recorded and the
+//! sweep goes on; a MuJoCo fatal error fails only its own run; a killed sweep
+//! keeps its finished rows and `--resume` completes it to the same summary.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::{implab, short_scenario_text, temp_dir};
+
+/// Writes a scenario made from the short one with `edit`, runs `implab run` on
+/// it, and checks exit code 2, a message that contains `expect`, and no output.
+fn rejects(tag: &str, edit: impl Fn(String) -> String, expect: &str) {
+    let dir = temp_dir(tag);
+    let file = dir.join("scenario.toml");
+    std::fs::write(&file, edit(short_scenario_text())).unwrap();
+    let out_dir = dir.join("out");
+    let out = implab(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{tag}: {stderr}");
+    assert!(
+        stderr.contains(expect),
+        "{tag}: `{expect}` not in: {stderr}"
+    );
+    assert!(!out_dir.exists(), "{tag}: output written for a bad input");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+fn replace(from: &'static str, to: &'static str) -> impl Fn(String) -> String {
+    move |t: String| {
+        assert!(t.contains(from), "{from}");
+        t.replacen(from, to, 1)
+    }
+}
+
+#[test]
+fn malformed_toml() {
+    rejects("malformed", replace("[table]", "[table"), "scenario.toml:");
+}
+
+#[test]
+fn unknown_key() {
+    rejects(
+        "unknown",
+        replace("[table]\n", "[table]\nstifness = 1.0\n"),
+        "stifness",
+    );
+}
+
+#[test]
+fn wrong_type() {
+    rejects(
+        "type",
+        replace("seed = 1", "seed = \"one\""),
+        "scenario.toml:",
+    );
+}
+
+#[test]
+fn missing_file() {
+    let out = implab(&["run", "/nonexistent/scenario.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/scenario.toml"));
+}
+
+#[test]
+fn negative_stiffness() {
+    rejects(
+        "stiffness",
+        replace("stiffness_n_m = 1.0e5", "stiffness_n_m = -1.0e5"),
+        "table.stiffness_n_m",
+    );
+}
+
+#[test]
+fn zero_mass() {
+    rejects(
+        "mass",
+        replace("mass_kg = [2.0, 2.0, 2.0]", "mass_kg = [2.0, 2.0, 0.0]"),
+        "impedance.mass_kg",
+    );
+}
+
+#[test]
+fn zero_period() {
+    rejects(
+        "period",
+        replace("control_period_s = 0.001", "control_period_s = 0.0"),
+        "sim.control_period_s",
+    );
+}
+
+#[test]
+fn period_not_a_multiple_of_the_step() {
+    rejects(
+        "multiple",
+        replace("control_period_s = 0.001", "control_period_s = 0.0012"),
+        "whole multiple",
+    );
+}
+
+#[test]
+fn pose_out_of_reach() {
+    rejects(
+        "reach",
+        replace("wipe_end_m = [-0.20, -0.05]", "wipe_end_m = [0.45, 0.39]"),
+        "out of the arm's reach",
+    );
+    rejects(
+        "reach-high",
+        replace("approach_height_m = 0.05", "approach_height_m = 1.5"),
+        "out of the arm's reach",
+    );
+}
+
+#[test]
+fn sweep_that_expands_to_nothing_or_to_millions() {
+    let dir = temp_dir("sweep-size");
+    for (name, sweep, expect) in [
+        ("empty", "[sweep]\n[[sweep.grid]]\nkey = \"table.stiffness_n_m\"\nvalues = []\n", "has no values"),
+        (
+            "huge",
+            "[sweep]\n[[sweep.grid]]\nkey = \"table.stiffness_n_m\"\nfrom = 1e3\nto = 1e6\nsteps = 2000\n\
+             [[sweep.grid]]\nkey = \"table.damping_n_s_m\"\nfrom = 1\nto = 100\nsteps = 2000\n",
+            "4000000 runs",
+        ),
+    ] {
+        let file = dir.join(format!("{name}.toml"));
+        std::fs::write(&file, short_scenario_text() + "\n" + sweep).unwrap();
+        let out_dir = dir.join(format!("out-{name}"));
+        let out = implab(&["sweep", file.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
+        assert!(stderr.contains(expect), "{name}: {stderr}");
+        assert!(!out_dir.exists(), "{name}: output written");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn output_folder_that_cannot_be_written() {
+    let dir = temp_dir("unwritable");
+    let file = dir.join("scenario.toml");
+    std::fs::write(&file, short_scenario_text()).unwrap();
+    // a regular file where the output folder's parent should be
+    let blocker = dir.join("blocker");
+    std::fs::write(&blocker, "").unwrap();
+    let out_dir = blocker.join("out");
+    let out = implab(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("blocker/out"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A scenario whose inner loop is absurdly stiff, so the simulation blows up.
+fn diverging(text: &str) -> String {
+    text.replace(
+        "k2 = [400.0, 400.0, 400.0, 400.0, 400.0, 400.0]",
+        "k2 = [4.0e9, 4.0e9, 4.0e9, 4.0e9, 4.0e9, 4.0e9]",
+    )
+}
+
+#[test]
+fn a_diverging_run_is_recorded_with_its_reason_and_the_sweep_goes_on() {
+    let dir = temp_dir("diverge");
+    let file = dir.join("diverge.toml");
+    std::fs::write(&file, diverging(&short_scenario_text())).unwrap();
+    let out_dir = dir.join("run");
+    let out = implab(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let metrics = std::fs::read_to_string(out_dir.join("metrics.csv")).unwrap();
+    assert!(metrics.contains("diverged,1"), "{metrics}");
+    // a sweep over a stable and the absurd gain: one row each
+    let sweep = short_scenario_text()
+        + "\n[sweep]\n[[sweep.grid]]\nkey = \"tdc.k2[2]\"\nvalues = [400.0, 4.0e9]\n";
+    let file = dir.join("sweep.toml");
+    std::fs::write(&file, sweep).unwrap();
+    let out_dir = dir.join("sweep");
+    let out = implab(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let summary = std::fs::read_to_string(out_dir.join("summary.csv")).unwrap();
+    let rows: Vec<&str> = summary.lines().skip(1).collect();
+    assert_eq!(rows.len(), 2, "{summary}");
+    assert!(rows[0].contains(",ok,"), "{}", rows[0]);
+    assert!(
+        rows[1].contains(",diverged,") && rows[1].contains("t = "),
+        "{}",
+        rows[1]
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_mujoco_fatal_error_fails_only_its_own_run() {
+    let dir = temp_dir("fatal");
+    let root = common::root();
+    // the scene with a MuJoCo stack big enough to compile but too small to step:
+    // mj_stackAlloc raises a fatal error in the first steps (2300 mjtNums, MuJoCo 2.2.2)
+    let scene = std::fs::read_to_string(root.join("assets/doosan_m1013/scene_table.xml")).unwrap();
+    // MuJoCo 2.2 resolves an include against the including file's folder, even an absolute one
+    let up = "../".repeat(dir.components().count() - 1);
+    let robot = format!(
+        "{up}{}/assets/doosan_m1013/m1013.xml",
+        root.display().to_string().trim_start_matches('/')
+    );
+    assert!(scene.contains("<include file=\"m1013.xml\"/>"));
+    let scene = scene
+        .replace(
+            "<include file=\"m1013.xml\"/>",
+            &format!("<include file=\"{robot}\"/>"),
+        )
+        .replacen("<option ", "<size nstack=\"2300\"/>\n  <option ", 1);
+    let bad = dir.join("tiny_stack.xml");
+    std::fs::write(&bad, scene).unwrap();
+    let good = root.join("assets/doosan_m1013/scene_table.xml");
+    let sweep = short_scenario_text()
+        + &format!(
+            "\n[sweep]\n[[sweep.grid]]\nkey = \"sim.scene\"\nvalues = [\"{}\", \"{}\"]\n",
+            good.display(),
+            bad.display()
+        );
+    let file = dir.join("sweep.toml");
+    std::fs::write(&file, sweep).unwrap();
+    let out_dir = dir.join("out");
+    let out = implab(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let summary = std::fs::read_to_string(out_dir.join("summary.csv")).unwrap();
+    let rows: Vec<&str> = summary.lines().skip(1).collect();
+    assert!(rows[0].contains(",ok,"), "{summary}");
+    assert!(
+        rows[1].contains(",failed,") && rows[1].contains("MuJoCo fatal error"),
+        "{summary}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Lines of a CSV file whose field count differs from its header's.
+fn malformed_lines(path: &Path) -> usize {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let n = lines.next().map_or(0, |h| h.split(',').count());
+    lines.filter(|l| l.split(',').count() != n).count()
+}
+
+#[test]
+fn a_killed_sweep_keeps_its_rows_and_resume_finishes_it_identically() {
+    let dir = temp_dir("resume");
+    let sweep = short_scenario_text()
+        + "\n[sweep]\nseeds = 6\n[[sweep.grid]]\nkey = \"controller.inner\"\nvalues = [\"tdc\", \"tdc_pid\"]\n";
+    let file = dir.join("sweep.toml");
+    std::fs::write(&file, &sweep).unwrap();
+    // the reference: the same sweep, uninterrupted
+    let full = dir.join("full");
+    let out = implab(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        full.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // the same sweep, killed (SIGKILL) once a few rows are on disk
+    let cut = dir.join("cut");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_implab"))
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            cut.to_str().unwrap(),
+            "--jobs",
+            "1",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let partial = cut.join("summary.partial.csv");
+    let start = Instant::now();
+    loop {
+        let rows =
+            std::fs::read_to_string(&partial).map_or(0, |t| t.lines().count().saturating_sub(1));
+        if rows >= 3 {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no rows appeared"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(malformed_lines(&partial), 0, "a kept row is cut");
+    assert!(!cut.join("summary.csv").exists());
+    let out = implab(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        cut.to_str().unwrap(),
+        "--jobs",
+        "2",
+        "--resume",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(!stderr.contains("(0 resumed)"), "{stderr}");
+    assert_eq!(
+        std::fs::read(cut.join("summary.csv")).unwrap(),
+        std::fs::read(full.join("summary.csv")).unwrap(),
+        "a resumed sweep must give the summary of an uninterrupted one"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

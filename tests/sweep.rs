@@ -1,0 +1,95 @@
+//! Sweeps expand deterministically and give bit-identical summaries whatever
+//! the thread count.
+
+use std::path::{Path, PathBuf};
+
+use implab::scenario::Scenario;
+use implab::sweep::{self, Status, SweepOptions};
+
+/// A short sweep over two controllers and two stiffnesses with two seeds.
+fn small_sweep() -> Scenario {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut text = std::fs::read_to_string(root.join("scenarios/press_and_hold.toml")).unwrap();
+    for (from, to) in [
+        ("approach_s = 2.0", "approach_s = 0.5"),
+        ("descend_s = 2.0", "descend_s = 1.0"),
+        ("press_s = 3.0", "press_s = 0.5"),
+        ("retract_s = 1.0", "retract_s = 0.3"),
+    ] {
+        assert!(text.contains(from), "{from}");
+        text = text.replace(from, to);
+    }
+    let text = text.replace("../assets/", &format!("{}/assets/", root.display()))
+        + r#"
+[sweep]
+seeds = 2
+
+[[sweep.grid]]
+key = "controller.inner"
+values = ["tdc", "tdc_pid"]
+
+[[sweep.grid]]
+key = "table.stiffness_n_m"
+from = 1.0e4
+to = 1.0e5
+steps = 2
+spacing = "log"
+"#;
+    Scenario::parse(&root.join("scenarios/small_sweep.toml"), &text).unwrap()
+}
+
+fn out_dir(tag: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("implab-sweep-{tag}-{}", std::process::id()))
+}
+
+#[test]
+fn expansion_is_a_stable_product_with_derived_seeds() {
+    let sc = small_sweep();
+    let runs = sweep::expand(&sc).unwrap();
+    assert_eq!(runs.len(), 8);
+    assert_eq!(runs[0].id, "run_00000");
+    // first axis slowest, seeds fastest
+    let keys: Vec<String> = runs
+        .iter()
+        .map(|r| format!("{}:{}", r.params[0].1, r.params[1].1))
+        .collect();
+    assert_eq!(keys[0], keys[1]);
+    assert_ne!(keys[1], keys[2]);
+    assert_eq!(runs[0].scenario.raw.controller.inner, "tdc");
+    assert_eq!(runs[7].scenario.raw.controller.inner, "tdc_pid");
+    assert!((runs[2].scenario.raw.table.stiffness_n_m - 1e5).abs() < 1e-6);
+    assert_ne!(runs[0].seed, runs[1].seed);
+    let again = sweep::expand(&sc).unwrap();
+    assert!(runs
+        .iter()
+        .zip(&again)
+        .all(|(a, b)| a.seed == b.seed && a.id == b.id));
+}
+
+#[test]
+fn summary_is_bit_identical_with_one_and_two_threads() {
+    let runs = sweep::expand(&small_sweep()).unwrap();
+    let mut texts = Vec::new();
+    for jobs in [1, 2] {
+        let dir = out_dir(&format!("j{jobs}"));
+        let outcome = sweep::run_sweep(&runs, &SweepOptions::new(jobs, dir.clone())).unwrap();
+        assert_eq!(
+            outcome.count(Status::Ok),
+            runs.len(),
+            "{:?}",
+            outcome.status
+        );
+        texts.push(std::fs::read(&outcome.summary).unwrap());
+        assert!(!dir.join("summary.partial.csv").exists());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+    assert_eq!(
+        texts[0], texts[1],
+        "summaries differ between --jobs 1 and --jobs 2"
+    );
+    let text = String::from_utf8(texts.remove(0)).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(header
+        .starts_with("run_id,seed,status,controller.inner,table.stiffness_n_m,free_track_rms_m"));
+    assert_eq!(text.lines().count(), 9);
+}
