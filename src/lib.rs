@@ -14,6 +14,7 @@ pub mod plot;
 pub mod plot_sweep;
 pub mod record;
 pub mod run;
+pub mod scara;
 pub mod scenario;
 pub mod sweep;
 pub mod trace;

@@ -137,6 +137,9 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
 }
 
 fn run_one(scenario: &Path, out: Option<PathBuf>) -> anyhow::Result<ExitCode> {
+    if is_scara(scenario) {
+        return run_scara(scenario, out);
+    }
     let sc = Scenario::load(scenario)?;
     let dir = out.unwrap_or_else(|| sc.raw.output_dir.clone());
     eprintln!("implab: running {} ({})", sc.raw.name, scenario.display());
@@ -162,6 +165,32 @@ fn run_one(scenario: &Path, out: Option<PathBuf>) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Whether a file is a SCARA scenario (`kind = "scara"`).
+fn is_scara(path: &Path) -> bool {
+    std::fs::read_to_string(path).is_ok_and(|t| implab::scara::is_scara_scenario(&t))
+}
+
+/// The second paper's SCARA comparison: plain PD against fuzzy impedance control.
+fn run_scara(scenario: &Path, out: Option<PathBuf>) -> anyhow::Result<ExitCode> {
+    let sc = implab::scara::ScaraScenario::load(scenario)?;
+    let dir = out.unwrap_or_else(|| sc.raw.output_dir.clone());
+    eprintln!(
+        "implab: running the SCARA comparison {}",
+        scenario.display()
+    );
+    let cmp = implab::scara::run(&sc)?;
+    implab::scara::write_outputs(&sc, &cmp, &dir)?;
+    for line in cmp.summary_lines() {
+        eprintln!("  {line}");
+    }
+    eprintln!("implab: outputs in {}", dir.display());
+    Ok(if cmp.diverged() {
+        ExitCode::from(EXIT_FAILED)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
 fn run_sweep(
     scenario: &Path,
     out: Option<PathBuf>,
@@ -170,6 +199,12 @@ fn run_sweep(
     yes: bool,
     resume: bool,
 ) -> anyhow::Result<ExitCode> {
+    if is_scara(scenario) {
+        bail!(
+            "{}: sweeps run M1013 scenarios; run a SCARA scenario with `implab run`",
+            scenario.display()
+        );
+    }
     let sc = Scenario::load(scenario)?;
     let Some(sw) = &sc.raw.sweep else {
         bail!("{} has no [sweep] section", scenario.display());
@@ -275,7 +310,7 @@ fn scenario_files(paths: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
 fn check(paths: &[PathBuf]) -> anyhow::Result<ExitCode> {
     let files = scenario_files(paths)?;
     let mut scenarios = Vec::new();
-    for f in &files {
+    for f in files.iter().filter(|f| !is_scara(f)) {
         let sc = Scenario::load(f)?;
         if let Some(e) = &sc.raw.expect {
             let bounds = implab::check::parse(e)

@@ -617,7 +617,12 @@ impl Scenario {
         let syntax = |e: toml::de::Error| ScenarioError {
             path: path.to_path_buf(),
             line: e.span().map(|s| line_of_offset(text, s.start)),
-            message: e.message().to_string(),
+            // some syntax errors carry their description only in the full text
+            message: if e.message().trim().is_empty() {
+                e.to_string().trim().to_string()
+            } else {
+                e.message().to_string()
+            },
         };
         let doc: toml::Table = toml::from_str(text).map_err(syntax)?;
         let raw: RawScenario = toml::from_str(text).map_err(syntax)?;
@@ -871,7 +876,7 @@ fn validate_sweep(sw: &SweepSection) -> Result<(), Invalid> {
 }
 
 /// 1-based line of a byte offset.
-fn line_of_offset(text: &str, offset: usize) -> usize {
+pub fn line_of_offset(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
 }
 

@@ -410,7 +410,9 @@ pub fn run_sweep(runs: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<SweepO
         if let std::collections::btree_map::Entry::Vacant(e) =
             bases.entry(r.scenario.scene_path.clone())
         {
-            let m = Model::from_xml(e.key()).map(Arc::new).map_err(|e| e.to_string());
+            let m = Model::from_xml(e.key())
+                .map(Arc::new)
+                .map_err(|e| e.to_string());
             e.insert(m);
         }
     }

@@ -71,7 +71,12 @@ fn every_scenario_file_parses() {
     for f in std::fs::read_dir(dir).unwrap() {
         let f = f.unwrap().path();
         if f.extension().is_some_and(|e| e == "toml") {
-            Scenario::load(&f).unwrap_or_else(|e| panic!("{e}"));
+            let text = std::fs::read_to_string(&f).unwrap();
+            if implab::scara::is_scara_scenario(&text) {
+                implab::scara::ScaraScenario::load(&f).unwrap_or_else(|e| panic!("{e}"));
+            } else {
+                Scenario::load(&f).unwrap_or_else(|e| panic!("{e}"));
+            }
             n += 1;
         }
     }

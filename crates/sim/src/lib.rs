@@ -9,6 +9,7 @@
 
 pub mod ft;
 pub mod plant;
+pub mod scara;
 pub mod scene;
 pub mod surface;
 pub mod truth;
