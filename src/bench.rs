@@ -35,21 +35,24 @@ pub fn peak_rss_mib() -> Option<f64> {
     Some(kib / 1024.0)
 }
 
-/// Bare `mj_step` throughput on the scenario's world: physics steps per second.
-fn bare_step_rate(sc: &Scenario, steps: usize) -> anyhow::Result<f64> {
+/// Bare `mj_step` throughput on the scenario's world, physics steps per
+/// second: the recorded joint torques of a closed-loop run replayed with
+/// nothing but `mj_step` (no sensor, controller, surface law or recording), so
+/// the engine meets the same states and contacts as in the loop.
+fn bare_step_rate(sc: &Scenario, torques: &[Vec<f64>], substeps: usize) -> anyhow::Result<f64> {
     let world = World::load(sc)?;
     let mut data = Data::new(world.model.clone())?;
     world.scene.reset(&mut data, &world.spec);
-    // hold the arm roughly still with the home gravity torque, as the loop would
-    let bias = data.qfrc_bias().to_vec();
-    for (i, a) in world.scene.actuators.iter().enumerate() {
-        data.ctrl_mut()[a.index()] = bias[world.scene.dof_adr[i]];
-    }
     let start = Instant::now();
-    for _ in 0..steps {
-        data.step();
+    for tau in torques {
+        for (a, t) in world.scene.actuators.iter().zip(tau) {
+            data.ctrl_mut()[a.index()] = *t;
+        }
+        for _ in 0..substeps {
+            data.step();
+        }
     }
-    Ok(steps as f64 / start.elapsed().as_secs_f64())
+    Ok((torques.len() * substeps) as f64 / start.elapsed().as_secs_f64())
 }
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {
@@ -69,11 +72,10 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> anyhow::Result<Vec<Ro
     let sc = Scenario::load(scenario)?;
     let mut rows = Vec::new();
     let substeps = implab_sim::substeps(sc.raw.sim.control_period_s, sc.raw.sim.timestep_s)?;
-    let ticks = (run::duration_s(&sc) / sc.raw.sim.control_period_s).round() as usize + 1;
-    let steps = ticks * substeps;
-    let bare = bare_step_rate(&sc, steps)?;
+    let reference = run::run_in(&sc, World::load(&sc)?)?;
+    let bare = bare_step_rate(&sc, &reference.trace.tau_nm, substeps)?;
     rows.push(Row {
-        what: "bare mj_step".into(),
+        what: "bare mj_step (the loop's torques replayed)".into(),
         value: format!("{:.0} steps/s ({:.2} µs/step)", bare, 1e6 / bare),
         target: "the physical limit".into(),
     });
@@ -103,7 +105,7 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> anyhow::Result<Vec<Ro
         });
     }
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
-    let runs = short_sweep(&sc, 4 * cores)?;
+    let runs = seeds_sweep(&sc, 4 * cores)?;
     let mut times = Vec::new();
     for jobs in [1, cores] {
         let dir = std::env::temp_dir().join(format!("implab-bench-{}-{jobs}", std::process::id()));
@@ -135,9 +137,13 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> anyhow::Result<Vec<Ro
     Ok(rows)
 }
 
-/// A sweep of `n` short runs (0.6 s of simulated pressing each) over seeds.
-fn short_sweep(sc: &Scenario, n: usize) -> anyhow::Result<Vec<sweep::RunSpec>> {
-    let text = short_sweep_text(sc, n)?;
+/// A sweep of `n` full-length runs of the scenario over seeds.
+fn seeds_sweep(sc: &Scenario, n: usize) -> anyhow::Result<Vec<sweep::RunSpec>> {
+    let mut doc = sc.doc.clone();
+    doc.remove("expect");
+    doc.remove("sweep");
+    let mut text = toml::to_string(&doc).context("writing the bench sweep")?;
+    text.push_str(&format!("\n[sweep]\nseeds = {n}\n"));
     let sc = Scenario::parse(&sc.path, &text)?;
     Ok(sweep::expand(&sc)?)
 }

@@ -207,9 +207,14 @@ fn nominal_model(sc: &Scenario, chain: &Chain<NJ>) -> anyhow::Result<NominalMode
 }
 
 /// The inner loop a scenario names, behind one interface.
+///
+/// TDC starts from the nominal model's gravity torque at the start pose (its
+/// first time-delay estimate has no past command to use; the controller's own
+/// model stands in for it).
 fn inner_loop(
     sc: &Scenario,
     chain: &Chain<NJ>,
+    q0: &SVector<f64, NJ>,
     period: f64,
 ) -> anyhow::Result<Box<dyn InnerLoop<NJ>>> {
     let r = &sc.raw.tdc;
@@ -226,8 +231,9 @@ fn inner_loop(
         SVector::from(j.kd_nm_s_rad),
     );
     let ik = IkParams::default();
+    let tau0 = nominal_model(sc, chain)?.gravity(q0);
     Ok(match sc.raw.controller.inner.as_str() {
-        "tdc_pid" => Box::new(TdcPid::new(params, TASK_ROWS)?),
+        "tdc_pid" => Box::new(TdcPid::new(params, TASK_ROWS)?.with_initial_torque(tau0)),
         "joint_pid" => Box::new(
             JointPid::new(JointPidParams::new(kp, ki, kd, period), TASK_ROWS, ik)?
                 .with_gravity_compensation(nominal_model(sc, chain)?),
@@ -281,7 +287,7 @@ fn inner_loop(
                 nominal_model(sc, chain)?,
             )?)
         }
-        _ => Box::new(Tdc::new(params, TASK_ROWS)?),
+        _ => Box::new(Tdc::new(params, TASK_ROWS)?.with_initial_torque(tau0)),
     })
 }
 
@@ -384,7 +390,7 @@ pub fn run_in(sc: &Scenario, world: World) -> anyhow::Result<RunResult> {
     };
     // DB-IC realises the impedance itself: its target is x_d, not x_r
     let dbic = ctl.inner == "dbic";
-    let mut inner = inner_loop(sc, &chain, period)?;
+    let mut inner = inner_loop(sc, &chain, &SVector::from(first.q_rad), period)?;
     let normal = plan.rotation() * Vector3::z();
 
     let n_ticks = (traj.duration_s() / period).round() as usize + 1;

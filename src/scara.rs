@@ -56,7 +56,6 @@ use serde::Deserialize;
 
 use crate::metrics::{self, Metric, Metrics, MetricsConfig};
 use crate::plot::{self, Dash, Figure, ImageFormat, PlotError, FONT, INK};
-use crate::scenario::line_of_offset;
 use crate::scenario::{line_of_key, ScenarioError};
 use crate::trace::Trace;
 
@@ -475,12 +474,7 @@ impl ScaraScenario {
     /// # Errors
     /// [`ScenarioError`] naming the file, line and key.
     pub fn load(path: &Path) -> Result<ScaraScenario, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
-            path: path.to_path_buf(),
-            line: None,
-            message: format!("cannot read the scenario file: {e}"),
-        })?;
-        Self::parse(path, &text)
+        Self::parse(path, &crate::scenario::read_text(path)?)
     }
 
     /// Parses and validates SCARA scenario text; `path` names it in errors and
@@ -489,11 +483,8 @@ impl ScaraScenario {
     /// # Errors
     /// [`ScenarioError`] naming the file, line and key.
     pub fn parse(path: &Path, text: &str) -> Result<ScaraScenario, ScenarioError> {
-        let raw: RawScaraScenario = toml::from_str(text).map_err(|e| ScenarioError {
-            path: path.to_path_buf(),
-            line: e.span().map(|s| line_of_offset(text, s.start)),
-            message: e.message().to_string(),
-        })?;
+        let raw: RawScaraScenario =
+            toml::from_str(text).map_err(|e| crate::scenario::toml_error(path, text, &e))?;
         let fail = |key: &str, message: String| ScenarioError {
             path: path.to_path_buf(),
             line: line_of_key(text, key),

@@ -600,12 +600,7 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError`] naming the file, line and key.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
-            path: path.to_path_buf(),
-            line: None,
-            message: format!("cannot read the scenario file: {e}"),
-        })?;
-        Self::parse(path, &text)
+        Self::parse(path, &read_text(path)?)
     }
 
     /// Parses and validates scenario text; `path` names it in errors and
@@ -614,16 +609,7 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError`] naming the file, line and key.
     pub fn parse(path: &Path, text: &str) -> Result<Self, ScenarioError> {
-        let syntax = |e: toml::de::Error| ScenarioError {
-            path: path.to_path_buf(),
-            line: e.span().map(|s| line_of_offset(text, s.start)),
-            // some syntax errors carry their description only in the full text
-            message: if e.message().trim().is_empty() {
-                e.to_string().trim().to_string()
-            } else {
-                e.message().to_string()
-            },
-        };
+        let syntax = |e| toml_error(path, text, &e);
         let doc: toml::Table = toml::from_str(text).map_err(syntax)?;
         let raw: RawScenario = toml::from_str(text).map_err(syntax)?;
         let fail = |key: &str, message: String| ScenarioError {
@@ -648,6 +634,33 @@ impl Scenario {
             scene_path,
             urdf_path,
         })
+    }
+}
+
+/// Reads a scenario file.
+///
+/// # Errors
+/// [`ScenarioError`] naming the file.
+pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    std::fs::read_to_string(path).map_err(|e| ScenarioError {
+        path: path.to_path_buf(),
+        line: None,
+        message: format!("cannot read the scenario file: {e}"),
+    })
+}
+
+/// A TOML syntax or type error as a [`ScenarioError`] with its line.
+#[must_use]
+pub fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> ScenarioError {
+    ScenarioError {
+        path: path.to_path_buf(),
+        line: e.span().map(|s| line_of_offset(text, s.start)),
+        // some syntax errors carry their description only in the full text
+        message: if e.message().trim().is_empty() {
+            e.to_string().trim().to_string()
+        } else {
+            e.message().to_string()
+        },
     }
 }
 

@@ -24,7 +24,15 @@ use crate::scenario::{
     Distribution, GridAxis, RawScenario, Scenario, ScenarioError, Spacing, SweepSection,
 };
 
-/// One run of a sweep.
+/// The scenario a sweep starts from, shared by all its runs.
+#[derive(Debug)]
+struct SweepBase {
+    scenario: Scenario,
+    doc: toml::Table,
+}
+
+/// One run of a sweep: its values, not its scenario, which is rebuilt when the
+/// run starts, so a sweep's memory does not grow with its number of runs.
 #[derive(Debug, Clone)]
 pub struct RunSpec {
     /// Position in the expansion.
@@ -35,8 +43,28 @@ pub struct RunSpec {
     pub seed: u64,
     /// The swept values of this run, by dotted key, in axis order.
     pub params: Vec<(String, toml::Value)>,
-    /// The scenario of this run.
-    pub scenario: Scenario,
+    /// The scene file of this run.
+    pub scene_path: PathBuf,
+    base: Arc<SweepBase>,
+}
+
+impl RunSpec {
+    /// The scenario of this run: the base with the run's values and seed.
+    ///
+    /// # Errors
+    /// As [`expand`], which has already checked it.
+    pub fn scenario(&self) -> Result<Scenario, ScenarioError> {
+        if self.params.is_empty() && self.base.scenario.raw.sweep.is_none() {
+            return Ok(self.base.scenario.clone());
+        }
+        with_params(
+            &self.base.scenario,
+            &self.base.doc,
+            &self.params,
+            self.seed,
+            &self.id,
+        )
+    }
 }
 
 /// SplitMix64: a small, fast, well-mixed generator for seeds and draws.
@@ -112,19 +140,24 @@ pub fn count(sw: &SweepSection) -> usize {
 /// # Errors
 /// A run whose values make the scenario invalid, naming the key and the run.
 pub fn expand(sc: &Scenario) -> Result<Vec<RunSpec>, ScenarioError> {
+    let mut base_doc = sc.doc.clone();
+    materialise_plan(&mut base_doc);
+    let base = Arc::new(SweepBase {
+        scenario: sc.clone(),
+        doc: base_doc,
+    });
     let Some(sw) = &sc.raw.sweep else {
         return Ok(vec![RunSpec {
             index: 0,
             id: "run_00000".into(),
             seed: sc.raw.seed,
             params: Vec::new(),
-            scenario: sc.clone(),
+            scene_path: sc.scene_path.clone(),
+            base,
         }]);
     };
     let axes: Vec<Vec<toml::Value>> = sw.grid.iter().map(grid_values).collect();
     let n_grid: usize = axes.iter().map(Vec::len).product();
-    let mut base_doc = sc.doc.clone();
-    materialise_plan(&mut base_doc);
     let mut runs = Vec::with_capacity(count(sw));
     for g in 0..n_grid {
         // mixed-radix digits of g, first axis slowest
@@ -160,13 +193,15 @@ pub fn expand(sc: &Scenario) -> Result<Vec<RunSpec>, ScenarioError> {
                     params.push((a.key.clone(), toml::Value::Float(v)));
                 }
                 let id = format!("run_{index:05}");
-                let scenario = with_params(sc, &base_doc, &params, seed, &id)?;
+                // checked now, rebuilt when the run starts
+                let scene_path = with_params(sc, &base.doc, &params, seed, &id)?.scene_path;
                 runs.push(RunSpec {
                     index,
                     id,
                     seed,
                     params,
-                    scenario,
+                    scene_path,
+                    base: base.clone(),
                 });
             }
         }
@@ -407,9 +442,7 @@ pub fn run_sweep(runs: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<SweepO
     // does not load fails the runs that use it, not the sweep
     let mut bases: BTreeMap<PathBuf, Result<Arc<Model>, String>> = BTreeMap::new();
     for r in runs.iter().filter(|r| !done.contains_key(&r.id)) {
-        if let std::collections::btree_map::Entry::Vacant(e) =
-            bases.entry(r.scenario.scene_path.clone())
-        {
+        if let std::collections::btree_map::Entry::Vacant(e) = bases.entry(r.scene_path.clone()) {
             let m = Model::from_xml(e.key())
                 .map(Arc::new)
                 .map_err(|e| e.to_string());
@@ -432,7 +465,7 @@ pub fn run_sweep(runs: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<SweepO
                 if stopped() {
                     return None;
                 }
-                let finished = match &bases[&r.scenario.scene_path] {
+                let finished = match &bases[&r.scene_path] {
                     Ok(base) => one_run(r, base, opts),
                     Err(why) => {
                         let row = vec![r.id.clone(), r.seed.to_string()];
@@ -565,10 +598,11 @@ fn one_run(r: &RunSpec, base: &Model, opts: &SweepOptions) -> (Status, Vec<Strin
     let mut row = vec![r.id.clone(), r.seed.to_string()];
     let params: Vec<String> = r.params.iter().map(|(_, v)| value_text(v)).collect();
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let world = World::build(&r.scenario, base)?;
-        let result = run::run_in(&r.scenario, world)?;
+        let scenario = r.scenario()?;
+        let world = World::build(&scenario, base)?;
+        let result = run::run_in(&scenario, world)?;
         if opts.trace {
-            run::write_outputs(&r.scenario, &result, &opts.out_dir.join(&r.id))?;
+            run::write_outputs(&scenario, &result, &opts.out_dir.join(&r.id))?;
         }
         anyhow::Ok(result)
     }));

@@ -1,25 +1,16 @@
 //! Sweeps expand deterministically and give bit-identical summaries whatever
 //! the thread count.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::PathBuf;
 
 use implab::scenario::Scenario;
 use implab::sweep::{self, Status, SweepOptions};
 
 /// A short sweep over two controllers and two stiffnesses with two seeds.
 fn small_sweep() -> Scenario {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut text = std::fs::read_to_string(root.join("scenarios/press_and_hold.toml")).unwrap();
-    for (from, to) in [
-        ("approach_s = 2.0", "approach_s = 0.5"),
-        ("descend_s = 2.0", "descend_s = 1.0"),
-        ("press_s = 3.0", "press_s = 0.5"),
-        ("retract_s = 1.0", "retract_s = 0.3"),
-    ] {
-        assert!(text.contains(from), "{from}");
-        text = text.replace(from, to);
-    }
-    let text = text.replace("../assets/", &format!("{}/assets/", root.display()))
+    let text = common::short_scenario_text()
         + r#"
 [sweep]
 seeds = 2
@@ -35,7 +26,7 @@ to = 1.0e5
 steps = 2
 spacing = "log"
 "#;
-    Scenario::parse(&root.join("scenarios/small_sweep.toml"), &text).unwrap()
+    Scenario::parse(&common::root().join("scenarios/small_sweep.toml"), &text).unwrap()
 }
 
 fn out_dir(tag: &str) -> PathBuf {
@@ -55,9 +46,11 @@ fn expansion_is_a_stable_product_with_derived_seeds() {
         .collect();
     assert_eq!(keys[0], keys[1]);
     assert_ne!(keys[1], keys[2]);
-    assert_eq!(runs[0].scenario.raw.controller.inner, "tdc");
-    assert_eq!(runs[7].scenario.raw.controller.inner, "tdc_pid");
-    assert!((runs[2].scenario.raw.table.stiffness_n_m - 1e5).abs() < 1e-6);
+    let raw = |i: usize| runs[i].scenario().unwrap().raw;
+    assert_eq!(raw(0).controller.inner, "tdc");
+    assert_eq!(raw(7).controller.inner, "tdc_pid");
+    assert!((raw(2).table.stiffness_n_m - 1e5).abs() < 1e-6);
+    assert_eq!(raw(1).seed, runs[1].seed);
     assert_ne!(runs[0].seed, runs[1].seed);
     let again = sweep::expand(&sc).unwrap();
     assert!(runs

@@ -58,14 +58,13 @@
 //! The full tables are [`FUZZY_PD_KP_RULES`] and [`FUZZY_PD_KD_RULES`]
 //! (rows `e`, columns `ė`, `NB … PB`).
 
-use nalgebra::{SVector, Vector6};
+use nalgebra::SVector;
 
 use crate::dynamics::NominalModel;
 use crate::error::{check_non_negative, check_positive, ControlError};
 use crate::fuzzy::{normalise, Defuzzifier, Fis2, RuleTable, Term};
-use crate::joint::{task_error, DlsIk, IkParams, JointLoopOutput, JointReference};
-use crate::kinematics::Chain;
-use crate::traits::{InnerLoop, InnerOutput, JointMeasurement, TaskTarget};
+use crate::joint::{joint_space_loop, DlsIk, IkParams, JointLoopOutput, JointReference};
+use crate::traits::JointMeasurement;
 
 use Term::{NB, NM, NS, PB, PM, PS, ZO};
 
@@ -173,6 +172,11 @@ pub struct FuzzyPd<const N: usize> {
 }
 
 impl<const N: usize> FuzzyPd<N> {
+    /// Forget the IK warm start.
+    pub fn reset(&mut self) {
+        self.ik.reset();
+    }
+
     /// A fuzzy PD with the designed tables, IK on task rows `rows`.
     ///
     /// # Errors
@@ -264,42 +268,9 @@ impl<const N: usize> FuzzyPd<N> {
             reference: *reference,
         }
     }
-
-    /// One tick from a task target through the IK.
-    pub fn update_task(
-        &mut self,
-        chain: &Chain<N>,
-        meas: &JointMeasurement<N>,
-        target: &TaskTarget<N>,
-    ) -> JointLoopOutput<N> {
-        let r = self.ik.reference(chain, target, meas);
-        self.update_joint(meas, &r)
-    }
 }
 
-impl<const N: usize> InnerLoop<N> for FuzzyPd<N> {
-    fn update(
-        &mut self,
-        chain: &Chain<N>,
-        meas: &JointMeasurement<N>,
-        target: &TaskTarget<N>,
-        _f_int_base: &Vector6<f64>,
-    ) -> InnerOutput<N> {
-        let o = self.update_task(chain, meas, target);
-        InnerOutput {
-            tau_nm: o.tau_nm,
-            e: task_error(chain, self.ik.rows(), meas, target),
-        }
-    }
-
-    fn reset(&mut self) {
-        self.ik.reset();
-    }
-
-    fn name(&self) -> &'static str {
-        "fuzzy_pd"
-    }
-}
+joint_space_loop!(FuzzyPd, "fuzzy_pd");
 
 #[cfg(test)]
 mod tests {

@@ -23,14 +23,59 @@
 //! not see it). Each also accepts a joint reference directly
 //! (`update_joint`), bypassing the IK.
 
-use nalgebra::{SMatrix, SVector, Vector6};
+use nalgebra::{SMatrix, SVector};
 
 use crate::dynamics::NominalModel;
 use crate::error::{check_non_negative, check_positive, ControlError};
 use crate::kinematics::Chain;
 use crate::spatial::{pose_err, select_rows};
 use crate::tdc::{invert_task_jacobian, validate_rows, DEFAULT_COND_MAX, DEFAULT_DLS_LAMBDA};
-use crate::traits::{InnerLoop, InnerOutput, JointMeasurement, TaskTarget};
+use crate::traits::{JointMeasurement, TaskTarget};
+
+/// The task-level half every joint-space loop shares: `update_task` (the IK
+/// of the task target, then `update_joint`) and the [`InnerLoop`](crate::InnerLoop)
+/// implementation (`reset` is the type's own).
+macro_rules! joint_space_loop {
+    ($ty:ident, $name:literal) => {
+        impl<const N: usize> $ty<N> {
+            /// One tick from a task target through the IK.
+            pub fn update_task(
+                &mut self,
+                chain: &$crate::Chain<N>,
+                meas: &$crate::JointMeasurement<N>,
+                target: &$crate::TaskTarget<N>,
+            ) -> $crate::joint::JointLoopOutput<N> {
+                let r = self.ik.reference(chain, target, meas);
+                self.update_joint(meas, &r)
+            }
+        }
+
+        impl<const N: usize> $crate::InnerLoop<N> for $ty<N> {
+            fn update(
+                &mut self,
+                chain: &$crate::Chain<N>,
+                meas: &$crate::JointMeasurement<N>,
+                target: &$crate::TaskTarget<N>,
+                _f_int_base: &nalgebra::Vector6<f64>,
+            ) -> $crate::InnerOutput<N> {
+                let o = self.update_task(chain, meas, target);
+                $crate::InnerOutput {
+                    tau_nm: o.tau_nm,
+                    e: $crate::joint::task_error(chain, self.ik.rows(), meas, target),
+                }
+            }
+
+            fn reset(&mut self) {
+                $ty::reset(self);
+            }
+
+            fn name(&self) -> &'static str {
+                $name
+            }
+        }
+    };
+}
+pub(crate) use joint_space_loop;
 
 /// Parameters of the damped-least-squares inverse kinematics [`DlsIk`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -264,6 +309,11 @@ pub struct JointPd<const N: usize> {
 }
 
 impl<const N: usize> JointPd<N> {
+    /// Forget the IK warm start.
+    pub fn reset(&mut self) {
+        self.ik.reset();
+    }
+
     /// A PD with gains `kp` (N·m/rad; N/m) and `kd` (N·m·s/rad; N·s/m), both ≥ 0,
     /// IK on task rows `rows` with `ik`, no gravity compensation.
     ///
@@ -313,42 +363,9 @@ impl<const N: usize> JointPd<N> {
             reference: *reference,
         }
     }
-
-    /// One tick from a task target through the IK.
-    pub fn update_task(
-        &mut self,
-        chain: &Chain<N>,
-        meas: &JointMeasurement<N>,
-        target: &TaskTarget<N>,
-    ) -> JointLoopOutput<N> {
-        let r = self.ik.reference(chain, target, meas);
-        self.update_joint(meas, &r)
-    }
 }
 
-impl<const N: usize> InnerLoop<N> for JointPd<N> {
-    fn update(
-        &mut self,
-        chain: &Chain<N>,
-        meas: &JointMeasurement<N>,
-        target: &TaskTarget<N>,
-        _f_int_base: &Vector6<f64>,
-    ) -> InnerOutput<N> {
-        let o = self.update_task(chain, meas, target);
-        InnerOutput {
-            tau_nm: o.tau_nm,
-            e: task_error(chain, self.ik.rows(), meas, target),
-        }
-    }
-
-    fn reset(&mut self) {
-        self.ik.reset();
-    }
-
-    fn name(&self) -> &'static str {
-        "joint_pd"
-    }
-}
+joint_space_loop!(JointPd, "joint_pd");
 
 /// Parameters of [`JointPid`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -492,17 +509,6 @@ impl<const N: usize> JointPid<N> {
         }
     }
 
-    /// One tick from a task target through the IK.
-    pub fn update_task(
-        &mut self,
-        chain: &Chain<N>,
-        meas: &JointMeasurement<N>,
-        target: &TaskTarget<N>,
-    ) -> JointLoopOutput<N> {
-        let r = self.ik.reference(chain, target, meas);
-        self.update_joint(meas, &r)
-    }
-
     /// Zero the integral and forget the IK warm start.
     pub fn reset(&mut self) {
         self.integral = SVector::zeros();
@@ -510,29 +516,7 @@ impl<const N: usize> JointPid<N> {
     }
 }
 
-impl<const N: usize> InnerLoop<N> for JointPid<N> {
-    fn update(
-        &mut self,
-        chain: &Chain<N>,
-        meas: &JointMeasurement<N>,
-        target: &TaskTarget<N>,
-        _f_int_base: &Vector6<f64>,
-    ) -> InnerOutput<N> {
-        let o = self.update_task(chain, meas, target);
-        InnerOutput {
-            tau_nm: o.tau_nm,
-            e: task_error(chain, self.ik.rows(), meas, target),
-        }
-    }
-
-    fn reset(&mut self) {
-        JointPid::reset(self);
-    }
-
-    fn name(&self) -> &'static str {
-        "joint_pid"
-    }
-}
+joint_space_loop!(JointPid, "joint_pid");
 
 #[cfg(test)]
 mod tests {

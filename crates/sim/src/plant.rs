@@ -291,12 +291,7 @@ impl Plant {
 
     fn check(&mut self) -> Result<(), SimError> {
         let time_s = self.data.time();
-        if let Err(what) = self.data.check_finite() {
-            return Err(SimError::Diverged {
-                time_s,
-                reason: format!("non-finite {what}"),
-            });
-        }
+        finite(&self.data)?;
         let qpos = self.data.qpos();
         for (i, range) in self.joint_range.iter().enumerate() {
             let q = qpos[self.scene.qpos_adr[i]];
@@ -322,23 +317,7 @@ impl Plant {
                 ),
             });
         }
-        let now = self.data.warning_counts();
-        if total_warnings(&now) > total_warnings(&self.warnings) {
-            let kinds: Vec<&str> = now
-                .iter()
-                .zip(&self.warnings)
-                .zip(WARNING_NAMES)
-                .filter(|((n, o), _)| n > o)
-                .map(|(_, name)| name)
-                .collect();
-            let text = handlers::take_warnings().join("; ");
-            self.warnings = now;
-            return Err(SimError::Diverged {
-                time_s,
-                reason: format!("MuJoCo warning: {} {text}", kinds.join(", ")),
-            });
-        }
-        Ok(())
+        new_warnings(&self.data, &mut self.warnings)
     }
 
     /// Evaluates the surface force on the four corners of the pad's contact
@@ -486,6 +465,35 @@ struct ToolContacts {
     surface_normal_n: f64,
     /// Largest summed force between the robot/tool and one dish, N.
     dish_force_n: f64,
+}
+
+/// A diverged state: `qpos`, `qvel` or `qacc` not finite.
+pub(crate) fn finite(data: &Data) -> Result<(), SimError> {
+    data.check_finite().map_err(|what| SimError::Diverged {
+        time_s: data.time(),
+        reason: format!("non-finite {what}"),
+    })
+}
+
+/// A diverged state: MuJoCo raised a warning since `seen` (which is updated).
+pub(crate) fn new_warnings(data: &Data, seen: &mut WarningCounts) -> Result<(), SimError> {
+    let now = data.warning_counts();
+    if total_warnings(&now) <= total_warnings(seen) {
+        return Ok(());
+    }
+    let kinds: Vec<&str> = now
+        .iter()
+        .zip(seen.iter())
+        .zip(WARNING_NAMES)
+        .filter(|((n, o), _)| n > o)
+        .map(|(_, name)| name)
+        .collect();
+    let text = handlers::take_warnings().join("; ");
+    *seen = now;
+    Err(SimError::Diverged {
+        time_s: data.time(),
+        reason: format!("MuJoCo warning: {} {text}", kinds.join(", ")),
+    })
 }
 
 /// Physics steps per control period.

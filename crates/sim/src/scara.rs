@@ -29,8 +29,7 @@
 use std::sync::Arc;
 
 use implab_mujoco::{
-    handlers, total_warnings, ActuatorId, BodyId, Data, JointId, KeyId, Model, SiteId,
-    WarningCounts, WARNING_NAMES,
+    handlers, ActuatorId, BodyId, Data, JointId, KeyId, Model, SiteId, WarningCounts, WARNING_NAMES,
 };
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
@@ -386,30 +385,8 @@ impl ScaraPlant {
     }
 
     fn check(&mut self) -> Result<(), SimError> {
-        let time_s = self.data.time();
-        if let Err(what) = self.data.check_finite() {
-            return Err(SimError::Diverged {
-                time_s,
-                reason: format!("non-finite {what}"),
-            });
-        }
-        let now = self.data.warning_counts();
-        if total_warnings(&now) > total_warnings(&self.warnings) {
-            let kinds: Vec<&str> = now
-                .iter()
-                .zip(&self.warnings)
-                .zip(WARNING_NAMES)
-                .filter(|((n, o), _)| n > o)
-                .map(|(_, name)| name)
-                .collect();
-            let text = handlers::take_warnings().join("; ");
-            self.warnings = now;
-            return Err(SimError::Diverged {
-                time_s,
-                reason: format!("MuJoCo warning: {} {text}", kinds.join(", ")),
-            });
-        }
-        Ok(())
+        crate::plant::finite(&self.data)?;
+        crate::plant::new_warnings(&self.data, &mut self.warnings)
     }
 
     /// Evaluates the ring force on the tool point for the current state (after
