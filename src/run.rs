@@ -125,10 +125,6 @@ fn planned_table(sc: &Scenario) -> TablePose {
     }
 }
 
-fn diag6(lin: [f64; 3], rot: f64) -> Vector6<f64> {
-    Vector6::new(lin[0], lin[1], lin[2], rot, rot, rot)
-}
-
 /// Checks that every waypoint of the plan is a pose the arm can reach (inverse
 /// kinematics from the start configuration, within joint limits, to 0.1 mm
 /// and 1 mrad).
@@ -351,18 +347,12 @@ pub fn run_in(sc: &Scenario, world: World) -> anyhow::Result<RunResult> {
 
     let imp = &r.impedance;
     let mut imp_params = ImpedanceParams::new(
-        diag6(imp.mass_kg, 1.0),
-        diag6(imp.damping_n_s_m, 0.0),
-        diag6(imp.stiffness_n_m, 0.0),
+        stack(&imp.mass_kg.into(), &imp.rot_inertia_kg_m2.into()),
+        stack(&imp.damping_n_s_m.into(), &imp.rot_damping_nm_s_rad.into()),
+        stack(&imp.stiffness_n_m.into(), &imp.rot_stiffness_nm_rad.into()),
     );
-    imp_params.active = [
-        imp.active[0],
-        imp.active[1],
-        imp.active[2],
-        false,
-        false,
-        false,
-    ];
+    let (a, ra) = (imp.active, imp.rot_active);
+    imp_params.active = [a[0], a[1], a[2], ra[0], ra[1], ra[2]];
     let mut filter = ImpedanceFilter::new(imp_params, period)?;
     filter.set_task_frame(plan.rotation());
     let ctl = &r.controller;

@@ -446,6 +446,31 @@ pub struct ImpedanceSection {
     pub stiffness_n_m: [f64; 3],
     /// Which task axes are compliant (the others track x_d exactly).
     pub active: [bool; 3],
+    /// Rotational M_d about the task axes, kg·m² (used where `rot_active`).
+    #[serde(default = "default_rot_mass")]
+    pub rot_inertia_kg_m2: [f64; 3],
+    /// Rotational B_d, N·m·s/rad.
+    #[serde(default = "default_rot_damping")]
+    pub rot_damping_nm_s_rad: [f64; 3],
+    /// Rotational K_d, N·m/rad.
+    #[serde(default = "default_rot_stiffness")]
+    pub rot_stiffness_nm_rad: [f64; 3],
+    /// Which rotations are compliant, on a proper orientation error (default:
+    /// none: the orientation is held).
+    #[serde(default)]
+    pub rot_active: [bool; 3],
+}
+
+fn default_rot_mass() -> [f64; 3] {
+    [0.05; 3]
+}
+
+fn default_rot_damping() -> [f64; 3] {
+    [10.0; 3]
+}
+
+fn default_rot_stiffness() -> [f64; 3] {
+    [50.0; 3]
 }
 
 /// `[tdc]`: time-delay control gains, eq. (6).
@@ -734,6 +759,9 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
         positive("impedance.mass_kg", i.mass_kg[k])?;
         non_negative("impedance.damping_n_s_m", i.damping_n_s_m[k])?;
         non_negative("impedance.stiffness_n_m", i.stiffness_n_m[k])?;
+        positive("impedance.rot_inertia_kg_m2", i.rot_inertia_kg_m2[k])?;
+        non_negative("impedance.rot_damping_nm_s_rad", i.rot_damping_nm_s_rad[k])?;
+        non_negative("impedance.rot_stiffness_nm_rad", i.rot_stiffness_nm_rad[k])?;
     }
     for k in 0..6 {
         positive("tdc.m_bar", r.tdc.m_bar[k])?;
@@ -760,6 +788,16 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
         ));
     }
     non_negative("controller.f_des_n", r.controller.f_des_n)?;
+    if r.controller.inner == "dbic"
+        && (r.controller.outer != "impedance" || r.controller.fuzzy_impedance)
+    {
+        return Err((
+            "controller.outer".into(),
+            "dbic realises the [impedance] itself from x_d: it takes no outer loop \
+             (outer = \"impedance\", fuzzy_impedance = false)"
+                .into(),
+        ));
+    }
     let j = &r.joint;
     for (key, v) in [
         ("joint.kp_nm_rad", &j.kp_nm_rad),

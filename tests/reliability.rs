@@ -354,3 +354,51 @@ fn a_killed_sweep_keeps_its_rows_and_resume_finishes_it_identically() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn ctrl_c_stops_a_sweep_cleanly_and_keeps_its_rows() {
+    let dir = temp_dir("sigint");
+    let sweep = short_scenario_text() + "\n[sweep]\nseeds = 12\n";
+    let file = dir.join("sweep.toml");
+    std::fs::write(&file, &sweep).unwrap();
+    let out = dir.join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_implab"))
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            "1",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let partial = out.join("summary.partial.csv");
+    let start = Instant::now();
+    while std::fs::read_to_string(&partial).map_or(0, |t| t.lines().count().saturating_sub(1)) < 2 {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no rows appeared"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("--resume"), "{stderr}");
+    assert!(
+        !out.join("summary.csv").exists(),
+        "an interrupted sweep writes no summary"
+    );
+    let kept = std::fs::read_to_string(&partial).unwrap().lines().count() - 1;
+    assert!((2..12).contains(&kept), "{kept} rows kept");
+    assert_eq!(malformed_lines(&partial), 0);
+    std::fs::remove_dir_all(&dir).ok();
+}
