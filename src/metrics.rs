@@ -1,7 +1,7 @@
 //! Per-run figures of impedance and force accuracy, computed from a [`Trace`].
 //!
 //! The names, units and definitions are the project's metrics contract
-//! (`shared/reference/metrics.md`); this module is its reference implementation.
+//! (the metrics contract of the project); this module is its reference implementation.
 //! A figure that cannot be computed for a run (no contact phase, no desired force,
 //! an ill-conditioned fit, a field the loop did not record) is a [`Metric`] whose
 //! value is NaN and whose `reason` says why: never 0.

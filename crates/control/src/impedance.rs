@@ -20,7 +20,7 @@
 //! error, see [`ImpedanceFilter::reference`].
 //!
 //! Signs: `F_int` is the force (and moment) the robot exerts on the environment
-//! (see `shared/reference/metrics.md`). Pressing down on a table (`F_int,z < 0`)
+//! (see the metrics contract). Pressing down on a table (`F_int,z < 0`)
 //! with stiffness `K_z` gives `e_z = F/K < 0` in steady state, i.e. the reference
 //! `x_r = x_d − e` moves *up*, away from the table: the robot yields.
 

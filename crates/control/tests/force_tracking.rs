@@ -4,7 +4,7 @@
 //!
 //! - Pure impedance, `x_d` planned 2 cm below the *assumed* surface: the steady
 //!   force follows the oracle `|F_ss| = K_d k_e/(K_d + k_e)·(s − z_d)` with the
-//!   *true* surface height `s` (shared/reference/metrics.md), so a surface
+//!   *true* surface height `s` (the metrics contract), so a surface
 //!   error moves the force.
 //! - Force tracking on z with `F_des,z = −4 N`: the steady force is −4 N
 //!   wherever the surface is.

@@ -1,7 +1,7 @@
 //! Position-based impedance control end to end: impedance filter (eq. 1) +
 //! TDC (eq. 6) pressing a 1-DOF vertical slider onto a spring "table".
 //!
-//! Checks the physics oracle of shared/reference/metrics.md: with `x_d` held at
+//! Checks the physics oracle of the metrics contract: with `x_d` held at
 //! depth `s − z_d` below the surface of stiffness `k_e`, the steady force is
 //! `|F_ss| = K_d k_e/(K_d + k_e) (s − z_d)`, and `F_int,z < 0` (pressing down).
 

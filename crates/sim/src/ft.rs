@@ -18,7 +18,7 @@
 //! with the moment moved to the tool point ([`f_int_at_point`]).
 //!
 //! # Signal pipeline of [`Aft200`]
-//! Facts: `shared/reference/aft200.md` (cited below as "facts §n"). Per
+//! Facts: the project's AFT200 fact sheet (cited below as "facts §n"). Per
 //! output sample `k`, at the sample time `τ_k = t₀ + k / rate_hz` (`t₀` the
 //! first [`Aft200::measure`] after power-on), in this order:
 //!
@@ -73,7 +73,7 @@ const SAMPLE_TOLERANCE: f64 = 1e-4;
 ///
 /// [`Default`] is [`Aft200Config::ideal`]. Presets: [`Aft200Config::ideal`],
 /// [`Aft200Config::datasheet`], [`Aft200Config::measured`]. Facts:
-/// `shared/reference/aft200.md`.
+/// the AFT200 fact sheet.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Aft200Config {
     /// Output rate, Hz, 100–1000 (facts §2: configurable 100–1000 Hz,

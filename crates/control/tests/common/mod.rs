@@ -1,7 +1,7 @@
 //! Shared test fixtures.
 #![allow(dead_code)]
 
-/// The Doosan M1013 joint table (shared/reference/m1013/FACTS.md §1) with a
+/// The Doosan M1013 joint table (the M1013 fact sheet, §1) with a
 /// tool point 0.1 m along the flange z axis through a fixed joint. No inertials.
 pub const M1013_URDF: &str = r#"<robot name="m1013">
   <link name="base_link"/>
