@@ -56,7 +56,7 @@ use serde::Deserialize;
 
 use crate::metrics::{self, Metric, Metrics, MetricsConfig};
 use crate::plot::{self, Dash, Figure, ImageFormat, PlotError, FONT, INK};
-use crate::scenario::{line_of_key, ScenarioError};
+use crate::scenario::ScenarioError;
 use crate::trace::Trace;
 
 /// Task rows of the inner loops: x and y of the tool point.
@@ -485,20 +485,9 @@ impl ScaraScenario {
     pub fn parse(path: &Path, text: &str) -> Result<ScaraScenario, ScenarioError> {
         let raw: RawScaraScenario =
             toml::from_str(text).map_err(|e| crate::scenario::toml_error(path, text, &e))?;
-        let fail = |key: &str, message: String| ScenarioError {
-            path: path.to_path_buf(),
-            line: line_of_key(text, key),
-            message: format!("`{key}`: {message}"),
-        };
-        validate(&raw).map_err(|(key, msg)| fail(&key, msg))?;
-        let dir = path.parent().unwrap_or(Path::new("."));
-        let scene_path = dir.join(&raw.sim.scene);
-        let urdf_path = dir.join(&raw.sim.urdf);
-        for (key, p) in [("sim.scene", &scene_path), ("sim.urdf", &urdf_path)] {
-            if !p.is_file() {
-                return Err(fail(key, format!("no such file {}", p.display())));
-            }
-        }
+        validate(&raw).map_err(|(key, msg)| crate::scenario::key_error(path, text, &key, msg))?;
+        let (scene_path, urdf_path) =
+            crate::scenario::model_files(path, text, &raw.sim.scene, &raw.sim.urdf)?;
         Ok(ScaraScenario {
             path: path.to_path_buf(),
             text: text.to_string(),

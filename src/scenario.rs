@@ -637,20 +637,8 @@ impl Scenario {
         let syntax = |e| toml_error(path, text, &e);
         let doc: toml::Table = toml::from_str(text).map_err(syntax)?;
         let raw: RawScenario = toml::from_str(text).map_err(syntax)?;
-        let fail = |key: &str, message: String| ScenarioError {
-            path: path.to_path_buf(),
-            line: line_of_key(text, key),
-            message: format!("`{key}`: {message}"),
-        };
-        validate(&raw).map_err(|(key, msg)| fail(&key, msg))?;
-        let dir = path.parent().unwrap_or(Path::new("."));
-        let scene_path = dir.join(&raw.sim.scene);
-        let urdf_path = dir.join(&raw.sim.urdf);
-        for (key, p) in [("sim.scene", &scene_path), ("sim.urdf", &urdf_path)] {
-            if !p.is_file() {
-                return Err(fail(key, format!("no such file {}", p.display())));
-            }
-        }
+        validate(&raw).map_err(|(key, msg)| key_error(path, text, &key, msg))?;
+        let (scene_path, urdf_path) = model_files(path, text, &raw.sim.scene, &raw.sim.urdf)?;
         Ok(Scenario {
             path: path.to_path_buf(),
             text: text.to_string(),
@@ -672,6 +660,42 @@ pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
         line: None,
         message: format!("cannot read the scenario file: {e}"),
     })
+}
+
+/// A [`ScenarioError`] about a dotted key, at the key's line in `text`.
+#[must_use]
+pub fn key_error(path: &Path, text: &str, key: &str, message: String) -> ScenarioError {
+    ScenarioError {
+        path: path.to_path_buf(),
+        line: line_of_key(text, key),
+        message: format!("`{key}`: {message}"),
+    }
+}
+
+/// A scenario's scene and URDF files (`sim.scene`, `sim.urdf`), resolved
+/// against the scenario's folder.
+///
+/// # Errors
+/// [`ScenarioError`] at the key of a file that does not exist.
+pub fn model_files(
+    path: &Path,
+    text: &str,
+    scene: &Path,
+    urdf: &Path,
+) -> Result<(PathBuf, PathBuf), ScenarioError> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let (scene, urdf) = (dir.join(scene), dir.join(urdf));
+    for (key, p) in [("sim.scene", &scene), ("sim.urdf", &urdf)] {
+        if !p.is_file() {
+            return Err(key_error(
+                path,
+                text,
+                key,
+                format!("no such file {}", p.display()),
+            ));
+        }
+    }
+    Ok((scene, urdf))
 }
 
 /// A TOML syntax or type error as a [`ScenarioError`] with its line.

@@ -253,13 +253,9 @@ fn with_params(
         .map_err(|e| fail("sweep", e.message().to_string()))?;
     crate::scenario::validate(&raw).map_err(|(key, m)| fail(&key, m))?;
     // a sweep may change the files too
-    let dir = sc.path.parent().unwrap_or(Path::new("."));
-    let (scene_path, urdf_path) = (dir.join(&raw.sim.scene), dir.join(&raw.sim.urdf));
-    for (key, p) in [("sim.scene", &scene_path), ("sim.urdf", &urdf_path)] {
-        if !p.is_file() {
-            return Err(fail(key, format!("no such file {}", p.display())));
-        }
-    }
+    let (scene_path, urdf_path) =
+        crate::scenario::model_files(&sc.path, &sc.text, &raw.sim.scene, &raw.sim.urdf)
+            .map_err(|e| fail("sim", e.message))?;
     Ok(Scenario {
         doc,
         raw,

@@ -272,6 +272,36 @@ fn a_mujoco_fatal_error_fails_only_its_own_run() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// Starts `implab sweep` on one thread and returns once `rows` finished rows
+/// are on disk (stderr piped, for the caller to read).
+fn sweep_until_rows(file: &Path, out: &Path, rows: usize) -> std::process::Child {
+    let child = Command::new(env!("CARGO_BIN_EXE_implab"))
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            "1",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let partial = out.join("summary.partial.csv");
+    let start = Instant::now();
+    while std::fs::read_to_string(&partial).map_or(0, |t| t.lines().count().saturating_sub(1))
+        < rows
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no rows appeared"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child
+}
+
 /// Lines of a CSV file whose field count differs from its header's.
 fn malformed_lines(path: &Path) -> usize {
     let text = std::fs::read_to_string(path).unwrap();
@@ -304,33 +334,8 @@ fn a_killed_sweep_keeps_its_rows_and_resume_finishes_it_identically() {
     );
     // the same sweep, killed (SIGKILL) once a few rows are on disk
     let cut = dir.join("cut");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_implab"))
-        .args([
-            "sweep",
-            file.to_str().unwrap(),
-            "--out",
-            cut.to_str().unwrap(),
-            "--jobs",
-            "1",
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = sweep_until_rows(&file, &cut, 3);
     let partial = cut.join("summary.partial.csv");
-    let start = Instant::now();
-    loop {
-        let rows =
-            std::fs::read_to_string(&partial).map_or(0, |t| t.lines().count().saturating_sub(1));
-        if rows >= 3 {
-            break;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(120),
-            "no rows appeared"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
     child.kill().unwrap();
     child.wait().unwrap();
     assert_eq!(malformed_lines(&partial), 0, "a kept row is cut");
@@ -362,28 +367,8 @@ fn ctrl_c_stops_a_sweep_cleanly_and_keeps_its_rows() {
     let file = dir.join("sweep.toml");
     std::fs::write(&file, &sweep).unwrap();
     let out = dir.join("out");
-    let child = Command::new(env!("CARGO_BIN_EXE_implab"))
-        .args([
-            "sweep",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--jobs",
-            "1",
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = sweep_until_rows(&file, &out, 2);
     let partial = out.join("summary.partial.csv");
-    let start = Instant::now();
-    while std::fs::read_to_string(&partial).map_or(0, |t| t.lines().count().saturating_sub(1)) < 2 {
-        assert!(
-            start.elapsed() < Duration::from_secs(120),
-            "no rows appeared"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
