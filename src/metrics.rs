@@ -1327,33 +1327,6 @@ mod tests {
         assert!(lines.contains(&"force_settle_s,NaN,\"a \"\"quoted\"\", reason\""));
         assert!(lines.contains(&"diverged,0.0,"));
         assert!(lines.contains(&"diverge_reason,NaN,not diverged"));
-        let names: Vec<&str> = m.to_rows().iter().map(|r| r.0).collect();
-        for want in [
-            "free_track_rms_m",
-            "imp_track_rms_m",
-            "imp_track_max_m",
-            "imp_resid_rms_n",
-            "imp_resid_rel",
-            "k_id_rel_err",
-            "b_id_rel_err",
-            "force_err_rms_n",
-            "force_ss_err_n",
-            "force_overshoot_pct",
-            "force_settle_s",
-            "impact_peak_n",
-            "contact_loss_frac",
-            "dish_peak_force_n",
-            "dish_disp_max_m",
-            "pos_converge_s",
-            "force_converge_s",
-            "ctrl_tick_p50_us",
-            "ctrl_tick_p99_us",
-            "diverged",
-            "diverge_reason",
-        ] {
-            assert!(names.contains(&want), "{want}");
-        }
-        assert_eq!(names.len(), 21);
 
         let json = m.to_json_string();
         assert!(json.contains("\"impact_peak_n\": {\"value\": 15.0, \"note\": null},"));

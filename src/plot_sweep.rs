@@ -2167,37 +2167,11 @@ mod tests {
 
     /// The header of the synthetic summary, as the sweep writes it.
     fn header() -> Vec<String> {
-        let mut h: Vec<String> = ["run_id", "seed", "status", "controller.inner"]
-            .map(String::from)
-            .to_vec();
-        h.push("table.stiffness_n_m".into());
-        h.push("plan.table_position_m[2]".into());
-        // The metric columns as the sweep writes them (the wall-clock ones go elsewhere).
-        h.extend(
-            [
-                "free_track_rms_m",
-                "imp_track_rms_m",
-                "imp_track_max_m",
-                "imp_resid_rms_n",
-                "imp_resid_rel",
-                "k_id_rel_err",
-                "b_id_rel_err",
-                "force_err_rms_n",
-                "force_ss_err_n",
-                "force_overshoot_pct",
-                "force_settle_s",
-                "impact_peak_n",
-                "contact_loss_frac",
-                "dish_peak_force_n",
-                "dish_disp_max_m",
-                "pos_converge_s",
-                "force_converge_s",
-                "diverged",
-            ]
-            .map(String::from),
-        );
-        h.push("diverge_reason".into());
-        h
+        crate::sweep::header(&[
+            "controller.inner".to_string(),
+            "table.stiffness_n_m".to_string(),
+            "plan.table_position_m[2]".to_string(),
+        ])
     }
 
     /// 3 controllers × 4 stiffness values × 3 heights × 2 seeds; run 5 has a NaN

@@ -9,7 +9,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{implab, short_scenario_text, temp_dir};
+use common::{implab, implab_on, short_scenario_text, temp_dir};
 
 /// Writes a scenario made from the short one with `edit`, runs `implab run` on
 /// it, and checks exit code 2, a message that contains `expect`, and no output.
@@ -18,12 +18,7 @@ fn rejects(tag: &str, edit: impl Fn(String) -> String, expect: &str) {
     let file = dir.join("scenario.toml");
     std::fs::write(&file, edit(short_scenario_text())).unwrap();
     let out_dir = dir.join("out");
-    let out = implab(&[
-        "run",
-        file.to_str().unwrap(),
-        "--out",
-        out_dir.to_str().unwrap(),
-    ]);
+    let out = implab_on("run", &file, &out_dir, &[]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{tag}: {stderr}");
     assert!(
@@ -136,7 +131,7 @@ fn sweep_that_expands_to_nothing_or_to_millions() {
         let file = dir.join(format!("{name}.toml"));
         std::fs::write(&file, short_scenario_text() + "\n" + sweep).unwrap();
         let out_dir = dir.join(format!("out-{name}"));
-        let out = implab(&["sweep", file.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+        let out = implab_on("sweep", &file, &out_dir, &[]);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
         assert!(stderr.contains(expect), "{name}: {stderr}");
@@ -154,12 +149,7 @@ fn output_folder_that_cannot_be_written() {
     let blocker = dir.join("blocker");
     std::fs::write(&blocker, "").unwrap();
     let out_dir = blocker.join("out");
-    let out = implab(&[
-        "run",
-        file.to_str().unwrap(),
-        "--out",
-        out_dir.to_str().unwrap(),
-    ]);
+    let out = implab_on("run", &file, &out_dir, &[]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("blocker/out"));
     std::fs::remove_dir_all(&dir).ok();
@@ -179,12 +169,7 @@ fn a_diverging_run_is_recorded_with_its_reason_and_the_sweep_goes_on() {
     let file = dir.join("diverge.toml");
     std::fs::write(&file, diverging(&short_scenario_text())).unwrap();
     let out_dir = dir.join("run");
-    let out = implab(&[
-        "run",
-        file.to_str().unwrap(),
-        "--out",
-        out_dir.to_str().unwrap(),
-    ]);
+    let out = implab_on("run", &file, &out_dir, &[]);
     assert_eq!(
         out.status.code(),
         Some(1),
@@ -199,14 +184,7 @@ fn a_diverging_run_is_recorded_with_its_reason_and_the_sweep_goes_on() {
     let file = dir.join("sweep.toml");
     std::fs::write(&file, sweep).unwrap();
     let out_dir = dir.join("sweep");
-    let out = implab(&[
-        "sweep",
-        file.to_str().unwrap(),
-        "--out",
-        out_dir.to_str().unwrap(),
-        "--jobs",
-        "2",
-    ]);
+    let out = implab_on("sweep", &file, &out_dir, &["--jobs", "2"]);
     assert_eq!(out.status.code(), Some(1));
     let summary = std::fs::read_to_string(out_dir.join("summary.csv")).unwrap();
     let rows: Vec<&str> = summary.lines().skip(1).collect();
@@ -252,14 +230,7 @@ fn a_mujoco_fatal_error_fails_only_its_own_run() {
     let file = dir.join("sweep.toml");
     std::fs::write(&file, sweep).unwrap();
     let out_dir = dir.join("out");
-    let out = implab(&[
-        "sweep",
-        file.to_str().unwrap(),
-        "--out",
-        out_dir.to_str().unwrap(),
-        "--jobs",
-        "2",
-    ]);
+    let out = implab_on("sweep", &file, &out_dir, &["--jobs", "2"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     let summary = std::fs::read_to_string(out_dir.join("summary.csv")).unwrap();
@@ -319,14 +290,7 @@ fn a_killed_sweep_keeps_its_rows_and_resume_finishes_it_identically() {
     std::fs::write(&file, &sweep).unwrap();
     // the reference: the same sweep, uninterrupted
     let full = dir.join("full");
-    let out = implab(&[
-        "sweep",
-        file.to_str().unwrap(),
-        "--out",
-        full.to_str().unwrap(),
-        "--jobs",
-        "2",
-    ]);
+    let out = implab_on("sweep", &file, &full, &["--jobs", "2"]);
     assert!(
         out.status.success(),
         "{}",
@@ -340,15 +304,7 @@ fn a_killed_sweep_keeps_its_rows_and_resume_finishes_it_identically() {
     child.wait().unwrap();
     assert_eq!(malformed_lines(&partial), 0, "a kept row is cut");
     assert!(!cut.join("summary.csv").exists());
-    let out = implab(&[
-        "sweep",
-        file.to_str().unwrap(),
-        "--out",
-        cut.to_str().unwrap(),
-        "--jobs",
-        "2",
-        "--resume",
-    ]);
+    let out = implab_on("sweep", &file, &cut, &["--jobs", "2", "--resume"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert!(!stderr.contains("(0 resumed)"), "{stderr}");

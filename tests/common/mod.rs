@@ -42,3 +42,15 @@ pub fn implab(args: &[&str]) -> Output {
         .output()
         .unwrap()
 }
+
+/// Runs `implab <command> <file> --out <out> <extra…>`.
+pub fn implab_on(command: &str, file: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        command,
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    implab(&args)
+}
