@@ -317,23 +317,7 @@ pub struct ScaraScenario {
     pub urdf_path: PathBuf,
 }
 
-type Invalid = (String, String);
-
-fn positive(key: &str, v: f64) -> Result<(), Invalid> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err((key.into(), format!("must be a positive number, got {v}")))
-    }
-}
-
-fn non_negative(key: &str, v: f64) -> Result<(), Invalid> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err((key.into(), format!("must be zero or positive, got {v}")))
-    }
-}
+use crate::scenario::{finite, non_negative, positive, Invalid};
 
 fn fraction(key: &str, v: f64) -> Result<(), Invalid> {
     if v.is_finite() && (0.0..=1.0).contains(&v) {
@@ -343,30 +327,13 @@ fn fraction(key: &str, v: f64) -> Result<(), Invalid> {
     }
 }
 
-fn finite(key: &str, v: &[f64]) -> Result<(), Invalid> {
-    match v.iter().position(|x| !x.is_finite()) {
-        None => Ok(()),
-        Some(i) => Err((key.into(), format!("element {i} is not a finite number"))),
-    }
-}
-
 impl ScaraSensorSection {
     /// The sensor settings of this section with the noise seed `seed`.
     ///
     /// # Errors
     /// `(key, message)` for an unknown preset or a bad value.
     pub fn config(&self, seed: u64) -> Result<Aft200Config, (String, String)> {
-        let mut c = match self.preset.as_str() {
-            "ideal" => Aft200Config::ideal(),
-            "datasheet" => Aft200Config::datasheet(),
-            "measured" => Aft200Config::measured(),
-            other => {
-                return Err((
-                    "sensor.preset".into(),
-                    format!("unknown preset `{other}`; one of ideal, datasheet, measured"),
-                ))
-            }
-        };
+        let mut c = crate::scenario::sensor_preset(&self.preset)?;
         c.rate_hz = self.rate_hz;
         c.latency_samples = self.latency_samples;
         c.noise_sigma *= self.noise_scale;

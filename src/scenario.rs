@@ -562,17 +562,7 @@ impl SensorSection {
     /// `(key, message)` for an unknown preset, mode or quantisation, or a bad value.
     pub fn config(&self, seed: u64) -> Result<implab_sim::Aft200Config, Invalid> {
         use implab_sim::{Aft200Config, Wrench};
-        let mut c = match self.preset.as_str() {
-            "ideal" => Aft200Config::ideal(),
-            "datasheet" => Aft200Config::datasheet(),
-            "measured" => Aft200Config::measured(),
-            other => {
-                return Err((
-                    "sensor.preset".into(),
-                    format!("unknown preset `{other}`; one of ideal, datasheet, measured"),
-                ))
-            }
-        };
+        let mut c = sensor_preset(&self.preset)?;
         c.rate_hz = self.rate_hz;
         c.latency_samples = self.latency_samples;
         c.noise_sigma *= self.noise_scale;
@@ -716,7 +706,25 @@ pub fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> ScenarioError
 /// A validation failure: the dotted key and what is wrong with it.
 pub type Invalid = (String, String);
 
-fn positive(key: &str, v: f64) -> Result<(), Invalid> {
+/// The AFT200 preset a scenario's `sensor.preset` names.
+///
+/// # Errors
+/// `("sensor.preset", message)` for an unknown name.
+pub(crate) fn sensor_preset(name: &str) -> Result<implab_sim::Aft200Config, Invalid> {
+    use implab_sim::Aft200Config;
+    match name {
+        "ideal" => Ok(Aft200Config::ideal()),
+        "datasheet" => Ok(Aft200Config::datasheet()),
+        "measured" => Ok(Aft200Config::measured()),
+        other => Err((
+            "sensor.preset".into(),
+            format!("unknown preset `{other}`; one of ideal, datasheet, measured"),
+        )),
+    }
+}
+
+/// A positive finite value.
+pub(crate) fn positive(key: &str, v: f64) -> Result<(), Invalid> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
@@ -724,7 +732,8 @@ fn positive(key: &str, v: f64) -> Result<(), Invalid> {
     }
 }
 
-fn non_negative(key: &str, v: f64) -> Result<(), Invalid> {
+/// A finite value ≥ 0.
+pub(crate) fn non_negative(key: &str, v: f64) -> Result<(), Invalid> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
@@ -732,7 +741,8 @@ fn non_negative(key: &str, v: f64) -> Result<(), Invalid> {
     }
 }
 
-fn finite(key: &str, v: &[f64]) -> Result<(), Invalid> {
+/// Finite values only.
+pub(crate) fn finite(key: &str, v: &[f64]) -> Result<(), Invalid> {
     match v.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
         Some(i) => Err((key.into(), format!("element {i} is not a finite number"))),
