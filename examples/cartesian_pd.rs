@@ -10,61 +10,79 @@
 //! [`implab::InnerLoop`] that turns the reference x_r, the encoders and the
 //! measured interaction wrench into joint torques.
 
-use implab::run::ControllerContext;
+use implab::run::{ControllerContext, InnerLoopFactory};
 use implab::{
-    pose_err, Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel, TaskTarget, NJ,
+    pose_err, select_rows, Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel,
+    TaskTarget,
 };
-use nalgebra::{SVector, Vector6};
+use nalgebra::{SMatrix, SVector, Vector6};
 
-/// τ = Jᵀ(K_p·e + K_d·(v_r − J·q̇) + F_int) + g(q): a task-space PD on the
-/// reference pose, the measured interaction wrench fed forward (so the PD
-/// tracks x_r instead of yielding to the contact), and the nominal model's
-/// gravity torque.
-pub struct CartesianPd {
-    /// Stiffness per task axis: N/m (x, y, z), N·m/rad (rx, ry, rz), base frame.
-    kp: Vector6<f64>,
-    /// Damping per task axis: N·s/m, N·m·s/rad.
-    kd: Vector6<f64>,
+/// τ = J_tᵀ(K_p·e + K_d·(v_r − J_t·q̇) + F_int) + g(q) on the robot's task rows
+/// (J_t: the rows of the Jacobian the scenario's `robot.task_axes` pick, as
+/// many as the arm has joints): a task-space PD on the reference pose, the
+/// measured interaction wrench fed forward (so the PD tracks x_r instead of
+/// yielding to the contact), and the nominal model's gravity torque. Works
+/// for any joint count `N`.
+pub struct CartesianPd<const N: usize> {
+    /// The task rows (0–5: x, y, z, rx, ry, rz, base frame).
+    rows: [usize; N],
+    /// Stiffness per task row: N/m (translations), N·m/rad (rotations).
+    kp: SVector<f64, N>,
+    /// Damping per task row: N·s/m, N·m·s/rad.
+    kd: SVector<f64, N>,
     /// The controller's model (from the URDF) for the gravity torque.
-    model: NominalModel<NJ>,
+    model: NominalModel<N>,
 }
 
-impl CartesianPd {
-    /// The loop with the default gains (about 17 rad/s on the translations
-    /// with the M1013's ~10 kg apparent mass at the tool, 20 rad/s on the
-    /// rotations).
+/// Stiffness per Cartesian axis (x, y, z: N/m; rx, ry, rz: N·m/rad): about
+/// 17 rad/s on the translations with ~10 kg apparent mass at the tool,
+/// 20 rad/s on the rotations.
+const KP: [f64; 6] = [3000.0, 3000.0, 3000.0, 300.0, 300.0, 300.0];
+/// Damping per Cartesian axis (N·s/m; N·m·s/rad).
+const KD: [f64; 6] = [300.0, 300.0, 300.0, 25.0, 25.0, 25.0];
+
+impl<const N: usize> CartesianPd<N> {
+    /// The loop with the default gains on the given task rows.
     #[must_use]
-    pub fn new(chain: &Chain<NJ>) -> Self {
+    pub fn new(chain: &Chain<N>, rows: [usize; N]) -> Self {
         CartesianPd {
-            kp: Vector6::new(3000.0, 3000.0, 3000.0, 300.0, 300.0, 300.0),
-            kd: Vector6::new(300.0, 300.0, 300.0, 25.0, 25.0, 25.0),
+            rows,
+            kp: select_rows(&Vector6::from(KP), &rows),
+            kd: select_rows(&Vector6::from(KD), &rows),
             model: NominalModel::from_chain(chain),
         }
     }
+}
 
-    /// The factory implab calls once per run.
-    ///
-    /// # Errors
-    /// None; a factory may refuse a scenario it cannot control.
-    pub fn build(ctx: &ControllerContext<'_>) -> anyhow::Result<Box<dyn InnerLoop<NJ>>> {
-        Ok(Box::new(CartesianPd::new(ctx.chain)))
+/// The factory implab calls once per run, for the scenario's joint count.
+pub struct Factory;
+
+impl InnerLoopFactory for Factory {
+    fn build<const N: usize>(
+        &mut self,
+        ctx: &ControllerContext<'_, N>,
+    ) -> anyhow::Result<Box<dyn InnerLoop<N>>> {
+        Ok(Box::new(CartesianPd::new(ctx.chain, ctx.task_rows)))
     }
 }
 
-impl InnerLoop<NJ> for CartesianPd {
+impl<const N: usize> InnerLoop<N> for CartesianPd<N> {
     fn update(
         &mut self,
-        chain: &Chain<NJ>,
-        meas: &JointMeasurement<NJ>,
-        target: &TaskTarget<NJ>,
+        chain: &Chain<N>,
+        meas: &JointMeasurement<N>,
+        target: &TaskTarget<N>,
         f_int_base: &Vector6<f64>,
-    ) -> InnerOutput<NJ> {
+    ) -> InnerOutput<N> {
         let (x, j) = chain.fk_jacobian(&meas.q_rad);
-        let e: SVector<f64, NJ> = pose_err(&target.x_r, &x);
-        let v = j * meas.qd_rad_s;
-        let f = self.kp.component_mul(&e) + self.kd.component_mul(&(target.v_r - v)) + f_int_base;
+        let j_t = SMatrix::<f64, N, N>::from_fn(|r, c| j[(self.rows[r], c)]);
+        let e = select_rows(&pose_err(&target.x_r, &x), &self.rows);
+        let v = j_t * meas.qd_rad_s;
+        let f = self.kp.component_mul(&e)
+            + self.kd.component_mul(&(target.v_r - v))
+            + select_rows(f_int_base, &self.rows);
         InnerOutput {
-            tau_nm: j.transpose() * f + self.model.gravity(&meas.q_rad),
+            tau_nm: j_t.transpose() * f + self.model.gravity(&meas.q_rad),
             e,
         }
     }
@@ -86,7 +104,7 @@ fn main() -> anyhow::Result<()> {
         .unwrap_or_else(|| "scenarios/press_and_wipe.toml".into());
     let out = args.next().unwrap_or_else(|| "out/cartesian_pd".into());
     let sc = implab::scenario::Scenario::load(path.as_ref())?;
-    let result = implab::run::run_with_inner_loop(&sc, &mut CartesianPd::build)?;
+    let result = implab::run::run_with_inner_loop(&sc, &mut Factory)?;
     implab::run::write_outputs(&sc, &result, out.as_ref())?;
     if let Some((t, why)) = &result.divergence {
         anyhow::bail!("diverged at t = {t:.3} s: {why}");

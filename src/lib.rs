@@ -1,7 +1,7 @@
 //! implab: a testbed for robot force and impedance control on MuJoCo 2.2.
 //!
-//! A scenario file ([`scenario`]) describes the world (the M1013 at a table
-//! with dinnerware), the plan and the controller; [`run`] closes the 1 kHz
+//! A scenario file ([`scenario`]) describes the world (an arm, named by its
+//! `[robot]` section, at a table with dinnerware), the plan and the controller; [`run`] closes the 1 kHz
 //! loop between the simulated plant (`implab-sim`) and the controller
 //! (`implab-control`) and records a [`trace::Trace`]; [`metrics`] turns it
 //! into the impedance-accuracy figures of the metrics contract; [`record`]
@@ -33,7 +33,6 @@ pub mod zwidth;
 
 /// What a user's own inner loop implements and works with ([`run::run_with_inner_loop`]).
 pub use implab_control::{
-    pose_err, Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel, TaskTarget,
+    pose_err, select_rows, Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel,
+    TaskTarget,
 };
-/// The robot's joint count.
-pub use implab_sim::NJ;

@@ -178,7 +178,7 @@ fn values(r: &RawScenario, key: &str) -> Vec<f64> {
     );
     let opt = |v: Option<f64>| v.into_iter().collect::<Vec<_>>();
     match key {
-        "robot.start_q_rad" => r.robot.start_q_rad.map(Vec::from).unwrap_or_default(),
+        "robot.start_q_rad" => r.robot.start_q_rad.clone().unwrap_or_default(),
         "table.position_m" => r.table.position_m.to_vec(),
         "table.rpy_rad" => r.table.rpy_rad.to_vec(),
         "table.stiffness_n_m" => vec![r.table.stiffness_n_m],
@@ -205,8 +205,8 @@ fn values(r: &RawScenario, key: &str) -> Vec<f64> {
         "dbic.k1" => r.dbic.k1.to_vec(),
         "dbic.k2" => r.dbic.k2.to_vec(),
         "controller.f_des_n" => vec![c.f_des_n],
-        "controller.tool_mass_kg" => vec![c.tool_mass_kg],
-        "controller.tool_com_m" => c.tool_com_m.to_vec(),
+        "controller.tool_mass_kg" => opt(c.tool_mass_kg),
+        "controller.tool_com_m" => c.tool_com_m.map(Vec::from).unwrap_or_default(),
         "joint.kp_nm_rad" => j.kp_nm_rad.to_vec(),
         "joint.ki_nm_rad_s" => j.ki_nm_rad_s.to_vec(),
         "joint.kd_nm_s_rad" => j.kd_nm_s_rad.to_vec(),
@@ -218,9 +218,9 @@ fn values(r: &RawScenario, key: &str) -> Vec<f64> {
         "world.payload_kg" => vec![w.payload_kg],
         "world.link_mass_scale" => opt(w.link_mass_scale),
         "world.armature_scale" => opt(w.armature_scale),
-        "world.joint_frictionloss_nm" => w.joint_frictionloss_nm.map(Vec::from).unwrap_or_default(),
+        "world.joint_frictionloss_nm" => w.joint_frictionloss_nm.clone().unwrap_or_default(),
         "world.joint_damping_nm_s_rad" => {
-            w.joint_damping_nm_s_rad.map(Vec::from).unwrap_or_default()
+            w.joint_damping_nm_s_rad.clone().unwrap_or_default()
         }
         "sensor.noise_scale" => vec![r.sensor.noise_scale],
         "sensor.lowpass_cutoff_hz" => opt(r.sensor.lowpass_cutoff_hz),

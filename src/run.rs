@@ -21,7 +21,6 @@ use implab_mujoco::Model;
 use implab_sim::{
     f_int_at_point, JointElasticity, Plant, RobotTruth, SceneSpec, SimError, SleepParams,
     SleepStats, StepProfile, SurfaceParams, TablePose, TableScene, WrenchSource,
-    M1013_JOINT_STIFFNESS_NM_RAD, NJ,
 };
 use nalgebra::{Isometry3, SVector, Vector3, Vector6};
 
@@ -35,8 +34,21 @@ const FUZZY_E_RANGE_M: f64 = 0.005;
 /// Half-width of its error-rate universe, m/s.
 const FUZZY_ED_RANGE_M_S: f64 = 0.05;
 
-/// Task rows of the inner loop: full 6-D pose (x, y, z, rx, ry, rz).
-const TASK_ROWS: [usize; 6] = [0, 1, 2, 3, 4, 5];
+/// Calls `$f::<N>($args)` with `N` the robot's joint count, one
+/// monomorphised loop per supported count (2 to 6): the hot loop works on
+/// fixed-size arrays and never allocates, whatever the robot.
+macro_rules! with_joints {
+    ($n:expr, $f:ident ( $($arg:expr),* $(,)? )) => {
+        match $n {
+            2 => $f::<2>($($arg),*),
+            3 => $f::<3>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            5 => $f::<5>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            n => anyhow::bail!("a robot of {n} joints: implab drives 2 to 6"),
+        }
+    };
+}
 
 /// Everything a run produced.
 #[derive(Debug)]
@@ -131,9 +143,9 @@ impl World {
     /// # Errors
     /// Scene errors.
     pub fn build(sc: &Scenario, base: &Model) -> anyhow::Result<Self> {
-        let mut scene = TableScene::resolve(base).map_err(|e| {
+        let mut scene = TableScene::resolve(base, &sc.raw.robot.names()).map_err(|e| {
             anyhow::anyhow!(
-                "{}: `sim.scene` {}: {e}",
+                "{}: `robot.mjcf` {}: {e}",
                 sc.path.display(),
                 sc.scene_path.display()
             )
@@ -176,16 +188,18 @@ impl World {
             payload_kg: w.payload_kg,
             link_mass_scale: w.link_mass_scale.unwrap_or(1.0),
             armature_scale: w.armature_scale.unwrap_or(1.0),
-            frictionloss_nm: w.joint_frictionloss_nm,
-            damping_nm_s_rad: w.joint_damping_nm_s_rad,
+            frictionloss_nm: w.joint_frictionloss_nm.clone(),
+            damping_nm_s_rad: w.joint_damping_nm_s_rad.clone(),
         };
         scene.apply_robot_truth(&mut model, &truth)?;
-        let stiffness = w
-            .joint_stiffness_nm_rad
-            .unwrap_or(M1013_JOINT_STIFFNESS_NM_RAD);
-        let elastic_damping = w.joint_elastic_damping_nm_s_rad.unwrap_or([0.0; NJ]);
+        // validation requires the stiffness of elastic joints
+        let stiffness = w.joint_stiffness_nm_rad.clone().unwrap_or_default();
+        let elastic_damping = w
+            .joint_elastic_damping_nm_s_rad
+            .clone()
+            .unwrap_or_else(|| vec![0.0; scene.joints.len()]);
         let elastic = if w.joint_elastic {
-            Some(scene.make_joints_elastic(&mut model, stiffness, elastic_damping)?)
+            Some(scene.make_joints_elastic(&mut model, &stiffness, &elastic_damping)?)
         } else {
             None
         };
@@ -196,7 +210,7 @@ impl World {
             scene.apply(&mut lite, &spec)?;
             scene.apply_robot_truth(&mut lite, &truth)?;
             if w.joint_elastic {
-                scene.make_joints_elastic(&mut lite, stiffness, elastic_damping)?;
+                scene.make_joints_elastic(&mut lite, &stiffness, &elastic_damping)?;
             }
             Some(lite)
         } else {
@@ -227,10 +241,10 @@ fn planned_table(sc: &Scenario) -> TablePose {
 ///
 /// # Errors
 /// The first unreachable waypoint, naming the scenario.
-fn check_reach(
+fn check_reach<const N: usize>(
     sc: &Scenario,
-    chain: &Chain<NJ>,
-    q_start: &SVector<f64, NJ>,
+    chain: &Chain<N>,
+    q_start: &SVector<f64, N>,
     traj: &Trajectory,
 ) -> anyhow::Result<()> {
     const NAMES: [&str; 7] = [
@@ -258,12 +272,18 @@ fn check_reach(
             tol: 1e-5,
             ..IkParams::default()
         },
-        TASK_ROWS,
+        sc.raw.robot.task_rows::<N>(),
     )?;
     let mut q = *q_start;
     for (i, pose) in traj.waypoints().iter().enumerate() {
         let (sol, _, residual) = ik.solve(chain, pose, &q);
-        let e = implab_control::pose_err(pose, &chain.fk(&sol));
+        // only the task axes are the arm's to reach
+        let mut e = implab_control::pose_err(pose, &chain.fk(&sol));
+        for (k, v) in e.iter_mut().enumerate() {
+            if !sc.raw.robot.task_axes.iter().any(|a| a.row() == k) {
+                *v = 0.0;
+            }
+        }
         let (dp, dr) = (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm());
         if dp > 1e-4 || dr > 1e-3 {
             let p = pose.translation.vector;
@@ -303,10 +323,19 @@ pub fn run(sc: &Scenario) -> anyhow::Result<RunResult> {
 }
 
 /// The controller's nominal dynamic model from the URDF chain.
-fn nominal_model(sc: &Scenario, chain: &Chain<NJ>) -> anyhow::Result<NominalModel<NJ>> {
+fn nominal_model<const N: usize>(
+    sc: &Scenario,
+    chain: &Chain<N>,
+) -> anyhow::Result<NominalModel<N>> {
     let n = &sc.raw.nominal;
+    // validation: one armature per joint, or none
+    let armature = if n.armature_kg_m2.is_empty() {
+        SVector::zeros()
+    } else {
+        SVector::from_column_slice(&n.armature_kg_m2)
+    };
     Ok(NominalModel::from_chain(chain)
-        .with_armature(SVector::from(n.armature_kg_m2))?
+        .with_armature(armature)?
         .with_mass_scale(n.mass_scale)?
         .with_payload(Payload::point(n.payload_kg, Vector3::zeros()))?)
 }
@@ -316,51 +345,62 @@ fn nominal_model(sc: &Scenario, chain: &Chain<NJ>) -> anyhow::Result<NominalMode
 /// TDC starts from the nominal model's gravity torque at the start pose (its
 /// first time-delay estimate has no past command to use; the controller's own
 /// model stands in for it).
-fn inner_loop(
+fn inner_loop<const N: usize>(
     sc: &Scenario,
-    chain: &Chain<NJ>,
-    q0: &SVector<f64, NJ>,
+    chain: &Chain<N>,
+    q0: &SVector<f64, N>,
     period: f64,
-) -> anyhow::Result<Box<dyn InnerLoop<NJ>>> {
+) -> anyhow::Result<Box<dyn InnerLoop<N>>> {
     let spec = sc
         .raw
         .inner_loop()
         .map_err(|(k, m)| anyhow::anyhow!("{}: `{k}`: {m}", sc.path.display()))?;
+    let rows = sc.raw.robot.task_rows::<N>();
+    // per Cartesian axis (x … rz) → per task row
+    let on_rows = |v: &[f64; 6]| SVector::<f64, N>::from_fn(|i, _| v[rows[i]]);
     let tdc_params = |r: &crate::scenario::TdcSection| {
         TdcParams::new(
-            SVector::from(r.m_bar),
-            SVector::from(r.k1),
-            SVector::from(r.k2),
+            SVector::from_column_slice(&r.m_bar),
+            on_rows(&r.k1),
+            on_rows(&r.k2),
             period,
         )
     };
+    // validation: the joint loops have one gain per joint (ki for joint_pid only)
+    let per_joint = |v: &[f64]| {
+        if v.is_empty() {
+            SVector::<f64, N>::zeros()
+        } else {
+            SVector::from_column_slice(v)
+        }
+    };
     let joint_gains = |j: &crate::scenario::JointSection| {
         (
-            SVector::from(j.kp_nm_rad),
-            SVector::from(j.ki_nm_rad_s),
-            SVector::from(j.kd_nm_s_rad),
+            per_joint(&j.kp_nm_rad),
+            per_joint(&j.ki_nm_rad_s),
+            per_joint(&j.kd_nm_s_rad),
         )
     };
     let ik = IkParams::default();
     let tau0 = nominal_model(sc, chain)?.gravity(q0);
     Ok(match spec {
         InnerLoopSpec::Tdc(r) => {
-            Box::new(Tdc::new(tdc_params(r), TASK_ROWS)?.with_initial_torque(tau0))
+            Box::new(Tdc::new(tdc_params(r), rows)?.with_initial_torque(tau0))
         }
         InnerLoopSpec::TdcPid(r) => {
-            Box::new(TdcPid::new(tdc_params(r), TASK_ROWS)?.with_initial_torque(tau0))
+            Box::new(TdcPid::new(tdc_params(r), rows)?.with_initial_torque(tau0))
         }
         InnerLoopSpec::JointPid(j) => {
             let (kp, ki, kd) = joint_gains(j);
             Box::new(
-                JointPid::new(JointPidParams::new(kp, ki, kd, period), TASK_ROWS, ik)?
+                JointPid::new(JointPidParams::new(kp, ki, kd, period), rows, ik)?
                     .with_gravity_compensation(nominal_model(sc, chain)?),
             )
         }
         InnerLoopSpec::JointPd(j) => {
             let (kp, _, kd) = joint_gains(j);
             Box::new(
-                JointPd::new(kp, kd, TASK_ROWS, ik)?
+                JointPd::new(kp, kd, rows, ik)?
                     .with_gravity_compensation(nominal_model(sc, chain)?),
             )
         }
@@ -374,7 +414,7 @@ fn inner_loop(
                         SVector::repeat(j.fuzzy_e_range_rad),
                         SVector::repeat(j.fuzzy_ed_range_rad_s),
                     ),
-                    TASK_ROWS,
+                    rows,
                     ik,
                 )?
                 .with_gravity_compensation(nominal_model(sc, chain)?),
@@ -392,7 +432,7 @@ fn inner_loop(
                 rot,
                 rot,
             );
-            let (mut b, mut k) = (Vector6::zeros(), Vector6::zeros());
+            let (mut b, mut k) = ([0.0; 6], [0.0; 6]);
             for i in 0..6 {
                 let compliant = i < 3 && imp.active[i];
                 b[i] = if compliant {
@@ -406,9 +446,10 @@ fn inner_loop(
                     m[i] * gains.k2[i]
                 };
             }
+            let m: [f64; 6] = m.into();
             Box::new(DbIc::new(
-                DbIcParams::new(m, b, k),
-                TASK_ROWS,
+                DbIcParams::new(on_rows(&m), on_rows(&b), on_rows(&k)),
+                rows,
                 nominal_model(sc, chain)?,
             )?)
         }
@@ -469,72 +510,111 @@ pub fn run_in_with(
     opts: &RunOptions,
     observer: Option<&mut dyn TickObserver>,
 ) -> anyhow::Result<RunResult> {
-    run_in_custom(sc, world, opts, observer, None)
+    run_in_custom(sc, world, opts, observer, &mut Builtin, true)
 }
 
-/// What a user's inner loop is built from, once per run, before the first tick.
+/// What a user's inner loop is built from, once per run, before the first
+/// tick, for a robot of `N` joints.
 #[derive(Debug, Clone, Copy)]
-pub struct ControllerContext<'a> {
+pub struct ControllerContext<'a, const N: usize> {
     /// The scenario being run (its `[controller]`, `[joint]`, … sections are
     /// the user's to read or ignore).
     pub scenario: &'a Scenario,
     /// The controller's kinematic and inertial model from the scenario's URDF,
     /// base link to tool point; the same chain every `update` receives.
-    pub chain: &'a Chain<NJ>,
+    pub chain: &'a Chain<N>,
+    /// The rows of a twist `[v; ω]` (0–5: x, y, z, rx, ry, rz, base frame)
+    /// the loop regulates, one per joint (`robot.task_axes`); the target's
+    /// velocities and accelerations are on these rows.
+    pub task_rows: [usize; N],
     /// Control period L, s.
     pub period_s: f64,
     /// Joint positions at the start, from the encoders, rad.
-    pub q0_rad: SVector<f64, NJ>,
+    pub q0_rad: SVector<f64, N>,
 }
 
-/// Builds a user's inner loop for one run (see [`run_with_inner_loop`]).
-pub type InnerLoopFactory<'f> =
-    dyn FnMut(&ControllerContext<'_>) -> anyhow::Result<Box<dyn InnerLoop<NJ>>> + 'f;
+/// Builds a user's inner loop for one run (see [`run_with_inner_loop`]),
+/// for whatever joint count the scenario's robot has.
+pub trait InnerLoopFactory {
+    /// The inner loop of one run.
+    ///
+    /// # Errors
+    /// Whatever stops the loop from being built; the run reports it.
+    fn build<const N: usize>(
+        &mut self,
+        ctx: &ControllerContext<'_, N>,
+    ) -> anyhow::Result<Box<dyn InnerLoop<N>>>;
+}
+
+/// The inner loop `controller.inner` names.
+struct Builtin;
+
+impl InnerLoopFactory for Builtin {
+    fn build<const N: usize>(
+        &mut self,
+        ctx: &ControllerContext<'_, N>,
+    ) -> anyhow::Result<Box<dyn InnerLoop<N>>> {
+        inner_loop(ctx.scenario, ctx.chain, &ctx.q0_rad, ctx.period_s)
+    }
+}
 
 /// Runs a scenario with the user's own inner loop in place of the one
 /// `controller.inner` names: the same world, plan, sensor, outer loop
 /// (`[impedance]`, `controller.outer`, `fuzzy_impedance`) and metrics. The
-/// loop receives the reference x_r of the outer loop on all six task rows
-/// (x, y, z, rx, ry, rz, base frame), the encoders and the measured
+/// loop receives the reference x_r of the outer loop on the robot's task rows
+/// ([`ControllerContext::task_rows`]), the encoders and the measured
 /// interaction wrench, and returns joint torques, N·m. The TDC stability
 /// margin is not sampled (it belongs to TDC).
 ///
 /// # Errors
 /// Bad models or parameters (before the loop starts), or the factory's error.
-pub fn run_with_inner_loop(
+pub fn run_with_inner_loop<F: InnerLoopFactory>(
     sc: &Scenario,
-    make: &mut InnerLoopFactory<'_>,
+    make: &mut F,
 ) -> anyhow::Result<RunResult> {
-    run_in_custom(
-        sc,
-        World::load(sc)?,
-        &RunOptions::default(),
-        None,
-        Some(make),
+    run_in_custom(sc, World::load(sc)?, &RunOptions::default(), None, make, false)
+}
+
+/// [`run_in_with`] with the inner loop from `make` (`builtin`: the one the
+/// scenario names), for the robot's joint count.
+fn run_in_custom<F: InnerLoopFactory>(
+    sc: &Scenario,
+    world: World,
+    opts: &RunOptions,
+    observer: Option<&mut dyn TickObserver>,
+    make: &mut F,
+    builtin: bool,
+) -> anyhow::Result<RunResult> {
+    with_joints!(
+        world.scene.joints.len(),
+        run_joints(sc, world, opts, observer, make, builtin)
     )
 }
 
-/// [`run_in_with`], with the inner loop from `custom` when given.
-fn run_in_custom(
+/// The run loop for a robot of `N` joints.
+fn run_joints<const N: usize>(
     sc: &Scenario,
     world: World,
     opts: &RunOptions,
     mut observer: Option<&mut dyn TickObserver>,
-    custom: Option<&mut InnerLoopFactory<'_>>,
+    make: &mut impl InnerLoopFactory,
+    builtin: bool,
 ) -> anyhow::Result<RunResult> {
     let r = &sc.raw;
     let period = r.sim.control_period_s;
-    let chain = Chain::<NJ>::from_urdf_file(&sc.urdf_path, "base_link", "tcp")
+    let rb = &r.robot;
+    let chain = Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.tool_point)
         .with_context(|| format!("reading {}", sc.urdf_path.display()))?;
-    let sensor_chain = Chain::<NJ>::from_urdf_file(&sc.urdf_path, "base_link", "ft_sensor")
+    let sensor_chain = Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.sensor_site)
         .with_context(|| format!("reading {}", sc.urdf_path.display()))?;
+    let rows = rb.task_rows::<N>();
     let sensor = r
         .sensor
         .config(r.seed)
         .map_err(|(k, m)| anyhow::anyhow!("{}: `{k}`: {m}", sc.path.display()))?;
     let physical = r.sensor.mode == SensorMode::Physical;
     let gravity = Vector3::from(world.model.gravity());
-    let joints = world.scene.joints;
+    let joints = world.scene.joints.clone();
     let mut plant = Plant::new(world.model.clone(), world.scene, world.spec, period, sensor)?;
     if r.sim.sleep {
         plant.enable_sleep(SleepParams::default(), world.robot_only)?;
@@ -545,14 +625,18 @@ fn run_in_custom(
     if physical {
         plant.set_wrench_source(WrenchSource::Physical);
     }
+    // the tool the controller believes: the scenario's, else its URDF's
+    let urdf_tool = implab_control::urdf_tool_inertial(&sc.urdf_path, &rb.sensor_site, &rb.tool_body)
+        .with_context(|| format!("reading the tool of {}", sc.urdf_path.display()))?;
     let tool = ToolCompensation::new(
-        r.controller.tool_mass_kg,
-        Vector3::from(r.controller.tool_com_m),
+        r.controller.tool_mass_kg.unwrap_or(urdf_tool.mass_kg),
+        r.controller.tool_com_m.map_or(urdf_tool.com_m, Vector3::from),
     )?;
     let mut rezero = r.sensor.rezero_at_s.clone();
     rezero.sort_by(f64::total_cmp);
     let mut rezero = rezero.into_iter().peekable();
-    if let Some(q) = r.robot.start_q_rad {
+    if let Some(q) = &r.robot.start_q_rad {
+        let q: [f64; N] = q.as_slice().try_into().expect("validated: one per joint");
         // a start outside the joint limits is bad input, not a divergence
         for (i, (&j, &qi)) in joints.iter().zip(&q).enumerate() {
             if let Some((lo, hi)) = world.model.jnt_range(j) {
@@ -567,7 +651,7 @@ fn run_in_custom(
                 }
             }
         }
-        plant.set_robot_state(&q, &[0.0; NJ]);
+        plant.set_robot_state(&q, &[0.0; N]);
     }
 
     // the plan: from where the encoders say the tool is, onto the believed table
@@ -642,19 +726,17 @@ fn run_in_custom(
         None
     };
     // DB-IC realises the impedance itself: its target is x_d, not x_r
-    let dbic = custom.is_none() && ctl.inner == InnerLoopKind::Dbic;
-    let mut inner = match custom {
-        None => inner_loop(sc, &chain, &SVector::from(first.q_rad), period)?,
-        Some(make) => {
-            tdc_margin.disable();
-            make(&ControllerContext {
-                scenario: sc,
-                chain: &chain,
-                period_s: period,
-                q0_rad: SVector::from(first.q_rad),
-            })?
-        }
-    };
+    let dbic = builtin && ctl.inner == InnerLoopKind::Dbic;
+    if !builtin {
+        tdc_margin.disable();
+    }
+    let mut inner = make.build(&ControllerContext {
+        scenario: sc,
+        chain: &chain,
+        task_rows: rows,
+        period_s: period,
+        q0_rad: SVector::from(first.q_rad),
+    })?;
     let normal = plan.rotation() * Vector3::z();
 
     // checked: 1e308 s must not wrap to 0 ticks; nothing is reserved up
@@ -709,7 +791,7 @@ fn run_in_custom(
         let t = obs.t_s;
         // ---- controller: encoders, sensor, own history only
         let tick = Instant::now();
-        let q = SVector::<f64, NJ>::from(obs.q_rad);
+        let q = SVector::<f64, N>::from(obs.q_rad);
         let meas = JointMeasurement {
             q_rad: q,
             qd_rad_s: SVector::from(obs.qd_rad_s),
@@ -742,7 +824,7 @@ fn run_in_custom(
         // measured force (the x_r its accuracy is judged against)
         let reference = filter.reference(&desired, &dev);
         let target =
-            TaskTarget::from_cartesian(if dbic { &desired } else { &reference }, &TASK_ROWS);
+            TaskTarget::from_cartesian(if dbic { &desired } else { &reference }, &rows);
         let out = inner.update(&chain, &meas, &target, &f_int);
         // the desired normal force acts only where the plan expects contact
         let f_des = if force_tracking && d.planned_contact {
@@ -818,7 +900,7 @@ fn run_in_custom(
             o.tick(t, plant.full_state()?, c.surface_normal_n)?;
         }
 
-        let tau: [f64; NJ] = out.tau_nm.into();
+        let tau: [f64; N] = out.tau_nm.into();
         let stepped = plant.actuate(&tau);
         let record = prof.is_some().then(Instant::now);
         let stop = match stepped {
@@ -1052,10 +1134,10 @@ pub fn write_outputs(sc: &Scenario, result: &RunResult, dir: &Path) -> anyhow::R
 /// copy lives in its output folder, not next to the assets).
 pub(crate) fn rerunnable_doc(sc: &Scenario) -> toml::Table {
     let mut doc = sc.doc.clone();
-    if let Some(sim) = doc.get_mut("sim").and_then(|s| s.as_table_mut()) {
-        for (key, path) in [("scene", &sc.scene_path), ("urdf", &sc.urdf_path)] {
+    if let Some(robot) = doc.get_mut("robot").and_then(|s| s.as_table_mut()) {
+        for (key, path) in [("mjcf", &sc.scene_path), ("urdf", &sc.urdf_path)] {
             let abs = std::path::absolute(path).unwrap_or_else(|_| path.clone());
-            sim.insert(key.into(), toml::Value::String(abs.display().to_string()));
+            robot.insert(key.into(), toml::Value::String(abs.display().to_string()));
         }
     }
     doc

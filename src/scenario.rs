@@ -2,8 +2,15 @@
 //!
 //! Parsing is strict: an unknown key, a wrong type or a bad value is an error
 //! that names the file, the line and the key. Paths inside a scenario
-//! (`sim.scene`, `sim.urdf`) are relative to the scenario file; the output
-//! folder is relative to the working directory.
+//! (`robot.mjcf`, `robot.urdf`, `robot.description`) are relative to the
+//! scenario file (those of a robot description to the description file); the
+//! output folder is relative to the working directory.
+//!
+//! The robot comes from `[robot]`: its model files, the names in them, its
+//! task axes and start state. `robot.description` names a robot description
+//! file (`assets/<robot>/robot.toml`) whose `[robot]`, `[nominal]`, `[joint]`
+//! and `[world]` keys are defaults the scenario's own keys override
+//! ([`merge_description`]); no robot is named in the code.
 
 use std::path::{Path, PathBuf};
 
@@ -36,8 +43,7 @@ pub struct RawScenario {
     pub output_dir: PathBuf,
     /// Simulation settings.
     pub sim: SimSection,
-    /// Robot start state.
-    #[serde(default)]
+    /// The arm: model files, names, task axes, start state.
     pub robot: RobotSection,
     /// The table as it really is.
     pub table: TableSection,
@@ -108,25 +114,12 @@ pub struct ControllerSection {
     #[serde(default)]
     pub fuzzy_impedance: bool,
     /// The tool mass beyond the sensor the controller believes in, kg (for
-    /// gravity compensation of a `physical` sensor reading).
-    #[serde(default = "default_tool_mass")]
-    pub tool_mass_kg: f64,
-    /// The believed tool centre of mass in the sensor frame, m.
-    #[serde(default = "default_tool_com")]
-    pub tool_com_m: [f64; 3],
-}
-
-/// Tool mass beyond the sensor in the URDF (`wiper` link), kg.
-pub const URDF_TOOL_MASS_KG: f64 = 0.435_362_805_928_928;
-/// Tool centre of mass in the sensor frame in the URDF, m.
-pub const URDF_TOOL_COM_M: [f64; 3] = [0.0, 0.0, 0.015_894_228_961_093_642];
-
-fn default_tool_mass() -> f64 {
-    URDF_TOOL_MASS_KG
-}
-
-fn default_tool_com() -> [f64; 3] {
-    URDF_TOOL_COM_M
+    /// gravity compensation of a `physical` sensor reading; default: the
+    /// URDF's links from `robot.tool_body` on).
+    pub tool_mass_kg: Option<f64>,
+    /// The believed tool centre of mass in the sensor frame, m (default: the
+    /// URDF's, as for the mass).
+    pub tool_com_m: Option<[f64; 3]>,
 }
 
 fn default_inner() -> InnerLoopKind {
@@ -144,8 +137,8 @@ impl Default for ControllerSection {
             outer: default_outer(),
             f_des_n: 0.0,
             fuzzy_impedance: false,
-            tool_mass_kg: default_tool_mass(),
-            tool_com_m: default_tool_com(),
+            tool_mass_kg: None,
+            tool_com_m: None,
         }
     }
 }
@@ -237,41 +230,27 @@ impl Default for DbicSection {
     }
 }
 
-/// `[joint]`: gains of the joint-space inner loops, per joint.
+/// `[joint]`: gains of the joint-space inner loops, one per joint (the
+/// robot's description may give defaults).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JointSection {
-    /// Proportional gains, N·m/rad.
-    #[serde(default = "default_kp")]
-    pub kp_nm_rad: [f64; 6],
-    /// Integral gains, N·m/(rad·s).
-    #[serde(default = "default_ki")]
-    pub ki_nm_rad_s: [f64; 6],
-    /// Derivative gains, N·m·s/rad.
-    #[serde(default = "default_kd")]
-    pub kd_nm_s_rad: [f64; 6],
+    /// Proportional gains, N·m/rad (required by `joint_pid`, `joint_pd`,
+    /// `fuzzy_pd`).
+    #[serde(default)]
+    pub kp_nm_rad: Vec<f64>,
+    /// Integral gains, N·m/(rad·s) (required by `joint_pid`).
+    #[serde(default)]
+    pub ki_nm_rad_s: Vec<f64>,
+    /// Derivative gains, N·m·s/rad (required by the three joint loops).
+    #[serde(default)]
+    pub kd_nm_s_rad: Vec<f64>,
     /// Fuzzy PD: half-width of the position-error universe, rad.
     #[serde(default = "default_e_range")]
     pub fuzzy_e_range_rad: f64,
     /// Fuzzy PD: half-width of the velocity-error universe, rad/s.
     #[serde(default = "default_ed_range")]
     pub fuzzy_ed_range_rad_s: f64,
-}
-
-/// Joint gains for a 30 rad/s joint bandwidth with the M1013's inertia
-/// (armature + links: about 8, 8, 3, 0.7, 0.7, 0.7 kg·m²): kp = I·ω².
-fn default_kp() -> [f64; 6] {
-    [7200.0, 7200.0, 2700.0, 630.0, 630.0, 630.0]
-}
-
-/// ki = kp·ω/10.
-fn default_ki() -> [f64; 6] {
-    [21600.0, 21600.0, 8100.0, 1890.0, 1890.0, 1890.0]
-}
-
-/// kd = 2·I·ω.
-fn default_kd() -> [f64; 6] {
-    [480.0, 480.0, 180.0, 42.0, 42.0, 42.0]
 }
 
 fn default_e_range() -> f64 {
@@ -285,9 +264,9 @@ fn default_ed_range() -> f64 {
 impl Default for JointSection {
     fn default() -> Self {
         JointSection {
-            kp_nm_rad: default_kp(),
-            ki_nm_rad_s: default_ki(),
-            kd_nm_s_rad: default_kd(),
+            kp_nm_rad: Vec::new(),
+            ki_nm_rad_s: Vec::new(),
+            kd_nm_s_rad: Vec::new(),
             fuzzy_e_range_rad: default_e_range(),
             fuzzy_ed_range_rad_s: default_ed_range(),
         }
@@ -299,10 +278,10 @@ impl Default for JointSection {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NominalSection {
-    /// Armature per joint, kg·m² (the URDF has none; default: the M1013's
-    /// reflected rotor inertia).
-    #[serde(default = "default_armature")]
-    pub armature_kg_m2: [f64; 6],
+    /// Armature (reflected rotor inertia) per joint, kg·m² (the URDF has
+    /// none; default: the robot description's, else none).
+    #[serde(default)]
+    pub armature_kg_m2: Vec<f64>,
     /// Factor on the URDF link masses.
     #[serde(default = "unit")]
     pub mass_scale: f64,
@@ -311,14 +290,10 @@ pub struct NominalSection {
     pub payload_kg: f64,
 }
 
-fn default_armature() -> [f64; 6] {
-    implab_control::M1013_ARMATURE_KG_M2
-}
-
 impl Default for NominalSection {
     fn default() -> Self {
         NominalSection {
-            armature_kg_m2: default_armature(),
+            armature_kg_m2: Vec::new(),
             mass_scale: 1.0,
             payload_kg: 0.0,
         }
@@ -338,19 +313,19 @@ pub struct WorldSection {
     /// Factor on every joint's armature (reflected rotor inertia).
     pub armature_scale: Option<f64>,
     /// Joint dry friction per joint, N·m (replaces the model's).
-    pub joint_frictionloss_nm: Option<[f64; 6]>,
+    pub joint_frictionloss_nm: Option<Vec<f64>>,
     /// Joint viscous damping per joint, N·m·s/rad (replaces the model's).
-    pub joint_damping_nm_s_rad: Option<[f64; 6]>,
+    pub joint_damping_nm_s_rad: Option<Vec<f64>>,
     /// Elastic joints (off by default): each joint's motor and link sides coupled by a
     /// spring, the armature on the motor side, the encoders on the motor side.
     #[serde(default)]
     pub joint_elastic: bool,
-    /// Joint stiffness of elastic joints per joint, N·m/rad (default: the M1013's,
-    /// 1.8e5 for J1–J4 and 3e4 for J5–J6).
-    pub joint_stiffness_nm_rad: Option<[f64; 6]>,
+    /// Joint stiffness of elastic joints per joint, N·m/rad (default: the
+    /// robot description's drive stiffness; required with `joint_elastic`).
+    pub joint_stiffness_nm_rad: Option<Vec<f64>>,
     /// Structural damping between motor and link of elastic joints per joint,
     /// N·m·s/rad (default 0).
-    pub joint_elastic_damping_nm_s_rad: Option<[f64; 6]>,
+    pub joint_elastic_damping_nm_s_rad: Option<Vec<f64>>,
     /// Dinnerware positions on the table, table-frame (x, y) in m, by body name
     /// (`dish_plate`, `dish_bowl`, `dish_cup`); unnamed dishes stay.
     #[serde(default)]
@@ -455,10 +430,6 @@ pub enum Distribution {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimSection {
-    /// MJCF scene file, relative to the scenario file.
-    pub scene: PathBuf,
-    /// URDF of the robot (the controller's model), relative to the scenario file.
-    pub urdf: PathBuf,
     /// Physics timestep, s.
     pub timestep_s: f64,
     /// Control period L, s (a whole multiple of the timestep).
@@ -473,12 +444,111 @@ fn default_sleep() -> bool {
     true
 }
 
-/// `[robot]`
-#[derive(Debug, Clone, Default, Deserialize)]
+/// `[robot]`: the arm, its model files and the names in them. Every key may
+/// come from the robot description file that `description` names (a
+/// robot's `robot.toml` beside its models); a key given here wins.
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSection {
-    /// Start joint positions, rad (default: the scene's `home` keyframe).
-    pub start_q_rad: Option<[f64; 6]>,
+    /// The robot description file the other keys default from, relative to
+    /// the scenario file (already merged in when the scenario is parsed).
+    pub description: Option<PathBuf>,
+    /// The MJCF MuJoCo simulates (the robot in its scene), relative to the
+    /// scenario file (or to the description file that gives it).
+    pub mjcf: PathBuf,
+    /// The URDF the controller believes, relative as `mjcf`.
+    pub urdf: PathBuf,
+    /// Joints the controller drives, base to flange: 2 to 6 (the MJCF's
+    /// joints and the URDF's movable joints of the same names).
+    pub joints: Vec<String>,
+    /// The MJCF's torque actuators (`<motor>`), one per joint, same order.
+    pub actuators: Vec<String>,
+    /// The root body of the MJCF robot and root link of the URDF.
+    pub base: String,
+    /// The last arm body (MJCF) that carries the force/torque sensor.
+    pub flange: String,
+    /// The MJCF site and the URDF link of the sensing frame.
+    pub sensor_site: String,
+    /// The MJCF `<force>` sensor at the sensing site.
+    pub force_sensor: String,
+    /// The MJCF `<torque>` sensor at the sensing site.
+    pub torque_sensor: String,
+    /// The first body (MJCF) and link (URDF) beyond the sensor: the tool.
+    pub tool_body: String,
+    /// The tool's contact pad, an MJCF box geom.
+    pub tool_pad: String,
+    /// The MJCF site and the URDF link of the tool point.
+    pub tool_point: String,
+    /// The MJCF keyframe the run starts from.
+    pub keyframe: String,
+    /// The Cartesian axes the controller regulates, one per joint (the task
+    /// Jacobian is square): from `x`, `y`, `z` (m) and `rx`, `ry`, `rz` (rad),
+    /// base frame.
+    pub task_axes: Vec<TaskAxis>,
+    /// Start joint positions, rad (default: the keyframe's).
+    pub start_q_rad: Option<Vec<f64>>,
+}
+
+/// One Cartesian task axis: a translation (m) or a rotation (rad) about a
+/// base-frame axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TaskAxis {
+    /// Translation along x.
+    X,
+    /// Translation along y.
+    Y,
+    /// Translation along z.
+    Z,
+    /// Rotation about x.
+    Rx,
+    /// Rotation about y.
+    Ry,
+    /// Rotation about z.
+    Rz,
+}
+
+impl TaskAxis {
+    /// The axis' row in a twist or wrench `[linear; angular]`.
+    #[must_use]
+    pub fn row(self) -> usize {
+        self as usize
+    }
+}
+
+impl RobotSection {
+    /// The names the simulation resolves in the MJCF.
+    #[must_use]
+    pub fn names(&self) -> implab_sim::RobotNames {
+        implab_sim::RobotNames {
+            joints: self.joints.clone(),
+            actuators: self.actuators.clone(),
+            base: self.base.clone(),
+            flange: self.flange.clone(),
+            sensor_site: self.sensor_site.clone(),
+            force_sensor: self.force_sensor.clone(),
+            torque_sensor: self.torque_sensor.clone(),
+            tool_body: self.tool_body.clone(),
+            tool_pad: self.tool_pad.clone(),
+            tool_point: self.tool_point.clone(),
+            keyframe: self.keyframe.clone(),
+        }
+    }
+
+    /// Number of joints.
+    #[must_use]
+    pub fn n_joints(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The task rows, as an array of the joint count.
+    ///
+    /// # Panics
+    /// If `N` is not the joint count (validation checked the lengths agree).
+    #[must_use]
+    pub fn task_rows<const N: usize>(&self) -> [usize; N] {
+        std::array::from_fn(|i| self.task_axes[i].row())
+    }
 }
 
 /// `[table]`
@@ -629,10 +699,11 @@ fn default_rot_stiffness() -> [f64; 3] {
 #[serde(deny_unknown_fields)]
 pub struct TdcSection {
     /// Diagonal of the constant M̄ per joint, kg·m².
-    pub m_bar: [f64; 6],
-    /// K1 per task axis (x, y, z, rx, ry, rz), 1/s.
+    pub m_bar: Vec<f64>,
+    /// K1 per Cartesian axis (x, y, z, rx, ry, rz), 1/s; the robot's
+    /// `task_axes` pick the ones used.
     pub k1: [f64; 6],
-    /// K2 per task axis, 1/s².
+    /// K2 per Cartesian axis, 1/s².
     pub k2: [f64; 6],
 }
 
@@ -766,9 +837,11 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError`] naming the file, line and key.
     pub fn parse(path: &Path, text: &str) -> Result<Self, ScenarioError> {
-        let doc: toml::Table = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
+        let mut doc: toml::Table =
+            toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
+        merge_description(path, text, &mut doc)?;
         let raw = check_doc(&doc).map_err(|(key, msg)| key_error(path, text, &key, msg))?;
-        let (scene_path, urdf_path) = model_files(path, text, &raw.sim.scene, &raw.sim.urdf)?;
+        let (scene_path, urdf_path) = model_files(path, text, &raw.robot.mjcf, &raw.robot.urdf)?;
         Ok(Scenario {
             path: path.to_path_buf(),
             text: text.to_string(),
@@ -778,6 +851,86 @@ impl Scenario {
             urdf_path,
         })
     }
+}
+
+/// The sections a robot description file may give defaults for.
+pub const DESCRIPTION_SECTIONS: [&str; 4] = ["robot", "nominal", "joint", "world"];
+
+/// Merges the robot description that `robot.description` names into a
+/// scenario document: every key the scenario does not give itself, in the
+/// sections [`DESCRIPTION_SECTIONS`]. The description's `robot.mjcf` and
+/// `robot.urdf` are relative to the description file; they are rewritten
+/// relative to the scenario's folder. The `description` key is removed (the
+/// document then says everything itself, so a sweep's runs and a run's
+/// rerunnable copy need no second file).
+///
+/// # Errors
+/// [`ScenarioError`] at `robot.description` for a missing or unreadable
+/// file, and in the description file for its own syntax or a section it may
+/// not hold.
+pub fn merge_description(
+    path: &Path,
+    text: &str,
+    doc: &mut toml::Table,
+) -> Result<(), ScenarioError> {
+    let Some(robot) = doc.get_mut("robot").and_then(toml::Value::as_table_mut) else {
+        return Ok(());
+    };
+    let Some(desc) = robot.remove("description") else {
+        return Ok(());
+    };
+    let key = |m: String| key_error(path, text, "robot.description", m);
+    let rel = PathBuf::from(
+        desc.as_str()
+            .ok_or_else(|| key("must be a path (a string)".into()))?,
+    );
+    let file = path.parent().unwrap_or(Path::new(".")).join(&rel);
+    let dtext = read_text(&file).map_err(|e| key(e.message))?;
+    let mut ddoc: toml::Table =
+        toml::from_str(&dtext).map_err(|e| toml_error(&file, &dtext, &e))?;
+    for (section, _) in ddoc.iter() {
+        if !DESCRIPTION_SECTIONS.contains(&section.as_str()) {
+            return Err(key_error(
+                &file,
+                &dtext,
+                section,
+                format!(
+                    "a robot description gives defaults for [{}] only",
+                    DESCRIPTION_SECTIONS.join("], [")
+                ),
+            ));
+        }
+    }
+    // its model files, relative to the scenario's folder
+    let base = rel.parent().unwrap_or(Path::new(""));
+    if let Some(r) = ddoc.get_mut("robot").and_then(toml::Value::as_table_mut) {
+        for k in ["mjcf", "urdf"] {
+            if let Some(toml::Value::String(p)) = r.get_mut(k) {
+                *p = base.join(&*p).display().to_string();
+            }
+        }
+    }
+    for (section, defaults) in ddoc {
+        let toml::Value::Table(defaults) = defaults else {
+            return Err(key_error(
+                &file,
+                &dtext,
+                &section,
+                "must be a table ([section])".into(),
+            ));
+        };
+        let target = doc
+            .entry(section.clone())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let Some(target) = target.as_table_mut() else {
+            // the scenario's own value is refused by the schema, naming it
+            continue;
+        };
+        for (k, v) in defaults {
+            target.entry(k).or_insert(v);
+        }
+    }
+    Ok(())
 }
 
 /// The settings of a scenario document, deserialized and validated: the one
@@ -861,7 +1014,7 @@ pub fn key_error(path: &Path, text: &str, key: &str, message: String) -> Scenari
     }
 }
 
-/// A scenario's scene and URDF files (`sim.scene`, `sim.urdf`), resolved
+/// A scenario's MJCF and URDF files (`robot.mjcf`, `robot.urdf`), resolved
 /// against the scenario's folder.
 ///
 /// # Errors
@@ -874,7 +1027,7 @@ pub fn model_files(
 ) -> Result<(PathBuf, PathBuf), ScenarioError> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let (scene, urdf) = (dir.join(scene), dir.join(urdf));
-    for (key, p) in [("sim.scene", &scene), ("sim.urdf", &urdf)] {
+    for (key, p) in [("robot.mjcf", &scene), ("robot.urdf", &urdf)] {
         let why = match std::fs::metadata(p) {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Some("no such file".into()),
             Err(e) => Some(format!("cannot open ({e}):")),
@@ -994,9 +1147,7 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     )?;
     implab_sim::substeps(r.sim.control_period_s, r.sim.timestep_s)
         .map_err(|e| ("sim.control_period_s".to_string(), e.to_string()))?;
-    if let Some(q) = &r.robot.start_q_rad {
-        finite("robot.start_q_rad", q)?;
-    }
+    validate_robot(r)?;
     finite("table.position_m", &r.table.position_m)?;
     finite("table.rpy_rad", &r.table.rpy_rad)?;
     positive("table.stiffness_n_m", r.table.stiffness_n_m)?;
@@ -1077,8 +1228,10 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
         non_negative("impedance.rot_stiffness_nm_rad", i.rot_stiffness_nm_rad[k])?;
     }
     if let Some(tdc) = &r.tdc {
+        for &m in &tdc.m_bar {
+            positive("tdc.m_bar", m)?;
+        }
         for k in 0..6 {
-            positive("tdc.m_bar", tdc.m_bar[k])?;
             non_negative("tdc.k1", tdc.k1[k])?;
             non_negative("tdc.k2", tdc.k2[k])?;
         }
@@ -1161,9 +1314,119 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     non_negative("sensor.noise_scale", r.sensor.noise_scale)?;
     finite("sensor.rezero_at_s", &r.sensor.rezero_at_s)?;
     r.sensor.config(r.seed)?;
-    non_negative("controller.tool_mass_kg", r.controller.tool_mass_kg)?;
-    finite("controller.tool_com_m", &r.controller.tool_com_m)?;
+    if let Some(m) = r.controller.tool_mass_kg {
+        non_negative("controller.tool_mass_kg", m)?;
+    }
+    if let Some(c) = &r.controller.tool_com_m {
+        finite("controller.tool_com_m", c)?;
+    }
     crate::limits::check(r)?;
+    Ok(())
+}
+
+/// Most joints a scenario's robot may have: the controllers regulate one task
+/// axis per joint (a square task Jacobian), and a twist has six.
+pub const MAX_TASK_JOINTS: usize = 6;
+
+/// The `[robot]` section and every per-joint array against the joint count.
+fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
+    let rb = &r.robot;
+    let n = rb.n_joints();
+    if !(implab_sim::MIN_JOINTS..=MAX_TASK_JOINTS).contains(&n) {
+        return Err((
+            "robot.joints".into(),
+            format!(
+                "{n} joints; implab drives {} to {MAX_TASK_JOINTS} (one task axis per joint)",
+                implab_sim::MIN_JOINTS
+            ),
+        ));
+    }
+    let len = |key: &str, got: usize| -> Result<(), Invalid> {
+        if got == n {
+            Ok(())
+        } else {
+            Err((
+                key.into(),
+                format!("has {got} elements; the robot has {n} joints (`robot.joints`)"),
+            ))
+        }
+    };
+    len("robot.actuators", rb.actuators.len())?;
+    len("robot.task_axes", rb.task_axes.len())?;
+    for (i, a) in rb.task_axes.iter().enumerate() {
+        if rb.task_axes[..i].contains(a) {
+            return Err((
+                "robot.task_axes".into(),
+                format!("names the axis `{a:?}` twice").to_lowercase(),
+            ));
+        }
+    }
+    for (key, names) in [("robot.joints", &rb.joints), ("robot.actuators", &rb.actuators)] {
+        for (i, a) in names.iter().enumerate() {
+            if names[..i].contains(a) {
+                return Err((key.into(), format!("names `{a}` twice")));
+            }
+        }
+    }
+    if let Some(q) = &rb.start_q_rad {
+        len("robot.start_q_rad", q.len())?;
+        finite("robot.start_q_rad", q)?;
+    }
+    if let Some(t) = &r.tdc {
+        len("tdc.m_bar", t.m_bar.len())?;
+    }
+    if !r.nominal.armature_kg_m2.is_empty() {
+        len("nominal.armature_kg_m2", r.nominal.armature_kg_m2.len())?;
+    }
+    let j = &r.joint;
+    let joint_loop = matches!(
+        r.controller.inner,
+        InnerLoopKind::JointPid | InnerLoopKind::JointPd | InnerLoopKind::FuzzyPd
+    );
+    for (key, v, needed) in [
+        ("joint.kp_nm_rad", &j.kp_nm_rad, joint_loop),
+        (
+            "joint.ki_nm_rad_s",
+            &j.ki_nm_rad_s,
+            r.controller.inner == InnerLoopKind::JointPid,
+        ),
+        ("joint.kd_nm_s_rad", &j.kd_nm_s_rad, joint_loop),
+    ] {
+        if needed && v.is_empty() {
+            return Err((
+                key.into(),
+                format!(
+                    "`{}` needs joint gains, one per joint (here or in the robot description)",
+                    r.controller.inner.key()
+                ),
+            ));
+        }
+        if !v.is_empty() {
+            len(key, v.len())?;
+        }
+    }
+    let w = &r.world;
+    for (key, v) in [
+        ("world.joint_frictionloss_nm", &w.joint_frictionloss_nm),
+        ("world.joint_damping_nm_s_rad", &w.joint_damping_nm_s_rad),
+        ("world.joint_stiffness_nm_rad", &w.joint_stiffness_nm_rad),
+        (
+            "world.joint_elastic_damping_nm_s_rad",
+            &w.joint_elastic_damping_nm_s_rad,
+        ),
+    ] {
+        if let Some(v) = v {
+            len(key, v.len())?;
+        }
+    }
+    if w.joint_elastic && w.joint_stiffness_nm_rad.is_none() {
+        return Err((
+            "world.joint_stiffness_nm_rad".into(),
+            "elastic joints need their drive stiffness, one per joint (here or in the robot \
+             description)"
+                .into(),
+        ));
+    }
     Ok(())
 }
 

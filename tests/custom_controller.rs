@@ -6,19 +6,37 @@ mod common;
 #[path = "../examples/cartesian_pd.rs"]
 mod cartesian_pd;
 
+use implab::run::{ControllerContext, InnerLoopFactory};
 use implab::scenario::Scenario;
+use implab::InnerLoop;
+
+/// The example's factory, counting its calls and checking what it is given.
+struct Counting<'a> {
+    scenario: &'a Scenario,
+    built: usize,
+}
+
+impl InnerLoopFactory for Counting<'_> {
+    fn build<const N: usize>(
+        &mut self,
+        ctx: &ControllerContext<'_, N>,
+    ) -> anyhow::Result<Box<dyn InnerLoop<N>>> {
+        self.built += 1;
+        assert_eq!(ctx.period_s, self.scenario.raw.sim.control_period_s);
+        assert_eq!(ctx.task_rows.len(), self.scenario.raw.robot.n_joints());
+        cartesian_pd::Factory.build(ctx)
+    }
+}
 
 #[test]
 fn a_user_inner_loop_runs_the_default_scenario() {
     let sc = Scenario::load(&common::root().join("scenarios/press_and_wipe.toml")).unwrap();
-    let mut built = 0;
-    let result = implab::run::run_with_inner_loop(&sc, &mut |ctx| {
-        built += 1;
-        assert_eq!(ctx.period_s, sc.raw.sim.control_period_s);
-        cartesian_pd::CartesianPd::build(ctx)
-    })
-    .unwrap();
-    assert_eq!(built, 1);
+    let mut factory = Counting {
+        scenario: &sc,
+        built: 0,
+    };
+    let result = implab::run::run_with_inner_loop(&sc, &mut factory).unwrap();
+    assert_eq!(factory.built, 1);
     assert!(result.divergence.is_none(), "{:?}", result.divergence);
     let m = &result.metrics;
     // measured 2.66e-3 m: a plain PD tracks x_r far worse than TDC (4e-5 m), which

@@ -9,18 +9,23 @@
 use std::path::Path;
 use std::sync::Arc;
 
+use implab::scenario::Scenario;
 use implab_mujoco::Model;
 use implab_sim::{
     Aft200Config, Plant, RobotTruth, SceneSpec, SurfaceParams, TablePose, TableScene,
-    M1013_JOINT_STIFFNESS_NM_RAD, NJ,
 };
+
+/// The M1013's joints.
+const NJ: usize = 6;
 use nalgebra::Vector3;
 
 #[test]
 fn locked_motor_and_link_torque_give_the_set_stiffness() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let base = Model::from_xml(root.join("assets/doosan_m1013/scene_table.xml")).unwrap();
-    let scene = TableScene::resolve(&base).unwrap();
+    // the M1013 as its description gives it (names and drive stiffness)
+    let sc = Scenario::load(&root.join("scenarios/press_and_wipe.toml")).unwrap();
+    let base = Model::from_xml(&sc.scene_path).unwrap();
+    let scene = TableScene::resolve(&base, &sc.raw.robot.names()).unwrap();
     // the table far below the tool: no contact
     let spec = SceneSpec {
         table: TablePose {
@@ -32,7 +37,7 @@ fn locked_motor_and_link_torque_give_the_set_stiffness() {
     let mut model = base.clone();
     scene.apply(&mut model, &spec).unwrap();
     let truth = RobotTruth {
-        frictionloss_nm: Some([0.0; NJ]),
+        frictionloss_nm: Some(vec![0.0; NJ]),
         ..RobotTruth::default()
     };
     scene.apply_robot_truth(&mut model, &truth).unwrap();
@@ -41,19 +46,19 @@ fn locked_motor_and_link_torque_give_the_set_stiffness() {
         .iter()
         .map(|&d| model.dof_armature()[d])
         .collect();
-    let k = M1013_JOINT_STIFFNESS_NM_RAD;
+    let k = sc.raw.world.joint_stiffness_nm_rad.clone().unwrap();
     let params = scene
-        .make_joints_elastic(&mut model, k, [100.0; NJ])
+        .make_joints_elastic(&mut model, &k, &[100.0; NJ])
         .unwrap();
     // the armature moved to the rotors
     for (i, a) in armature.iter().enumerate() {
         assert_eq!(params.rotor_inertia_kg_m2[i], *a);
         assert_eq!(model.dof_armature()[scene.dof_adr[i]], 0.0);
     }
-    let mut plant =
+    let mut plant: Plant<NJ> =
         Plant::new(Arc::new(model), scene, spec, 1e-3, Aft200Config::default()).unwrap();
     plant.set_joint_elasticity(params).unwrap();
-    let q0: [f64; NJ] = plant.scene().qpos_adr.map(|a| plant.data().qpos()[a]);
+    let q0: [f64; NJ] = std::array::from_fn(|i| plant.data().qpos()[plant.scene().qpos_adr[i]]);
     plant.set_motor_state(&q0, &[0.0; NJ]);
     plant.set_motors_locked(true);
     for _ in 0..3000 {

@@ -17,8 +17,11 @@ use std::sync::Arc;
 
 use implab::scenario::Scenario;
 use implab_mujoco::Model;
-use implab_sim::{Aft200Config, Plant, SceneSpec, SurfaceParams, TablePose, TableScene, NJ};
+use implab_sim::{Aft200Config, Plant, SceneSpec, SurfaceParams, TablePose, TableScene};
 use nalgebra::Vector3;
+
+/// The M1013's joints.
+const NJ: usize = 6;
 
 const STIFFNESSES_N_M: [f64; 4] = [1e3, 1e4, 1e5, 1e6];
 
@@ -34,7 +37,7 @@ fn root() -> &'static Path {
 }
 
 /// Mean normal force (N) and penetration (m) over the last half of a push.
-fn push(plant: &mut Plant, surface_z: f64, force_n: f64) -> (f64, f64) {
+fn push(plant: &mut Plant<NJ>, surface_z: f64, force_n: f64) -> (f64, f64) {
     let nv = plant.data().model().nv();
     let (mut jacp, mut jacr) = (vec![0.0; 3 * nv], vec![0.0; 3 * nv]);
     let ticks = 1500;
@@ -62,9 +65,9 @@ fn push(plant: &mut Plant, surface_z: f64, force_n: f64) -> (f64, f64) {
 
 #[test]
 fn realised_surface_stiffness_is_the_set_value_in_n_per_m() {
-    let scene_path = root().join("assets/doosan_m1013/scene_table.xml");
-    let base = Model::from_xml(&scene_path).unwrap();
-    let scene = TableScene::resolve(&base).unwrap();
+    let sc = Scenario::load(&root().join("scenarios/press_and_wipe.toml")).unwrap();
+    let base = Model::from_xml(&sc.scene_path).unwrap();
+    let scene = TableScene::resolve(&base, &sc.raw.robot.names()).unwrap();
     for k_e in STIFFNESSES_N_M {
         // the surface at the pad face of the home pose
         let surface_z = 0.30;

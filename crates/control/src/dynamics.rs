@@ -10,10 +10,8 @@
 //! optionally scaled by a mass factor and extended by a tip payload, plus
 //! per-joint parameters that a URDF cannot (armature) or need not carry:
 //! - `armature_kg_m2`: reflected rotor inertia `J_rotor·gr²` added to the
-//!   diagonal of `M` (kg·m²; kg for prismatic joints). For the Doosan M1013
-//!   (assets/doosan_m1013/README.md §4) it is
-//!   `[4.956, 4.956, 1.839, 0.633664, 0.633664, 0.63424]` kg·m²
-//!   ([`M1013_ARMATURE_KG_M2`]).
+//!   diagonal of `M` (kg·m²; kg for prismatic joints). A robot's description
+//!   gives it (`[nominal] armature_kg_m2` of its `robot.toml`).
 //! - `viscous`: joint viscous friction `D` (N·m·s/rad; N·s/m).
 //! - `coulomb`: joint Coulomb friction `F_c` (N·m; N), smoothed as
 //!   `F_c tanh(q̇/v_s)` with the slip speed `v_s` (rad/s; m/s).
@@ -50,10 +48,6 @@ use crate::kinematics::{Chain, ChainJoint, JointKind, LinkInertial};
 
 /// Default gravity, base frame (m/s²): `(0, 0, −9.81)`, as in MuJoCo.
 pub const DEFAULT_GRAVITY_M_S2: [f64; 3] = [0.0, 0.0, -9.81];
-
-/// Reflected rotor inertia (armature) of the Doosan M1013 joints 1–6 (kg·m²),
-/// rotor inertia × gear ratio², from assets/doosan_m1013/README.md §4.
-pub const M1013_ARMATURE_KG_M2: [f64; 6] = [4.956, 4.956, 1.839, 0.633664, 0.633664, 0.63424];
 
 /// Default slip speed `v_s` of the smoothed Coulomb friction (rad/s; m/s).
 pub const DEFAULT_COULOMB_SLIP: f64 = 1e-2;

@@ -199,6 +199,60 @@ fn urdf_inertial(i: &urdf_rs::Inertial) -> LinkInertial {
     local.transformed(&urdf_pose(&i.origin))
 }
 
+/// The mass properties a URDF gives a rigid tool: the links from `tool_link`
+/// on (every link attached below it through fixed joints), expressed in the
+/// frame of `frame_link` (e.g. the force/torque sensor's), which must be
+/// joined to `tool_link` by fixed joints only.
+///
+/// # Errors
+/// [`ControlError::Urdf`] if the file cannot be read; [`ControlError::UnknownLink`]
+/// for a missing link; [`ControlError::NoPath`] if `tool_link` is not rigidly
+/// below `frame_link`.
+pub fn urdf_tool_inertial(
+    path: &Path,
+    frame_link: &str,
+    tool_link: &str,
+) -> Result<LinkInertial, ControlError> {
+    let robot = urdf_rs::read_file(path).map_err(|e| ControlError::Urdf {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    for name in [frame_link, tool_link] {
+        if !robot.links.iter().any(|l| l.name == name) {
+            return Err(ControlError::UnknownLink { name: name.into() });
+        }
+    }
+    let fixed = |j: &&urdf_rs::Joint| matches!(j.joint_type, urdf_rs::JointType::Fixed);
+    // the tool frame in the sensor frame: fixed joints up from the tool
+    let mut t = Isometry3::identity();
+    let mut link = tool_link.to_string();
+    while link != frame_link {
+        let j = robot
+            .joints
+            .iter()
+            .filter(fixed)
+            .find(|j| j.child.link == link)
+            .ok_or_else(|| ControlError::NoPath {
+                base: frame_link.into(),
+                tip: tool_link.into(),
+            })?;
+        t = urdf_pose(&j.origin) * t;
+        link.clone_from(&j.parent.link);
+    }
+    // every link rigidly below the tool, in the tool frame
+    let mut parts = Vec::new();
+    let mut stack = vec![(tool_link.to_string(), Isometry3::identity())];
+    while let Some((name, pose)) = stack.pop() {
+        if let Some(l) = robot.links.iter().find(|l| l.name == name) {
+            parts.push(urdf_inertial(&l.inertial).transformed(&pose));
+        }
+        for j in robot.joints.iter().filter(fixed).filter(|j| j.parent.link == name) {
+            stack.push((j.child.link.clone(), pose * urdf_pose(&j.origin)));
+        }
+    }
+    Ok(LinkInertial::merge(&parts).transformed(&t))
+}
+
 impl<const N: usize> Chain<N> {
     /// Read the chain from `base_link` to `tip_link` of the URDF file at `path`.
     ///

@@ -68,7 +68,7 @@ pub mod tool_comp;
 pub mod traits;
 
 pub use dbic::{DbIc, DbIcOutput, DbIcParams};
-pub use dynamics::{urdf_joint_friction, NominalModel, Payload, M1013_ARMATURE_KG_M2};
+pub use dynamics::{urdf_joint_friction, NominalModel, Payload};
 pub use error::ControlError;
 pub use fuzzy_impedance::{
     FuzzyImpedanceParams, FuzzyImpedanceRegulator, FUZZY_IMPEDANCE_B_RULES, FUZZY_IMPEDANCE_K_RULES,
@@ -78,8 +78,8 @@ pub use impedance::{AxisMode, ImpedanceFilter, ImpedanceOutput, ImpedanceParams}
 pub use joint::{
     DlsIk, IkParams, JointLoopOutput, JointPd, JointPid, JointPidParams, JointReference,
 };
-pub use kinematics::{Chain, ChainJoint, JointKind, JointLimits, LinkInertial};
-pub use spatial::{pose_err, rot_err, so3_left_jacobian, CartesianState};
+pub use kinematics::{urdf_tool_inertial, Chain, ChainJoint, JointKind, JointLimits, LinkInertial};
+pub use spatial::{pose_err, rot_err, select_rows, so3_left_jacobian, CartesianState};
 pub use tdc::{FintFeedforward, Tdc, TdcOutput, TdcParams, TdcPid};
 pub use tool_comp::ToolCompensation;
 pub use traits::{InnerLoop, InnerOutput, JointMeasurement, TaskTarget};

@@ -12,9 +12,11 @@ use implab_control::{
     AxisMode, CartesianState, Chain, DbIc, DbIcParams, DlsIk, FuzzyImpedanceParams,
     FuzzyImpedanceRegulator, FuzzyPd, FuzzyPdParams, IkParams, ImpedanceFilter, ImpedanceParams,
     InnerLoop, JointMeasurement, JointPd, JointPid, JointPidParams, NominalModel, TaskTarget, Tdc,
-    TdcParams, TdcPid, M1013_ARMATURE_KG_M2,
+    TdcParams, TdcPid,
 };
 use nalgebra::{SVector, Vector3, Vector6};
+
+mod common;
 
 type V6 = SVector<f64, 6>;
 const ROWS: [usize; 6] = [0, 1, 2, 3, 4, 5];
@@ -24,7 +26,7 @@ fn setup() -> (Chain<6>, NominalModel<6>, V6) {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/doosan_m1013/m1013.urdf");
     let chain = Chain::<6>::from_urdf_file(&path, "base_link", "tcp").unwrap();
     let model = NominalModel::from_chain(&chain)
-        .with_armature(V6::from(M1013_ARMATURE_KG_M2))
+        .with_armature(V6::from(common::m1013_armature()))
         .unwrap()
         .with_viscous_friction(V6::repeat(1.0))
         .unwrap()

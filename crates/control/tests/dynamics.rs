@@ -5,8 +5,10 @@
 
 use std::path::PathBuf;
 
-use implab_control::{urdf_joint_friction, Chain, NominalModel, Payload, M1013_ARMATURE_KG_M2};
+use implab_control::{urdf_joint_friction, Chain, NominalModel, Payload};
 use nalgebra::{SMatrix, SVector, Vector3, Vector6};
+
+mod common;
 
 type V6 = SVector<f64, 6>;
 
@@ -20,7 +22,7 @@ fn chain() -> Chain<6> {
 
 fn model() -> NominalModel<6> {
     NominalModel::from_chain(&chain())
-        .with_armature(V6::from(M1013_ARMATURE_KG_M2))
+        .with_armature(V6::from(common::m1013_armature()))
         .unwrap()
         .with_payload(Payload::point(1.5, Vector3::new(0.01, -0.02, 0.03)))
         .unwrap()

@@ -13,9 +13,11 @@ use std::path::PathBuf;
 
 use implab_control::{
     pose_err, rot_err, CartesianState, Chain, ImpedanceFilter, ImpedanceParams, JointMeasurement,
-    NominalModel, TaskTarget, Tdc, TdcParams, M1013_ARMATURE_KG_M2,
+    NominalModel, TaskTarget, Tdc, TdcParams,
 };
 use nalgebra::{Isometry3, Matrix3, Rotation3, SVector, UnitQuaternion, Vector3, Vector6};
+
+mod common;
 
 const L: f64 = 1e-3;
 
@@ -128,7 +130,7 @@ fn m1013() -> (Chain<6>, NominalModel<6>) {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/doosan_m1013/m1013.urdf");
     let chain = Chain::<6>::from_urdf_file(&path, "base_link", "tcp").unwrap();
     let truth = NominalModel::from_chain(&chain)
-        .with_armature(SVector::from(M1013_ARMATURE_KG_M2))
+        .with_armature(SVector::from(common::m1013_armature()))
         .unwrap()
         .with_viscous_friction(SVector::from([5.0, 5.0, 3.0, 1.0, 1.0, 1.0]))
         .unwrap();

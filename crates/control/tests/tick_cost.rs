@@ -9,9 +9,11 @@ use implab_control::{
     CartesianState, Chain, DbIc, DbIcParams, FuzzyImpedanceParams, FuzzyImpedanceRegulator,
     FuzzyPd, FuzzyPdParams, IkParams, ImpedanceFilter, ImpedanceParams, InnerLoop,
     JointMeasurement, JointPd, JointPid, JointPidParams, NominalModel, TaskTarget, Tdc, TdcParams,
-    TdcPid, M1013_ARMATURE_KG_M2,
+    TdcPid,
 };
 use nalgebra::{SVector, Vector6};
+
+mod common;
 
 type V6 = SVector<f64, 6>;
 const ROWS: [usize; 6] = [0, 1, 2, 3, 4, 5];
@@ -27,7 +29,7 @@ fn controller_tick_times() {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/doosan_m1013/m1013.urdf");
     let chain = Chain::<6>::from_urdf_file(&path, "base_link", "tcp").unwrap();
     let model = NominalModel::from_chain(&chain)
-        .with_armature(V6::from(M1013_ARMATURE_KG_M2))
+        .with_armature(V6::from(common::m1013_armature()))
         .unwrap();
     let q0 = V6::new(-0.046, 0.398, 1.6, 0.0, 1.144, -0.046);
     let kp = V6::repeat(1000.0);

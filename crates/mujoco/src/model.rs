@@ -594,6 +594,15 @@ impl Model {
         let r = self.reals(self.raw().actuator_ctrlrange, 2 * self.nu());
         (r[2 * a.0], r[2 * a.0 + 1])
     }
+    /// The joint an actuator drives, if its transmission is a joint
+    /// (`mjTRN_JOINT`); `None` for tendon, site or body transmissions.
+    #[must_use]
+    pub fn actuator_joint(&self, a: ActuatorId) -> Option<JointId> {
+        let raw = self.raw();
+        let ty = self.ints(raw.actuator_trntype, self.nu());
+        let id = self.ints(raw.actuator_trnid, 2 * self.nu());
+        (ty[a.0] == 0 && id[2 * a.0] >= 0).then(|| JointId(id[2 * a.0] as usize))
+    }
     /// Size of the offscreen buffer, pixels (width, height): the MJCF's
     /// `<visual><global offwidth offheight/>` (MuJoCo's default 640 × 480).
     /// An offscreen rendering cannot be larger.

@@ -1,4 +1,4 @@
-//! The simulation side of implab: MuJoCo scenes of the M1013 at a table, the
+//! The simulation side of implab: MuJoCo scenes of any arm at a table, the
 //! emulated AIDIN AFT200 force/torque sensor, and the plant stepped at the
 //! control period.
 //!
@@ -18,14 +18,21 @@ pub mod sleep;
 pub mod surface;
 pub mod truth;
 
-pub use elastic::{JointElasticity, M1013_JOINT_STIFFNESS_NM_RAD};
+pub use elastic::JointElasticity;
 pub use ft::{f_int_at_point, Aft200, Aft200Config, FtReading, Wrench};
 pub use plant::{
     substeps, ContactState, HandForce, Observation, Plant, StepProfile, Truth, WrenchSource,
 };
-pub use scene::{GeomRole, SceneSpec, TablePose, TableScene, JOINT_NAMES, NJ};
+pub use scene::{GeomRole, RobotNames, SceneSpec, TablePose, TableScene, MAX_JOINTS, MIN_JOINTS};
 pub use sleep::{prepare_robot_only, robot_only_model, SleepParams, SleepStats};
 pub use surface::{PatchForce, PointForce, Surface, SurfaceParams, PATCH_CELLS};
 pub use truth::RobotTruth;
 
 pub use error::SimError;
+
+// the unit tests read the M1013's names as the integration tests do
+#[cfg(test)]
+extern crate self as implab_sim;
+#[cfg(test)]
+#[path = "../tests/common/mod.rs"]
+pub(crate) mod test_robot;

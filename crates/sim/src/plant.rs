@@ -1,4 +1,4 @@
-//! [`Plant`]: the simulated M1013 at the table, stepped at the control period
+//! [`Plant`]: the simulated arm of `N` joints at the table, stepped at the control period
 //! with a zero-order hold on the joint torques.
 //!
 //! One control tick:
@@ -23,12 +23,14 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use implab_mujoco::profile::Timer;
-use implab_mujoco::{handlers, total_warnings, Data, Model, WarningCounts, WARNING_NAMES};
+use implab_mujoco::{
+    handlers, total_warnings, ActuatorId, Data, Model, WarningCounts, WARNING_NAMES,
+};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use crate::elastic::{JointElasticity, Rotors};
 use crate::ft::{Aft200, Aft200Config, FtReading, Wrench};
-use crate::scene::{GeomRole, SceneSpec, TableScene, NJ};
+use crate::scene::{GeomRole, SceneSpec, TableScene};
 use crate::sleep::{
     dish_sphere, robot_capsules, Capsule, SleepParams, SleepStats, Sleeper, Sphere,
 };
@@ -53,15 +55,15 @@ pub enum WrenchSource {
 /// force (N) at the tool point as a function of the simulation time (s).
 pub type HandForce = Box<dyn Fn(f64) -> Vector3<f64> + Send>;
 
-/// What the controller may see at one tick.
+/// What the controller of an `N`-joint arm may see at one tick.
 #[derive(Debug, Clone, Copy)]
-pub struct Observation {
+pub struct Observation<const N: usize> {
     /// Time, s.
     pub t_s: f64,
     /// Encoder joint positions, rad.
-    pub q_rad: [f64; NJ],
+    pub q_rad: [f64; N],
     /// Joint velocities, rad/s.
-    pub qd_rad_s: [f64; NJ],
+    pub qd_rad_s: [f64; N],
     /// The force/torque sensor reading (sensor frame, see [`crate::ft`]).
     pub ft: FtReading,
 }
@@ -104,8 +106,8 @@ pub struct Truth {
     pub dish_disp_m: f64,
 }
 
-/// The simulated robot, table and sensor of one run.
-pub struct Plant {
+/// The simulated robot of `N` joints, its table and its sensor, in one run.
+pub struct Plant<const N: usize> {
     /// The full scene's state (robot and dinnerware).
     full: Data,
     scene: TableScene,
@@ -117,8 +119,17 @@ pub struct Plant {
     mj_contacts: ToolContacts,
     contact: ContactState,
     dish_start: Vec<Vector3<f64>>,
-    ctrl_range: [(f64, f64); NJ],
-    joint_range: [Option<(f64, f64)>; NJ],
+    /// `qpos` addresses of the robot joints.
+    qpos_adr: [usize; N],
+    /// `qvel` addresses of the robot joints.
+    dof_adr: [usize; N],
+    /// Torque actuators, one per joint.
+    actuators: [ActuatorId; N],
+    ctrl_range: [(f64, f64); N],
+    joint_range: [Option<(f64, f64)>; N],
+    /// Distance of the tool point from the base beyond which the run counts
+    /// as diverged, m.
+    workspace_radius_m: f64,
     warnings: WarningCounts,
     /// Sleeping dinnerware, when enabled.
     sleeper: Option<Sleeper>,
@@ -131,7 +142,7 @@ pub struct Plant {
     t_end_s: f64,
     hand: Option<HandForce>,
     /// Motor sides of elastic joints (`None`: rigid joints).
-    rotors: Option<Rotors>,
+    rotors: Option<Rotors<N>>,
     /// The full scene as observers see it while the robot-only model is
     /// stepped (made on first use; never stepped, never read by the run).
     view: Option<Data>,
@@ -154,13 +165,14 @@ pub struct StepProfile {
     pub plant_us: f64,
 }
 
-impl Plant {
+impl<const N: usize> Plant<N> {
     /// A plant on `model` (already edited with [`TableScene::apply`]) with the
     /// given control period, reset to the home pose.
     ///
     /// # Errors
     /// [`SimError::Timing`] if the control period is not a positive whole
-    /// multiple of the physics timestep; [`SimError::Model`] if MuJoCo cannot
+    /// multiple of the physics timestep; [`SimError::Scene`] if the scene's
+    /// robot does not have `N` joints; [`SimError::Model`] if MuJoCo cannot
     /// allocate.
     pub fn new(
         model: Arc<Model>,
@@ -170,8 +182,20 @@ impl Plant {
         sensor: Aft200Config,
     ) -> Result<Self, SimError> {
         let substeps = substeps(control_period_s, model.timestep())?;
-        let ctrl_range = scene.actuators.map(|a| model.actuator_ctrlrange(a));
-        let joint_range = scene.joints.map(|j| model.jnt_range(j));
+        let n = scene.joints.len();
+        let arity = || SimError::Scene {
+            message: format!("the scene's robot has {n} joints, the plant drives {N}"),
+        };
+        let qpos_adr: [usize; N] = scene.qpos_adr.as_slice().try_into().map_err(|_| arity())?;
+        let dof_adr: [usize; N] = scene.dof_adr.as_slice().try_into().map_err(|_| arity())?;
+        let actuators: [ActuatorId; N] =
+            scene.actuators.as_slice().try_into().map_err(|_| arity())?;
+        let joints: [implab_mujoco::JointId; N] =
+            scene.joints.as_slice().try_into().map_err(|_| arity())?;
+        let ctrl_range = actuators.map(|a| model.actuator_ctrlrange(a));
+        let joint_range = joints.map(|j| model.jnt_range(j));
+        // well beyond any pose the arm can take: its reach from the base
+        let workspace_radius_m = WORKSPACE_MARGIN * scene.reach_m;
         let surface = scene.surface(&spec);
         let data = Data::new(model)?;
         let mut plant = Plant {
@@ -185,8 +209,12 @@ impl Plant {
             mj_contacts: ToolContacts::default(),
             contact: ContactState::default(),
             dish_start: Vec::new(),
+            qpos_adr,
+            dof_adr,
+            actuators,
             ctrl_range,
             joint_range,
+            workspace_radius_m,
             warnings: [0; WARNING_NAMES.len()],
             sleeper: None,
             capsules: Vec::new(),
@@ -272,7 +300,7 @@ impl Plant {
     /// [`SimError::Scene`] for a bad parameter.
     pub fn set_joint_elasticity(&mut self, params: JointElasticity) -> Result<(), SimError> {
         params.validate()?;
-        self.rotors = Some(Rotors::new(params));
+        self.rotors = Some(Rotors::new(&params)?);
         self.equilibrate_rotors();
         Ok(())
     }
@@ -286,13 +314,13 @@ impl Plant {
 
     /// Motor angles (rad) and speeds (rad/s) of elastic joints; `None` for rigid joints.
     #[must_use]
-    pub fn motor_state(&self) -> Option<([f64; NJ], [f64; NJ])> {
+    pub fn motor_state(&self) -> Option<([f64; N], [f64; N])> {
         self.rotors.as_ref().map(|r| (r.theta, r.omega))
     }
 
     /// Sets the motor angles (rad) and speeds (rad/s) of elastic joints (no effect on
     /// rigid joints); e.g. θ = q unloads every spring.
-    pub fn set_motor_state(&mut self, theta_rad: &[f64; NJ], omega_rad_s: &[f64; NJ]) {
+    pub fn set_motor_state(&mut self, theta_rad: &[f64; N], omega_rad_s: &[f64; N]) {
         if let Some(r) = self.rotors.as_mut() {
             r.theta = *theta_rad;
             r.omega = *omega_rad_s;
@@ -305,26 +333,26 @@ impl Plant {
         if let Some(r) = self.rotors.as_mut() {
             let d = active(&self.full, &self.sleeper);
             let (qpos, qvel, bias) = (d.qpos(), d.qvel(), d.qfrc_bias());
-            let q = self.scene.qpos_adr.map(|a| qpos[a]);
-            let qd = self.scene.dof_adr.map(|a| qvel[a]);
-            let g = self.scene.dof_adr.map(|a| bias[a]);
+            let q = self.qpos_adr.map(|a| qpos[a]);
+            let qd = self.dof_adr.map(|a| qvel[a]);
+            let g = self.dof_adr.map(|a| bias[a]);
             r.equilibrate(&q, &qd, &g);
         }
     }
 
     /// Elastic joints, before a physics step: the coupling torque of the current state
     /// on the link joints, and the motors advanced by one timestep under `tau`.
-    fn couple_rotors(&mut self, tau: &[f64; NJ]) {
+    fn couple_rotors(&mut self, tau: &[f64; N]) {
         let Some(r) = self.rotors.as_mut() else {
             return;
         };
         let d = active_mut(&mut self.full, &mut self.sleeper);
         let dt = d.model().timestep();
-        let q = self.scene.qpos_adr.map(|a| d.qpos()[a]);
-        let qd = self.scene.dof_adr.map(|a| d.qvel()[a]);
+        let q = self.qpos_adr.map(|a| d.qpos()[a]);
+        let qd = self.dof_adr.map(|a| d.qvel()[a]);
         let t = r.link_torque(&q);
         let qfrc = d.qfrc_applied_mut();
-        for (i, &a) in self.scene.dof_adr.iter().enumerate() {
+        for (i, &a) in self.dof_adr.iter().enumerate() {
             qfrc[a] = t[i];
         }
         r.advance(tau, &q, &qd, dt);
@@ -446,11 +474,11 @@ impl Plant {
 
     /// Sets the robot joints (rad) and velocities (rad/s), leaving the rest of
     /// the state, and recomputes the forward pass (every dish awake).
-    pub fn set_robot_state(&mut self, q_rad: &[f64; NJ], qd_rad_s: &[f64; NJ]) {
+    pub fn set_robot_state(&mut self, q_rad: &[f64; N], qd_rad_s: &[f64; N]) {
         self.wake_all();
-        for i in 0..NJ {
-            self.full.qpos_mut()[self.scene.qpos_adr[i]] = q_rad[i];
-            self.full.qvel_mut()[self.scene.dof_adr[i]] = qd_rad_s[i];
+        for i in 0..N {
+            self.full.qpos_mut()[self.qpos_adr[i]] = q_rad[i];
+            self.full.qvel_mut()[self.dof_adr[i]] = qd_rad_s[i];
         }
         self.full.forward();
         self.hold_still();
@@ -465,13 +493,9 @@ impl Plant {
     /// AFT200 wrench) sees the arm at rest instead of falling under zero
     /// torque. The first control command replaces these torques.
     fn hold_still(&mut self) {
-        let bias: Vec<f64> = self
-            .scene
-            .dof_adr
-            .map(|a| self.full.qfrc_bias()[a])
-            .to_vec();
+        let bias = self.dof_adr.map(|a| self.full.qfrc_bias()[a]);
         let ctrl = self.full.ctrl_mut();
-        for (i, a) in self.scene.actuators.iter().enumerate() {
+        for (i, a) in self.actuators.iter().enumerate() {
             let (lo, hi) = self.ctrl_range[i];
             ctrl[a.index()] = bias[i].clamp(lo, hi);
         }
@@ -487,7 +511,7 @@ impl Plant {
 
     /// Starts a control tick: state at the current time, and the observation
     /// the controller may use.
-    pub fn observe(&mut self) -> Observation {
+    pub fn observe(&mut self) -> Observation<N> {
         let t0 = self.profile.is_some().then(Instant::now);
         self.update_sleep();
         let t1 = self.profile.is_some().then(Instant::now);
@@ -506,8 +530,8 @@ impl Plant {
         let (q_rad, qd_rad_s) = match &self.rotors {
             Some(r) => (r.theta, r.omega),
             None => (
-                self.scene.qpos_adr.map(|a| qpos[a]),
-                self.scene.dof_adr.map(|a| qvel[a]),
+                self.qpos_adr.map(|a| qpos[a]),
+                self.dof_adr.map(|a| qvel[a]),
             ),
         };
         let t_s = d.time();
@@ -556,9 +580,9 @@ impl Plant {
     ///
     /// # Errors
     /// [`SimError::Diverged`] if the state became non-finite or MuJoCo warned.
-    pub fn actuate(&mut self, tau_nm: &[f64; NJ]) -> Result<[f64; NJ], SimError> {
-        let mut applied = [0.0; NJ];
-        for i in 0..NJ {
+    pub fn actuate(&mut self, tau_nm: &[f64; N]) -> Result<[f64; N], SimError> {
+        let mut applied = [0.0; N];
+        for i in 0..N {
             let (lo, hi) = self.ctrl_range[i];
             applied[i] = tau_nm[i].clamp(lo, hi);
             if !tau_nm[i].is_finite() {
@@ -573,11 +597,11 @@ impl Plant {
         }
         // elastic joints: the motor torque drives the rotor, not the link joint
         let on_link = if self.rotors.is_some() {
-            [0.0; NJ]
+            [0.0; N]
         } else {
             applied
         };
-        let actuators = self.scene.actuators;
+        let actuators = self.actuators;
         let ctrl = self.d_mut().ctrl_mut();
         for (i, a) in actuators.iter().enumerate() {
             ctrl[a.index()] = on_link[i];
@@ -810,7 +834,7 @@ impl Plant {
         finite(self.d())?;
         let qpos = self.d().qpos();
         for (i, range) in self.joint_range.iter().enumerate() {
-            let q = qpos[self.scene.qpos_adr[i]];
+            let q = qpos[self.qpos_adr[i]];
             if let Some((lo, hi)) = range {
                 if q < lo - JOINT_LIMIT_SLACK_RAD || q > hi + JOINT_LIMIT_SLACK_RAD {
                     return Err(SimError::Diverged {
@@ -823,13 +847,16 @@ impl Plant {
                 }
             }
         }
-        let tcp = Vector3::from(self.d().site_xpos(self.scene.tcp));
-        if tcp.norm() > WORKSPACE_RADIUS_M {
+        let d = self.d();
+        let r = (Vector3::from(d.site_xpos(self.scene.tcp))
+            - Vector3::from(d.xpos(self.scene.base)))
+        .norm();
+        if r > self.workspace_radius_m {
             return Err(SimError::Diverged {
                 time_s,
                 reason: format!(
-                    "the tool left the workspace: {:.3} m from the base",
-                    tcp.norm()
+                    "the tool left the workspace: {r:.3} m from the base, beyond {:.3} m",
+                    self.workspace_radius_m
                 ),
             });
         }
@@ -982,9 +1009,9 @@ impl Plant {
 /// diverged, rad (the soft limit constraint lets it pass a little).
 const JOINT_LIMIT_SLACK_RAD: f64 = 0.05;
 
-/// Distance of the tool point from the base beyond which the run counts as
-/// diverged, m (the M1013 reaches 1.3 m from its shoulder).
-const WORKSPACE_RADIUS_M: f64 = 2.0;
+/// The workspace radius beyond which a run counts as diverged, as a multiple
+/// of the arm's reach bound ([`TableScene::reach_m`]).
+const WORKSPACE_MARGIN: f64 = 1.5;
 
 /// Most dinnerware bodies a scene may hold (a fixed bound keeps the per-step
 /// contact pass allocation-free).

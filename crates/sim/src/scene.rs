@@ -1,5 +1,6 @@
-//! The M1013 table scene: names resolved once, the table pose and surface
-//! stiffness applied to a model copy, the dinnerware placed on the table.
+//! The table scene of any arm: the robot's names ([`RobotNames`]) and the
+//! table's resolved once, the table pose and surface stiffness applied to a
+//! model copy, the dinnerware placed on the table.
 //!
 //! The table body's frame is the table surface frame: origin at the centre of
 //! the top face, z along the surface normal. The tool pad presses that face
@@ -12,13 +13,49 @@ use nalgebra::{Isometry3, Quaternion, Rotation3, Translation3, UnitQuaternion, V
 use crate::surface::{Surface, SurfaceParams};
 use crate::SimError;
 
-/// Number of robot joints.
-pub const NJ: usize = 6;
+/// Fewest robot joints a scene may have.
+pub const MIN_JOINTS: usize = 2;
+/// Most robot joints a scene may have.
+pub const MAX_JOINTS: usize = 7;
 
-/// Joint names of the M1013, base to flange.
-pub const JOINT_NAMES: [&str; NJ] = [
-    "joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6",
-];
+/// The names under which a robot's MJCF (and, for the controller, its URDF)
+/// holds what the simulation needs. They come from the scenario's `[robot]`
+/// section; nothing in the code names a robot's parts.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RobotNames {
+    /// Joints the controller drives, base to flange (hinge or slide joints).
+    pub joints: Vec<String>,
+    /// Torque actuators (`<motor>`), one per joint, in the same order.
+    pub actuators: Vec<String>,
+    /// The robot's root body (and the URDF's root link).
+    pub base: String,
+    /// The last arm body, on which the force/torque sensor is mounted.
+    pub flange: String,
+    /// The sensing site of the force/torque sensor (and the URDF link of the
+    /// sensing frame).
+    pub sensor_site: String,
+    /// MuJoCo's `<force>` sensor at the sensing site.
+    pub force_sensor: String,
+    /// MuJoCo's `<torque>` sensor at the sensing site.
+    pub torque_sensor: String,
+    /// The first body beyond the sensor: the tool the sensor weighs.
+    pub tool_body: String,
+    /// The tool's contact pad (a box geom) on which the table surface acts.
+    pub tool_pad: String,
+    /// The tool point site (and the URDF link of the tool point).
+    pub tool_point: String,
+    /// The keyframe the robot starts from (joint positions and the
+    /// dinnerware's poses).
+    pub keyframe: String,
+}
+
+impl RobotNames {
+    /// Number of joints.
+    #[must_use]
+    pub fn n_joints(&self) -> usize {
+        self.joints.len()
+    }
+}
 
 /// Pose of the table surface frame in the world (= robot base) frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,27 +95,33 @@ pub struct SceneSpec {
 /// Ids of the scene's named objects, and the dinnerware layout relative to the table.
 #[derive(Debug, Clone)]
 pub struct TableScene {
+    /// The names the ids were resolved from.
+    pub names: RobotNames,
     /// Robot joints, base to flange.
-    pub joints: [JointId; NJ],
+    pub joints: Vec<JointId>,
     /// `qpos` addresses of the robot joints.
-    pub qpos_adr: [usize; NJ],
+    pub qpos_adr: Vec<usize>,
     /// `qvel` addresses of the robot joints.
-    pub dof_adr: [usize; NJ],
+    pub dof_adr: Vec<usize>,
     /// Torque actuators, one per joint.
-    pub actuators: [ActuatorId; NJ],
+    pub actuators: Vec<ActuatorId>,
     /// The robot's root body.
     pub base: BodyId,
-    /// First body beyond the sensor (the tool side, `wiper`).
+    /// First body beyond the sensor (the tool side).
     pub tool: BodyId,
-    /// The tool point site (`tcp`).
+    /// The tool point site.
     pub tcp: SiteId,
-    /// The sensing site (`ft_sensor`).
+    /// The sensing site.
     pub ft_site: SiteId,
-    /// MuJoCo's force sensor at the sensing site (`ft_force`): the force the
-    /// robot side exerts on the tool side, site frame.
+    /// MuJoCo's force sensor at the sensing site: the force the robot side
+    /// exerts on the tool side, site frame.
     pub ft_force: SensorId,
-    /// MuJoCo's torque sensor at the sensing site (`ft_torque`), about the site.
+    /// MuJoCo's torque sensor at the sensing site, about the site.
     pub ft_torque: SensorId,
+    /// An upper bound of the tool point's distance from the base body's
+    /// origin, m: the sum of the body offsets along the chain from the base to
+    /// the tool point (the run counts as diverged well beyond it).
+    pub reach_m: f64,
     /// The table body (its frame is the surface frame).
     pub table: BodyId,
     /// Half extents of the table top along the surface x and y axes, m.
@@ -91,7 +134,7 @@ pub struct TableScene {
     pub dish_qpos_adr: Vec<usize>,
     /// Pose of each dish in the table surface frame, from the home keyframe.
     pub dish_in_table: Vec<Isometry3<f64>>,
-    /// The `home` keyframe.
+    /// The start keyframe.
     pub home: KeyId,
     /// Per geom: 0 other, 1 robot or tool, 2 tool beyond the sensor, 3 dinnerware.
     pub geom_role: Vec<GeomRole>,
@@ -114,26 +157,62 @@ pub enum GeomRole {
 
 impl TableScene {
     /// Resolves every name the simulation needs on a freshly loaded scene
-    /// (before the table is moved).
+    /// (before the table is moved): the robot's from `names`, the table's
+    /// (`table` body, `table_top` box geom, dinnerware bodies named `dish_*`
+    /// with free joints) by the table environment's convention.
     ///
     /// # Errors
-    /// [`SimError::Model`] naming a missing object.
-    pub fn resolve(model: &Model) -> Result<Self, SimError> {
-        let mut joints = Vec::with_capacity(NJ);
-        let mut actuators = Vec::with_capacity(NJ);
-        for (i, name) in JOINT_NAMES.iter().enumerate() {
-            joints.push(model.joint(name)?);
-            actuators.push(model.actuator(&format!("act_{}", i + 1))?);
+    /// [`SimError::Model`] naming a missing object, [`SimError::Scene`] for a
+    /// joint count outside 2–7, a joint without its actuator or an actuator
+    /// on another joint.
+    pub fn resolve(model: &Model, names: &RobotNames) -> Result<Self, SimError> {
+        let n = names.joints.len();
+        if !(MIN_JOINTS..=MAX_JOINTS).contains(&n) {
+            return Err(SimError::Scene {
+                message: format!(
+                    "the robot has {n} joints; implab drives {MIN_JOINTS} to {MAX_JOINTS}"
+                ),
+            });
         }
-        let joints: [JointId; NJ] = joints.try_into().expect("six joints");
-        let actuators: [ActuatorId; NJ] = actuators.try_into().expect("six actuators");
-        let base = model.body("base_link")?;
-        let tool = model.body("wiper")?;
+        if names.actuators.len() != n {
+            return Err(SimError::Scene {
+                message: format!(
+                    "{n} joints but {} actuators: one torque actuator per joint",
+                    names.actuators.len()
+                ),
+            });
+        }
+        let mut joints = Vec::with_capacity(n);
+        let mut actuators = Vec::with_capacity(n);
+        for (j, a) in names.joints.iter().zip(&names.actuators) {
+            let jid = model.joint(j)?;
+            let aid = model.actuator(a)?;
+            if model.actuator_joint(aid) != Some(jid) {
+                return Err(SimError::Scene {
+                    message: format!("actuator `{a}` does not act on joint `{j}`"),
+                });
+            }
+            joints.push(jid);
+            actuators.push(aid);
+        }
+        let base = model.body(&names.base)?;
+        let tool = model.body(&names.tool_body)?;
+        let flange = model.body(&names.flange)?;
+        if !model.body_in_subtree(flange, base) || !model.body_in_subtree(tool, flange) {
+            return Err(SimError::Scene {
+                message: format!(
+                    "the tool body `{}` must hang below the flange `{}`, and the flange below \
+                     the base `{}`",
+                    names.tool_body, names.flange, names.base
+                ),
+            });
+        }
+        let pad = model.geom(&names.tool_pad)?;
+        let tcp = model.site(&names.tool_point)?;
+        let home = model.key(&names.keyframe)?;
         let table = model.body("table")?;
-        let pad = model.geom("tool_pad")?;
         let top = model.geom("table_top")?;
         let top_size = model.geom_size(top);
-        let home = model.key("home")?;
 
         let table0 = Isometry3::from_parts(
             Translation3::from(Vector3::from(model.body_pos(table))),
@@ -177,17 +256,34 @@ impl TableScene {
                 }
             })
             .collect();
+        // the chain's offsets from the tool point up to the base bound its reach
+        let mut reach_m = Vector3::from(model.site_pos(tcp)).norm();
+        let mut b = model.site_body(tcp);
+        while b != base {
+            if b.index() == 0 {
+                return Err(SimError::Scene {
+                    message: format!(
+                        "the tool point `{}` is not on the robot below `{}`",
+                        names.tool_point, names.base
+                    ),
+                });
+            }
+            reach_m += Vector3::from(model.body_pos(b)).norm();
+            b = model.body_parent(b);
+        }
         Ok(TableScene {
-            qpos_adr: joints.map(|j| model.jnt_qposadr(j)),
-            dof_adr: joints.map(|j| model.jnt_dofadr(j)),
+            names: names.clone(),
+            qpos_adr: joints.iter().map(|&j| model.jnt_qposadr(j)).collect(),
+            dof_adr: joints.iter().map(|&j| model.jnt_dofadr(j)).collect(),
             joints,
             actuators,
             base,
             tool,
-            tcp: model.site("tcp")?,
-            ft_site: model.site("ft_sensor")?,
-            ft_force: model.sensor("ft_force")?,
-            ft_torque: model.sensor("ft_torque")?,
+            tcp,
+            ft_site: model.site(&names.sensor_site)?,
+            ft_force: model.sensor(&names.force_sensor)?,
+            ft_torque: model.sensor(&names.torque_sensor)?,
+            reach_m,
             table,
             table_half_extent_m: [top_size[0], top_size[1]],
             pad,

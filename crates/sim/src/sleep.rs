@@ -165,8 +165,8 @@ impl Sleeper {
         let joints = scene
             .joints
             .iter()
-            .zip(scene.dof_adr)
-            .map(|(&j, d)| (j, d))
+            .zip(&scene.dof_adr)
+            .map(|(&j, &d)| (j, d))
             .collect();
         let lite = match lite {
             Some(mut m) => {

@@ -1,26 +1,27 @@
-//! Robot model error: where the simulated M1013 differs from the controller's
+//! Robot model error: where the simulated robot differs from the controller's
 //! nominal (URDF) model. Every edit is applied to the MuJoCo model copy of one
 //! run; the URDF the controller reads never changes.
 
 use implab_mujoco::Model;
 use nalgebra::{Matrix3, Quaternion, SymmetricEigen, UnitQuaternion, Vector3};
 
-use crate::scene::{TableScene, NJ};
+use crate::scene::TableScene;
 use crate::SimError;
 
 /// The truth of one run's robot, relative to the model as built.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RobotTruth {
     /// Point mass carried at the tool point, kg (an unmodelled payload).
     pub payload_kg: f64,
-    /// Factor on the mass and inertia of every arm link (`base_link` … `link_6`).
+    /// Factor on the mass and inertia of every arm link (the base to the
+    /// flange; the sensor's robot side and the tool keep theirs).
     pub link_mass_scale: f64,
     /// Factor on every joint's armature (reflected rotor inertia).
     pub armature_scale: f64,
-    /// Joint dry friction, N·m, replacing the model's (None: keep).
-    pub frictionloss_nm: Option<[f64; NJ]>,
-    /// Joint viscous damping, N·m·s/rad, replacing the model's (None: keep).
-    pub damping_nm_s_rad: Option<[f64; NJ]>,
+    /// Joint dry friction per joint, N·m, replacing the model's (None: keep).
+    pub frictionloss_nm: Option<Vec<f64>>,
+    /// Joint viscous damping per joint, N·m·s/rad, replacing the model's (None: keep).
+    pub damping_nm_s_rad: Option<Vec<f64>>,
 }
 
 impl Default for RobotTruth {
@@ -63,16 +64,27 @@ impl TableScene {
                 }
             }
         }
-        for i in 0..NJ {
+        let n = self.dof_adr.len();
+        for (what, v) in [
+            ("joint friction", &t.frictionloss_nm),
+            ("joint damping", &t.damping_nm_s_rad),
+        ] {
+            if let Some(v) = v.as_ref().filter(|v| v.len() != n) {
+                return Err(SimError::Scene {
+                    message: format!("robot truth: {} {what} values for {n} joints", v.len()),
+                });
+            }
+        }
+        for i in 0..n {
             let d = self.dof_adr[i];
             model.dof_armature_mut()[d] *= t.armature_scale;
-            if let Some(f) = t.frictionloss_nm {
+            if let Some(f) = &t.frictionloss_nm {
                 if !(f[i].is_finite() && f[i] >= 0.0) {
                     return Err(bad("joint friction (N·m)", f[i]));
                 }
                 model.dof_frictionloss_mut()[d] = f[i];
             }
-            if let Some(c) = t.damping_nm_s_rad {
+            if let Some(c) = &t.damping_nm_s_rad {
                 if !(c[i].is_finite() && c[i] >= 0.0) {
                     return Err(bad("joint damping (N·m·s/rad)", c[i]));
                 }
@@ -128,7 +140,7 @@ mod tests {
         let path =
             Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/doosan_m1013/scene_table.xml");
         let m = Model::from_xml(path).unwrap();
-        let s = TableScene::resolve(&m).unwrap();
+        let s = TableScene::resolve(&m, &crate::test_robot::m1013_names()).unwrap();
         (m, s)
     }
 

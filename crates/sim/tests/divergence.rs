@@ -6,16 +6,21 @@ use std::sync::Arc;
 
 use implab_mujoco::Model;
 use implab_sim::{
-    Aft200Config, Plant, SceneSpec, SimError, SurfaceParams, TablePose, TableScene, NJ,
+    Aft200Config, Plant, SceneSpec, SimError, SurfaceParams, TablePose, TableScene,
 };
 use nalgebra::Vector3;
+
+mod common;
+
+/// The M1013's joints.
+const NJ: usize = 6;
 
 #[test]
 fn a_mujoco_reset_is_reported_at_the_tick_it_happens() {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/doosan_m1013/scene_table.xml");
     let model = Model::from_xml(path).unwrap();
-    let scene = TableScene::resolve(&model).unwrap();
+    let scene = TableScene::resolve(&model, &common::m1013_names()).unwrap();
     let spec = SceneSpec {
         table: TablePose {
             position_m: Vector3::new(0.75, 0.0, 0.10),

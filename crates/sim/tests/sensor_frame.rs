@@ -8,17 +8,22 @@ use std::sync::Arc;
 use approx::assert_relative_eq;
 use implab_mujoco::Model;
 use implab_sim::{
-    Aft200Config, Plant, SceneSpec, SurfaceParams, TablePose, TableScene, WrenchSource, NJ,
+    Aft200Config, Plant, SceneSpec, SurfaceParams, TablePose, TableScene, WrenchSource,
 };
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
+mod common;
+
+/// The M1013's joints.
+const NJ: usize = 6;
+
 const HOME_TCP_Z_M: f64 = 0.30;
 
-fn plant(table_z_m: f64, rpy: Vector3<f64>) -> (Plant, SceneSpec) {
+fn plant(table_z_m: f64, rpy: Vector3<f64>) -> (Plant<NJ>, SceneSpec) {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/doosan_m1013/scene_table.xml");
     let mut model = Model::from_xml(path).unwrap();
-    let scene = TableScene::resolve(&model).unwrap();
+    let scene = TableScene::resolve(&model, &common::m1013_names()).unwrap();
     let spec = SceneSpec {
         table: TablePose {
             position_m: Vector3::new(0.75, 0.0, table_z_m),
@@ -35,10 +40,10 @@ fn plant(table_z_m: f64, rpy: Vector3<f64>) -> (Plant, SceneSpec) {
     (p, spec)
 }
 
-fn home_q(p: &Plant) -> [f64; NJ] {
+fn home_q(p: &Plant<NJ>) -> [f64; NJ] {
     let m = p.data().model();
     let key = m.key_qpos(p.scene().home);
-    p.scene().qpos_adr.map(|a| key[a])
+    std::array::from_fn(|i| key[p.scene().qpos_adr[i]])
 }
 
 #[test]
@@ -111,7 +116,7 @@ fn physical_mode_reads_the_still_tool_weight() {
     let mut obs = p.observe();
     for _ in 0..200 {
         let bias = p.data().qfrc_bias().to_vec();
-        let tau: [f64; NJ] = p.scene().dof_adr.map(|a| bias[a]);
+        let tau: [f64; NJ] = std::array::from_fn(|i| bias[p.scene().dof_adr[i]]);
         p.actuate(&tau).unwrap();
         obs = p.observe();
     }

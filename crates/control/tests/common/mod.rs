@@ -31,3 +31,19 @@ pub const M1013_URDF: &str = r#"<robot name="m1013">
 
 /// A non-singular M1013 configuration (rad), elbow bent, wrist tilted.
 pub const Q_NOMINAL: [f64; 6] = [0.2, 0.3, 1.4, 0.1, 1.0, -0.3];
+
+/// The M1013's reflected rotor inertia per joint, kg·m², as its robot
+/// description gives it (`[nominal] armature_kg_m2` of
+/// `assets/doosan_m1013/robot.toml`).
+pub fn m1013_armature() -> [f64; 6] {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets/doosan_m1013/robot.toml");
+    let doc: toml::Table = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let a: Vec<f64> = doc["nominal"]["armature_kg_m2"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_float().unwrap())
+        .collect();
+    a.try_into().unwrap()
+}
