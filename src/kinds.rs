@@ -137,7 +137,7 @@ setting! {
 }
 
 setting! {
-    /// The top-level `kind` of a scenario that is not the M1013 at its table.
+    /// The top-level `kind` of a scenario that is not an arm at its table.
     pub enum ScenarioKind {
         /// Paper 001's 2-DOF SCARA experiment (`implab::scara`).
         Scara = ("scara", "SCARA"),

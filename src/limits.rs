@@ -219,9 +219,7 @@ fn values(r: &RawScenario, key: &str) -> Vec<f64> {
         "world.link_mass_scale" => opt(w.link_mass_scale),
         "world.armature_scale" => opt(w.armature_scale),
         "world.joint_frictionloss_nm" => w.joint_frictionloss_nm.clone().unwrap_or_default(),
-        "world.joint_damping_nm_s_rad" => {
-            w.joint_damping_nm_s_rad.clone().unwrap_or_default()
-        }
+        "world.joint_damping_nm_s_rad" => w.joint_damping_nm_s_rad.clone().unwrap_or_default(),
         "sensor.noise_scale" => vec![r.sensor.noise_scale],
         "sensor.lowpass_cutoff_hz" => opt(r.sensor.lowpass_cutoff_hz),
         _ => Vec::new(),
@@ -485,8 +483,9 @@ mod tests {
 
     #[test]
     fn every_range_names_a_field() {
-        let text = include_str!("../scenarios/press_and_wipe.toml");
-        let raw: RawScenario = toml::from_str(text).unwrap();
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/press_and_wipe.toml");
+        let raw = crate::scenario::Scenario::load(&path).unwrap().raw;
         for &(key, lo, hi, _) in RANGES {
             assert!(lo < hi, "{key}");
             // optional fields may be absent; every other field has values
@@ -502,6 +501,8 @@ mod tests {
                 "world.joint_frictionloss_nm",
                 "world.joint_damping_nm_s_rad",
                 "sensor.lowpass_cutoff_hz",
+                "controller.tool_mass_kg",
+                "controller.tool_com_m",
             ];
             assert!(
                 optional.contains(&key) || !values(&raw, key).is_empty(),

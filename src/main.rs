@@ -351,7 +351,7 @@ fn run_one(
     if implab::scara::is_scara_scenario(&text) {
         if video {
             bail!(
-                "{}: --video films M1013 scenarios; the SCARA comparison has no video",
+                "{}: --video films table scenarios; the SCARA comparison has no video",
                 scenario.display()
             );
         }
@@ -443,7 +443,7 @@ fn snapshot(
 ) -> anyhow::Result<ExitCode> {
     let text = implab::scenario::read_text(scenario)?;
     if implab::scara::is_scara_scenario(&text) {
-        bail!("{}: snapshots film M1013 scenarios", scenario.display());
+        bail!("{}: snapshots film table scenarios", scenario.display());
     }
     let times = implab::video::parse_times(at)?;
     let background = background
@@ -585,7 +585,7 @@ fn run_sweep(
     let text = implab::scenario::read_text(scenario)?;
     if implab::scara::is_scara_scenario(&text) {
         bail!(
-            "{}: sweeps run M1013 scenarios; run a SCARA scenario with `implab run`",
+            "{}: sweeps run table scenarios; run a SCARA scenario with `implab run`",
             scenario.display()
         );
     }

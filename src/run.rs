@@ -384,9 +384,7 @@ fn inner_loop<const N: usize>(
     let ik = IkParams::default();
     let tau0 = nominal_model(sc, chain)?.gravity(q0);
     Ok(match spec {
-        InnerLoopSpec::Tdc(r) => {
-            Box::new(Tdc::new(tdc_params(r), rows)?.with_initial_torque(tau0))
-        }
+        InnerLoopSpec::Tdc(r) => Box::new(Tdc::new(tdc_params(r), rows)?.with_initial_torque(tau0)),
         InnerLoopSpec::TdcPid(r) => {
             Box::new(TdcPid::new(tdc_params(r), rows)?.with_initial_torque(tau0))
         }
@@ -572,7 +570,14 @@ pub fn run_with_inner_loop<F: InnerLoopFactory>(
     sc: &Scenario,
     make: &mut F,
 ) -> anyhow::Result<RunResult> {
-    run_in_custom(sc, World::load(sc)?, &RunOptions::default(), None, make, false)
+    run_in_custom(
+        sc,
+        World::load(sc)?,
+        &RunOptions::default(),
+        None,
+        make,
+        false,
+    )
 }
 
 /// [`run_in_with`] with the inner loop from `make` (`builtin`: the one the
@@ -626,11 +631,14 @@ fn run_joints<const N: usize>(
         plant.set_wrench_source(WrenchSource::Physical);
     }
     // the tool the controller believes: the scenario's, else its URDF's
-    let urdf_tool = implab_control::urdf_tool_inertial(&sc.urdf_path, &rb.sensor_site, &rb.tool_body)
-        .with_context(|| format!("reading the tool of {}", sc.urdf_path.display()))?;
+    let urdf_tool =
+        implab_control::urdf_tool_inertial(&sc.urdf_path, &rb.sensor_site, &rb.tool_body)
+            .with_context(|| format!("reading the tool of {}", sc.urdf_path.display()))?;
     let tool = ToolCompensation::new(
         r.controller.tool_mass_kg.unwrap_or(urdf_tool.mass_kg),
-        r.controller.tool_com_m.map_or(urdf_tool.com_m, Vector3::from),
+        r.controller
+            .tool_com_m
+            .map_or(urdf_tool.com_m, Vector3::from),
     )?;
     let mut rezero = r.sensor.rezero_at_s.clone();
     rezero.sort_by(f64::total_cmp);
@@ -823,8 +831,12 @@ fn run_joints<const N: usize>(
         // for DB-IC the filter still runs, as the ideal impedance response to the
         // measured force (the x_r its accuracy is judged against)
         let reference = filter.reference(&desired, &dev);
-        let target =
-            TaskTarget::from_cartesian(if dbic { &desired } else { &reference }, &rows);
+        // an arm that does not regulate every rotation: those rotations are
+        // the measured ones, not an error to correct
+        let mut regulated = if dbic { desired } else { reference };
+        regulated.pose.rotation =
+            implab_control::align_free_rotations(&regulated.pose.rotation, &tcp.rotation, &rows);
+        let target = TaskTarget::from_cartesian(&regulated, &rows);
         let out = inner.update(&chain, &meas, &target, &f_int);
         // the desired normal force acts only where the plan expects contact
         let f_des = if force_tracking && d.planned_contact {

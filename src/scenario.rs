@@ -837,8 +837,7 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError`] naming the file, line and key.
     pub fn parse(path: &Path, text: &str) -> Result<Self, ScenarioError> {
-        let mut doc: toml::Table =
-            toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
+        let mut doc: toml::Table = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
         merge_description(path, text, &mut doc)?;
         let raw = check_doc(&doc).map_err(|(key, msg)| key_error(path, text, &key, msg))?;
         let (scene_path, urdf_path) = model_files(path, text, &raw.robot.mjcf, &raw.robot.urdf)?;
@@ -1361,7 +1360,10 @@ fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
             ));
         }
     }
-    for (key, names) in [("robot.joints", &rb.joints), ("robot.actuators", &rb.actuators)] {
+    for (key, names) in [
+        ("robot.joints", &rb.joints),
+        ("robot.actuators", &rb.actuators),
+    ] {
         for (i, a) in names.iter().enumerate() {
             if names[..i].contains(a) {
                 return Err((key.into(), format!("names `{a}` twice")));
@@ -1590,6 +1592,63 @@ mod tests {
     #[test]
     fn default_scenario_parses() {
         parse(GOOD).unwrap();
+    }
+
+    #[test]
+    fn the_robot_description_gives_defaults_the_scenario_overrides() {
+        let sc = parse(GOOD).unwrap();
+        let r = &sc.raw;
+        // from assets/doosan_m1013/robot.toml, paths relative to the scenario
+        assert_eq!(r.robot.n_joints(), 6);
+        assert_eq!(r.robot.tool_point, "tcp");
+        assert_eq!(
+            r.robot.mjcf,
+            Path::new("../assets/doosan_m1013/scene_table.xml")
+        );
+        assert_eq!(r.joint.kp_nm_rad.len(), 6);
+        assert_eq!(r.nominal.armature_kg_m2[0], 4.956);
+        assert!(sc.doc["robot"].get("description").is_none());
+        // a key of the scenario wins over the description's
+        let text = GOOD.replace(
+            "[robot]\n",
+            "[robot]\ntool_point = \"tool_tip\"\n[nominal]\narmature_kg_m2 = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\n",
+        );
+        let sc = parse(&text).unwrap();
+        assert_eq!(sc.raw.robot.tool_point, "tool_tip");
+        assert_eq!(sc.raw.nominal.armature_kg_m2, vec![1.0; 6]);
+        assert_eq!(sc.raw.robot.keyframe, "home");
+    }
+
+    #[test]
+    fn a_bad_robot_description_is_named() {
+        let missing = GOOD.replace("doosan_m1013/robot.toml", "doosan_m1013/nothing.toml");
+        let err = parse(&missing).unwrap_err();
+        assert!(err.message.contains("`robot.description`"), "{err}");
+        assert!(err.line.is_some());
+        // a description may not set the plan or the table
+        let dir = std::env::temp_dir().join(format!("implab-desc-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let desc = dir.join("robot.toml");
+        std::fs::write(
+            &desc,
+            "[robot]\njoints = [\"a\", \"b\"]\n[table]\nfriction = 1.0\n",
+        )
+        .unwrap();
+        let text = GOOD.replace(
+            "../assets/doosan_m1013/robot.toml",
+            &desc.display().to_string(),
+        );
+        let err = parse(&text).unwrap_err();
+        assert_eq!(err.path, desc);
+        assert!(err.message.contains("`table`"), "{err}");
+        // without a description every robot key must be given
+        let text = GOOD.replace("description = \"../assets/doosan_m1013/robot.toml\"\n", "");
+        let err = parse(&text).unwrap_err();
+        assert!(
+            err.message.contains("robot") && err.message.contains("missing"),
+            "{err}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -289,12 +289,11 @@ fn with_params(
     let raw = crate::scenario::check_doc(&doc).map_err(|(key, m)| fail(&key, m))?;
     // a sweep may change the files too
     let (scene_path, urdf_path) =
-        crate::scenario::model_files(&sc.path, &sc.text, &raw.robot.mjcf, &raw.robot.urdf).map_err(
-            |e| ScenarioError {
+        crate::scenario::model_files(&sc.path, &sc.text, &raw.robot.mjcf, &raw.robot.urdf)
+            .map_err(|e| ScenarioError {
                 message: format!("sweep {id}: {}", e.message),
                 ..e
-            },
-        )?;
+            })?;
     Ok(Scenario {
         doc,
         raw,

@@ -100,8 +100,7 @@ mod tests {
 
     #[test]
     fn margin_of_diagonal_inertias() {
-        let m =
-            SMatrix::<f64, 6, 6>::from_diagonal(&SVector::from([4.0, 4.0, 2.0, 1.0, 1.0, 1.0]));
+        let m = SMatrix::<f64, 6, 6>::from_diagonal(&SVector::from([4.0, 4.0, 2.0, 1.0, 1.0, 1.0]));
         // M̄ = M: perfect estimate, margin 1
         assert!((margin(&m, &m) - 1.0).abs() < 1e-12);
         // M̄ = M/2: ‖I − ½I‖ = ½

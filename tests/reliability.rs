@@ -226,8 +226,11 @@ fn a_fatal_error_unwinds_through_mujoco_and_the_next_run_in_the_process_works() 
     let bad = tiny_stack_scene(&dir);
     let text = short_scenario_text();
     let good = implab::scenario::Scenario::parse(&dir.join("good.toml"), &text).unwrap();
-    let scene_line = text.lines().find(|l| l.starts_with("scene = ")).unwrap();
-    let bad_text = text.replace(scene_line, &format!("scene = \"{}\"", bad.display()));
+    assert!(text.contains("[robot]\n"));
+    let bad_text = text.replace(
+        "[robot]\n",
+        &format!("[robot]\nmjcf = \"{}\"\n", bad.display()),
+    );
     let bad = implab::scenario::Scenario::parse(&dir.join("bad.toml"), &bad_text).unwrap();
     implab_mujoco::handlers::set_report_fatal(false);
     let caught = std::panic::catch_unwind(|| implab::run::run(&bad)).unwrap_err();
@@ -488,26 +491,11 @@ fn a_mujoco_fatal_error_fails_only_its_own_run() {
     let root = common::root();
     // the scene with a MuJoCo stack big enough to compile but too small to step:
     // mj_stackAlloc raises a fatal error in the first steps (2300 mjtNums, MuJoCo 2.2.2)
-    let scene = std::fs::read_to_string(root.join("assets/doosan_m1013/scene_table.xml")).unwrap();
-    // MuJoCo 2.2 resolves an include against the including file's folder, even an absolute one
-    let up = "../".repeat(dir.components().count() - 1);
-    let robot = format!(
-        "{up}{}/assets/doosan_m1013/m1013.xml",
-        root.display().to_string().trim_start_matches('/')
-    );
-    assert!(scene.contains("<include file=\"m1013.xml\"/>"));
-    let scene = scene
-        .replace(
-            "<include file=\"m1013.xml\"/>",
-            &format!("<include file=\"{robot}\"/>"),
-        )
-        .replacen("<option ", "<size nstack=\"2300\"/>\n  <option ", 1);
-    let bad = dir.join("tiny_stack.xml");
-    std::fs::write(&bad, scene).unwrap();
+    let bad = tiny_stack_scene(&dir);
     let good = root.join("assets/doosan_m1013/scene_table.xml");
     let sweep = short_scenario_text()
         + &format!(
-            "\n[sweep]\n[[sweep.grid]]\nkey = \"sim.scene\"\nvalues = [\"{}\", \"{}\"]\n",
+            "\n[sweep]\n[[sweep.grid]]\nkey = \"robot.mjcf\"\nvalues = [\"{}\", \"{}\"]\n",
             good.display(),
             bad.display()
         );

@@ -140,7 +140,10 @@ impl Manifest {
             let flat = flatten(&sc.doc);
             hasher.update(format!("run {}\n", r.id).as_bytes());
             hasher.update(canonical(&flat).as_bytes());
-            for (key, path) in [("robot.mjcf", &sc.scene_path), ("robot.urdf", &sc.urdf_path)] {
+            for (key, path) in [
+                ("robot.mjcf", &sc.scene_path),
+                ("robot.urdf", &sc.urdf_path),
+            ] {
                 let h = hash_of(path)?;
                 hasher.update(format!("file {key} {h}\n").as_bytes());
                 let written = flat.get(key).cloned().unwrap_or_else(|| key.to_string());

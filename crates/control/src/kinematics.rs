@@ -246,7 +246,12 @@ pub fn urdf_tool_inertial(
         if let Some(l) = robot.links.iter().find(|l| l.name == name) {
             parts.push(urdf_inertial(&l.inertial).transformed(&pose));
         }
-        for j in robot.joints.iter().filter(fixed).filter(|j| j.parent.link == name) {
+        for j in robot
+            .joints
+            .iter()
+            .filter(fixed)
+            .filter(|j| j.parent.link == name)
+        {
             stack.push((j.child.link.clone(), pose * urdf_pose(&j.origin)));
         }
     }

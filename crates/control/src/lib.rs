@@ -79,7 +79,9 @@ pub use joint::{
     DlsIk, IkParams, JointLoopOutput, JointPd, JointPid, JointPidParams, JointReference,
 };
 pub use kinematics::{urdf_tool_inertial, Chain, ChainJoint, JointKind, JointLimits, LinkInertial};
-pub use spatial::{pose_err, rot_err, select_rows, so3_left_jacobian, CartesianState};
+pub use spatial::{
+    align_free_rotations, pose_err, rot_err, select_rows, so3_left_jacobian, CartesianState,
+};
 pub use tdc::{FintFeedforward, Tdc, TdcOutput, TdcParams, TdcPid};
 pub use tool_comp::ToolCompensation;
 pub use traits::{InnerLoop, InnerOutput, JointMeasurement, TaskTarget};

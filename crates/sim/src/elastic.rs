@@ -94,7 +94,11 @@ impl TableScene {
         stiffness_nm_rad: &[f64],
         damping_nm_s_rad: &[f64],
     ) -> Result<JointElasticity, SimError> {
-        let rotor_inertia_kg_m2 = self.dof_adr.iter().map(|&d| model.dof_armature()[d]).collect();
+        let rotor_inertia_kg_m2 = self
+            .dof_adr
+            .iter()
+            .map(|&d| model.dof_armature()[d])
+            .collect();
         let params = JointElasticity {
             stiffness_nm_rad: stiffness_nm_rad.to_vec(),
             damping_nm_s_rad: damping_nm_s_rad.to_vec(),

@@ -5,9 +5,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use implab_mujoco::Model;
-use implab_sim::{
-    Aft200Config, Plant, SceneSpec, SimError, SurfaceParams, TablePose, TableScene,
-};
+use implab_sim::{Aft200Config, Plant, SceneSpec, SimError, SurfaceParams, TablePose, TableScene};
 use nalgebra::Vector3;
 
 mod common;

@@ -1,0 +1,246 @@
+//! Robots the code has never seen run through the same path as the M1013:
+//! only model files and a robot description change, no Rust. Each is written
+//! to a temporary folder with its own `robot.toml`, as a user adding an arm
+//! would:
+//! - the M1013's models with every name changed (joints, actuators, base,
+//!   sensor site and sensors, tool body, pad, tool point, keyframe);
+//! - a five-joint arm: the M1013 with its last wrist joint welded (removed
+//!   from the MJCF, `fixed` in the URDF), regulating five task axes (x, y, z,
+//!   rx, ry; the welded joint was the rotation about the tool axis).
+
+mod common;
+
+use std::path::Path;
+
+use implab::scenario::Scenario;
+
+/// Every name of the M1013's models, and the name the renamed arm gives it.
+const RENAMES: [(&str, &str); 10] = [
+    ("joint_", "axis_"),
+    ("act_", "drive_"),
+    ("ft_sensor", "wrench_frame"),
+    ("ft_force", "load_force"),
+    ("ft_torque", "load_torque"),
+    ("tcp", "brush_tip"),
+    ("wiper", "brush"),
+    ("tool_pad", "bristles"),
+    ("\"home\"", "\"ready\""),
+    ("base_link", "pedestal"),
+];
+
+/// The renamed arm's folder: the M1013's models with every name changed.
+fn renamed_arm(dir: &Path) {
+    let src = common::root().join("assets/doosan_m1013");
+    for f in ["m1013.xml", "scene_table.xml", "m1013.urdf"] {
+        let mut text = std::fs::read_to_string(src.join(f)).unwrap();
+        for (from, to) in RENAMES {
+            text = text.replace(from, to);
+        }
+        std::fs::write(dir.join(f), text).unwrap();
+    }
+    std::fs::write(
+        dir.join("robot.toml"),
+        r#"[robot]
+mjcf = "scene_table.xml"
+urdf = "m1013.urdf"
+joints = ["axis_1", "axis_2", "axis_3", "axis_4", "axis_5", "axis_6"]
+actuators = ["drive_1", "drive_2", "drive_3", "drive_4", "drive_5", "drive_6"]
+base = "pedestal"
+flange = "link_6"
+sensor_site = "wrench_frame"
+force_sensor = "load_force"
+torque_sensor = "load_torque"
+tool_body = "brush"
+tool_pad = "bristles"
+tool_point = "brush_tip"
+keyframe = "ready"
+task_axes = ["x", "y", "z", "rx", "ry", "rz"]
+
+[nominal]
+armature_kg_m2 = [4.956, 4.956, 1.839, 0.633664, 0.633664, 0.63424]
+"#,
+    )
+    .unwrap();
+}
+
+/// The five-joint arm's folder: MJCF scene, URDF and robot description.
+fn five_joint_arm(dir: &Path) {
+    let src = common::root().join("assets/doosan_m1013");
+    let read = |f: &str| std::fs::read_to_string(src.join(f)).unwrap();
+    // the MJCF: no joint_6, no act_6; link_6 moves with link_5
+    let mjcf: String = read("m1013.xml")
+        .lines()
+        .filter(|l| !l.contains("name=\"joint_6\"") && !l.contains("name=\"act_6\""))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert_ne!(mjcf, read("m1013.xml"));
+    std::fs::write(dir.join("m1013.xml"), mjcf).unwrap();
+    // the keyframe loses the sixth joint's position
+    let scene = read("scene_table.xml");
+    let (head, rest) = scene.split_once("qpos=\"").unwrap();
+    let (qpos, tail) = rest.split_once('"').unwrap();
+    let mut q: Vec<&str> = qpos.split_whitespace().collect();
+    q.remove(5);
+    std::fs::write(
+        dir.join("scene_table.xml"),
+        format!("{head}qpos=\"{}\"{tail}", q.join(" ")),
+    )
+    .unwrap();
+    let urdf = read("m1013.urdf").replace(
+        "<joint name=\"joint_6\" type=\"revolute\">",
+        "<joint name=\"joint_6\" type=\"fixed\">",
+    );
+    std::fs::write(dir.join("arm5.urdf"), urdf).unwrap();
+    std::fs::write(
+        dir.join("robot.toml"),
+        r#"[robot]
+mjcf = "scene_table.xml"
+urdf = "arm5.urdf"
+joints = ["joint_1", "joint_2", "joint_3", "joint_4", "joint_5"]
+actuators = ["act_1", "act_2", "act_3", "act_4", "act_5"]
+base = "base_link"
+flange = "link_6"
+sensor_site = "ft_sensor"
+force_sensor = "ft_force"
+torque_sensor = "ft_torque"
+tool_body = "wiper"
+tool_pad = "tool_pad"
+tool_point = "tcp"
+keyframe = "home"
+task_axes = ["x", "y", "z", "rx", "ry"]
+
+[nominal]
+armature_kg_m2 = [4.956, 4.956, 1.839, 0.633664, 0.633664]
+"#,
+    )
+    .unwrap();
+}
+
+/// The press-and-hold scenario (shortened) on the arm described in `dir`,
+/// with `m_bar` for its joint count.
+fn scenario(dir: &Path, m_bar: &str) -> Scenario {
+    let text = common::short_scenario_text()
+        .replace(
+            &format!(
+                "{}/assets/doosan_m1013/robot.toml",
+                common::root().display()
+            ),
+            &dir.join("robot.toml").display().to_string(),
+        )
+        .replace("m_bar = [1.0, 1.0, 0.5, 0.1, 0.1, 0.1]", m_bar);
+    let path = dir.join("press_and_hold.toml");
+    std::fs::write(&path, &text).unwrap();
+    Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The mean normal force (N) over the last half of the press hold, and
+/// whether contact held through it.
+fn press_force(sc: &Scenario, result: &implab::run::RunResult) -> (f64, bool) {
+    let tr = &sc.raw.trajectory;
+    let hold_end = tr.approach_s + tr.descend_s + tr.press_s;
+    let window = (hold_end - 0.5 * tr.press_s)..hold_end;
+    let f: Vec<f64> = (0..result.trace.len())
+        .filter(|&k| window.contains(&result.trace.t_s[k]))
+        .map(|k| result.trace.contact_normal_n[k])
+        .collect();
+    assert!(f.len() > 100);
+    (
+        f.iter().sum::<f64>() / f.len() as f64,
+        f.iter().all(|&v| v > 0.5),
+    )
+}
+
+/// Runs the shortened press-and-hold on the arm in `dir` and holds its steady
+/// normal force to the oracle K_d·k_e/(K_d + k_e)·depth within 5 %.
+fn holds_the_oracle_force(dir: &Path, m_bar: &str, joints: usize) -> implab::run::RunResult {
+    let sc = scenario(dir, m_bar);
+    assert_eq!(sc.raw.robot.n_joints(), joints);
+    let result = implab::run::run(&sc).unwrap();
+    assert!(result.divergence.is_none(), "{:?}", result.divergence);
+    assert!(result.trace.q_rad.iter().all(|q| q.len() == joints));
+    let r = &sc.raw;
+    let (k_d, k_e) = (r.impedance.stiffness_n_m[2], r.table.stiffness_n_m);
+    let oracle = k_d * k_e / (k_d + k_e) * r.trajectory.press_depth_m;
+    let (mean, held) = press_force(&sc, &result);
+    assert!(held, "contact held through the press");
+    assert!(
+        (mean - oracle).abs() < 0.05 * oracle,
+        "steady normal force {mean:.3} N, oracle {oracle:.3} N"
+    );
+    result
+}
+
+#[test]
+fn a_renamed_arm_holds_the_oracle_force_through_the_same_loop() {
+    let dir = common::temp_dir("renamed-arm");
+    renamed_arm(&dir);
+    // measured 9.919 N against the oracle's 9.901 N
+    holds_the_oracle_force(&dir, "m_bar = [1.0, 1.0, 0.5, 0.1, 0.1, 0.1]", 6);
+}
+
+#[test]
+fn a_five_joint_arm_holds_the_oracle_force_and_leaves_its_free_rotation_free() {
+    let dir = common::temp_dir("arm5");
+    five_joint_arm(&dir);
+    // measured 9.922 N against the oracle's 9.901 N
+    let result = holds_the_oracle_force(&dir, "m_bar = [1.0, 1.0, 0.5, 0.1, 0.1]", 5);
+    // the rotation about the tool axis is the kinematics': on the way to the
+    // press point it turns by about 3 rad from the plan's, and the regulated
+    // tilt stays on the plan (measured |rx|, |ry| below 1e-4 rad in the press)
+    let tr = &result.trace;
+    let last = tr.len() - 1;
+    let press = (0..tr.len()).filter(|&k| (1.75..2.0).contains(&tr.t_s[k]));
+    let tilt = press
+        .map(|k| tr.rot_err_rad[k].xy().norm())
+        .fold(0.0, f64::max);
+    assert!(tilt < 1e-3, "tilt error {tilt} rad");
+    assert!(
+        tr.rot_err_rad[last].z.abs() > 0.5,
+        "{}",
+        tr.rot_err_rad[last]
+    );
+}
+
+#[test]
+fn a_description_that_does_not_fit_the_model_is_refused_by_name() {
+    let dir = common::temp_dir("arm5-bad");
+    five_joint_arm(&dir);
+    let sc = scenario(&dir, "m_bar = [1.0, 1.0, 0.5, 0.1, 0.1]");
+    let doc = sc.doc.clone();
+    let run = |doc: &toml::Table| -> String {
+        let text = toml::to_string(doc).unwrap();
+        let path = dir.join("bad.toml");
+        std::fs::write(&path, text).unwrap();
+        match Scenario::load(&path) {
+            Err(e) => e.to_string(),
+            Ok(sc) => implab::run::run(&sc).unwrap_err().to_string(),
+        }
+    };
+    // six joint names for a five-joint arm: the joint no model has
+    let mut six = doc.clone();
+    six["robot"]["joints"]
+        .as_array_mut()
+        .unwrap()
+        .push("joint_6".into());
+    let e = run(&six);
+    assert!(
+        e.contains("robot.actuators") && e.contains("6 joints"),
+        "{e}"
+    );
+    // a per-joint array of the wrong length names its key
+    let mut m_bar = doc.clone();
+    m_bar["tdc"]["m_bar"] = toml::Value::Array(vec![1.0.into(); 6]);
+    let e = run(&m_bar);
+    assert!(e.contains("tdc.m_bar") && e.contains("5 joints"), "{e}");
+    // a name the MJCF does not hold
+    let mut site = doc.clone();
+    site["robot"]["tool_point"] = "tool_tip".into();
+    let e = run(&site);
+    assert!(e.contains("tool_tip"), "{e}");
+    // an actuator on another joint than its joint's
+    let mut swapped = doc.clone();
+    let acts = swapped["robot"]["actuators"].as_array_mut().unwrap();
+    acts.swap(0, 1);
+    let e = run(&swapped);
+    assert!(e.contains("does not act on joint"), "{e}");
+}
