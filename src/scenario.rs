@@ -1609,10 +1609,8 @@ mod tests {
         assert_eq!(r.nominal.armature_kg_m2[0], 4.956);
         assert!(sc.doc["robot"].get("description").is_none());
         // a key of the scenario wins over the description's
-        let text = GOOD.replace(
-            "[robot]\n",
-            "[robot]\ntool_point = \"tool_tip\"\n[nominal]\narmature_kg_m2 = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\n",
-        );
+        let text = GOOD.replace("[robot]\n", "[robot]\ntool_point = \"tool_tip\"\n")
+            + "\n[nominal]\narmature_kg_m2 = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\n";
         let sc = parse(&text).unwrap();
         assert_eq!(sc.raw.robot.tool_point, "tool_tip");
         assert_eq!(sc.raw.nominal.armature_kg_m2, vec![1.0; 6]);
