@@ -347,7 +347,7 @@ fn run_peak_memory(sc: &Scenario, exe: &Path, extra_s: f64) -> anyhow::Result<(f
 }
 
 /// A sweep of `n` full-length runs of the scenario over seeds.
-fn seeds_sweep(sc: &Scenario, n: usize) -> anyhow::Result<Vec<sweep::RunSpec>> {
+fn seeds_sweep(sc: &Scenario, n: usize) -> anyhow::Result<sweep::Sweep> {
     // model paths made absolute: the child's scenario lives in a temporary folder
     let mut doc = run::rerunnable_doc(sc);
     doc.remove("expect");
@@ -355,7 +355,7 @@ fn seeds_sweep(sc: &Scenario, n: usize) -> anyhow::Result<Vec<sweep::RunSpec>> {
     let mut text = toml::to_string(&doc).context("writing the bench sweep")?;
     text.push_str(&format!("\n[sweep]\nseeds = {n}\n"));
     let sc = Scenario::parse(&sc.path, &text)?;
-    Ok(sweep::expand(&sc)?)
+    Ok(sweep::Sweep::new(&sc)?)
 }
 
 fn short_sweep_text(sc: &Scenario, n: usize) -> anyhow::Result<String> {

@@ -605,7 +605,7 @@ fn run_sweep(
             sw.max_runs
         );
     }
-    let runs = sweep::expand(&sc)?;
+    let runs = sweep::Sweep::new(&sc)?;
     if let Some(&i) = video_runs.iter().find(|&&i| i >= runs.len()) {
         bail!(
             "{}: --video-runs names run {i}, but the sweep has runs 0 to {}",
@@ -613,15 +613,12 @@ fn run_sweep(
             runs.len() - 1
         );
     }
-    let cost = runs
-        .iter()
-        .map(|r| r.cost)
-        .fold(implab::limits::Cost::default(), implab::limits::Cost::max);
+    let cost = runs.cost();
     within_budget(scenario, cost, yes)?;
     let out_dir = place.out.unwrap_or_else(|| sc.raw.output_dir.clone());
     let (mine, of) = match place.shard {
         Some(s) => (
-            runs.iter().filter(|r| s.contains(r.index)).count(),
+            (0..runs.len()).filter(|&i| s.contains(i)).count(),
             format!(" (shard {s} of {})", runs.len()),
         ),
         None => (runs.len(), String::new()),

@@ -83,6 +83,8 @@ pub struct RunOptions {
     /// frequency response keeps only its excitation window, and the plots of
     /// [`write_outputs`] read the streamed CSV back, decimated.
     pub bounded: bool,
+    /// How dishes sleep when `[sim] sleep` is on.
+    pub sleep: SleepParams,
 }
 
 /// Where the wall time of a run's loop went, µs summed over the run.
@@ -537,7 +539,7 @@ fn run_in_custom(
     let joints = world.scene.joints;
     let mut plant = Plant::new(world.model.clone(), world.scene, world.spec, period, sensor)?;
     if r.sim.sleep {
-        plant.enable_sleep(SleepParams::default(), world.robot_only)?;
+        plant.enable_sleep(opts.sleep, world.robot_only)?;
     }
     if let Some(e) = world.elastic {
         plant.set_joint_elasticity(e)?;

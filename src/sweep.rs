@@ -131,106 +131,223 @@ pub fn count(sw: &SweepSection) -> usize {
         .saturating_mul(sw.seeds)
 }
 
-/// Expands a scenario's sweep (a scenario without one is a single run).
-///
-/// # Errors
-/// A run whose values make the scenario invalid, naming the key and the run.
-pub fn expand(sc: &Scenario) -> Result<Vec<RunSpec>, ScenarioError> {
-    let mut base_doc = sc.doc.clone();
-    materialise_plan(&mut base_doc);
-    let base = Arc::new(SweepBase {
-        scenario: sc.clone(),
-        doc: base_doc,
-    });
-    let Some(sw) = &sc.raw.sweep else {
-        return Ok(vec![RunSpec {
-            index: 0,
-            id: "run_00000".into(),
-            seed: sc.raw.seed,
-            params: Vec::new(),
-            scene_path: sc.scene_path.clone(),
-            cost: crate::limits::cost(&sc.raw)
-                .map_err(|(k, m)| crate::scenario::key_error(&sc.path, &sc.text, &k, m))?,
+/// A sweep's runs, generated one at a time from their index: run `i`'s
+/// values, seed and scenario are a function of the scenario and `i` alone, so
+/// nothing is kept per run and a sweep's memory does not grow with its number
+/// of runs. Cheap to clone (the base scenario is shared).
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    base: Arc<SweepBase>,
+    /// The values of every grid axis, in file order.
+    axes: Arc<Vec<Vec<toml::Value>>>,
+    /// Number of runs.
+    n: usize,
+    /// The largest cost of any run, field by field.
+    cost: crate::limits::Cost,
+}
+
+impl Sweep {
+    /// The sweep of a scenario (a scenario without `[sweep]` is one run).
+    /// Every run is generated and checked once, one at a time, so that an
+    /// invalid run is refused before any starts.
+    ///
+    /// # Errors
+    /// A sweep of too many runs, or a run whose values make the scenario
+    /// invalid, naming the key and the run.
+    pub fn new(sc: &Scenario) -> Result<Sweep, ScenarioError> {
+        let mut base_doc = sc.doc.clone();
+        materialise_plan(&mut base_doc);
+        let base = Arc::new(SweepBase {
+            scenario: sc.clone(),
+            doc: base_doc,
+        });
+        let (axes, n) = match &sc.raw.sweep {
+            None => (Vec::new(), 1),
+            Some(sw) => {
+                let n = count(sw);
+                if n as u64 > crate::limits::MAX_SWEEP_RUNS {
+                    return Err(crate::scenario::key_error(
+                        &sc.path,
+                        &sc.text,
+                        "sweep",
+                        format!(
+                            "the sweep expands to {n} runs, more than the {} a sweep may have; \
+                             split it into several",
+                            crate::limits::MAX_SWEEP_RUNS
+                        ),
+                    ));
+                }
+                (sw.grid.iter().map(grid_values).collect(), n)
+            }
+        };
+        let mut sweep = Sweep {
             base,
-        }]);
-    };
-    let n = count(sw);
-    if n as u64 > crate::limits::MAX_SWEEP_RUNS {
-        return Err(crate::scenario::key_error(
-            &sc.path,
-            &sc.text,
-            "sweep",
-            format!(
-                "the sweep expands to {n} runs, more than the {} a sweep may have; \
-                 split it into several",
-                crate::limits::MAX_SWEEP_RUNS
-            ),
-        ));
+            axes: Arc::new(axes),
+            n,
+            cost: crate::limits::Cost::default(),
+        };
+        let mut cost = crate::limits::Cost::default();
+        for i in 0..n {
+            cost = cost.max(sweep.spec(i)?.cost);
+        }
+        sweep.cost = cost;
+        Ok(sweep)
     }
-    let axes: Vec<Vec<toml::Value>> = sw.grid.iter().map(grid_values).collect();
-    let n_grid: usize = axes.iter().map(Vec::len).product();
-    let mut runs = Vec::with_capacity(n);
-    for g in 0..n_grid {
+
+    /// Number of runs.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// Whether the sweep has no run (a `[sweep]` of zero values).
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// The largest cost (ticks, physics steps) of any run.
+    #[must_use]
+    pub fn cost(&self) -> crate::limits::Cost {
+        self.cost
+    }
+
+    /// The scenario the sweep starts from.
+    #[must_use]
+    pub fn scenario(&self) -> &Scenario {
+        &self.base.scenario
+    }
+
+    /// The swept keys (grid keys with their links, then random keys), in the
+    /// order of every run's `params` and of the summary's columns.
+    #[must_use]
+    pub fn param_names(&self) -> Vec<String> {
+        let Some(sw) = &self.base.scenario.raw.sweep else {
+            return Vec::new();
+        };
+        sw.grid
+            .iter()
+            .flat_map(|a| std::iter::once(&a.key).chain(&a.link))
+            .chain(sw.random.iter().map(|a| &a.key))
+            .cloned()
+            .collect()
+    }
+
+    /// The seed of run `index`.
+    #[must_use]
+    pub fn seed(&self, index: usize) -> u64 {
+        let raw = &self.base.scenario.raw;
+        match raw.sweep {
+            None => raw.seed,
+            Some(_) => run_seed(raw.seed, index),
+        }
+    }
+
+    /// The swept values of run `index`, by dotted key, in axis order.
+    ///
+    /// # Panics
+    /// If `index` is not below [`Sweep::len`].
+    #[must_use]
+    pub fn params(&self, index: usize) -> Vec<(String, toml::Value)> {
+        assert!(index < self.n, "run {index} of a sweep of {}", self.n);
+        let sc = &self.base.scenario;
+        let Some(sw) = &sc.raw.sweep else {
+            return Vec::new();
+        };
+        // index = (g · samples + sample) · seeds + replicate
+        let point = index / sw.seeds;
+        let g = point / sw.samples;
         // mixed-radix digits of g, first axis slowest
         let mut rem = g;
-        let mut picks = vec![0; axes.len()];
-        for (k, a) in axes.iter().enumerate().rev() {
+        let mut picks = vec![0; self.axes.len()];
+        for (k, a) in self.axes.iter().enumerate().rev() {
             picks[k] = rem % a.len();
             rem /= a.len();
         }
-        for sample in 0..sw.samples {
-            for rep in 0..sw.seeds {
-                let index = (g * sw.samples + sample) * sw.seeds + rep;
-                let seed = run_seed(sc.raw.seed, index);
-                let mut params: Vec<(String, toml::Value)> = sw
-                    .grid
-                    .iter()
-                    .zip(&picks)
-                    .zip(&axes)
-                    .flat_map(|((axis, &p), vals)| {
-                        std::iter::once(&axis.key)
-                            .chain(&axis.link)
-                            .map(move |k| (k.clone(), vals[p].clone()))
-                    })
-                    .collect();
-                // random draws depend on the grid point and sample, not on the seed replicate
-                let mut rng = implab_sim::rng::Rng::new(run_seed(
-                    sc.raw.seed ^ 0x5EED,
-                    g * sw.samples + sample,
-                ));
-                for a in &sw.random {
-                    let v = match a.distribution {
-                        Distribution::Uniform => {
-                            let (l, h) = (a.low.unwrap_or(0.0), a.high.unwrap_or(0.0));
-                            l + (h - l) * rng.unit()
-                        }
-                        Distribution::Normal => {
-                            a.mean.unwrap_or(0.0) + a.std.unwrap_or(0.0) * rng.normal()
-                        }
-                    };
-                    params.push((a.key.clone(), toml::Value::Float(v)));
+        let mut params: Vec<(String, toml::Value)> = sw
+            .grid
+            .iter()
+            .zip(&picks)
+            .zip(self.axes.iter())
+            .flat_map(|((axis, &p), vals)| {
+                std::iter::once(&axis.key)
+                    .chain(&axis.link)
+                    .map(move |k| (k.clone(), vals[p].clone()))
+            })
+            .collect();
+        // random draws depend on the grid point and sample, not on the seed replicate
+        let mut rng = implab_sim::rng::Rng::new(run_seed(sc.raw.seed ^ 0x5EED, point));
+        for a in &sw.random {
+            let v = match a.distribution {
+                Distribution::Uniform => {
+                    let (l, h) = (a.low.unwrap_or(0.0), a.high.unwrap_or(0.0));
+                    l + (h - l) * rng.unit()
                 }
-                let id = format!("run_{index:05}");
-                // checked now, rebuilt when the run starts
-                let run = with_params(sc, &base.doc, &params, seed, &id)?;
-                let cost = crate::limits::cost(&run.raw).map_err(|(k, m)| ScenarioError {
-                    path: sc.path.clone(),
-                    line: crate::scenario::line_of_key(&sc.text, "sweep"),
-                    message: format!("sweep {id}: `{k}`: {m}"),
-                })?;
-                runs.push(RunSpec {
-                    index,
-                    id,
-                    seed,
-                    params,
-                    scene_path: run.scene_path,
-                    cost,
-                    base: base.clone(),
-                });
-            }
+                Distribution::Normal => a.mean.unwrap_or(0.0) + a.std.unwrap_or(0.0) * rng.normal(),
+            };
+            params.push((a.key.clone(), toml::Value::Float(v)));
         }
+        params
     }
-    Ok(runs)
+
+    /// Run `index`: its values, seed, scene and cost.
+    ///
+    /// # Errors
+    /// As [`Sweep::new`], which has already checked every run.
+    ///
+    /// # Panics
+    /// If `index` is not below [`Sweep::len`].
+    pub fn spec(&self, index: usize) -> Result<RunSpec, ScenarioError> {
+        self.generate(index).map(|(spec, _)| spec)
+    }
+
+    /// Run `index` and its scenario, built once.
+    ///
+    /// # Errors
+    /// As [`Sweep::spec`].
+    pub fn generate(&self, index: usize) -> Result<(RunSpec, Scenario), ScenarioError> {
+        let params = self.params(index);
+        let spec = RunSpec {
+            index,
+            id: manifest::run_id(index),
+            seed: self.seed(index),
+            params,
+            scene_path: PathBuf::new(),
+            cost: crate::limits::Cost::default(),
+            base: self.base.clone(),
+        };
+        let sc = &self.base.scenario;
+        let run = spec.scenario()?;
+        let cost = crate::limits::cost(&run.raw).map_err(|(k, m)| match sc.raw.sweep {
+            None => crate::scenario::key_error(&sc.path, &sc.text, &k, m),
+            Some(_) => ScenarioError {
+                path: sc.path.clone(),
+                line: crate::scenario::line_of_key(&sc.text, "sweep"),
+                message: format!("sweep {}: `{k}`: {m}", spec.id),
+            },
+        })?;
+        let spec = RunSpec {
+            scene_path: run.scene_path.clone(),
+            cost,
+            ..spec
+        };
+        Ok((spec, run))
+    }
+
+    /// Every run, generated in order.
+    pub fn specs(&self) -> impl Iterator<Item = Result<RunSpec, ScenarioError>> + '_ {
+        (0..self.n).map(|i| self.spec(i))
+    }
+}
+
+/// Expands a scenario's sweep into every run's spec, all in memory (a
+/// scenario without one is a single run); [`Sweep`] generates them one at a
+/// time instead.
+///
+/// # Errors
+/// As [`Sweep::new`].
+pub fn expand(sc: &Scenario) -> Result<Vec<RunSpec>, ScenarioError> {
+    Sweep::new(sc)?.specs().collect()
 }
 
 /// `[plan]` defaults to the true table; write it out so its elements can be swept.
@@ -454,14 +571,15 @@ type Finished = (Status, Vec<String>, [f64; 2]);
 /// finished row intact; `resume` reruns only what that file (or a finished
 /// folder's summary) lacks.
 ///
-/// `all` is the whole expansion, also for a shard: the manifest's
-/// fingerprint covers every run.
+/// `sweep` is the whole sweep, also for a shard: the manifest's fingerprint
+/// covers every run. Runs are generated from their index as a worker takes
+/// them, so nothing but a finished run's status and place in the partial file
+/// is kept per run.
 ///
 /// # Errors
 /// A folder locked by another writer, resuming into a folder (or running a
-/// shard next to shards) of a different sweep, loading the scene, writing the
-/// outputs.
-pub fn run_sweep(all: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<SweepOutcome> {
+/// shard next to shards) of a different sweep, writing the outputs.
+pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutcome> {
     let dir = match opts.shard {
         Some(s) => opts.out_dir.join(s.dir_name()),
         None => opts.out_dir.clone(),
@@ -469,24 +587,19 @@ pub fn run_sweep(all: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<SweepOu
     // each run's MuJoCo buffers go back to the system when it ends (else the
     // heap fragments and the sweep's memory grows with its number of runs)
     implab_mujoco::alloc::fix_mmap_threshold(128 * 1024);
-    let manifest = manifest::Manifest::build(all, opts.shard)?;
+    let manifest = manifest::Manifest::build(sweep, opts.shard)?;
     // before the shard's folder exists, so a refused shard leaves nothing behind
     check_siblings(&manifest, opts)?;
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let lock = lock::Lock::acquire(&dir, opts.break_lock)?;
     check_resume(&dir, &manifest, opts)?;
     manifest.write(&dir)?;
-    // on disk now; its per-run records are not needed for the runs
     drop(manifest);
-    let runs: Vec<&RunSpec> = all
-        .iter()
-        .filter(|r| opts.shard.map_or(true, |s| s.contains(r.index)))
-        .collect();
-    let param_names: Vec<String> = all
-        .first()
-        .map(|r| r.params.iter().map(|(k, _)| k.clone()).collect())
-        .unwrap_or_default();
-    let header = header(&param_names);
+    // this folder's runs: indices first, first + step, … below the sweep's count
+    let (first, step) = opts.shard.map_or((0, 1), |s| (s.index, s.count));
+    let mine = sweep.len().saturating_sub(first).div_ceil(step);
+    let index_of = |j: usize| first + j * step;
+    let header = header(&sweep.param_names());
     let mut partial_header = header.clone();
     partial_header.extend(TIMING_NAMES.iter().map(|s| s.to_string()));
     let partial_path = dir.join("summary.partial.csv");
@@ -499,13 +612,15 @@ pub fn run_sweep(all: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<SweepOu
     let mut text = csv_line(&partial_header);
     // where each run's line is in the partial file: the summary is assembled
     // from there at the end, so no finished row stays in memory
-    let mut kept: BTreeMap<&str, Line> = BTreeMap::new();
-    for r in &runs {
-        if let Some(row) = done.get(&r.id) {
-            let line = csv_line(row);
-            let status = from_partial(row, header.len()).0;
-            kept.insert(&r.id, (status, text.len() as u64, line.len() as u32));
-            text.push_str(&line);
+    let mut kept: BTreeMap<usize, Line> = BTreeMap::new();
+    if !done.is_empty() {
+        for i in (0..mine).map(index_of) {
+            if let Some(row) = done.get(&manifest::run_id(i)) {
+                let line = csv_line(row);
+                let status = from_partial(row, header.len()).0;
+                kept.insert(i, (status, text.len() as u64, line.len() as u32));
+                text.push_str(&line);
+            }
         }
     }
     crate::output::write_bytes(&partial_path, &text)?;
@@ -528,18 +643,22 @@ pub fn run_sweep(all: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<SweepOu
         .with_context(|| format!("opening {}", partial_path.display()))?;
     let partial = Mutex::new((partial, end_of_kept));
 
-    // each distinct scene is parsed once; runs copy and edit it; a scene that
-    // does not load fails the runs that use it, not the sweep
-    let mut bases: BTreeMap<PathBuf, Result<Arc<Model>, String>> = BTreeMap::new();
-    for r in runs.iter().filter(|r| !kept.contains_key(r.id.as_str())) {
-        if let std::collections::btree_map::Entry::Vacant(e) = bases.entry(r.scene_path.clone()) {
-            let m = Model::from_xml(e.key())
-                .map(Arc::new)
-                .map_err(|e| e.to_string());
-            e.insert(m);
-        }
-    }
-    let bar = progress_bar(runs.len(), opts.progress);
+    // each distinct scene is parsed once, when a run first needs it; runs copy
+    // and edit it; a scene that does not load fails the runs that use it, not
+    // the sweep
+    let bases: Mutex<BTreeMap<PathBuf, Result<Arc<Model>, String>>> = Mutex::new(BTreeMap::new());
+    let base_of = |path: &Path| -> Result<Arc<Model>, String> {
+        let mut bases = bases.lock().map_err(|_| "a worker crashed".to_string())?;
+        bases
+            .entry(path.to_owned())
+            .or_insert_with(|| {
+                Model::from_xml(path)
+                    .map(Arc::new)
+                    .map_err(|e| e.to_string())
+            })
+            .clone()
+    };
+    let bar = progress_bar(mine, opts.progress);
     bar.inc(resumed as u64);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs.max(1))
@@ -550,20 +669,32 @@ pub fn run_sweep(all: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<SweepOu
     let failed = || append_failed.lock().map_or(true, |f| f.is_some());
     let stopped = || failed() || opts.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst));
     let rows: Vec<Option<Line>> = pool.install(|| {
-        runs.par_iter()
-            .map(|r| {
-                if let Some(&line) = kept.get(r.id.as_str()) {
+        (0..mine)
+            .into_par_iter()
+            .map(|j| {
+                let i = index_of(j);
+                if let Some(&line) = kept.get(&i) {
                     return Some(line);
                 }
                 if stopped() {
                     return None;
                 }
-                let finished = match &bases[&r.scene_path] {
-                    Ok(base) => one_run(r, base, opts, &dir),
-                    Err(why) => {
-                        let row = vec![r.id.clone(), r.seed.to_string()];
-                        let params = r.params.iter().map(|(_, v)| value_text(v)).collect();
-                        failed_row(row, params, why)
+                let finished = match sweep.generate(i) {
+                    Ok((r, scenario)) => match base_of(&r.scene_path) {
+                        Ok(base) => one_run(&r, scenario, &base, opts, &dir),
+                        Err(why) => failed_spec(&r, &why),
+                    },
+                    Err(e) => {
+                        let r = RunSpec {
+                            index: i,
+                            id: manifest::run_id(i),
+                            seed: sweep.seed(i),
+                            params: sweep.params(i),
+                            scene_path: PathBuf::new(),
+                            cost: crate::limits::Cost::default(),
+                            base: sweep.base.clone(),
+                        };
+                        failed_spec(&r, &e.to_string())
                     }
                 };
                 let (status, mut line, timing) = finished;
@@ -621,7 +752,6 @@ pub fn run_sweep(all: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<SweepOu
     write_summary(
         &partial_path,
         &header,
-        &runs,
         &rows,
         &dir.join("timing.csv"),
         &summary,
@@ -639,7 +769,6 @@ type Line = (Status, u64, u32);
 fn write_summary(
     partial: &Path,
     header: &[String],
-    runs: &[&RunSpec],
     lines: &[Option<Line>],
     timing: &Path,
     summary: &Path,
@@ -655,7 +784,7 @@ fn write_summary(
             t.write_all(b"run_id,ctrl_tick_p50_us,ctrl_tick_p99_us\n")?;
             s.write_all(csv_line(header).as_bytes())?;
             let mut buf = Vec::new();
-            for (r, &(_, at, len)) in runs.iter().zip(lines.iter().flatten()) {
+            for &(_, at, len) in lines.iter().flatten() {
                 buf.resize(len as usize, 0);
                 f.read_exact_at(&mut buf, at)
                     .with_context(|| format!("reading {}", partial.display()))?;
@@ -665,13 +794,11 @@ fn write_summary(
                     .records()
                     .next()
                     .transpose()?
-                    .with_context(|| {
-                        format!("{}: the line of {} is empty", partial.display(), r.id)
-                    })?;
+                    .with_context(|| format!("{}: a run's line is empty", partial.display()))?;
                 let row: Vec<String> = rec.iter().take(header.len()).map(String::from).collect();
                 s.write_all(csv_line(&row).as_bytes())?;
                 let cell = |k: usize| rec.get(header.len() + k).unwrap_or("NaN");
-                writeln!(t, "{},{},{}", r.id, cell(0), cell(1))?;
+                writeln!(t, "{},{},{}", &row[0], cell(0), cell(1))?;
             }
             s.flush()?;
             t.flush()?;
@@ -882,6 +1009,7 @@ pub fn header(params: &[String]) -> Vec<String> {
 
 fn one_run(
     r: &RunSpec,
+    scenario: Scenario,
     base: &Model,
     opts: &SweepOptions,
     dir: &Path,
@@ -889,7 +1017,6 @@ fn one_run(
     let mut row = vec![r.id.clone(), r.seed.to_string()];
     let params: Vec<String> = r.params.iter().map(|(_, v)| value_text(v)).collect();
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let scenario = r.scenario()?;
         let world = World::build(&scenario, base)?;
         // memory flat in the run's duration; with --trace the trace streams
         // into the run's folder
@@ -955,6 +1082,13 @@ pub fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
         .or_else(|| panic.downcast_ref::<String>().cloned())
         .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
         .unwrap_or_else(|| "panic".into())
+}
+
+/// The row of a run that could not start.
+fn failed_spec(r: &RunSpec, why: &str) -> Finished {
+    let row = vec![r.id.clone(), r.seed.to_string()];
+    let params = r.params.iter().map(|(_, v)| value_text(v)).collect();
+    failed_row(row, params, why)
 }
 
 fn failed_row(

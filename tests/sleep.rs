@@ -99,3 +99,44 @@ fn sleeping_runs_are_deterministic() {
     assert_eq!(a.trace.dish_disp_m, b.trace.dish_disp_m);
     assert_eq!(a.sleep, b.sleep);
 }
+
+/// Skipping the distance test while the last one's distance lasts changes no
+/// decision: with the test run on every tick, the run through the plate's
+/// wake-up is the same bit for bit, and the dish wakes on the same tick.
+#[test]
+fn skipping_the_sleep_test_wakes_a_dish_on_the_same_tick() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/wipe_past_plate_rim.toml");
+    let mut sc = Scenario::load(&path).unwrap();
+    sc.raw.trajectory.hold_s = 0.0;
+    sc.raw.trajectory.retract_s = 0.1;
+    let go = |every: bool| {
+        let opts = run::RunOptions {
+            sleep: implab_sim::SleepParams {
+                test_every_tick: every,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        run::run_in_with(&sc, World::load(&sc).unwrap(), &opts, None).unwrap()
+    };
+    let (skipping, every) = (go(false), go(true));
+    let (a, b) = (skipping.sleep.unwrap(), every.sleep.unwrap());
+    eprintln!("skipping: {a:?}\nevery tick: {b:?}");
+    assert_eq!(b.skipped_tests, 0);
+    // most ticks asleep skip the test; and the plate must wake in this run
+    assert!(a.wakes >= 1 && b.wakes >= 1, "{a:?}");
+    assert!(
+        a.skipped_tests as f64 > 0.5 * a.robot_only_ticks as f64,
+        "{a:?}"
+    );
+    assert_eq!(
+        implab_sim::SleepStats {
+            skipped_tests: 0,
+            ..a
+        },
+        b
+    );
+    assert_eq!(skipping.trace.p_m, every.trace.p_m);
+    assert_eq!(skipping.trace.tau_nm, every.trace.tau_nm);
+    assert_eq!(skipping.trace.dish_disp_m, every.trace.dish_disp_m);
+}

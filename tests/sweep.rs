@@ -106,7 +106,7 @@ fn expansion_is_a_stable_product_with_derived_seeds() {
 
 #[test]
 fn summary_is_bit_identical_with_one_and_two_threads() {
-    let runs = sweep::expand(&small_sweep()).unwrap();
+    let runs = sweep::Sweep::new(&small_sweep()).unwrap();
     let mut texts = Vec::new();
     for jobs in [1, 2] {
         let dir = out_dir(&format!("j{jobs}"));

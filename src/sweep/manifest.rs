@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::shard::Shard;
-use super::{value_text, RunSpec};
+use super::{value_text, Sweep};
 
 /// The manifest's file name inside a sweep (or shard) folder.
 pub const FILE: &str = "manifest.json";
@@ -82,10 +82,62 @@ pub struct Manifest {
     /// SHA-256 (hex) of each model file, by the path as the scenario writes it.
     pub files: BTreeMap<String, String>,
     /// The runs of this folder (the shard's, or all), in run order.
-    pub runs: Vec<RunRecord>,
+    pub runs: RunList,
     /// For a merged folder: the shards it was joined from.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub merged_from: Vec<MergedShard>,
+}
+
+/// The runs a manifest lists: read from a file (or assembled by a merge), or
+/// generated from the sweep one at a time as the manifest is written, so
+/// that a sweep of many runs never holds its listing in memory.
+#[derive(Debug, Clone)]
+pub enum RunList {
+    /// Records in memory.
+    Listed(Vec<RunRecord>),
+    /// The runs of a sweep in a shard (or all), generated from their index.
+    Generated(Sweep, Option<Shard>),
+}
+
+impl RunList {
+    /// The records, in run order.
+    pub fn iter(&self) -> Box<dyn Iterator<Item = RunRecord> + '_> {
+        match self {
+            RunList::Listed(v) => Box::new(v.iter().cloned()),
+            RunList::Generated(sweep, shard) => {
+                let (first, step) = shard.map_or((0, 1), |s| (s.index, s.count));
+                Box::new((first..sweep.len()).step_by(step).map(|i| RunRecord {
+                    id: run_id(i),
+                    seed: sweep.seed(i),
+                    values: sweep.params(i).iter().map(|(_, v)| value_text(v)).collect(),
+                }))
+            }
+        }
+    }
+}
+
+impl From<Vec<RunRecord>> for RunList {
+    fn from(v: Vec<RunRecord>) -> Self {
+        RunList::Listed(v)
+    }
+}
+
+impl PartialEq for RunList {
+    fn eq(&self, other: &Self) -> bool {
+        self.iter().eq(other.iter())
+    }
+}
+
+impl Serialize for RunList {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.iter())
+    }
+}
+
+impl<'de> Deserialize<'de> for RunList {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Vec::<RunRecord>::deserialize(d).map(RunList::Listed)
+    }
 }
 
 /// A manifest that cannot be built, read or written.
@@ -113,12 +165,13 @@ pub enum ManifestError {
 }
 
 impl Manifest {
-    /// The manifest of the whole expansion `runs` (every run, for the
-    /// fingerprint), listing the runs of `shard` (or all).
+    /// The manifest of the whole sweep (every run, for the fingerprint, each
+    /// generated, hashed and dropped in turn), listing the runs of `shard`
+    /// (or all), generated again as it is written.
     ///
     /// # Errors
     /// A run's scenario that cannot be rebuilt or a model file that cannot be read.
-    pub fn build(runs: &[RunSpec], shard: Option<Shard>) -> Result<Manifest, ManifestError> {
+    pub fn build(sweep: &Sweep, shard: Option<Shard>) -> Result<Manifest, ManifestError> {
         let mut hasher = Sha256::new();
         hasher.update(b"implab sweep fingerprint v1\n");
         let mut files: BTreeMap<String, String> = BTreeMap::new();
@@ -135,8 +188,8 @@ impl Manifest {
             file_hash.insert(p.to_owned(), h.clone());
             Ok(h)
         };
-        for r in runs {
-            let sc = r.scenario()?;
+        for i in 0..sweep.len() {
+            let (r, sc) = sweep.generate(i)?;
             let flat = flatten(&sc.doc);
             hasher.update(format!("run {}\n", r.id).as_bytes());
             hasher.update(canonical(&flat).as_bytes());
@@ -147,38 +200,20 @@ impl Manifest {
                 files.insert(written, h);
             }
         }
-        let base = runs.first().map(|r| r.base.clone());
-        let records = runs
-            .iter()
-            .filter(|r| shard.map_or(true, |s| s.contains(r.index)))
-            .map(|r| RunRecord {
-                id: r.id.clone(),
-                seed: r.seed,
-                values: r.params.iter().map(|(_, v)| value_text(v)).collect(),
-            })
-            .collect();
+        let base = sweep.scenario();
         Ok(Manifest {
             format: FORMAT,
             implab_version: env!("CARGO_PKG_VERSION").into(),
-            scenario_file: base
-                .as_ref()
-                .map(|b| b.scenario.path.display().to_string())
-                .unwrap_or_default(),
-            scenario_name: base
-                .as_ref()
-                .map(|b| b.scenario.raw.name.clone())
-                .unwrap_or_default(),
+            scenario_file: base.path.display().to_string(),
+            scenario_name: base.raw.name.clone(),
             fingerprint: hex(&hasher.finalize()),
-            run_count: runs.len(),
-            param_names: runs
-                .first()
-                .map(|r| r.params.iter().map(|(k, _)| k.clone()).collect())
-                .unwrap_or_default(),
+            run_count: sweep.len(),
+            param_names: sweep.param_names(),
             shard,
             host: super::lock::host_name(),
-            base: base.map(|b| flatten(&b.doc)).unwrap_or_default(),
+            base: flatten(&sweep.base.doc),
             files,
-            runs: records,
+            runs: RunList::Generated(sweep.clone(), shard),
             merged_from: Vec::new(),
         })
     }
@@ -282,7 +317,7 @@ impl Manifest {
             let runs: Vec<String> = self
                 .runs
                 .iter()
-                .zip(&now.runs)
+                .zip(now.runs.iter())
                 .filter(|(a, b)| a != b)
                 .take(3)
                 .map(|(a, b)| {

@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use super::lock::{Lock, LockError};
-use super::manifest::{self, Manifest, ManifestError, MergedShard};
+use super::manifest::{self, Manifest, ManifestError, MergedShard, RunList};
 use super::shard::Shard;
 
 /// What a merge produced.
@@ -188,9 +188,9 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
             }
             continue;
         }
-        for r in &m.runs {
+        for r in m.runs.iter() {
             if let Some(i) = manifest::run_index(&r.id).filter(|&i| i < n) {
-                records[i] = Some(r.clone());
+                records[i] = Some(r);
             }
         }
         if let Some(s) = m.shard {
@@ -283,7 +283,7 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
     let mut merged = reference.clone();
     merged.shard = None;
     merged.host = super::lock::host_name();
-    merged.runs = records.into_iter().flatten().collect();
+    merged.runs = RunList::Listed(records.into_iter().flatten().collect());
     merged_from.sort_by_key(|m| m.shard.index);
     merged.merged_from = merged_from;
     super::write_atomically(&out.join("timing.csv"), &times).map_err(|e| MergeError::Io {

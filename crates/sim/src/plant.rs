@@ -643,6 +643,10 @@ impl Plant {
             return;
         };
         let horizon_s = 2.0 * self.substeps as f64 * self.full.model().timestep();
+        if s.skip_test(horizon_s) {
+            self.sleeper = Some(s);
+            return;
+        }
         let period_s = 0.5 * horizon_s;
         let margin = s.params.margin_m;
         let active = s.stepped_lite().unwrap_or(&self.full);
@@ -746,6 +750,7 @@ impl Plant {
             if s.in_lite {
                 s.stats.robot_only_ticks += 1;
             }
+            s.arm_budget(&self.full, &self.capsules, horizon_s);
         }
     }
 

@@ -50,6 +50,10 @@ pub struct SleepParams {
     pub rest_time_s: f64,
     /// Safety distance added to every reach test, m.
     pub margin_m: f64,
+    /// Run the full distance test on every control tick, instead of only
+    /// when the distance left by the last one may have been used up (the
+    /// same decisions, slower; for checking that claim).
+    pub test_every_tick: bool,
 }
 
 impl Default for SleepParams {
@@ -59,6 +63,7 @@ impl Default for SleepParams {
             ang_speed_rad_s: 2e-3,
             rest_time_s: 0.1,
             margin_m: 0.01,
+            test_every_tick: false,
         }
     }
 }
@@ -76,6 +81,9 @@ pub struct SleepStats {
     pub ticks: u64,
     /// Times a dish woke up.
     pub wakes: u64,
+    /// Control ticks whose distance test was skipped, the last full test
+    /// having left enough distance (see [`SleepParams::test_every_tick`]).
+    pub skipped_tests: u64,
 }
 
 /// The sleep state of one dish.
@@ -106,6 +114,27 @@ pub(crate) struct Sleeper {
     pub lite: Option<Data>,
     pub in_lite: bool,
     pub stats: SleepStats,
+    /// Whether the robot geoms hang off one serial chain of the robot joints
+    /// (joint i+1 rides on joint i; a geom moves with joints 0..=last), so
+    /// that [`Sleeper::levers`] bound the speed of every robot point.
+    serial: bool,
+    /// Per robot joint, the farthest any robot point can be from the joint's
+    /// anchor in any configuration, m (computed at the first test).
+    levers: Option<Vec<f64>>,
+    /// While every dish sleeps: the distance the last full test left, m
+    /// (the smallest robot–dish gap less the margin), and how much of it the
+    /// robot's motion may have used since.
+    budget: Option<Budget>,
+}
+
+/// The distance a full sleep test left for the robot to move before the next.
+#[derive(Debug, Clone, Copy)]
+struct Budget {
+    /// The smallest robot–dish gap lower bound less the margin, m.
+    left_m: f64,
+    /// The bound on the distance moved since (each tick's speed bound times
+    /// the reach horizon), m.
+    used_m: f64,
 }
 
 impl Sleeper {
@@ -149,7 +178,7 @@ impl Sleeper {
                 pinned: [0.0; 7],
             });
         }
-        let robot_geoms = full
+        let robot_geoms: Vec<(Shape, u32)> = full
             .geoms()
             .filter(|g| matches!(scene.geom_role[g.index()], GeomRole::Robot | GeomRole::Tool))
             .map(|g| {
@@ -162,12 +191,18 @@ impl Sleeper {
                 (Shape::of(full, g), mask)
             })
             .collect();
-        let joints = scene
+        let joints: Vec<(JointId, usize)> = scene
             .joints
             .iter()
             .zip(scene.dof_adr)
             .map(|(&j, d)| (j, d))
             .collect();
+        let chain = joints
+            .windows(2)
+            .all(|w| full.body_in_subtree(full.jnt_body(w[1].0), full.jnt_body(w[0].0)));
+        // each geom moves with the joints 0..=last, a contiguous run of bits
+        let contiguous = robot_geoms.iter().all(|(_, m)| m & m.wrapping_add(1) == 0);
+        let serial = chain && contiguous && joints.len() <= 32;
         let lite = match lite {
             Some(mut m) => {
                 prepare_robot_only(full, &mut m, scene)?;
@@ -183,7 +218,81 @@ impl Sleeper {
             lite,
             in_lite: false,
             stats: SleepStats::default(),
+            serial,
+            levers: None,
+            budget: None,
         })
+    }
+
+    /// Whether this control tick's sleep test may be skipped: every dish
+    /// sleeps, the robot-only model is stepped, and the distance the last full
+    /// test left is not used up by the robot's motion since plus its reach
+    /// in the coming period. That full test found every robot point farther
+    /// than `left + margin` from every dish; since then each point moved at
+    /// most `Σ_ticks V · horizon` (`V` = [`Sleeper::speed_bound`], at least
+    /// the per-geom bound of [`robot_capsules`], with the same horizon as
+    /// the full test); so while `used + V · horizon < left`, the full test
+    /// would find every gap above its reach `v · horizon + margin` and wake
+    /// nothing: skipping it changes no decision. Counts the tick.
+    pub fn skip_test(&mut self, horizon_s: f64) -> bool {
+        let ok = self.in_lite && self.all_asleep() && !self.params.test_every_tick;
+        let (Some(b), Some(levers), Some(lite), true) = (
+            self.budget.as_mut(),
+            self.levers.as_ref(),
+            self.lite.as_ref(),
+            ok,
+        ) else {
+            self.budget = None;
+            return false;
+        };
+        let used = b.used_m + speed_bound(levers, &self.joints, lite.qvel()) * horizon_s;
+        if !(used < b.left_m) {
+            self.budget = None;
+            return false;
+        }
+        b.used_m = used;
+        self.stats.skipped_tests += 1;
+        self.stats.ticks += 1;
+        self.stats.robot_only_ticks += 1;
+        true
+    }
+
+    /// After a full sleep test in state `full` (dishes) with the robot's
+    /// `capsules` of this tick: while every dish sleeps and the robot-only
+    /// model is stepped, the distance left for the next ticks to skip it
+    /// ([`Sleeper::skip_test`]); else none.
+    pub fn arm_budget(&mut self, full: &Data, capsules: &[(Capsule, f64)], horizon_s: f64) {
+        self.budget = None;
+        if !(self.serial && self.in_lite && self.all_asleep()) || self.params.test_every_tick {
+            return;
+        }
+        let Some(lite) = self.lite.as_ref() else {
+            return;
+        };
+        // from the full state, whose kinematics are those of a forward pass
+        // (the robot-only state may just have been copied in, without one);
+        // the levers do not depend on the configuration
+        if self.levers.is_none() {
+            self.levers = Some(levers(full, &self.robot_geoms, &self.joints));
+        }
+        let Some(levers) = self.levers.as_ref() else {
+            return;
+        };
+        let mut gap = f64::INFINITY;
+        for d in &self.dishes {
+            for solid in &d.shapes {
+                for (cap, _) in capsules {
+                    gap = gap.min(solid.gap(full, cap, 0.0));
+                }
+            }
+        }
+        let left_m = gap - self.params.margin_m;
+        if left_m.is_finite() && left_m > 0.0 {
+            self.budget = Some(Budget {
+                left_m,
+                used_m: speed_bound(levers, &self.joints, lite.qvel()) * horizon_s,
+            });
+        }
     }
 
     /// Whether every dish sleeps.
@@ -437,6 +546,44 @@ pub(crate) fn robot_capsules(
             .sum();
         out.push((cap, v));
     }
+}
+
+/// Per robot joint `i`, a bound on the distance of any robot point moved by
+/// it from its anchor, in every configuration, m: along a serial chain the
+/// distance between consecutive hinge anchors is fixed (each anchor is fixed
+/// in the body between them), and so is that of a geom from the anchor of
+/// the last joint that moves it; the triangle inequality sums them. Read
+/// from any state `d` after a forward pass (a micrometre added for rounding).
+fn levers(d: &Data, geoms: &[(Shape, u32)], joints: &[(JointId, usize)]) -> Vec<f64> {
+    let anchor = |i: usize| Vector3::from(d.xanchor(joints[i].0));
+    // from joint i's anchor to joint last's, along the chain
+    let along = |i: usize, last: usize| -> f64 {
+        (i..last).map(|j| (anchor(j + 1) - anchor(j)).norm()).sum()
+    };
+    let mut out = vec![0.0; joints.len()];
+    for (shape, mask) in geoms {
+        if *mask == 0 {
+            continue;
+        }
+        let last = (31 - mask.leading_zeros()) as usize;
+        let cap = shape.capsule(d);
+        let a = anchor(last);
+        let reach = (cap.p0 - a).norm().max((cap.p1 - a).norm()) + cap.r;
+        for (i, lever) in out.iter_mut().enumerate().take(last + 1) {
+            *lever = f64::max(*lever, along(i, last) + reach + 1e-6);
+        }
+    }
+    out
+}
+
+/// `Σ_i |q̇_i| · R_i`: a bound on the speed of every robot point, m/s
+/// (`R_i` from [`levers`]).
+fn speed_bound(levers: &[f64], joints: &[(JointId, usize)], qvel: &[f64]) -> f64 {
+    levers
+        .iter()
+        .zip(joints)
+        .map(|(r, &(_, dof))| qvel[dof].abs() * r)
+        .sum()
 }
 
 /// Compiles the scene at `path` without its dinnerware bodies (`dish_*`) and

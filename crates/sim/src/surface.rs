@@ -140,24 +140,108 @@ impl Surface {
         v_c: &Vector3<f64>,
         omega: &Vector3<f64>,
     ) -> PatchForce {
-        let g = 0.5 / 3f64.sqrt();
-        let n = PATCH_CELLS;
-        let share = 1.0 / (4 * n * n) as f64;
-        // offsets of the points along one side, as fractions of the half side
-        let offsets: Vec<f64> = (0..n)
-            .flat_map(|i| {
-                let mid = -1.0 + (2 * i + 1) as f64 / n as f64;
-                let h = 1.0 / n as f64;
-                [mid - 2.0 * g * h, mid + 2.0 * g * h]
-            })
-            .collect();
+        // Every quantity of the point law is affine in the point's offsets
+        // (u, w) on the face: its position and velocity in the surface frame,
+        // hence depth, depth rate and the normal force before its clamp. So
+        // they are evaluated once at the centre and along the two axes, and
+        // each quadrature point costs a few multiply-adds (the same law as
+        // [`Surface::point_force`] at each point: a test holds them equal).
+        let k = &self.params;
+        let rt = self.frame.rotation.inverse();
+        let n = self.frame.rotation * Vector3::z();
+        let local_c = self.frame.inverse_transform_point(&Point3::from(*c)).coords;
+        let (arm_u, arm_w) = (ex * half_m[0], ey * half_m[1]);
+        let (local_u, local_w) = (rt * arm_u, rt * arm_w);
+        let (vel_u, vel_w) = (omega.cross(&arm_u), omega.cross(&arm_w));
+        // per unit share: k_e·δ + b_e·δ̇, with δ = −z_local and δ̇ = −n·v
+        let pressure =
+            |z: f64, v: &Vector3<f64>| -(k.stiffness_n_m * z + k.damping_n_s_m * n.dot(v));
+        let (p_c, p_u, p_w) = (
+            pressure(local_c.z, v_c),
+            pressure(local_u.z, &vel_u),
+            pressure(local_w.z, &vel_w),
+        );
+        let tangential = |v: &Vector3<f64>| v - n * n.dot(v);
+        let (t_c, t_u, t_w) = (tangential(v_c), tangential(&vel_u), tangential(&vel_w));
+        let vs2 = k.slip_speed_m_s * k.slip_speed_m_s;
+        let offsets = patch_offsets();
+        let share = 1.0 / (offsets.len() * offsets.len()) as f64;
+        // sums of the point forces, and of them weighted by u and by w (the
+        // moment about the centre is arm_u × Σu·f + arm_w × Σw·f)
+        let (mut sum, mut sum_u, mut sum_w) =
+            (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
+        let mut normal = 0.0;
+        for &u in &offsets {
+            let (x_u, y_u, z_u) = (
+                local_c.x + u * local_u.x,
+                local_c.y + u * local_u.y,
+                local_c.z + u * local_u.z,
+            );
+            let (pu, tu) = (p_c + u * p_u, t_c + t_u * u);
+            for &w in &offsets {
+                let z = z_u + w * local_w.z;
+                if -z <= 0.0
+                    || (x_u + w * local_w.x).abs() > self.half_extent_m[0]
+                    || (y_u + w * local_w.y).abs() > self.half_extent_m[1]
+                {
+                    continue;
+                }
+                let normal_n = (share * (pu + w * p_w)).max(0.0);
+                let v_t = tu + t_w * w;
+                let slip = (v_t.norm_squared() + vs2).sqrt();
+                let f = n * normal_n - v_t * (k.friction * normal_n / slip);
+                sum += f;
+                sum_u += f * u;
+                sum_w += f * w;
+                normal += normal_n;
+            }
+        }
+        PatchForce {
+            force_n: sum,
+            moment_nm: arm_u.cross(&sum_u) + arm_w.cross(&sum_w),
+            normal_n: normal,
+        }
+    }
+}
+
+/// Offsets of the quadrature points along one side of the face, as fractions
+/// of the half side: two Gauss–Legendre points in each of [`PATCH_CELLS`] cells.
+fn patch_offsets() -> [f64; 2 * PATCH_CELLS] {
+    let g = 0.5 / 3f64.sqrt();
+    let h = 1.0 / PATCH_CELLS as f64;
+    let mut out = [0.0; 2 * PATCH_CELLS];
+    for i in 0..PATCH_CELLS {
+        let mid = -1.0 + (2 * i + 1) as f64 * h;
+        out[2 * i] = mid - 2.0 * g * h;
+        out[2 * i + 1] = mid + 2.0 * g * h;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// The quadrature point by point through [`Surface::point_force`]: the
+    /// definition that [`Surface::patch_force`] evaluates faster.
+    fn patch_force_by_points(
+        s: &Surface,
+        c: &Vector3<f64>,
+        ex: &Vector3<f64>,
+        ey: &Vector3<f64>,
+        half_m: [f64; 2],
+        v_c: &Vector3<f64>,
+        omega: &Vector3<f64>,
+    ) -> PatchForce {
+        let offsets = patch_offsets();
+        let share = 1.0 / (offsets.len() * offsets.len()) as f64;
         let mut out = PatchForce::default();
         for &u in &offsets {
             for &w in &offsets {
                 let arm = ex * (u * half_m[0]) + ey * (w * half_m[1]);
-                let p = c + arm;
                 let v = v_c + omega.cross(&arm);
-                if let Some(f) = self.point_force(&p, &v, share) {
+                if let Some(f) = s.point_force(&(c + arm), &v, share) {
                     out.force_n += f.force_n;
                     out.moment_nm += arm.cross(&f.force_n);
                     out.normal_n += f.normal_n;
@@ -166,12 +250,51 @@ impl Surface {
         }
         out
     }
-}
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use approx::assert_relative_eq;
+    #[test]
+    fn patch_force_is_the_point_law_summed_over_the_quadrature() {
+        let mut s = surface();
+        s.frame.rotation = nalgebra::UnitQuaternion::from_euler_angles(0.02, -0.03, 0.4);
+        let n = s.frame.rotation * Vector3::z();
+        let mut checked = 0;
+        // full contact, a tilted partial patch, over the table's edge, sliding,
+        // turning, pulling out (the damper would pull: clamped)
+        for (k, (tilt, depth, x0, v, w)) in [
+            (0.0, 1e-4, 0.0, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]),
+            (0.05, 5e-4, 0.0, [0.1, -0.05, -0.002], [0.3, -0.2, 1.5]),
+            (0.01, 2e-4, 0.49, [0.0, 0.2, 0.0], [0.0, 0.0, 4.0]),
+            (-0.03, 3e-4, -0.2, [0.0, 0.0, 0.5], [2.0, 0.0, 0.0]),
+            (0.2, 1e-3, 0.1, [1e-4, 2e-4, -1e-3], [0.01, 0.02, 0.03]),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let r = s.frame.rotation
+                * nalgebra::UnitQuaternion::from_euler_angles(tilt, 0.5 * tilt, 0.3 * k as f64);
+            let (ex, ey) = (r * Vector3::x(), r * Vector3::y());
+            let c = s.frame * Point3::new(x0, 0.1, 0.0);
+            let c = c.coords - n * depth;
+            let (v, w) = (Vector3::from(v), Vector3::from(w));
+            let half = [0.03, 0.02];
+            let fast = s.patch_force(&c, &ex, &ey, half, &v, &w);
+            let slow = patch_force_by_points(&s, &c, &ex, &ey, half, &v, &w);
+            let scale = slow.normal_n.max(1e-9);
+            assert!(
+                (fast.normal_n - slow.normal_n).abs() <= 1e-12 * scale,
+                "case {k}"
+            );
+            assert!(
+                (fast.force_n - slow.force_n).norm() <= 1e-12 * scale,
+                "case {k}"
+            );
+            assert!(
+                (fast.moment_nm - slow.moment_nm).norm() <= 1e-13 * scale,
+                "case {k}"
+            );
+            checked += usize::from(slow.normal_n > 0.0);
+        }
+        assert!(checked >= 4, "most cases must press");
+    }
 
     fn surface() -> Surface {
         Surface {
