@@ -97,6 +97,15 @@ fn expansion_is_a_stable_product_with_derived_seeds() {
     assert!((raw(2).table.stiffness_n_m - 1e5).abs() < 1e-6);
     assert_eq!(raw(1).seed, runs[1].seed);
     assert_ne!(runs[0].seed, runs[1].seed);
+    // generated lazily, in any order, run i is the same run
+    let lazy = sweep::Sweep::new(&sc).unwrap();
+    assert_eq!(lazy.len(), runs.len());
+    for i in (0..runs.len()).rev() {
+        let r = lazy.spec(i).unwrap();
+        assert_eq!((r.id.as_str(), r.seed), (runs[i].id.as_str(), runs[i].seed));
+        assert_eq!(r.params, runs[i].params);
+        assert_eq!(r.scenario().unwrap().doc, runs[i].scenario().unwrap().doc);
+    }
     let again = sweep::expand(&sc).unwrap();
     assert!(runs
         .iter()

@@ -172,11 +172,11 @@ impl<const N: usize> DbIc<N> {
         let f_int = select_rows(f_int_base, &self.rows);
         let xdd_cmd = target.a_r
             + (p.b_d.component_mul(&e_dot) + p.k_d.component_mul(&e) - f_int).component_div(&p.m_d);
-        let jdqd = select_rows(&self.model.tip_bias_acceleration(q, qd), &self.rows);
+        // M, bias and J̇q̇ from one forward pass of the nominal model
+        let (m, bias, tip_bias) = self.model.dynamics_terms(q, qd);
+        let jdqd = select_rows(&tip_bias, &self.rows);
         let qdd_cmd = j_inv * (xdd_cmd - jdqd);
-        let tau = self.model.mass_matrix(q) * qdd_cmd
-            + self.model.bias(q, qd)
-            + j6.transpose() * f_int_base;
+        let tau = m * qdd_cmd + bias + j6.transpose() * f_int_base;
         DbIcOutput {
             tau_nm: tau,
             e,

@@ -357,7 +357,11 @@ impl<const N: usize> NominalModel<N> {
         qdd: &SVector<f64, N>,
         a0: &Vector3<f64>,
     ) -> SVector<f64, N> {
-        let p = self.pass(q, qd, qdd, a0);
+        self.backward(&self.pass(q, qd, qdd, a0))
+    }
+
+    /// The backward (force) half of the RNEA on a forward pass.
+    fn backward(&self, p: &Pass<N>) -> SVector<f64, N> {
         let mut tau = SVector::<f64, N>::zeros();
         // Force / moment (about o_{i+1}) that body i exerts on body i+1.
         let mut f_next = Vector3::zeros();
@@ -442,7 +446,28 @@ impl<const N: usize> NominalModel<N> {
     /// positive definite if every joint moves some mass or has armature.
     #[must_use]
     pub fn mass_matrix(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-        let p = self.pass(q, &SVector::zeros(), &SVector::zeros(), &Vector3::zeros());
+        self.crba(&self.pass(q, &SVector::zeros(), &SVector::zeros(), &Vector3::zeros()))
+    }
+
+    /// `M(q)`, [`bias`](Self::bias)`(q, q̇)` and
+    /// [`tip_bias_acceleration`](Self::tip_bias_acceleration)`(q, q̇)` from one
+    /// forward pass instead of three (the same figures up to rounding: the
+    /// pass's accelerations carry the base's `−g`, subtracted for the tip).
+    #[must_use]
+    pub fn dynamics_terms(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (SMatrix<f64, N, N>, SVector<f64, N>, Vector6<f64>) {
+        let a0 = -self.gravity;
+        let p = self.pass(q, qd, &SVector::zeros(), &a0);
+        let bias = self.backward(&p) + self.friction(qd);
+        (self.crba(&p), bias, tip_acceleration(&p, &a0))
+    }
+
+    /// The composite-rigid-body half of [`mass_matrix`](Self::mass_matrix):
+    /// only the pass's poses and axes are used.
+    fn crba(&self, p: &Pass<N>) -> SMatrix<f64, N, N> {
         // Spatial inertia of each body about the base origin, composite from the tip.
         let mut ic = [Matrix6::<f64>::zeros(); N];
         let mut acc = Matrix6::<f64>::zeros();
@@ -528,11 +553,20 @@ impl<const N: usize> NominalModel<N> {
             return Vector6::zeros();
         }
         let p = self.pass(q, qd, &SVector::zeros(), &Vector3::zeros());
-        let (w, wd) = (p.w[N - 1], p.wd[N - 1]);
-        let r = p.tip - p.o[N - 1];
-        let a = p.a[N - 1] + wd.cross(&r) + w.cross(&w.cross(&r));
-        Vector6::new(a.x, a.y, a.z, wd.x, wd.y, wd.z)
+        tip_acceleration(&p, &Vector3::zeros())
     }
+}
+
+/// The tip's acceleration from a forward pass whose base accelerates at `a0`,
+/// less `a0` (a base acceleration moves every point alike).
+fn tip_acceleration<const N: usize>(p: &Pass<N>, a0: &Vector3<f64>) -> Vector6<f64> {
+    if N == 0 {
+        return Vector6::zeros();
+    }
+    let (w, wd) = (p.w[N - 1], p.wd[N - 1]);
+    let r = p.tip - p.o[N - 1];
+    let a = p.a[N - 1] - a0 + wd.cross(&r) + w.cross(&w.cross(&r));
+    Vector6::new(a.x, a.y, a.z, wd.x, wd.y, wd.z)
 }
 
 /// The `<dynamics damping friction>` of the chain's joints in a URDF:
@@ -661,5 +695,19 @@ mod tests {
         assert_relative_eq!(pl.total_mass_kg(), M1 + M2 + mp, epsilon = 1e-14);
         assert!(base.clone().with_mass_scale(0.0).is_err());
         assert!(base.with_armature(Vector2::new(-1.0, 0.0)).is_err());
+    }
+
+    #[test]
+    fn one_pass_terms_are_the_three_separate_ones() {
+        let model = NominalModel::from_chain(&planar())
+            .with_gravity(Vector3::new(0.0, -G, 0.0))
+            .with_viscous_friction(Vector2::new(5.0, 3.0))
+            .unwrap();
+        let (q, qd) = (Vector2::new(0.4, -1.3), Vector2::new(0.7, -2.1));
+        let (m, bias, tip) = model.dynamics_terms(&q, &qd);
+        assert_relative_eq!(m, model.mass_matrix(&q), epsilon = 1e-12);
+        assert_relative_eq!(bias, model.bias(&q, &qd), epsilon = 1e-12);
+        assert_relative_eq!(tip, model.tip_bias_acceleration(&q, &qd), epsilon = 1e-12);
+        assert!(tip.norm() > 0.1, "a moving arm has a bias acceleration");
     }
 }

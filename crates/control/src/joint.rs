@@ -215,6 +215,18 @@ impl<const N: usize> DlsIk<N> {
         target: &nalgebra::Isometry3<f64>,
         q_seed: &SVector<f64, N>,
     ) -> (SVector<f64, N>, usize, f64) {
+        let (q, iters, res, _) = self.solve_with_jacobian(chain, target, q_seed);
+        (q, iters, res)
+    }
+
+    /// [`DlsIk::solve`], with the task Jacobian at the solution (computed by
+    /// its last convergence check, so not computed again).
+    fn solve_with_jacobian(
+        &self,
+        chain: &Chain<N>,
+        target: &nalgebra::Isometry3<f64>,
+        q_seed: &SVector<f64, N>,
+    ) -> (SVector<f64, N>, usize, f64, SMatrix<f64, N, N>) {
         let p = &self.params;
         let limits = chain.joint_limits();
         let mut q = *q_seed;
@@ -223,10 +235,10 @@ impl<const N: usize> DlsIk<N> {
             let (x, j6) = chain.fk_jacobian(&q);
             let e = select_rows(&pose_err(target, &x), &self.rows);
             let res = e.amax();
-            if res <= p.tol || iters >= p.max_iters {
-                return (q, iters, res);
-            }
             let j = SMatrix::<f64, N, N>::from_fn(|r, c| j6[(self.rows[r], c)]);
+            if res <= p.tol || iters >= p.max_iters {
+                return (q, iters, res, j);
+            }
             let (j_inv, _) = invert_task_jacobian(&j, p.cond_max, p.dls_lambda);
             let mut dq = j_inv * e;
             let m = dq.amax();
@@ -250,10 +262,8 @@ impl<const N: usize> DlsIk<N> {
         meas: &JointMeasurement<N>,
     ) -> JointReference<N> {
         let seed = self.q_last.unwrap_or(meas.q_rad);
-        let (q, iters, res) = self.solve(chain, &target.x_r, &seed);
+        let (q, iters, res, j) = self.solve_with_jacobian(chain, &target.x_r, &seed);
         self.q_last = Some(q);
-        let j6 = chain.jacobian(&q);
-        let j = SMatrix::<f64, N, N>::from_fn(|r, c| j6[(self.rows[r], c)]);
         let (j_inv, _) = invert_task_jacobian(&j, self.params.cond_max, self.params.dls_lambda);
         JointReference {
             q_rad: q,
