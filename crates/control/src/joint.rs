@@ -165,12 +165,15 @@ impl<const N: usize> JointReference<N> {
 /// inverse `Jᵀ(JJᵀ + λ²I)⁻¹` (same rule as TDC); each step limited to
 /// `max_step` (∞-norm) and clamped to the URDF joint limits. The first solve
 /// after construction or [`reset`](Self::reset) starts from the measured
-/// joints, later ones from the previous solution. Allocation-free.
+/// joints, the second from the first solution, later ones from the last two
+/// solutions extrapolated one step. Allocation-free.
 #[derive(Debug, Clone)]
 pub struct DlsIk<const N: usize> {
     params: IkParams,
     rows: [usize; N],
     q_last: Option<SVector<f64, N>>,
+    /// The solution before `q_last`: the warm start extrapolates the two.
+    q_prev: Option<SVector<f64, N>>,
 }
 
 impl<const N: usize> DlsIk<N> {
@@ -185,6 +188,7 @@ impl<const N: usize> DlsIk<N> {
             params,
             rows,
             q_last: None,
+            q_prev: None,
         })
     }
 
@@ -203,6 +207,7 @@ impl<const N: usize> DlsIk<N> {
     /// Forget the warm start.
     pub fn reset(&mut self) {
         self.q_last = None;
+        self.q_prev = None;
     }
 
     /// Solve for the pose `target` (base frame) from `q_seed` (rad; m).
@@ -254,15 +259,30 @@ impl<const N: usize> DlsIk<N> {
     }
 
     /// The joint reference for a task target: `q_r` by [`solve`](Self::solve)
-    /// (warm start: previous solution, else `meas.q_rad`), `q̇_r = J(q_r)⁻¹ ẋ_r`.
+    /// (warm start: the last two solutions extrapolated one step, else the
+    /// last, else `meas.q_rad`), `q̇_r = J(q_r)⁻¹ ẋ_r`.
     pub fn reference(
         &mut self,
         chain: &Chain<N>,
         target: &TaskTarget<N>,
         meas: &JointMeasurement<N>,
     ) -> JointReference<N> {
-        let seed = self.q_last.unwrap_or(meas.q_rad);
+        // a reference that moves smoothly: the previous step repeated lands
+        // nearer the solution than the previous solution (fewer iterations;
+        // the same solution to the tolerance), within the joint limits
+        let seed = match (self.q_last, self.q_prev) {
+            (Some(a), Some(b)) => {
+                let mut s = a * 2.0 - b;
+                for (si, l) in s.iter_mut().zip(chain.joint_limits().iter()) {
+                    *si = si.clamp(l.lower, l.upper);
+                }
+                s
+            }
+            (Some(a), None) => a,
+            _ => meas.q_rad,
+        };
         let (q, iters, res, j) = self.solve_with_jacobian(chain, &target.x_r, &seed);
+        self.q_prev = self.q_last;
         self.q_last = Some(q);
         let (j_inv, _) = invert_task_jacobian(&j, self.params.cond_max, self.params.dls_lambda);
         JointReference {

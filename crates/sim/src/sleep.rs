@@ -21,6 +21,15 @@
 //!   an awake dish reaches `(|v| + |ω| r) · 2L + margin`. A dish within reach
 //!   wakes before any contact can form (MuJoCo's contacts start at zero
 //!   distance); resetting the plant or setting its state wakes every dish.
+//! - **Skipping the test.** While every dish sleeps, a full test leaves a
+//!   distance: the smallest robot–dish gap less the margin. Each later tick
+//!   uses up `V · 2L` of it, `V = Σ_i |q̇_i| · R̄_i` with `R̄_i` the farthest
+//!   any robot point can be from joint `i`'s anchor in any configuration (a
+//!   bound at least the per-geom one above, for a serial chain of hinges);
+//!   the test is skipped while what is used, with this tick's reach, stays
+//!   below what was left, since it would then wake nothing. The decisions are
+//!   those of a test on every tick ([`SleepParams::test_every_tick`]; a test
+//!   holds the two runs equal bit for bit).
 //! - **Robot-only stepping.** While every dish sleeps, the plant steps a
 //!   second model compiled from the same scene without the dish bodies (the
 //!   robot's dynamics do not couple to contact-free free bodies), with the
@@ -246,7 +255,8 @@ impl Sleeper {
             return false;
         };
         let used = b.used_m + speed_bound(levers, &self.joints, lite.qvel()) * horizon_s;
-        if !(used < b.left_m) {
+        // a NaN speed bound (a diverging state) runs the full test
+        if used.is_nan() || used >= b.left_m {
             self.budget = None;
             return false;
         }
