@@ -141,3 +141,42 @@ fn a_sweep_does_not_grow_with_its_number_of_runs() {
         "20 runs: {few:.1} MiB, 200 runs: {many:.1} MiB"
     );
 }
+
+/// Allocations of a bounded run, and its sleep statistics.
+fn allocations(sc: &Scenario) -> (u64, implab_sim::SleepStats) {
+    let world = World::load(sc).unwrap();
+    let mut result = None;
+    let info = allocation_counter::measure(|| {
+        result = Some(run_with_world(sc, world, true));
+    });
+    let r = result.unwrap();
+    assert!(r.divergence.is_none());
+    (info.count_total, r.sleep.unwrap_or_default())
+}
+
+/// The sleep machinery allocates nothing per tick once every dish sleeps:
+/// two more seconds of holding still (2 000 ticks, the distance test skipped
+/// on most) add no more allocations with sleep on than with it off (what they
+/// add, about two a tick, is the run loop's, not the plant's).
+#[test]
+fn sleeping_ticks_allocate_no_more_than_awake_ones() {
+    let extra = |sleep: bool| {
+        let (mut short, mut long) = (press_and_hold(0.2), press_and_hold(2.2));
+        short.raw.sim.sleep = sleep;
+        long.raw.sim.sleep = sleep;
+        let ((a, sa), (b, sb)) = (allocations(&short), allocations(&long));
+        eprintln!("sleep {sleep}: {a} allocations over 2.3 s, {b} over 4.3 s; {sb:?}");
+        if sleep {
+            assert!(sb.robot_only_ticks >= sa.robot_only_ticks + 2000, "{sb:?}");
+            assert!(sb.skipped_tests > sa.skipped_tests + 1000, "{sb:?}");
+        }
+        b - a
+    };
+    let (asleep, awake) = (extra(true), extra(false));
+    // the counts of the same run differ by one or two from run to run; one
+    // allocation a tick would be 2 000
+    assert!(
+        asleep <= awake + 10,
+        "2 000 more ticks: {asleep} more allocations asleep, {awake} awake"
+    );
+}
