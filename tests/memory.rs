@@ -156,7 +156,7 @@ fn allocations(sc: &Scenario) -> (u64, implab_sim::SleepStats) {
 
 /// The sleep machinery allocates nothing per tick once every dish sleeps:
 /// two more seconds of holding still (2 000 ticks, the distance test skipped
-/// on most) add no more allocations with sleep on than with it off (what they
+/// on them) add no more allocations with sleep on than with it off (what they
 /// add, about two a tick, is the run loop's, not the plant's).
 #[test]
 fn sleeping_ticks_allocate_no_more_than_awake_ones() {
