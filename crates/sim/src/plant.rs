@@ -667,6 +667,10 @@ impl<const N: usize> Plant<N> {
             return;
         };
         let horizon_s = 2.0 * self.substeps as f64 * self.full.model().timestep();
+        if s.skip_test(horizon_s) {
+            self.sleeper = Some(s);
+            return;
+        }
         let period_s = 0.5 * horizon_s;
         let margin = s.params.margin_m;
         let active = s.stepped_lite().unwrap_or(&self.full);
@@ -770,6 +774,7 @@ impl<const N: usize> Plant<N> {
             if s.in_lite {
                 s.stats.robot_only_ticks += 1;
             }
+            s.arm_budget(&self.full, &self.capsules, horizon_s);
         }
     }
 
