@@ -78,6 +78,16 @@ fn bare_step_rate(
     Ok((torques.len() * substeps) as f64 / start.elapsed().as_secs_f64())
 }
 
+/// Bare `mj_step` throughput on the schedule a sleeping run stepped, physics
+/// steps per second: its ticks with every dish asleep at the robot-only rate,
+/// the others (the dishes settling before they may sleep, and any wake) at
+/// the full scene's rate. This is the bare engine on the same sleeping scene:
+/// a loop cannot step the robot-only model before its dishes have slept.
+fn bare_schedule_rate(stats: &implab_sim::SleepStats, bare_awake: f64, bare_asleep: f64) -> f64 {
+    let (lite, all) = (stats.robot_only_ticks as f64, stats.ticks.max(1) as f64);
+    all / (lite / bare_asleep + (all - lite) / bare_awake)
+}
+
 fn percentile(v: &mut [f64], p: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
@@ -134,6 +144,7 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> anyhow::Result<Vec<Ro
     let bare_asleep = bare_step_rate(&sc, &asleep.trace.tau_nm, substeps, true)?;
     let (loop_awake, loop_asleep) = (loop_rate(&awake, substeps), loop_rate(&asleep, substeps));
     let slept = asleep.sleep.unwrap_or_default();
+    let bare_sched = bare_schedule_rate(&slept, bare_awake, bare_asleep);
     rows.push(Row {
         what: "bare mj_step, every dish awake (the loop's torques replayed)".into(),
         value: format!("{bare_awake:.0} steps/s ({:.2} µs/step)", 1e6 / bare_awake),
@@ -160,8 +171,10 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> anyhow::Result<Vec<Ro
     rows.push(Row {
         what: format!("closed loop, {}, sleep on", sc.raw.controller.inner),
         value: format!(
-            "{loop_asleep:.0} steps/s, ratio {:.2} to bare asleep; {:.3} s wall; all dishes \
-             asleep for {} of {} ticks",
+            "{loop_asleep:.0} steps/s, ratio {:.2} to bare on the same schedule \
+             ({bare_sched:.0} steps/s), {:.2} to bare asleep throughout; {:.3} s wall; all \
+             dishes asleep for {} of {} ticks",
+            loop_asleep / bare_sched,
             loop_asleep / bare_asleep,
             asleep.wall_s,
             slept.robot_only_ticks,
@@ -217,12 +230,15 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> anyhow::Result<Vec<Ro
         }
         let result = bench_run(&s, true, &plain)?;
         let rate = loop_rate(&result, substeps);
+        let sched = bare_schedule_rate(&result.sleep.unwrap_or_default(), bare_awake, bare_asleep);
         let mut ticks = result.tick_times_us.clone();
         let (p50, p99) = (percentile(&mut ticks, 0.5), percentile(&mut ticks, 0.99));
         rows.push(Row {
             what: format!("closed loop, {inner}, sleep on"),
             value: format!(
-                "{rate:.0} steps/s, ratio {:.2} to bare asleep; {:.3} s wall",
+                "{rate:.0} steps/s, ratio {:.2} to bare on the same schedule, {:.2} to bare \
+                 asleep throughout; {:.3} s wall",
+                rate / sched,
                 rate / bare_asleep,
                 result.wall_s
             ),
@@ -481,4 +497,24 @@ fn video_rows(sc: &Scenario) -> anyhow::Result<Vec<Row>> {
         target: "—".into(),
     });
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_schedule_rate_weighs_each_model_by_its_ticks() {
+        let stats = |lite, ticks| implab_sim::SleepStats {
+            robot_only_ticks: lite,
+            ticks,
+            ..implab_sim::SleepStats::default()
+        };
+        let (awake, asleep) = (1_000.0, 9_000.0);
+        assert_eq!(bare_schedule_rate(&stats(10, 10), awake, asleep), asleep);
+        assert_eq!(bare_schedule_rate(&stats(0, 10), awake, asleep), awake);
+        // half the ticks at each rate: the harmonic mean, 1 800 steps/s
+        let half = bare_schedule_rate(&stats(5, 10), awake, asleep);
+        assert!((half - 1_800.0).abs() < 1e-9, "{half}");
+    }
 }
