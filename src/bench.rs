@@ -78,6 +78,31 @@ fn bare_step_rate(
     Ok((torques.len() * substeps) as f64 / start.elapsed().as_secs_f64())
 }
 
+/// Repetitions of every timed run; the fastest counts (the others met more of
+/// the machine's other work: a shared machine only ever slows a run down).
+const REPEATS: usize = 3;
+
+/// The fastest of [`REPEATS`] runs (their figures are the same bit for bit).
+fn fastest(mut run: impl FnMut() -> anyhow::Result<RunResult>) -> anyhow::Result<RunResult> {
+    let mut best = run()?;
+    for _ in 1..REPEATS {
+        let r = run()?;
+        if r.wall_s < best.wall_s {
+            best = r;
+        }
+    }
+    Ok(best)
+}
+
+/// The highest of [`REPEATS`] rates.
+fn best_rate(mut rate: impl FnMut() -> anyhow::Result<f64>) -> anyhow::Result<f64> {
+    let mut best = rate()?;
+    for _ in 1..REPEATS {
+        best = best.max(rate()?);
+    }
+    Ok(best)
+}
+
 /// Bare `mj_step` throughput on the schedule a sleeping run stepped, physics
 /// steps per second: its ticks with every dish asleep at the robot-only rate,
 /// the others (the dishes settling before they may sleep, and any wake) at
@@ -138,10 +163,10 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> anyhow::Result<Vec<Ro
     let plain = RunOptions::default();
     // side by side: the loop without and with sleeping dinnerware, and the
     // bare engine on the scene each of them steps
-    let awake = bench_run(&sc, false, &plain)?;
-    let asleep = bench_run(&sc, true, &plain)?;
-    let bare_awake = bare_step_rate(&sc, &awake.trace.tau_nm, substeps, false)?;
-    let bare_asleep = bare_step_rate(&sc, &asleep.trace.tau_nm, substeps, true)?;
+    let awake = fastest(|| bench_run(&sc, false, &plain))?;
+    let asleep = fastest(|| bench_run(&sc, true, &plain))?;
+    let bare_awake = best_rate(|| bare_step_rate(&sc, &awake.trace.tau_nm, substeps, false))?;
+    let bare_asleep = best_rate(|| bare_step_rate(&sc, &asleep.trace.tau_nm, substeps, true))?;
     let (loop_awake, loop_asleep) = (loop_rate(&awake, substeps), loop_rate(&asleep, substeps));
     let slept = asleep.sleep.unwrap_or_default();
     let bare_sched = bare_schedule_rate(&slept, bare_awake, bare_asleep);
@@ -228,7 +253,7 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> anyhow::Result<Vec<Ro
             });
             continue;
         }
-        let result = bench_run(&s, true, &plain)?;
+        let result = fastest(|| bench_run(&s, true, &plain))?;
         let rate = loop_rate(&result, substeps);
         let sched = bare_schedule_rate(&result.sleep.unwrap_or_default(), bare_awake, bare_asleep);
         let mut ticks = result.tick_times_us.clone();
