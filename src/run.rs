@@ -324,20 +324,24 @@ pub fn run(sc: &Scenario) -> anyhow::Result<RunResult> {
     run_in(sc, World::load(sc)?)
 }
 
+/// A per-joint array of a validated scenario (one value per joint, or none:
+/// zeros, as for an armature or a gain the chosen loop does not use).
+fn per_joint<const N: usize>(v: &[f64]) -> SVector<f64, N> {
+    if v.is_empty() {
+        SVector::zeros()
+    } else {
+        SVector::from_column_slice(v)
+    }
+}
+
 /// The controller's nominal dynamic model from the URDF chain.
 fn nominal_model<const N: usize>(
     sc: &Scenario,
     chain: &Chain<N>,
 ) -> anyhow::Result<NominalModel<N>> {
     let n = &sc.raw.nominal;
-    // validation: one armature per joint, or none
-    let armature = if n.armature_kg_m2.is_empty() {
-        SVector::zeros()
-    } else {
-        SVector::from_column_slice(&n.armature_kg_m2)
-    };
     Ok(NominalModel::from_chain(chain)
-        .with_armature(armature)?
+        .with_armature(per_joint(&n.armature_kg_m2))?
         .with_mass_scale(n.mass_scale)?
         .with_payload(Payload::point(n.payload_kg, Vector3::zeros()))?)
 }
@@ -367,14 +371,6 @@ fn inner_loop<const N: usize>(
             on_rows(&r.k2),
             period,
         )
-    };
-    // validation: the joint loops have one gain per joint (ki for joint_pid only)
-    let per_joint = |v: &[f64]| {
-        if v.is_empty() {
-            SVector::<f64, N>::zeros()
-        } else {
-            SVector::from_column_slice(v)
-        }
     };
     let joint_gains = |j: &crate::scenario::JointSection| {
         (

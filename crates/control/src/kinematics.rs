@@ -199,6 +199,14 @@ fn urdf_inertial(i: &urdf_rs::Inertial) -> LinkInertial {
     local.transformed(&urdf_pose(&i.origin))
 }
 
+/// A URDF file, parsed.
+fn read_urdf(path: &Path) -> Result<urdf_rs::Robot, ControlError> {
+    urdf_rs::read_file(path).map_err(|e| ControlError::Urdf {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
 /// The mass properties a URDF gives a rigid tool: the links from `tool_link`
 /// on (every link attached below it through fixed joints), expressed in the
 /// frame of `frame_link` (e.g. the force/torque sensor's), which must be
@@ -213,10 +221,7 @@ pub fn urdf_tool_inertial(
     frame_link: &str,
     tool_link: &str,
 ) -> Result<LinkInertial, ControlError> {
-    let robot = urdf_rs::read_file(path).map_err(|e| ControlError::Urdf {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    let robot = read_urdf(path)?;
     for name in [frame_link, tool_link] {
         if !robot.links.iter().any(|l| l.name == name) {
             return Err(ControlError::UnknownLink { name: name.into() });
@@ -269,11 +274,7 @@ impl<const N: usize> Chain<N> {
         base_link: &str,
         tip_link: &str,
     ) -> Result<Self, ControlError> {
-        let robot = urdf_rs::read_file(path).map_err(|e| ControlError::Urdf {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::from_robot(&robot, base_link, tip_link)
+        Self::from_robot(&read_urdf(path)?, base_link, tip_link)
     }
 
     /// Read the chain from `base_link` to `tip_link` of a URDF document.
@@ -821,5 +822,23 @@ mod tests {
         let chain = chain.unwrap();
         assert_eq!(chain.base_link(), "world");
         assert_eq!(chain.tip_link(), "tool");
+    }
+
+    #[test]
+    fn the_tool_inertial_is_the_urdf_links_below_the_tool_in_the_sensor_frame() {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/doosan_m1013/m1013.urdf");
+        // the wiper link (0.435 kg, centre 15.9 mm along the sensor's z) and the
+        // massless tool point below it
+        let t = urdf_tool_inertial(&path, "ft_sensor", "wiper").unwrap();
+        assert_eq!(t.mass_kg, 0.435_362_805_928_927_95);
+        assert!((t.com_m - Vector3::new(0.0, 0.0, 0.015_894_228_961_093_642)).norm() < 1e-15);
+        // seen from the flange, the sensor's 21.5 mm offset adds to the centre
+        let f = urdf_tool_inertial(&path, "link_6", "wiper").unwrap();
+        assert!((f.com_m.z - (0.0215 + 0.015_894_228_961_093_642)).abs() < 1e-12);
+        assert!(matches!(
+            urdf_tool_inertial(&path, "wiper", "link_6"),
+            Err(ControlError::NoPath { .. })
+        ));
     }
 }
