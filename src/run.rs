@@ -246,6 +246,7 @@ fn planned_table(sc: &Scenario) -> TablePose {
 fn check_reach<const N: usize>(
     sc: &Scenario,
     chain: &Chain<N>,
+    rows: [usize; N],
     q_start: &SVector<f64, N>,
     traj: &Trajectory,
 ) -> anyhow::Result<()> {
@@ -274,7 +275,7 @@ fn check_reach<const N: usize>(
             tol: 1e-5,
             ..IkParams::default()
         },
-        sc.raw.robot.task_rows::<N>(),
+        rows,
     )?;
     let mut q = *q_start;
     for (i, pose) in traj.waypoints().iter().enumerate() {
@@ -282,7 +283,7 @@ fn check_reach<const N: usize>(
         // only the task axes are the arm's to reach
         let mut e = implab_control::pose_err(pose, &chain.fk(&sol));
         for (k, v) in e.iter_mut().enumerate() {
-            if !sc.raw.robot.task_axes.iter().any(|a| a.row() == k) {
+            if !rows.contains(&k) {
                 *v = 0.0;
             }
         }
@@ -352,16 +353,19 @@ fn nominal_model<const N: usize>(
 /// first time-delay estimate has no past command to use; the controller's own
 /// model stands in for it).
 fn inner_loop<const N: usize>(
-    sc: &Scenario,
-    chain: &Chain<N>,
-    q0: &SVector<f64, N>,
-    period: f64,
+    ctx: &ControllerContext<'_, N>,
 ) -> anyhow::Result<Box<dyn InnerLoop<N>>> {
+    let ControllerContext {
+        scenario: sc,
+        chain,
+        task_rows: rows,
+        period_s: period,
+        q0_rad: q0,
+    } = *ctx;
     let spec = sc
         .raw
         .inner_loop()
         .map_err(|(k, m)| anyhow::anyhow!("{}: `{k}`: {m}", sc.path.display()))?;
-    let rows = sc.raw.robot.task_rows::<N>();
     // per Cartesian axis (x … rz) → per task row
     let on_rows = |v: &[f64; 6]| SVector::<f64, N>::from_fn(|i, _| v[rows[i]]);
     let tdc_params = |r: &crate::scenario::TdcSection| {
@@ -380,7 +384,7 @@ fn inner_loop<const N: usize>(
         )
     };
     let ik = IkParams::default();
-    let tau0 = nominal_model(sc, chain)?.gravity(q0);
+    let tau0 = nominal_model(sc, chain)?.gravity(&q0);
     Ok(match spec {
         InnerLoopSpec::Tdc(r) => Box::new(Tdc::new(tdc_params(r), rows)?.with_initial_torque(tau0)),
         InnerLoopSpec::TdcPid(r) => {
@@ -550,7 +554,7 @@ impl InnerLoopFactory for Builtin {
         &mut self,
         ctx: &ControllerContext<'_, N>,
     ) -> anyhow::Result<Box<dyn InnerLoop<N>>> {
-        inner_loop(ctx.scenario, ctx.chain, &ctx.q0_rad, ctx.period_s)
+        inner_loop(ctx)
     }
 }
 
@@ -684,7 +688,7 @@ fn run_joints<const N: usize>(
         },
     );
 
-    check_reach(sc, &chain, &SVector::from(first.q_rad), &traj)?;
+    check_reach(sc, &chain, rows, &SVector::from(first.q_rad), &traj)?;
     let excitation = match &r.excitation {
         Some(e) => Some(
             e.build(period, plan.rotation())

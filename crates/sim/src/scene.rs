@@ -49,14 +49,6 @@ pub struct RobotNames {
     pub keyframe: String,
 }
 
-impl RobotNames {
-    /// Number of joints.
-    #[must_use]
-    pub fn n_joints(&self) -> usize {
-        self.joints.len()
-    }
-}
-
 /// Pose of the table surface frame in the world (= robot base) frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TablePose {
@@ -95,8 +87,6 @@ pub struct SceneSpec {
 /// Ids of the scene's named objects, and the dinnerware layout relative to the table.
 #[derive(Debug, Clone)]
 pub struct TableScene {
-    /// The names the ids were resolved from.
-    pub names: RobotNames,
     /// Robot joints, base to flange.
     pub joints: Vec<JointId>,
     /// `qpos` addresses of the robot joints.
@@ -272,7 +262,6 @@ impl TableScene {
             b = model.body_parent(b);
         }
         Ok(TableScene {
-            names: names.clone(),
             qpos_adr: joints.iter().map(|&j| model.jnt_qposadr(j)).collect(),
             dof_adr: joints.iter().map(|&j| model.jnt_dofadr(j)).collect(),
             joints,
