@@ -11,21 +11,19 @@
 //! measured interaction wrench into joint torques.
 
 use implab::run::{ControllerContext, InnerLoopFactory};
-use implab::{
-    pose_err, select_rows, Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel,
-    TaskTarget,
-};
-use nalgebra::{SMatrix, SVector, Vector6};
+use implab::{Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel, TaskRows, TaskTarget};
+use nalgebra::{SVector, Vector6};
 
 /// τ = J_tᵀ(K_p·e + K_d·(v_r − J_t·q̇) + F_int) + g(q) on the robot's task rows
-/// (J_t: the rows of the Jacobian the scenario's `robot.task_axes` pick, as
-/// many as the arm has joints): a task-space PD on the reference pose, the
-/// measured interaction wrench fed forward (so the PD tracks x_r instead of
-/// yielding to the contact), and the nominal model's gravity torque. Works
-/// for any joint count `N`.
+/// (J_t: the task Jacobian, the rows of the Jacobian the scenario's
+/// `robot.task_axes` pick and, on a redundant arm, the posture rows of
+/// `robot.posture_joints`; as many as the arm has joints): a task-space PD on
+/// the reference pose, the measured interaction wrench fed forward (so the PD
+/// tracks x_r instead of yielding to the contact), and the nominal model's
+/// gravity torque. Works for any joint count `N`.
 pub struct CartesianPd<const N: usize> {
-    /// The task rows (0–5: x, y, z, rx, ry, rz, base frame).
-    rows: [usize; N],
+    /// The task rows (Cartesian 0–5: x, y, z, rx, ry, rz, base frame; posture rows).
+    rows: TaskRows<N>,
     /// Stiffness per task row: N/m (translations), N·m/rad (rotations).
     kp: SVector<f64, N>,
     /// Damping per task row: N·s/m, N·m·s/rad.
@@ -40,15 +38,17 @@ pub struct CartesianPd<const N: usize> {
 const KP: [f64; 6] = [3000.0, 3000.0, 3000.0, 300.0, 300.0, 300.0];
 /// Damping per Cartesian axis (N·s/m; N·m·s/rad).
 const KD: [f64; 6] = [300.0, 300.0, 300.0, 25.0, 25.0, 25.0];
+/// Stiffness (N·m/rad) and damping (N·m·s/rad) of a posture row.
+const POSTURE_KP_KD: (f64, f64) = (300.0, 25.0);
 
 impl<const N: usize> CartesianPd<N> {
     /// The loop with the default gains on the given task rows.
     #[must_use]
-    pub fn new(chain: &Chain<N>, rows: [usize; N]) -> Self {
+    pub fn new(chain: &Chain<N>, rows: TaskRows<N>) -> Self {
         CartesianPd {
             rows,
-            kp: select_rows(&Vector6::from(KP), &rows),
-            kd: select_rows(&Vector6::from(KD), &rows),
+            kp: rows.pick(&KP, POSTURE_KP_KD.0),
+            kd: rows.pick(&KD, POSTURE_KP_KD.1),
             model: NominalModel::from_chain(chain),
         }
     }
@@ -75,12 +75,12 @@ impl<const N: usize> InnerLoop<N> for CartesianPd<N> {
         f_int_base: &Vector6<f64>,
     ) -> InnerOutput<N> {
         let (x, j) = chain.fk_jacobian(&meas.q_rad);
-        let j_t = SMatrix::<f64, N, N>::from_fn(|r, c| j[(self.rows[r], c)]);
-        let e = select_rows(&pose_err(&target.x_r, &x), &self.rows);
+        let j_t = self.rows.jacobian(&j);
+        let e = self.rows.error(&target.x_r, &x, &meas.q_rad);
         let v = j_t * meas.qd_rad_s;
         let f = self.kp.component_mul(&e)
             + self.kd.component_mul(&(target.v_r - v))
-            + select_rows(f_int_base, &self.rows);
+            + self.rows.select(f_int_base);
         InnerOutput {
             tau_nm: j_t.transpose() * f + self.model.gravity(&meas.q_rad),
             e,

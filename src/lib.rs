@@ -33,6 +33,6 @@ pub mod zwidth;
 
 /// What a user's own inner loop implements and works with ([`run::run_with_inner_loop`]).
 pub use implab_control::{
-    pose_err, select_rows, Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel,
+    pose_err, Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel, TaskRow, TaskRows,
     TaskTarget,
 };

@@ -14,8 +14,8 @@ use implab_control::joint::{DlsIk, IkParams};
 use implab_control::{
     AxisMode, CartesianState, Chain, DbIc, DbIcParams, FuzzyImpedanceParams,
     FuzzyImpedanceRegulator, FuzzyPd, FuzzyPdParams, ImpedanceFilter, ImpedanceParams, InnerLoop,
-    JointMeasurement, JointPd, JointPid, JointPidParams, NominalModel, Payload, TaskTarget, Tdc,
-    TdcParams, TdcPid, ToolCompensation,
+    JointMeasurement, JointPd, JointPid, JointPidParams, NominalModel, Payload, TaskRows,
+    TaskTarget, Tdc, TdcParams, TdcPid, ToolCompensation,
 };
 use implab_mujoco::Model;
 use implab_sim::{
@@ -35,7 +35,7 @@ const FUZZY_E_RANGE_M: f64 = 0.005;
 const FUZZY_ED_RANGE_M_S: f64 = 0.05;
 
 /// Calls `$f::<N>($args)` with `N` the robot's joint count, one
-/// monomorphised loop per supported count (2 to 6): the hot loop works on
+/// monomorphised loop per supported count (2 to 7): the hot loop works on
 /// fixed-size arrays and never allocates, whatever the robot.
 macro_rules! with_joints {
     ($n:expr, $f:ident ( $($arg:expr),* $(,)? )) => {
@@ -45,7 +45,8 @@ macro_rules! with_joints {
             4 => $f::<4>($($arg),*),
             5 => $f::<5>($($arg),*),
             6 => $f::<6>($($arg),*),
-            n => anyhow::bail!("a robot of {n} joints: implab drives 2 to 6"),
+            7 => $f::<7>($($arg),*),
+            n => anyhow::bail!("a robot of {n} joints: implab drives 2 to 7"),
         }
     };
 }
@@ -246,7 +247,7 @@ fn planned_table(sc: &Scenario) -> TablePose {
 fn check_reach<const N: usize>(
     sc: &Scenario,
     chain: &Chain<N>,
-    rows: [usize; N],
+    rows: TaskRows<N>,
     q_start: &SVector<f64, N>,
     traj: &Trajectory,
 ) -> anyhow::Result<()> {
@@ -283,7 +284,7 @@ fn check_reach<const N: usize>(
         // only the task axes are the arm's to reach
         let mut e = implab_control::pose_err(pose, &chain.fk(&sol));
         for (k, v) in e.iter_mut().enumerate() {
-            if !rows.contains(&k) {
+            if !rows.regulates(k) {
                 *v = 0.0;
             }
         }
@@ -366,13 +367,12 @@ fn inner_loop<const N: usize>(
         .raw
         .inner_loop()
         .map_err(|(k, m)| anyhow::anyhow!("{}: `{k}`: {m}", sc.path.display()))?;
-    // per Cartesian axis (x … rz) → per task row
-    let on_rows = |v: &[f64; 6]| SVector::<f64, N>::from_fn(|i, _| v[rows[i]]);
+    // per Cartesian axis (x … rz), and for the posture rows → per task row
     let tdc_params = |r: &crate::scenario::TdcSection| {
         TdcParams::new(
             SVector::from_column_slice(&r.m_bar),
-            on_rows(&r.k1),
-            on_rows(&r.k2),
+            rows.pick(&r.k1, r.posture_k1),
+            rows.pick(&r.k2, r.posture_k2),
             period,
         )
     };
@@ -446,9 +446,14 @@ fn inner_loop<const N: usize>(
                     m[i] * gains.k2[i]
                 };
             }
+            // the posture rows: ë + K1 ė + K2 e = 0 at unit mass (no force acts there)
             let m: [f64; 6] = m.into();
             Box::new(DbIc::new(
-                DbIcParams::new(on_rows(&m), on_rows(&b), on_rows(&k)),
+                DbIcParams::new(
+                    rows.pick(&m, 1.0),
+                    rows.pick(&b, gains.posture_k1),
+                    rows.pick(&k, gains.posture_k2),
+                ),
                 rows,
                 nominal_model(sc, chain)?,
             )?)
@@ -523,10 +528,12 @@ pub struct ControllerContext<'a, const N: usize> {
     /// The controller's kinematic and inertial model from the scenario's URDF,
     /// base link to tool point; the same chain every `update` receives.
     pub chain: &'a Chain<N>,
-    /// The rows of a twist `[v; ω]` (0–5: x, y, z, rx, ry, rz, base frame)
-    /// the loop regulates, one per joint (`robot.task_axes`); the target's
-    /// velocities and accelerations are on these rows.
-    pub task_rows: [usize; N],
+    /// The task coordinates the loop regulates, one per joint: rows of a
+    /// twist `[v; ω]` (0–5: x, y, z, rx, ry, rz, base frame;
+    /// `robot.task_axes`), then the posture rows of a redundant arm
+    /// (`robot.posture_joints`); the target's velocities and accelerations
+    /// are on these rows.
+    pub task_rows: TaskRows<N>,
     /// Control period L, s.
     pub period_s: f64,
     /// Joint positions at the start, from the encoders, rad.
@@ -614,7 +621,6 @@ fn run_joints<const N: usize>(
         .with_context(|| format!("reading {}", sc.urdf_path.display()))?;
     let sensor_chain = Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.sensor_site)
         .with_context(|| format!("reading {}", sc.urdf_path.display()))?;
-    let rows = rb.task_rows::<N>();
     let sensor = r
         .sensor
         .config(r.seed)
@@ -667,6 +673,7 @@ fn run_joints<const N: usize>(
     // the plan: from where the encoders say the tool is, onto the believed table
     let plan = planned_table(sc);
     let first = plant.observe();
+    let rows = rb.task_rows::<N>(&first.q_rad);
     let start = chain.fk(&SVector::from(first.q_rad));
     let tr = &r.trajectory;
     let traj = Trajectory::press_and_wipe(

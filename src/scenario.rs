@@ -14,6 +14,7 @@
 
 use std::path::{Path, PathBuf};
 
+use implab_control::{TaskRow, TaskRows};
 use serde::Deserialize;
 
 pub use crate::kinds::{InnerLoopKind, OuterLoopKind, Quantisation, SensorMode, SensorPreset};
@@ -206,6 +207,13 @@ pub struct DbicSection {
     /// K2 per task axis, 1/s² (ignored on compliant axes).
     #[serde(default = "default_dbic_k2")]
     pub k2: [f64; 6],
+    /// K1 of the posture rows (`robot.posture_joints`), 1/s (their target
+    /// dynamics ë + K1·ė + K2·e = 0, unit mass: no force acts there).
+    #[serde(default = "default_posture_k1")]
+    pub posture_k1: f64,
+    /// K2 of the posture rows, 1/s².
+    #[serde(default = "default_posture_k2")]
+    pub posture_k2: f64,
 }
 
 /// DB-IC's target rotational inertia on the rigid rotations, kg·m².
@@ -226,6 +234,8 @@ impl Default for DbicSection {
         DbicSection {
             k1: default_dbic_k1(),
             k2: default_dbic_k2(),
+            posture_k1: default_posture_k1(),
+            posture_k2: default_posture_k2(),
         }
     }
 }
@@ -458,7 +468,7 @@ pub struct RobotSection {
     pub mjcf: PathBuf,
     /// The URDF the controller believes, relative as `mjcf`.
     pub urdf: PathBuf,
-    /// Joints the controller drives, base to flange: 2 to 6 (the MJCF's
+    /// Joints the controller drives, base to flange: 2 to 7 (the MJCF's
     /// joints and the URDF's movable joints of the same names).
     pub joints: Vec<String>,
     /// The MJCF's torque actuators (`<motor>`), one per joint, same order.
@@ -481,10 +491,19 @@ pub struct RobotSection {
     pub tool_point: String,
     /// The MJCF keyframe the run starts from.
     pub keyframe: String,
-    /// The Cartesian axes the controller regulates, one per joint (the task
-    /// Jacobian is square): from `x`, `y`, `z` (m) and `rx`, `ry`, `rz` (rad),
-    /// base frame.
+    /// The Cartesian axes the controller regulates, from `x`, `y`, `z` (m)
+    /// and `rx`, `ry`, `rz` (rad), base frame; with `posture_joints`, one
+    /// task coordinate per joint (the task Jacobian is square).
     pub task_axes: Vec<TaskAxis>,
+    /// The redundancy of an arm with more joints than task axes: these joints
+    /// (names from `joints`) are held at their posture, one task coordinate
+    /// each (`implab_control::task`: task augmentation with joint
+    /// coordinates). Default none.
+    #[serde(default)]
+    pub posture_joints: Vec<String>,
+    /// The posture of `posture_joints`, rad, one per posture joint (default:
+    /// their start positions).
+    pub posture_q_rad: Option<Vec<f64>>,
     /// Start joint positions, rad (default: the keyframe's).
     pub start_q_rad: Option<Vec<f64>>,
 }
@@ -541,13 +560,31 @@ impl RobotSection {
         self.joints.len()
     }
 
-    /// The task rows, as an array of the joint count.
+    /// The task rows: the Cartesian `task_axes`, then the `posture_joints`
+    /// held at `posture_q_rad` (default: their positions in `q_start_rad`, rad).
     ///
     /// # Panics
-    /// If `N` is not the joint count (validation checked the lengths agree).
+    /// If `N` is not the joint count (validation checked the lengths agree
+    /// and the posture joints are among the joints).
     #[must_use]
-    pub fn task_rows<const N: usize>(&self) -> [usize; N] {
-        std::array::from_fn(|i| self.task_axes[i].row())
+    pub fn task_rows<const N: usize>(&self, q_start_rad: &[f64; N]) -> TaskRows<N> {
+        let na = self.task_axes.len();
+        TaskRows::from(std::array::from_fn(|i| {
+            if i < na {
+                return TaskRow::Cartesian(self.task_axes[i].row());
+            }
+            let k = i - na;
+            let joint = self
+                .joints
+                .iter()
+                .position(|j| *j == self.posture_joints[k])
+                .expect("validated: a posture joint is one of the joints");
+            let q_rad = self
+                .posture_q_rad
+                .as_ref()
+                .map_or(q_start_rad[joint], |p| p[k]);
+            TaskRow::Posture { joint, q_rad }
+        }))
     }
 }
 
@@ -705,6 +742,22 @@ pub struct TdcSection {
     pub k1: [f64; 6],
     /// K2 per Cartesian axis, 1/s².
     pub k2: [f64; 6],
+    /// K1 of the posture rows (`robot.posture_joints`), 1/s.
+    #[serde(default = "default_posture_k1")]
+    pub posture_k1: f64,
+    /// K2 of the posture rows, 1/s².
+    #[serde(default = "default_posture_k2")]
+    pub posture_k2: f64,
+}
+
+/// The posture rows' default error dynamics: critically damped at 20 rad/s.
+fn default_posture_k1() -> f64 {
+    40.0
+}
+
+/// K2 = 20² 1/s².
+fn default_posture_k2() -> f64 {
+    400.0
 }
 
 /// `[sensor]`: the emulated AFT200. Start from a preset, then override.
@@ -1323,9 +1376,9 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     Ok(())
 }
 
-/// Most joints a scenario's robot may have: the controllers regulate one task
-/// axis per joint (a square task Jacobian), and a twist has six.
-pub const MAX_TASK_JOINTS: usize = 6;
+/// Most joints a scenario's robot may have: six Cartesian task axes and one
+/// posture row (`robot.posture_joints`) for a redundant arm.
+pub const MAX_TASK_JOINTS: usize = 7;
 
 /// The `[robot]` section and every per-joint array against the joint count.
 fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
@@ -1335,7 +1388,7 @@ fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
         return Err((
             "robot.joints".into(),
             format!(
-                "{n} joints; implab drives {} to {MAX_TASK_JOINTS} (one task axis per joint)",
+                "{n} joints; implab drives {} to {MAX_TASK_JOINTS}",
                 implab_sim::MIN_JOINTS
             ),
         ));
@@ -1351,7 +1404,39 @@ fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
         }
     };
     len("robot.actuators", rb.actuators.len())?;
-    len("robot.task_axes", rb.task_axes.len())?;
+    let rows = rb.task_axes.len() + rb.posture_joints.len();
+    if rows != n {
+        return Err((
+            "robot.task_axes".into(),
+            format!(
+                "{} task axes and {} posture joints (`robot.posture_joints`) make {rows} task \
+                 coordinates; the robot has {n} joints (`robot.joints`): one per joint",
+                rb.task_axes.len(),
+                rb.posture_joints.len()
+            ),
+        ));
+    }
+    for p in &rb.posture_joints {
+        if !rb.joints.contains(p) {
+            return Err((
+                "robot.posture_joints".into(),
+                format!("`{p}` is not one of `robot.joints`"),
+            ));
+        }
+    }
+    if let Some(q) = &rb.posture_q_rad {
+        if q.len() != rb.posture_joints.len() {
+            return Err((
+                "robot.posture_q_rad".into(),
+                format!(
+                    "has {} elements; `robot.posture_joints` names {}",
+                    q.len(),
+                    rb.posture_joints.len()
+                ),
+            ));
+        }
+        finite("robot.posture_q_rad", q)?;
+    }
     for (i, a) in rb.task_axes.iter().enumerate() {
         if rb.task_axes[..i].contains(a) {
             return Err((
@@ -1363,6 +1448,7 @@ fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
     for (key, names) in [
         ("robot.joints", &rb.joints),
         ("robot.actuators", &rb.actuators),
+        ("robot.posture_joints", &rb.posture_joints),
     ] {
         for (i, a) in names.iter().enumerate() {
             if names[..i].contains(a) {

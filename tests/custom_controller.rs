@@ -23,7 +23,10 @@ impl InnerLoopFactory for Counting<'_> {
     ) -> anyhow::Result<Box<dyn InnerLoop<N>>> {
         self.built += 1;
         assert_eq!(ctx.period_s, self.scenario.raw.sim.control_period_s);
-        assert_eq!(ctx.task_rows.len(), self.scenario.raw.robot.n_joints());
+        assert_eq!(
+            ctx.task_rows.rows().len(),
+            self.scenario.raw.robot.n_joints()
+        );
         cartesian_pd::Factory.build(ctx)
     }
 }

@@ -29,13 +29,13 @@
 //! ([`NominalModel::tip_bias_acceleration`]). `J⁻¹` is LU or, near a
 //! singularity, the damped inverse (same rule as [`crate::Tdc`]).
 
-use nalgebra::{SMatrix, SVector, Vector6};
+use nalgebra::{SVector, Vector6};
 
 use crate::dynamics::NominalModel;
 use crate::error::{check_non_negative, check_positive, ControlError};
 use crate::kinematics::Chain;
-use crate::spatial::{pose_err, select_rows};
-use crate::tdc::{invert_task_jacobian, validate_rows, DEFAULT_COND_MAX, DEFAULT_DLS_LAMBDA};
+use crate::task::TaskRows;
+use crate::tdc::{invert_task_jacobian, DEFAULT_COND_MAX, DEFAULT_DLS_LAMBDA};
 use crate::traits::{InnerLoop, InnerOutput, JointMeasurement, TaskTarget};
 
 /// Parameters of [`DbIc`]: the target impedance on the task rows.
@@ -107,7 +107,7 @@ pub struct DbIcOutput<const N: usize> {
 #[derive(Debug, Clone)]
 pub struct DbIc<const N: usize> {
     params: DbIcParams<N>,
-    rows: [usize; N],
+    rows: TaskRows<N>,
     model: NominalModel<N>,
 }
 
@@ -118,11 +118,12 @@ impl<const N: usize> DbIc<N> {
     /// [`ControlError::InvalidParam`] for invalid parameters or rows.
     pub fn new(
         params: DbIcParams<N>,
-        rows: [usize; N],
+        rows: impl Into<TaskRows<N>>,
         model: NominalModel<N>,
     ) -> Result<Self, ControlError> {
+        let rows = rows.into();
         params.validate()?;
-        validate_rows(&rows)?;
+        rows.validate()?;
         Ok(Self {
             params,
             rows,
@@ -165,16 +166,16 @@ impl<const N: usize> DbIc<N> {
         let p = &self.params;
         let (q, qd) = (&meas.q_rad, &meas.qd_rad_s);
         let (x, j6) = chain.fk_jacobian(q);
-        let j = SMatrix::<f64, N, N>::from_fn(|r, c| j6[(self.rows[r], c)]);
+        let j = self.rows.jacobian(&j6);
         let (j_inv, dls) = invert_task_jacobian(&j, p.cond_max, p.dls_lambda);
-        let e = select_rows(&pose_err(&target.x_r, &x), &self.rows);
+        let e = self.rows.error(&target.x_r, &x, q);
         let e_dot = target.v_r - j * qd;
-        let f_int = select_rows(f_int_base, &self.rows);
+        let f_int = self.rows.select(f_int_base);
         let xdd_cmd = target.a_r
             + (p.b_d.component_mul(&e_dot) + p.k_d.component_mul(&e) - f_int).component_div(&p.m_d);
         // M, bias and J̇q̇ from one forward pass of the nominal model
         let (m, bias, tip_bias) = self.model.dynamics_terms(q, qd);
-        let jdqd = select_rows(&tip_bias, &self.rows);
+        let jdqd = self.rows.select(&tip_bias);
         let qdd_cmd = j_inv * (xdd_cmd - jdqd);
         let tau = m * qdd_cmd + bias + j6.transpose() * f_int_base;
         DbIcOutput {

@@ -64,6 +64,7 @@ use crate::dynamics::NominalModel;
 use crate::error::{check_non_negative, check_positive, ControlError};
 use crate::fuzzy::{normalise, Defuzzifier, Fis2, RuleTable, Term};
 use crate::joint::{joint_space_loop, DlsIk, IkParams, JointLoopOutput, JointReference};
+use crate::task::TaskRows;
 use crate::traits::JointMeasurement;
 
 use Term::{NB, NM, NS, PB, PM, PS, ZO};
@@ -183,7 +184,7 @@ impl<const N: usize> FuzzyPd<N> {
     /// [`ControlError::InvalidParam`] for invalid parameters or IK settings.
     pub fn new(
         params: FuzzyPdParams<N>,
-        rows: [usize; N],
+        rows: impl Into<TaskRows<N>>,
         ik: IkParams,
     ) -> Result<Self, ControlError> {
         Self::with_rules(params, rows, ik, FUZZY_PD_KP_RULES, FUZZY_PD_KD_RULES)
@@ -195,7 +196,7 @@ impl<const N: usize> FuzzyPd<N> {
     /// [`ControlError::InvalidParam`] for invalid parameters or IK settings.
     pub fn with_rules(
         params: FuzzyPdParams<N>,
-        rows: [usize; N],
+        rows: impl Into<TaskRows<N>>,
         ik: IkParams,
         kp_rules: RuleTable,
         kd_rules: RuleTable,

@@ -28,8 +28,8 @@ use nalgebra::{SMatrix, SVector};
 use crate::dynamics::NominalModel;
 use crate::error::{check_non_negative, check_positive, ControlError};
 use crate::kinematics::Chain;
-use crate::spatial::{pose_err, select_rows};
-use crate::tdc::{invert_task_jacobian, validate_rows, DEFAULT_COND_MAX, DEFAULT_DLS_LAMBDA};
+use crate::task::TaskRows;
+use crate::tdc::{invert_task_jacobian, DEFAULT_COND_MAX, DEFAULT_DLS_LAMBDA};
 use crate::traits::{JointMeasurement, TaskTarget};
 
 /// The task-level half every joint-space loop shares: `update_task` (the IK
@@ -159,9 +159,10 @@ impl<const N: usize> JointReference<N> {
 
 /// Warm-started Newton inverse kinematics with a damped least-squares step.
 ///
-/// Solves `select_rows(pose_err(x_r, fk(q)), rows) = 0` for `q` by
-/// `q ← clamp(q + J⁻¹ e)` with the task Jacobian `J` (rows `rows` of the
-/// geometric Jacobian), `J⁻¹` by LU or, near a singularity, the damped
+/// Solves `rows.error(x_r, fk(q), q) = 0` for `q` by
+/// `q ← clamp(q + J⁻¹ e)` with the task Jacobian `J` ([`TaskRows::jacobian`]:
+/// rows of the geometric Jacobian, unit rows for the posture rows of a
+/// redundant arm, which the solution then holds at their posture), `J⁻¹` by LU or, near a singularity, the damped
 /// inverse `Jᵀ(JJᵀ + λ²I)⁻¹` (same rule as TDC); each step limited to
 /// `max_step` (∞-norm) and clamped to the URDF joint limits. The first solve
 /// after construction or [`reset`](Self::reset) starts from the measured
@@ -170,20 +171,22 @@ impl<const N: usize> JointReference<N> {
 #[derive(Debug, Clone)]
 pub struct DlsIk<const N: usize> {
     params: IkParams,
-    rows: [usize; N],
+    rows: TaskRows<N>,
     q_last: Option<SVector<f64, N>>,
     /// The solution before `q_last`: the warm start extrapolates the two.
     q_prev: Option<SVector<f64, N>>,
 }
 
 impl<const N: usize> DlsIk<N> {
-    /// An IK on the task rows `rows` (distinct indices `< 6` of `[x, y, z, rx, ry, rz]`).
+    /// An IK on the task rows `rows` (distinct indices `< 6` of `[x, y, z, rx,
+    /// ry, rz]`, or [`TaskRows`] with posture rows).
     ///
     /// # Errors
     /// [`ControlError::InvalidParam`] for invalid parameters or rows.
-    pub fn new(params: IkParams, rows: [usize; N]) -> Result<Self, ControlError> {
+    pub fn new(params: IkParams, rows: impl Into<TaskRows<N>>) -> Result<Self, ControlError> {
+        let rows = rows.into();
         params.validate()?;
-        validate_rows(&rows)?;
+        rows.validate()?;
         Ok(Self {
             params,
             rows,
@@ -200,7 +203,7 @@ impl<const N: usize> DlsIk<N> {
 
     /// Task rows.
     #[must_use]
-    pub fn rows(&self) -> &[usize; N] {
+    pub fn rows(&self) -> &TaskRows<N> {
         &self.rows
     }
 
@@ -238,9 +241,9 @@ impl<const N: usize> DlsIk<N> {
         let mut iters = 0;
         loop {
             let (x, j6) = chain.fk_jacobian(&q);
-            let e = select_rows(&pose_err(target, &x), &self.rows);
+            let e = self.rows.error(target, &x, &q);
             let res = e.amax();
-            let j = SMatrix::<f64, N, N>::from_fn(|r, c| j6[(self.rows[r], c)]);
+            let j = self.rows.jacobian(&j6);
             if res <= p.tol || iters >= p.max_iters {
                 return (q, iters, res, j);
             }
@@ -314,11 +317,11 @@ pub struct JointLoopOutput<const N: usize> {
 /// Task error `x_r − x` on the task rows at the measured joints (m; rad).
 pub(crate) fn task_error<const N: usize>(
     chain: &Chain<N>,
-    rows: &[usize; N],
+    rows: &TaskRows<N>,
     meas: &JointMeasurement<N>,
     target: &TaskTarget<N>,
 ) -> SVector<f64, N> {
-    select_rows(&pose_err(&target.x_r, &chain.fk(&meas.q_rad)), rows)
+    rows.error(&target.x_r, &chain.fk(&meas.q_rad), &meas.q_rad)
 }
 
 fn check_gains<const N: usize>(name: &str, v: &SVector<f64, N>) -> Result<(), ControlError> {
@@ -352,7 +355,7 @@ impl<const N: usize> JointPd<N> {
     pub fn new(
         kp: SVector<f64, N>,
         kd: SVector<f64, N>,
-        rows: [usize; N],
+        rows: impl Into<TaskRows<N>>,
         ik: IkParams,
     ) -> Result<Self, ControlError> {
         check_gains("kp", &kp)?;
@@ -475,7 +478,7 @@ impl<const N: usize> JointPid<N> {
     /// [`ControlError::InvalidParam`] for invalid parameters.
     pub fn new(
         params: JointPidParams<N>,
-        rows: [usize; N],
+        rows: impl Into<TaskRows<N>>,
         ik: IkParams,
     ) -> Result<Self, ControlError> {
         params.validate()?;
@@ -582,7 +585,7 @@ mod tests {
         let mut state = CartesianState::at_rest(Isometry3::translation(x, y, 0.0));
         state.twist[0] = 0.1;
         state.twist[1] = -0.2;
-        let target = TaskTarget::from_cartesian(&state, &[0, 1]);
+        let target = TaskTarget::from_cartesian(&state, &[0, 1].into());
         let meas = JointMeasurement {
             q_rad: Vector2::new(0.3, 1.0),
             qd_rad_s: Vector2::zeros(),

@@ -63,6 +63,7 @@ pub mod impedance;
 pub mod joint;
 pub mod kinematics;
 pub mod spatial;
+pub mod task;
 pub mod tdc;
 pub mod tool_comp;
 pub mod traits;
@@ -79,9 +80,8 @@ pub use joint::{
     DlsIk, IkParams, JointLoopOutput, JointPd, JointPid, JointPidParams, JointReference,
 };
 pub use kinematics::{urdf_tool_inertial, Chain, ChainJoint, JointKind, JointLimits, LinkInertial};
-pub use spatial::{
-    align_free_rotations, pose_err, rot_err, select_rows, so3_left_jacobian, CartesianState,
-};
+pub use spatial::{align_free_rotations, pose_err, rot_err, so3_left_jacobian, CartesianState};
+pub use task::{TaskRow, TaskRows};
 pub use tdc::{FintFeedforward, Tdc, TdcOutput, TdcParams, TdcPid};
 pub use tool_comp::ToolCompensation;
 pub use traits::{InnerLoop, InnerOutput, JointMeasurement, TaskTarget};

@@ -15,7 +15,9 @@
 //! velocities of the tool frame, and moments are taken about the tool point
 //! (the origin of the chain's tip link).
 
-use nalgebra::{Isometry3, Rotation3, SVector, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Isometry3, Rotation3, UnitQuaternion, Vector3, Vector6};
+
+use crate::task::TaskRows;
 
 /// Orientation error as a rotation vector, `log(R_target · Rᵀ)`, in the base frame (rad).
 ///
@@ -131,9 +133,9 @@ pub fn pose_err(target: &Isometry3<f64>, x: &Isometry3<f64>) -> Vector6<f64> {
 pub fn align_free_rotations<const N: usize>(
     q_target: &UnitQuaternion<f64>,
     q: &UnitQuaternion<f64>,
-    rows: &[usize; N],
+    rows: &TaskRows<N>,
 ) -> UnitQuaternion<f64> {
-    let free: [bool; 3] = std::array::from_fn(|k| !rows.contains(&(k + 3)));
+    let free: [bool; 3] = std::array::from_fn(|k| !rows.regulates(k + 3));
     if !free.iter().any(|&f| f) {
         return *q_target;
     }
@@ -147,14 +149,6 @@ pub fn align_free_rotations<const N: usize>(
         t = UnitQuaternion::from_scaled_axis(c) * t;
     }
     t
-}
-
-/// Pick the rows `rows` of a 6-vector: `out[i] = v[rows[i]]`.
-///
-/// `rows` must hold indices `< 6` (controllers validate this at construction).
-#[must_use]
-pub fn select_rows<const N: usize>(v: &Vector6<f64>, rows: &[usize; N]) -> SVector<f64, N> {
-    SVector::<f64, N>::from_fn(|i, _| v[rows[i]])
 }
 
 /// Rotate a base-frame 6-vector (twist or wrench about the same point) into a
@@ -294,7 +288,6 @@ mod tests {
         let v = Vector6::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0);
         let t = rotate_to_frame(&r, &v);
         assert_relative_eq!(rotate_from_frame(&r, &t), v, epsilon = 1e-12);
-        assert_relative_eq!(select_rows(&v, &[5, 0]), nalgebra::Vector2::new(6.0, 1.0));
     }
 
     #[test]
@@ -302,16 +295,16 @@ mod tests {
         let q = UnitQuaternion::from_euler_angles(0.3, -0.2, 2.9);
         let target = UnitQuaternion::from_euler_angles(0.1, 0.25, -0.4);
         // rz free: no error about z is left, and the target only turned about z
-        let t = align_free_rotations(&target, &q, &[0, 1, 2, 3, 4]);
+        let t = align_free_rotations(&target, &q, &TaskRows::from([0, 1, 2, 3, 4]));
         let e = rot_err_quat(&t, &q);
         assert!(e.z.abs() < 1e-12, "{e}");
         let turn = rot_err_quat(&t, &target);
         assert!(turn.xy().norm() < 1e-12 && turn.z.abs() > 0.1, "{turn}");
         // every rotation free: the target is the actual orientation
-        let t = align_free_rotations(&target, &q, &[0, 1, 2]);
+        let t = align_free_rotations(&target, &q, &TaskRows::from([0, 1, 2]));
         assert!(t.angle_to(&q) < 1e-12);
         // every rotation regulated: unchanged
-        let t = align_free_rotations(&target, &q, &[0, 1, 2, 3, 4, 5]);
+        let t = align_free_rotations(&target, &q, &TaskRows::from([0, 1, 2, 3, 4, 5]));
         assert_eq!(t, target);
     }
 }

@@ -1,8 +1,9 @@
 //! Time-delay control (TDC), the inner position loop of eqs. (2)–(7).
 //!
 //! # The law (eq. 6), Cartesian form
-//! On a square task Jacobian `J` (`N` rows `task_rows` of the 6×N geometric
-//! Jacobian) with `M̄_x = J⁻ᵀ M̄ J⁻¹`:
+//! On a square task Jacobian `J` (the `N` task rows, [`TaskRows::jacobian`]:
+//! rows of the 6×N geometric Jacobian, and on a redundant arm posture rows,
+//! see [`crate::task`]) with `M̄_x = J⁻ᵀ M̄ J⁻¹`:
 //!
 //! ```text
 //! u      = ẍ_r + K1 (ẋ_r − ẋ) + K2 (x_r − x)                     (desired error dynamics, eq. 2)
@@ -88,7 +89,7 @@ use nalgebra::{SMatrix, SVector, Vector6};
 
 use crate::error::{check_non_negative, check_positive, ControlError};
 use crate::kinematics::Chain;
-use crate::spatial::{pose_err, select_rows};
+use crate::task::TaskRows;
 use crate::traits::{InnerLoop, InnerOutput, JointMeasurement, TaskTarget};
 
 /// Default `cond_max` of [`TdcParams::new`] (dimensionless in units of `J`).
@@ -158,27 +159,6 @@ impl<const N: usize> TdcParams<N> {
     }
 }
 
-/// Check that `rows` are distinct indices into a 6-vector.
-pub(crate) fn validate_rows<const N: usize>(rows: &[usize; N]) -> Result<(), ControlError> {
-    for (i, &r) in rows.iter().enumerate() {
-        if r >= 6 {
-            return Err(ControlError::invalid(
-                format!("task_rows[{i}]"),
-                r as f64,
-                "must be < 6",
-            ));
-        }
-        if rows[..i].contains(&r) {
-            return Err(ControlError::invalid(
-                format!("task_rows[{i}]"),
-                r as f64,
-                "duplicate row",
-            ));
-        }
-    }
-    Ok(())
-}
-
 /// Output of [`Tdc::update`] and [`TdcPid::update`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TdcOutput<const N: usize> {
@@ -230,18 +210,18 @@ struct TaskState<const N: usize> {
 impl<const N: usize> TaskState<N> {
     fn new(
         params: &TdcParams<N>,
-        rows: &[usize; N],
+        rows: &TaskRows<N>,
         chain: &Chain<N>,
         meas: &JointMeasurement<N>,
         target: &TaskTarget<N>,
         f_int_base: &Vector6<f64>,
     ) -> Self {
         let (x, j6) = chain.fk_jacobian(&meas.q_rad);
-        let j = SMatrix::<f64, N, N>::from_fn(|r, c| j6[(rows[r], c)]);
+        let j = rows.jacobian(&j6);
         let (j_inv, dls) = invert_task_jacobian(&j, params.cond_max, params.dls_lambda);
         let mx = j_inv.transpose() * SMatrix::<f64, N, N>::from_diagonal(&params.m_bar) * j_inv;
         let xd = j * meas.qd_rad_s;
-        let e = select_rows(&pose_err(&target.x_r, &x), rows);
+        let e = rows.error(&target.x_r, &x, &meas.q_rad);
         let e_dot = target.v_r - xd;
         let u = target.a_r + params.k1.component_mul(&e_dot) + params.k2.component_mul(&e);
         Self {
@@ -252,7 +232,7 @@ impl<const N: usize> TaskState<N> {
             e,
             e_dot,
             u,
-            f_int: select_rows(f_int_base, rows),
+            f_int: rows.select(f_int_base),
             dls,
         }
     }
@@ -293,20 +273,25 @@ struct TdcHistory<const N: usize> {
 #[derive(Debug, Clone)]
 pub struct Tdc<const N: usize> {
     params: TdcParams<N>,
-    task_rows: [usize; N],
+    task_rows: TaskRows<N>,
     tau_init: SVector<f64, N>,
     hist: Option<TdcHistory<N>>,
 }
 
 impl<const N: usize> Tdc<N> {
     /// A controller on the task rows `task_rows` (distinct indices `< 6` into
-    /// `[x, y, z, rx, ry, rz]`; for `N = 6` all rows), initial torque 0.
+    /// `[x, y, z, rx, ry, rz]`, for `N = 6` all rows; or [`TaskRows`] with
+    /// posture rows), initial torque 0.
     ///
     /// # Errors
     /// [`ControlError::InvalidParam`] for invalid parameters or rows.
-    pub fn new(params: TdcParams<N>, task_rows: [usize; N]) -> Result<Self, ControlError> {
+    pub fn new(
+        params: TdcParams<N>,
+        task_rows: impl Into<TaskRows<N>>,
+    ) -> Result<Self, ControlError> {
+        let task_rows = task_rows.into();
         params.validate()?;
-        validate_rows(&task_rows)?;
+        task_rows.validate()?;
         Ok(Self {
             params,
             task_rows,
@@ -341,7 +326,7 @@ impl<const N: usize> Tdc<N> {
 
     /// Task rows.
     #[must_use]
-    pub fn task_rows(&self) -> &[usize; N] {
+    pub fn task_rows(&self) -> &TaskRows<N> {
         &self.task_rows
     }
 
@@ -434,7 +419,7 @@ struct PidState<const N: usize> {
 #[derive(Debug, Clone)]
 pub struct TdcPid<const N: usize> {
     params: TdcParams<N>,
-    task_rows: [usize; N],
+    task_rows: TaskRows<N>,
     tau_init: SVector<f64, N>,
     feedforward: FintFeedforward,
     state: Option<PidState<N>>,
@@ -446,9 +431,13 @@ impl<const N: usize> TdcPid<N> {
     ///
     /// # Errors
     /// [`ControlError::InvalidParam`] for invalid parameters or rows.
-    pub fn new(params: TdcParams<N>, task_rows: [usize; N]) -> Result<Self, ControlError> {
+    pub fn new(
+        params: TdcParams<N>,
+        task_rows: impl Into<TaskRows<N>>,
+    ) -> Result<Self, ControlError> {
+        let task_rows = task_rows.into();
         params.validate()?;
-        validate_rows(&task_rows)?;
+        task_rows.validate()?;
         Ok(Self {
             params,
             task_rows,

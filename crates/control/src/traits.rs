@@ -11,7 +11,8 @@
 use nalgebra::{Isometry3, SVector, Vector6};
 
 use crate::kinematics::Chain;
-use crate::spatial::{select_rows, CartesianState};
+use crate::spatial::CartesianState;
+use crate::task::TaskRows;
 
 /// What the robot measures at one tick: joint positions and velocities.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,9 +25,12 @@ pub struct JointMeasurement<const N: usize> {
 
 /// The task-space reference an inner loop tracks, on the controller's task rows.
 ///
-/// The controller forms the task error `e = x_r − x` as the selected rows of
+/// The controller forms the task error `e = x_r − x` with
+/// [`TaskRows::error`]: the selected rows of
 /// [`pose_err`](crate::spatial::pose_err)`(x_r, fk(q))`, i.e. position
-/// difference (m) for rows 0–2 and rotation-vector error (rad) for rows 3–5.
+/// difference (m) for rows 0–2 and rotation-vector error (rad) for rows 3–5,
+/// and on a redundant arm's posture rows the joints' distance to their
+/// posture (rad), whose reference velocity and acceleration are 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TaskTarget<const N: usize> {
     /// Reference pose of the tool frame in the base frame (m). Only the
@@ -39,13 +43,14 @@ pub struct TaskTarget<const N: usize> {
 }
 
 impl<const N: usize> TaskTarget<N> {
-    /// The target from a full Cartesian reference state, keeping rows `rows`.
+    /// The target from a full Cartesian reference state on the task rows
+    /// `rows` (0 on posture rows).
     #[must_use]
-    pub fn from_cartesian(state: &CartesianState, rows: &[usize; N]) -> Self {
+    pub fn from_cartesian(state: &CartesianState, rows: &TaskRows<N>) -> Self {
         Self {
             x_r: state.pose,
-            v_r: select_rows(&state.twist, rows),
-            a_r: select_rows(&state.accel, rows),
+            v_r: rows.select(&state.twist),
+            a_r: rows.select(&state.accel),
         }
     }
 }

@@ -39,7 +39,7 @@ fn setup() -> (Chain<6>, NominalModel<6>, V6) {
 fn ticks(ctrl: &mut dyn InnerLoop<6>, chain: &Chain<6>, q0: &V6) -> u64 {
     let target = TaskTarget::from_cartesian(
         &CartesianState::at_rest(chain.fk(&(q0 + V6::repeat(0.01)))),
-        &ROWS,
+        &ROWS.into(),
     );
     let f = Vector6::new(0.0, 0.0, -5.0, 0.1, 0.0, 0.0);
     let info = measure(|| {

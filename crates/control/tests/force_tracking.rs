@@ -90,7 +90,7 @@ fn run(mode: &Mode, surface: f64) -> f64 {
         let f_des_base = Vector6::new(0.0, 0.0, f_des_now, 0.0, 0.0, 0.0);
         let dev = filt.step_base_with_desired(&f_base, &f_des_base);
         let reference = filt.reference(&desired, &dev);
-        let target: TaskTarget<1> = TaskTarget::from_cartesian(&reference, &[2]);
+        let target: TaskTarget<1> = TaskTarget::from_cartesian(&reference, &[2].into());
         let meas = JointMeasurement {
             q_rad: Vector1::new(z),
             qd_rad_s: Vector1::new(vz),

@@ -5,7 +5,10 @@
 //!   Coulomb 4 N, gravity) that the controllers model as 2 kg without friction;
 //! - a horizontal double integrator (`m ẍ = u`);
 //! - the M1013 (the URDF's nominal dynamics as the truth, with armature and
-//!   friction), for the IK and full-pose regulation.
+//!   friction), for the IK and full-pose regulation;
+//! - a horizontal planar 3R arm regulating the tool's x and y with its first
+//!   joint as a posture row: a redundant arm, whose solution is the 2R arm's
+//!   inverse kinematics with that joint at its posture.
 //!
 //! Expected steady states (`e = q_r − q`, `m̃` the model mass):
 //! - PD without gravity compensation: `Kp e = m g`; with it: `Kp e = (m − m̃) g`;
@@ -20,7 +23,8 @@ use std::path::PathBuf;
 
 use implab_control::{
     CartesianState, Chain, DbIc, DbIcParams, FuzzyPd, FuzzyPdParams, IkParams, InnerLoop,
-    JointMeasurement, JointPd, JointPid, JointPidParams, NominalModel, TaskTarget,
+    JointMeasurement, JointPd, JointPid, JointPidParams, NominalModel, TaskRow, TaskRows,
+    TaskTarget, Tdc, TdcParams,
 };
 use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector1, Vector3, Vector6};
 
@@ -109,7 +113,7 @@ fn z_target(z: f64) -> TaskTarget<1> {
             Translation3::new(0.0, 0.0, z),
             UnitQuaternion::identity(),
         )),
-        &[2],
+        &[2].into(),
     )
 }
 
@@ -224,7 +228,7 @@ fn double_integrator(ctrl: &mut dyn InnerLoop<1>) -> (f64, f64, f64) {
     let step = 0.1;
     let target = TaskTarget::from_cartesian(
         &CartesianState::at_rest(Isometry3::translation(step, 0.0, 0.0)),
-        &[0],
+        &[0].into(),
     );
     let (mut peak, mut settle) = (0.0f64, 0.0);
     for k in 0..3000 {
@@ -390,7 +394,7 @@ fn m1013_regulation(ctrl: &mut dyn InnerLoop<6>, seconds: f64) -> f64 {
         Translation3::from(x0.translation.vector + Vector3::new(0.05, -0.03, -0.04)),
         UnitQuaternion::from_scaled_axis(Vector3::new(0.1, 0.0, -0.05)) * x0.rotation,
     );
-    let target = TaskTarget::from_cartesian(&CartesianState::at_rest(goal), &ROWS6);
+    let target = TaskTarget::from_cartesian(&CartesianState::at_rest(goal), &ROWS6.into());
     for _ in 0..(seconds / L) as usize {
         let out = ctrl.update(&chain, &plant.meas(), &target, &Vector6::zeros());
         plant.step(&out.tau_nm, &|_| SVector::zeros());
@@ -442,4 +446,122 @@ fn inner_loops_regulate_the_m1013_pose() {
     let e = m1013_regulation(&mut dbic, 3.0);
     println!("M1013 DB-IC exact model: |pose error| = {e:.2e}");
     assert!(e < 1e-6);
+}
+
+/// A horizontal planar 3R arm (joints about z, links 0.5, 0.4, 0.3 m along x):
+/// gravity does no work on it.
+fn planar_3r() -> (Chain<3>, NominalModel<3>) {
+    let link = |name: &str, m: f64, cx: f64| {
+        format!(
+            r#"<link name="{name}"><inertial><origin xyz="{cx} 0 0"/><mass value="{m}"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>"#
+        )
+    };
+    let joint = |name: &str, parent: &str, child: &str, x: f64| {
+        format!(
+            r#"<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/><origin xyz="{x} 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="100" velocity="3"/></joint>"#
+        )
+    };
+    let urdf = format!(
+        r#"<robot name="planar3"><link name="base"/>{}{}{}<link name="tip"/>{}{}{}<joint name="t" type="fixed"><parent link="l3"/><child link="tip"/><origin xyz="0.3 0 0"/></joint></robot>"#,
+        link("l1", 2.0, 0.25),
+        link("l2", 1.5, 0.2),
+        link("l3", 1.0, 0.15),
+        joint("j1", "base", "l1", 0.0),
+        joint("j2", "l1", "l2", 0.5),
+        joint("j3", "l2", "l3", 0.4),
+    );
+    let chain = Chain::<3>::from_urdf_str(&urdf, "base", "tip").unwrap();
+    let truth = NominalModel::from_chain(&chain)
+        .with_viscous_friction(SVector::repeat(0.5))
+        .unwrap();
+    (chain, truth)
+}
+
+/// The redundant task: the tool's x and y, joint 1 held at `posture` rad.
+fn redundant_rows(posture: f64) -> TaskRows<3> {
+    TaskRows::from([
+        TaskRow::Cartesian(0),
+        TaskRow::Cartesian(1),
+        TaskRow::Posture {
+            joint: 0,
+            q_rad: posture,
+        },
+    ])
+}
+
+#[test]
+fn redundant_arms_reach_the_goal_with_the_posture_they_are_told() {
+    const POSTURE: f64 = 0.4;
+    let (chain, truth) = planar_3r();
+    let q_start = SVector::from([0.0, 0.8, 0.6]);
+    // the solution: joint 1 at its posture, the 2R arm's elbow as it starts
+    let q_goal = SVector::from([POSTURE, 0.5, 0.9]);
+    let goal = chain.fk(&q_goal);
+    let rows = redundant_rows(POSTURE);
+    let target = TaskTarget::from_cartesian(&CartesianState::at_rest(goal), &rows);
+    assert_eq!(target.v_r, SVector::<f64, 3>::zeros());
+    let model = NominalModel::from_chain(&chain)
+        .with_mass_scale(0.8)
+        .unwrap();
+    // M̄ within TDC's stability condition on this strongly coupled arm:
+    // spectral radius of I − M⁻¹M̄ 0.96 at the start and at the goal
+    let tdc = Tdc::new(
+        TdcParams::new(
+            SVector::from([0.1, 0.04, 0.008]),
+            SVector::repeat(40.0),
+            SVector::repeat(400.0),
+            L,
+        ),
+        rows,
+    )
+    .unwrap();
+    let pid = JointPid::new(
+        JointPidParams::new(
+            SVector::from([400.0, 200.0, 60.0]),
+            SVector::from([2000.0, 1000.0, 300.0]),
+            SVector::from([40.0, 20.0, 6.0]),
+            L,
+        ),
+        rows,
+        IkParams::default(),
+    )
+    .unwrap()
+    .with_gravity_compensation(model.clone());
+    let dbic = DbIc::new(
+        DbIcParams::new(
+            SVector::repeat(1.0),
+            SVector::repeat(40.0),
+            SVector::repeat(400.0),
+        ),
+        rows,
+        model,
+    )
+    .unwrap();
+    let loops: [(&str, Box<dyn InnerLoop<3>>); 3] = [
+        ("tdc", Box::new(tdc)),
+        ("joint_pid", Box::new(pid)),
+        ("dbic", Box::new(dbic)),
+    ];
+    for (name, mut ctrl) in loops {
+        let mut plant = Plant {
+            truth: truth.clone(),
+            q: q_start,
+            qd: SVector::zeros(),
+        };
+        for _ in 0..3000 {
+            let out = ctrl.update(&chain, &plant.meas(), &target, &Vector6::zeros());
+            plant.step(&out.tau_nm, &|_| SVector::zeros());
+        }
+        let tip = (chain.fk(&plant.q).translation.vector - goal.translation.vector).norm();
+        let dq = (plant.q - q_goal).amax();
+        println!("{name}: tool {tip:.2e} m from the goal, joints {dq:.2e} rad from the solution");
+        // the tool on the goal and the arm in the one configuration the posture
+        // allows (measured after 3 s: TDC 4e-14 m / 3e-14 rad, joint PID 4e-7 m /
+        // 4e-7 rad, DB-IC 2e-7 m / 2e-6 rad)
+        assert!(tip < 1e-5, "{name}: tool {tip} m from the goal");
+        assert!(
+            dq < 1e-4,
+            "{name}: joints {dq} rad from the posture's solution"
+        );
+    }
 }

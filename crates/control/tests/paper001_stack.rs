@@ -101,7 +101,7 @@ fn run(inner: &mut dyn InnerLoop<2>) -> (f64, f64, f64) {
         let f_des = Vector6::new(if t >= 0.5 { F_DES } else { 0.0 }, 0.0, 0.0, 0.0, 0.0, 0.0);
         let dev = filt.step_base_with_desired(&f_base, &f_des);
         let x_r = filt.reference(&desired, &dev);
-        let target = TaskTarget::from_cartesian(&x_r, &rows);
+        let target = TaskTarget::from_cartesian(&x_r, &rows.into());
         let meas = JointMeasurement {
             q_rad: q,
             qd_rad_s: qd,

@@ -69,7 +69,7 @@ fn run(use_pid: bool) -> (f64, f64) {
         let dev = filt.step_base(&f_base);
         let reference = filt.reference(&desired, &dev);
         z_r = reference.pose.translation.z;
-        let target: TaskTarget<1> = TaskTarget::from_cartesian(&reference, &[2]);
+        let target: TaskTarget<1> = TaskTarget::from_cartesian(&reference, &[2].into());
         let meas = JointMeasurement {
             q_rad: Vector1::new(z),
             qd_rad_s: Vector1::new(vz),

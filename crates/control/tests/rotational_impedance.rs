@@ -178,7 +178,7 @@ fn closed_loop_rotational_step_on_the_m1013_settles_at_k_inverse_m() {
         let f_base = Vector6::new(0.0, 0.0, 0.0, m_now.x, m_now.y, m_now.z);
         let dev = filt.step_base(&f_base);
         let x_r = filt.reference(&x_d, &dev);
-        let target = TaskTarget::from_cartesian(&x_r, &[0, 1, 2, 3, 4, 5]);
+        let target = TaskTarget::from_cartesian(&x_r, &[0, 1, 2, 3, 4, 5].into());
         let meas = JointMeasurement {
             q_rad: q,
             qd_rad_s: qd,

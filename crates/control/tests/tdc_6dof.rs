@@ -79,7 +79,8 @@ fn run(
     let goal = chain.fk(&q_target);
     let q0 = q_target + V6::new(0.03, -0.02, 0.02, 0.04, -0.03, 0.05);
     let mut plant = Plant::new(q0);
-    let target = TaskTarget::from_cartesian(&CartesianState::at_rest(goal), &[0, 1, 2, 3, 4, 5]);
+    let target =
+        TaskTarget::from_cartesian(&CartesianState::at_rest(goal), &[0, 1, 2, 3, 4, 5].into());
     let e0 = pose_err(&goal, &chain.fk(&q0));
     let l = 1e-3;
     let mut worst: f64 = 0.0;
@@ -136,7 +137,8 @@ fn singular_configuration_falls_back_to_damped_inverse() {
         qd_rad_s: V6::repeat(0.1),
     };
     let goal = chain.fk(&q);
-    let target = TaskTarget::from_cartesian(&CartesianState::at_rest(goal), &[0, 1, 2, 3, 4, 5]);
+    let target =
+        TaskTarget::from_cartesian(&CartesianState::at_rest(goal), &[0, 1, 2, 3, 4, 5].into());
     let mut tdc = Tdc::new(params(), [0, 1, 2, 3, 4, 5]).unwrap();
     for _ in 0..3 {
         let o = tdc.update(&chain, &meas, &target, &Vector6::zeros());

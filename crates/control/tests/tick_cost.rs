@@ -98,7 +98,7 @@ fn controller_tick_times() {
                 }
                 let dev = filt.step_base(&f);
                 let x_r = filt.reference(&x_d, &dev);
-                let target = TaskTarget::from_cartesian(&x_r, &ROWS);
+                let target = TaskTarget::from_cartesian(&x_r, &ROWS.into());
                 std::hint::black_box(ctrl.update(&chain, &meas, &target, &f));
                 times.push(t0.elapsed().as_secs_f64() * 1e6);
             }
