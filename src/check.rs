@@ -81,14 +81,30 @@ impl Bound {
 /// # Errors
 /// `(key, message)` for an unknown figure or a malformed bound.
 pub fn parse(table: &toml::Table) -> Result<Vec<Bound>, (String, String)> {
+    let names: Vec<&str> = NAMES
+        .iter()
+        .copied()
+        .filter(|&n| n != "diverge_reason")
+        .collect();
+    parse_figures(table, "expect", &names, "the metrics contract")
+}
+
+/// Parses a table of bounds on the figures `names` (`what` names them in
+/// errors); keys are reported as `{prefix}.{figure}`.
+///
+/// # Errors
+/// `(key, message)` for an unknown figure or a malformed bound.
+pub fn parse_figures(
+    table: &toml::Table,
+    prefix: &str,
+    names: &[&str],
+    what: &str,
+) -> Result<Vec<Bound>, (String, String)> {
     let mut out = Vec::new();
     for (metric, v) in table {
-        let key = format!("expect.{metric}");
-        if !NAMES.contains(&metric.as_str()) || metric == "diverge_reason" {
-            return Err((
-                key,
-                format!("`{metric}` is not a figure of the metrics contract"),
-            ));
+        let key = format!("{prefix}.{metric}");
+        if !names.contains(&metric.as_str()) {
+            return Err((key, format!("`{metric}` is not a figure of {what}")));
         }
         let text = v
             .as_str()
@@ -157,7 +173,14 @@ impl std::fmt::Display for Regression {
 /// The bounds a run's metrics miss.
 #[must_use]
 pub fn evaluate(bounds: &[Bound], metrics: &Metrics) -> Vec<Regression> {
-    let rows = metrics.to_rows();
+    let rows: Vec<(&str, f64)> = metrics.to_rows().iter().map(|r| (r.0, r.1)).collect();
+    evaluate_rows(bounds, &rows)
+}
+
+/// The bounds that the named figures `rows` (name, value) miss; a figure
+/// not among them is NaN, which fails every bound.
+#[must_use]
+pub fn evaluate_rows(bounds: &[Bound], rows: &[(&str, f64)]) -> Vec<Regression> {
     bounds
         .iter()
         .filter_map(|b| {

@@ -722,9 +722,17 @@ fn scenario_files(paths: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
 fn check(paths: &[PathBuf], yes: bool) -> anyhow::Result<ExitCode> {
     let files = scenario_files(paths)?;
     let mut scenarios = Vec::new();
+    let mut scara = Vec::new();
     for f in &files {
         let text = implab::scenario::read_text(f)?;
         if implab::scara::is_scara_scenario(&text) {
+            // the SCARA comparison: bounds per controller (`[expect.pd]`, `[expect.fuzzy]`)
+            let sc = implab::scara::ScaraScenario::parse(f, &text)?;
+            let bounds = implab::scara::expect_bounds(&sc.raw)
+                .map_err(|(k, m)| implab::scenario::key_error(f, &text, &k, m))?;
+            if !bounds.is_empty() {
+                scara.push((sc, bounds));
+            }
             continue;
         }
         let sc = Scenario::parse(f, &text)?;
@@ -737,24 +745,40 @@ fn check(paths: &[PathBuf], yes: bool) -> anyhow::Result<ExitCode> {
             scenarios.push((sc, bounds));
         }
     }
-    if scenarios.is_empty() {
+    if scenarios.is_empty() && scara.is_empty() {
         bail!("no scenario with an [expect] section under the given paths");
     }
     let mut regressions = 0;
+    let mut report = |what: String, bounds: usize, missed: &[implab::check::Regression]| {
+        if missed.is_empty() {
+            println!("ok    {what} ({bounds} bounds)");
+        }
+        for r in missed {
+            println!("FAIL  {what}: {r}");
+        }
+        regressions += missed.len();
+    };
     for (sc, bounds) in &scenarios {
         let result = implab::run::run(sc)?;
         let missed = implab::check::evaluate(bounds, &result.metrics);
-        if missed.is_empty() {
-            println!("ok    {} ({} bounds)", sc.path.display(), bounds.len());
+        report(sc.path.display().to_string(), bounds.len(), &missed);
+    }
+    for (sc, per_controller) in &scara {
+        let cmp = implab::scara::run(sc)?;
+        for (ctl, bounds) in per_controller {
+            let run = match ctl {
+                implab::scara::ScaraController::Pd => &cmp.pd,
+                implab::scara::ScaraController::Fuzzy => &cmp.fuzzy,
+            };
+            let rows: Vec<(&str, f64)> = run.rows().iter().map(|r| (r.0, r.1)).collect();
+            let missed = implab::check::evaluate_rows(bounds, &rows);
+            let what = format!("{} [{}]", sc.path.display(), ctl.name());
+            report(what, bounds.len(), &missed);
         }
-        for r in &missed {
-            println!("FAIL  {}: {r}", sc.path.display());
-        }
-        regressions += missed.len();
     }
     println!(
         "{} scenarios checked, {regressions} regressions",
-        scenarios.len()
+        scenarios.len() + scara.len()
     );
     Ok(if regressions == 0 {
         ExitCode::SUCCESS

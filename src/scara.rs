@@ -166,6 +166,10 @@ pub struct RawScaraScenario {
     /// Bands and windows of the convergence figures.
     #[serde(default)]
     pub metrics: ScaraMetricsSection,
+    /// Bounds checked by `implab check` on each controller's figures (those
+    /// of `comparison.csv`): `[expect.pd]` and `[expect.fuzzy]` (optional).
+    #[serde(default)]
+    pub expect: Option<toml::Table>,
 }
 
 /// `[sim]`: files and timing.
@@ -412,6 +416,7 @@ impl ScaraSensorSection {
 
 /// Checks every value of a parsed SCARA scenario; the error names the key.
 fn validate(r: &RawScaraScenario) -> Result<(), Invalid> {
+    expect_bounds(r)?;
     let s = &r.sim;
     positive("sim.timestep_s", s.timestep_s)?;
     positive("sim.control_period_s", s.control_period_s)?;
@@ -1230,6 +1235,67 @@ pub fn run(sc: &ScaraScenario) -> Result<ScaraComparison, ScaraError> {
     })
 }
 
+/// The SCARA comparison's own figures, after the contract's in
+/// [`ScaraRun::rows`] and `comparison.csv`.
+pub const SCARA_FIGURES: [&str; 10] = [
+    "force_converge_after_step_s",
+    "pos_err_rms_m",
+    "pos_err_rms_late_m",
+    "pos_err_max_late_m",
+    "tang_err_rms_late_m",
+    "normal_err_mean_late_m",
+    "force_err_rms_late_n",
+    "force_mean_late_n",
+    "force_peak_n",
+    "tau_max_nm",
+];
+
+/// The `[expect]` bounds of a SCARA scenario, per controller.
+///
+/// # Errors
+/// `(key, message)` for a table other than `pd` and `fuzzy`, an unknown
+/// figure or a malformed bound.
+pub fn expect_bounds(
+    r: &RawScaraScenario,
+) -> Result<Vec<(ScaraController, Vec<crate::check::Bound>)>, Invalid> {
+    let Some(expect) = &r.expect else {
+        return Ok(Vec::new());
+    };
+    let mut names: Vec<&str> = metrics::NAMES
+        .iter()
+        .copied()
+        .filter(|&n| n != "diverge_reason")
+        .collect();
+    names.extend(SCARA_FIGURES);
+    let mut out = Vec::new();
+    for (key, v) in expect {
+        let ctl = [ScaraController::Pd, ScaraController::Fuzzy]
+            .into_iter()
+            .find(|c| c.name() == key)
+            .ok_or_else(|| {
+                (
+                    format!("expect.{key}"),
+                    "bounds go under `[expect.pd]` and `[expect.fuzzy]`".to_string(),
+                )
+            })?;
+        let table = v.as_table().ok_or_else(|| {
+            (
+                format!("expect.{key}"),
+                "a table of bounds such as `pos_err_rms_late_m = \"< 2e-3\"`".to_string(),
+            )
+        })?;
+        let prefix = format!("expect.{key}");
+        let bounds = crate::check::parse_figures(
+            table,
+            &prefix,
+            &names,
+            "the metrics contract or the SCARA comparison",
+        )?;
+        out.push((ctl, bounds));
+    }
+    Ok(out)
+}
+
 // ---------------------------------------------------------------- outputs
 
 impl ScaraRun {
@@ -1244,22 +1310,25 @@ impl ScaraRun {
             .into_iter()
             .filter(|(n, _, _)| *n != "diverge_reason")
             .collect();
-        let m = |name: &'static str, x: &Metric| (name, x.value, x.reason.clone());
-        rows.extend([
-            m(
-                "force_converge_after_step_s",
-                &f.force_converge_after_step_s,
-            ),
-            m("pos_err_rms_m", &f.pos_err_rms_m),
-            m("pos_err_rms_late_m", &f.pos_err_rms_late_m),
-            m("pos_err_max_late_m", &f.pos_err_max_late_m),
-            m("tang_err_rms_late_m", &f.tang_err_rms_late_m),
-            m("normal_err_mean_late_m", &f.normal_err_mean_late_m),
-            m("force_err_rms_late_n", &f.force_err_rms_late_n),
-            m("force_mean_late_n", &f.force_mean_late_n),
-            m("force_peak_n", &f.force_peak_n),
-            m("tau_max_nm", &f.tau_max_nm),
-        ]);
+        // in the order of SCARA_FIGURES
+        let own = [
+            &f.force_converge_after_step_s,
+            &f.pos_err_rms_m,
+            &f.pos_err_rms_late_m,
+            &f.pos_err_max_late_m,
+            &f.tang_err_rms_late_m,
+            &f.normal_err_mean_late_m,
+            &f.force_err_rms_late_n,
+            &f.force_mean_late_n,
+            &f.force_peak_n,
+            &f.tau_max_nm,
+        ];
+        rows.extend(
+            SCARA_FIGURES
+                .into_iter()
+                .zip(own)
+                .map(|(n, x)| (n, x.value, x.reason.clone())),
+        );
         rows
     }
 }

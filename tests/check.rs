@@ -20,6 +20,59 @@ fn shipped_scenarios_meet_their_bounds() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(text.contains("0 regressions"), "{text}");
+    // the SCARA comparison's bounds are checked too, per controller
+    for ctl in ["[pd]", "[fuzzy]"] {
+        assert!(
+            text.contains(&format!("scara_fuzzy_vs_pd.toml {ctl} (")),
+            "{text}"
+        );
+    }
+}
+
+#[test]
+fn a_scara_bound_is_checked_per_controller_and_a_bad_one_refused_by_name() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("scenarios/scara_fuzzy_vs_pd.toml")).unwrap();
+    let text = text
+        .replace("../assets/", &format!("{}/assets/", root.display()))
+        .replace("duration_s = 10.0", "duration_s = 2.5");
+    let dir = std::env::temp_dir().join(format!("implab-check-scara-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("scara.toml");
+    // an impossible force accuracy for the fuzzy controller only
+    let (head, _) = text.split_once("[expect.pd]").unwrap();
+    std::fs::write(
+        &file,
+        format!("{head}[expect.pd]\ndiverged = \"== 0\"\n\n[expect.fuzzy]\nforce_err_rms_late_n = \"< 1e-9\"\n"),
+    )
+    .unwrap();
+    let out = implab().arg("check").arg(&file).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains("ok    ") && stdout.contains("[pd] (1 bounds)"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("[fuzzy]: force_err_rms_late_n = ")
+            && stdout.contains("bound: force_err_rms_late_n < 1e-9"),
+        "{stdout}"
+    );
+    // a figure the comparison does not have, and a controller it does not run
+    for (bad, key) in [
+        ("[expect.pd]\nforce_rms = \"< 1\"\n", "expect.pd.force_rms"),
+        ("[expect.tdc]\ndiverged = \"== 0\"\n", "expect.tdc"),
+    ] {
+        std::fs::write(&file, format!("{head}{bad}")).unwrap();
+        let out = implab().arg("check").arg(&file).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains(key) && stderr.contains("scara.toml:"),
+            "{stderr}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
