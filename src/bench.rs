@@ -8,12 +8,58 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::Context;
 use implab_mujoco::Data;
 
-use crate::run::{self, LoopProfile, RunOptions, RunResult, World};
-use crate::scenario::{Scenario, INNER_LOOPS};
-use crate::sweep::{self, SweepOptions};
+use crate::output::OutputError;
+use crate::run::{self, LoopProfile, RunError, RunOptions, RunResult, World};
+use crate::scenario::{Scenario, ScenarioError, INNER_LOOPS};
+use crate::sweep::{self, SweepError, SweepOptions};
+
+/// Why the bench could not measure.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum BenchError {
+    /// The scenario does not parse or validate.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A run could not be built or carried out.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// A sweep could not be carried out.
+    #[error(transparent)]
+    Sweep(#[from] SweepError),
+    /// MuJoCo refused the model or the data.
+    #[error(transparent)]
+    Model(#[from] implab_mujoco::MjError),
+    /// The plant refused the scene.
+    #[error(transparent)]
+    Sim(#[from] implab_sim::SimError),
+    /// The renderer failed.
+    #[error(transparent)]
+    Render(#[from] implab_render::RenderError),
+    /// A temporary file or folder could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The temporary scenario could not be written (`what`).
+    #[error("{what}")]
+    Toml {
+        /// What was being written.
+        what: &'static str,
+        /// The TOML writer's error.
+        source: toml::ser::Error,
+    },
+    /// A child `implab` process could not be started.
+    #[error("starting an implab {command}")]
+    Child {
+        /// `run` or `sweep`.
+        command: &'static str,
+        /// The spawn error.
+        source: std::io::Error,
+    },
+    /// A scenario the bench cannot measure on, or a child that reported no figure.
+    #[error("{0}")]
+    Unusable(String),
+}
 
 /// One line of the report.
 #[derive(Debug, Clone)]
@@ -46,14 +92,14 @@ fn bare_step_rate(
     torques: &[Vec<f64>],
     substeps: usize,
     asleep: bool,
-) -> anyhow::Result<f64> {
+) -> Result<f64, BenchError> {
     let mut s = sc.clone();
     s.raw.sim.sleep = asleep;
     let world = World::load(&s)?;
     let mut data = if asleep {
         let mut lite = world
             .robot_only
-            .context("the scene has no robot-only model")?;
+            .ok_or_else(|| BenchError::Unusable("the scene has no robot-only model".into()))?;
         implab_sim::prepare_robot_only(&world.model, &mut lite, &world.scene)?;
         let mut d = Data::new(Arc::new(lite))?;
         let home = world.model.key_qpos(world.scene.home);
@@ -83,7 +129,9 @@ fn bare_step_rate(
 const REPEATS: usize = 3;
 
 /// The fastest of [`REPEATS`] runs (their figures are the same bit for bit).
-fn fastest(mut run: impl FnMut() -> anyhow::Result<RunResult>) -> anyhow::Result<RunResult> {
+fn fastest(
+    mut run: impl FnMut() -> Result<RunResult, BenchError>,
+) -> Result<RunResult, BenchError> {
     let mut best = run()?;
     for _ in 1..REPEATS {
         let r = run()?;
@@ -95,7 +143,7 @@ fn fastest(mut run: impl FnMut() -> anyhow::Result<RunResult>) -> anyhow::Result
 }
 
 /// The highest of [`REPEATS`] rates.
-fn best_rate(mut rate: impl FnMut() -> anyhow::Result<f64>) -> anyhow::Result<f64> {
+fn best_rate(mut rate: impl FnMut() -> Result<f64, BenchError>) -> Result<f64, BenchError> {
     let mut best = rate()?;
     for _ in 1..REPEATS {
         best = best.max(rate()?);
@@ -123,24 +171,24 @@ fn percentile(v: &mut [f64], p: f64) -> f64 {
 
 /// A closed-loop run for the bench; one that diverges or runs no tick is an
 /// error (its figures would be meaningless).
-fn bench_run(sc: &Scenario, sleep: bool, opts: &RunOptions) -> anyhow::Result<RunResult> {
+fn bench_run(sc: &Scenario, sleep: bool, opts: &RunOptions) -> Result<RunResult, BenchError> {
     let mut s = sc.clone();
     s.raw.sim.sleep = sleep;
     let result = run::run_in_with(&s, World::load(&s)?, opts, None)?;
     if let Some((t, why)) = &result.divergence {
-        anyhow::bail!(
+        return Err(BenchError::Unusable(format!(
             "{} ({}, sleep {}) diverged at t = {t:.4} s: {why}; the bench needs a scenario \
              that runs to its end",
             sc.path.display(),
             s.raw.controller.inner,
             if sleep { "on" } else { "off" }
-        );
+        )));
     }
     if result.trace.len() < 2 || result.tick_times_us.is_empty() || result.wall_s <= 0.0 {
-        anyhow::bail!(
+        return Err(BenchError::Unusable(format!(
             "{} ran no control tick: the bench needs a trajectory of at least two ticks",
             sc.path.display()
-        );
+        )));
     }
     Ok(result)
 }
@@ -156,7 +204,7 @@ fn loop_rate(result: &RunResult, substeps: usize) -> f64 {
 /// # Errors
 /// Loading the scenario or its models, writing the temporary sweeps, or a
 /// scenario that diverges or runs no tick.
-pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> anyhow::Result<Vec<Row>> {
+pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, BenchError> {
     let sc = Scenario::load(scenario)?;
     let mut rows = Vec::new();
     let substeps = implab_sim::substeps(sc.raw.sim.control_period_s, sc.raw.sim.timestep_s)?;
@@ -227,7 +275,7 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> anyhow::Result<Vec<Ro
     let prof: Vec<LoopProfile> = prof
         .into_iter()
         .map(|r| r.map(|r| r.profile.unwrap_or_default()))
-        .collect::<anyhow::Result<_>>()?;
+        .collect::<Result<_, BenchError>>()?;
     for (what, f) in PROFILE_PARTS {
         let per_step = |p: &LoopProfile| f(p) / p.plant.physics_steps.max(1) as f64;
         rows.push(Row {
@@ -308,7 +356,7 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> anyhow::Result<Vec<Ro
 ///
 /// # Errors
 /// Writing the temporary scenarios, or a child that reports no peak.
-pub fn memory_rows(sc: &Scenario, exe: &Path) -> anyhow::Result<Vec<Row>> {
+pub fn memory_rows(sc: &Scenario, exe: &Path) -> Result<Vec<Row>, BenchError> {
     let mut rows = Vec::new();
     let mut sweeps = Vec::new();
     for n in [100, 1000, 10000] {
@@ -372,34 +420,40 @@ const PROFILE_PARTS: [ProfilePart; 6] = [
 
 /// Peak RSS (MiB) of an `implab run` child on the scenario with `extra_s`
 /// seconds added to its hold phase, and the simulated duration.
-fn run_peak_memory(sc: &Scenario, exe: &Path, extra_s: f64) -> anyhow::Result<(f64, f64)> {
+fn run_peak_memory(sc: &Scenario, exe: &Path, extra_s: f64) -> Result<(f64, f64), BenchError> {
     // model paths made absolute: the child's scenario lives in a temporary folder
     let mut doc = run::rerunnable_doc(sc);
     doc.remove("expect");
     doc.remove("sweep");
     let hold = sc.raw.trajectory.hold_s + extra_s;
     sweep::set_key(&mut doc, "trajectory.hold_s", toml::Value::Float(hold))
-        .map_err(anyhow::Error::msg)?;
+        .map_err(BenchError::Unusable)?;
     let sim_s = run::duration_s(sc) + extra_s;
-    let text = toml::to_string(&doc).context("writing the bench scenario")?;
+    let text = toml::to_string(&doc).map_err(|source| BenchError::Toml {
+        what: "writing the bench scenario",
+        source,
+    })?;
     let tag = format!("run_{}_{}", std::process::id(), extra_s as u64);
     let mib = child_peak_memory(exe, &text, &tag, "run")?;
     Ok((mib, sim_s))
 }
 
 /// A sweep of `n` full-length runs of the scenario over seeds.
-fn seeds_sweep(sc: &Scenario, n: usize) -> anyhow::Result<sweep::Sweep> {
+fn seeds_sweep(sc: &Scenario, n: usize) -> Result<sweep::Sweep, BenchError> {
     // model paths made absolute: the child's scenario lives in a temporary folder
     let mut doc = run::rerunnable_doc(sc);
     doc.remove("expect");
     doc.remove("sweep");
-    let mut text = toml::to_string(&doc).context("writing the bench sweep")?;
+    let mut text = toml::to_string(&doc).map_err(|source| BenchError::Toml {
+        what: "writing the bench sweep",
+        source,
+    })?;
     text.push_str(&format!("\n[sweep]\nseeds = {n}\n"));
     let sc = Scenario::parse(&sc.path, &text)?;
     Ok(sweep::Sweep::new(&sc)?)
 }
 
-fn short_sweep_text(sc: &Scenario, n: usize) -> anyhow::Result<String> {
+fn short_sweep_text(sc: &Scenario, n: usize) -> Result<String, BenchError> {
     // model paths made absolute: the child's scenario lives in a temporary folder
     let mut doc = run::rerunnable_doc(sc);
     doc.remove("expect");
@@ -414,17 +468,20 @@ fn short_sweep_text(sc: &Scenario, n: usize) -> anyhow::Result<String> {
         ("trajectory.hold_s", 0.01),
         ("trajectory.retract_s", 0.01),
     ] {
-        sweep::set_key(&mut doc, key, toml::Value::Float(v)).map_err(anyhow::Error::msg)?;
+        sweep::set_key(&mut doc, key, toml::Value::Float(v)).map_err(BenchError::Unusable)?;
     }
     sweep::set_key(&mut doc, "sim.sleep", toml::Value::Boolean(false))
-        .map_err(anyhow::Error::msg)?;
-    let mut text = toml::to_string(&doc).context("writing the bench sweep")?;
+        .map_err(BenchError::Unusable)?;
+    let mut text = toml::to_string(&doc).map_err(|source| BenchError::Toml {
+        what: "writing the bench sweep",
+        source,
+    })?;
     text.push_str(&format!("\n[sweep]\nseeds = {n}\nmax_runs = {n}\n"));
     Ok(text)
 }
 
 /// Peak RSS (MiB) of an `implab sweep` child running `n` short runs.
-fn sweep_peak_memory(sc: &Scenario, exe: &Path, n: usize) -> anyhow::Result<f64> {
+fn sweep_peak_memory(sc: &Scenario, exe: &Path, n: usize) -> Result<f64, BenchError> {
     let text = short_sweep_text(sc, n)?;
     child_peak_memory(
         exe,
@@ -436,12 +493,17 @@ fn sweep_peak_memory(sc: &Scenario, exe: &Path, n: usize) -> anyhow::Result<f64>
 
 /// Peak RSS (MiB) of an implab child (`command` = `run` or `sweep`) on a
 /// scenario text, as the child reports it.
-fn child_peak_memory(exe: &Path, text: &str, tag: &str, command: &str) -> anyhow::Result<f64> {
+fn child_peak_memory(
+    exe: &Path,
+    text: &str,
+    tag: &str,
+    command: &'static str,
+) -> Result<f64, BenchError> {
     let base = format!("implab-bench-mem-{}-{tag}", std::process::id());
     let dir = std::env::temp_dir().join(&base);
-    std::fs::create_dir_all(&dir)?;
+    std::fs::create_dir_all(&dir).map_err(OutputError::io("creating", &dir))?;
     let file = std::env::temp_dir().join(format!("{base}.toml"));
-    std::fs::write(&file, text)?;
+    std::fs::write(&file, text).map_err(OutputError::io("writing", &file))?;
     let out = std::process::Command::new(exe)
         .arg(command)
         .arg(&file)
@@ -452,20 +514,27 @@ fn child_peak_memory(exe: &Path, text: &str, tag: &str, command: &str) -> anyhow
         .output();
     std::fs::remove_file(&file).ok();
     std::fs::remove_dir_all(&dir).ok();
-    let out = out.with_context(|| format!("starting an implab {command}"))?;
+    let out = out.map_err(|source| BenchError::Child { command, source })?;
     let stderr = String::from_utf8_lossy(&out.stderr);
     stderr
         .lines()
         .find_map(|l| l.strip_prefix("implab: peak memory "))
         .and_then(|v| v.trim_end_matches(" MiB").parse().ok())
-        .with_context(|| format!("the {command} printed no peak memory: {stderr}"))
+        .ok_or_else(|| {
+            BenchError::Unusable(format!("the {command} printed no peak memory: {stderr}"))
+        })
 }
 
 /// An observer that does nothing: the cost of the per-tick hook itself.
 struct NoOp;
 
 impl run::TickObserver for NoOp {
-    fn tick(&mut self, _t_s: f64, _state: &Data, _normal_force_n: f64) -> anyhow::Result<()> {
+    fn tick(
+        &mut self,
+        _t_s: f64,
+        _state: &Data,
+        _normal_force_n: f64,
+    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         Ok(())
     }
 }
@@ -473,7 +542,7 @@ impl run::TickObserver for NoOp {
 /// The video hook's cost when off (no observer) against an observer called
 /// on every tick that does nothing, best of three runs each; and the
 /// renderer's frame rate at the scenario's `[video]` size.
-fn video_rows(sc: &Scenario) -> anyhow::Result<Vec<Row>> {
+fn video_rows(sc: &Scenario) -> Result<Vec<Row>, BenchError> {
     let mut best = [f64::INFINITY; 2];
     for _ in 0..3 {
         best[0] = best[0].min(run::run_in(sc, World::load(sc)?)?.wall_s);

@@ -33,7 +33,6 @@
 //! `Re Z = K − M ω²`, `Im Z = B ω`, each bin weighted by `1/|Z_d|` (every bin counts in
 //! relative terms); `k_id_rel_err = (K̂ − K_d)/K_d` and likewise for B and M.
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use nalgebra::{Complex, Matrix2, Vector2, Vector3};
@@ -532,11 +531,14 @@ pub fn apply(
 ///
 /// # Errors
 /// I/O and plot errors naming the file.
-pub fn write_outputs(frf: &Frf, dir: &Path, title: &str) -> anyhow::Result<()> {
-    use anyhow::Context;
+pub fn write_outputs(
+    frf: &Frf,
+    dir: &Path,
+    title: &str,
+) -> Result<(), crate::output::OutputError> {
     let p = dir.join("frf.csv");
     frf.write_csv(&p)
-        .with_context(|| format!("writing {}", p.display()))?;
+        .map_err(crate::output::OutputError::io("writing", &p))?;
     let rows: Vec<CsvRow> = frf
         .bins
         .iter()
@@ -563,12 +565,9 @@ impl Frf {
     /// mag_err_db, phase_err_deg, coherence, z_hand_mag_n_m, z_hand_phase_deg`.
     #[must_use]
     pub fn to_csv_string(&self) -> String {
-        let mut s = String::from(CSV_HEADER);
-        s.push('\n');
-        for b in &self.bins {
-            let _ = writeln!(
-                s,
-                "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
+        let header = CSV_HEADER.split(',').map(String::from).collect();
+        let rows = self.bins.iter().map(|b| {
+            [
                 b.f_hz,
                 b.z.norm(),
                 b.z.arg().to_degrees(),
@@ -578,10 +577,13 @@ impl Frf {
                 b.phase_err_deg(),
                 b.coherence,
                 b.z_hand.norm(),
-                b.z_hand.arg().to_degrees()
-            );
-        }
-        s
+                b.z_hand.arg().to_degrees(),
+            ]
+            .iter()
+            .map(|v| format!("{v:?}"))
+            .collect::<Vec<_>>()
+        });
+        crate::record::csv_text(std::iter::once(header).chain(rows))
     }
 
     /// Writes [`Frf::to_csv_string`] to `path`.
@@ -605,22 +607,28 @@ pub type CsvRow = [f64; 6];
 /// # Errors
 /// I/O errors and malformed rows, as text naming the file.
 pub fn read_csv(path: &Path) -> Result<Vec<CsvRow>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut lines = text.lines();
-    if lines.next() != Some(CSV_HEADER) {
+    let mut rdr = csv::ReaderBuilder::new()
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let header = rdr
+        .headers()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    if !header.iter().eq(CSV_HEADER.split(',')) {
         return Err(format!("{}: not an frf.csv (header)", path.display()));
     }
-    lines
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty())
-        .map(|(i, l)| {
-            let v: Vec<f64> = l
-                .split(',')
-                .map(|x| x.trim().parse::<f64>())
+    rdr.records()
+        .map(|rec| {
+            let rec = rec.map_err(|e| format!("{}: {e}", path.display()))?;
+            let line = rec.position().map_or(0, csv::Position::line);
+            let v: Vec<f64> = rec
+                .iter()
+                .map(str::parse::<f64>)
                 .collect::<Result<_, _>>()
-                .map_err(|e| format!("{}:{}: {e}", path.display(), i + 2))?;
+                .map_err(|e| format!("{}:{line}: {e}", path.display()))?;
             if v.len() != 10 {
-                return Err(format!("{}:{}: expected 10 fields", path.display(), i + 2));
+                return Err(format!("{}:{line}: expected 10 fields", path.display()));
             }
             Ok([v[0], v[1], v[2], v[3], v[4], v[7]])
         })

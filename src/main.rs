@@ -383,7 +383,7 @@ fn run_one(
         || -> anyhow::Result<implab::run::RunResult> {
             let world = implab::run::World::load(&sc)?;
             if !video {
-                return implab::run::run_in_with(&sc, world, &opts, None);
+                return Ok(implab::run::run_in_with(&sc, world, &opts, None)?);
             }
             let mut rec = implab::video::Recorder::new(&sc, &world, &dir)?;
             let result = implab::run::run_in_with(&sc, world, &opts, Some(&mut rec))?;

@@ -10,7 +10,65 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
+/// The error a writer passed to [`write_with`] or [`Staged::write`] may fail
+/// with: any error (an I/O, CSV, JSON or plot error), kept as the cause.
+pub type WriterError = Box<dyn std::error::Error + Send + Sync>;
+
+/// An output (or a file or folder beside it) that could not be written, read,
+/// created or removed; every variant names the path.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum OutputError {
+    /// A folder stands where the output file goes.
+    #[error("cannot write {}: a folder of that name is in the way", path.display())]
+    InTheWay {
+        /// The output file.
+        path: PathBuf,
+    },
+    /// Something that is not a regular file (a device, a socket) stands there.
+    #[error("cannot write {}: it is not a regular file", path.display())]
+    NotAFile {
+        /// The output file.
+        path: PathBuf,
+    },
+    /// A file operation failed: `action` is what was being done (`creating`,
+    /// `opening`, `reading`, `removing`, `writing`, …).
+    #[error("{action} {}", path.display())]
+    Io {
+        /// What was being done, as the start of a sentence.
+        action: &'static str,
+        /// The file or folder.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// A writer failed to fill an output.
+    #[error("writing {}", path.display())]
+    Write {
+        /// The output file.
+        path: PathBuf,
+        /// The writer's error.
+        source: WriterError,
+    },
+    /// A plot could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
+}
+
+impl OutputError {
+    /// A failed file operation on `path`, as `map_err` takes it:
+    /// `fs::create_dir_all(d).map_err(OutputError::io("creating", d))`.
+    pub fn io<'a>(
+        action: &'static str,
+        path: &'a Path,
+    ) -> impl FnOnce(std::io::Error) -> Self + 'a {
+        move |source| OutputError::Io {
+            action,
+            path: path.to_owned(),
+            source,
+        }
+    }
+}
 
 /// The temporary sibling of `path` (a hidden name with the process id, so two
 /// processes never share one).
@@ -30,16 +88,12 @@ pub fn temp_path(path: &Path) -> PathBuf {
 
 /// Refuses a destination that exists and is not a regular file (a folder
 /// named like the output, a device).
-fn check_target(path: &Path) -> anyhow::Result<()> {
-    match std::fs::symlink_metadata(path) {
-        Ok(m) if m.is_dir() => {
-            anyhow::bail!(
-                "cannot write {}: a folder of that name is in the way",
-                path.display()
-            )
-        }
+fn check_target(path: &Path) -> Result<(), OutputError> {
+    let path = path.to_owned();
+    match std::fs::symlink_metadata(&path) {
+        Ok(m) if m.is_dir() => Err(OutputError::InTheWay { path }),
         Ok(m) if !m.is_file() && !m.file_type().is_symlink() => {
-            anyhow::bail!("cannot write {}: it is not a regular file", path.display())
+            Err(OutputError::NotAFile { path })
         }
         _ => Ok(()),
     }
@@ -50,7 +104,7 @@ fn check_target(path: &Path) -> anyhow::Result<()> {
 ///
 /// # Errors
 /// The first such name.
-pub fn check_targets(dir: &Path, names: &[&str]) -> anyhow::Result<()> {
+pub fn check_targets(dir: &Path, names: &[&str]) -> Result<(), OutputError> {
     names.iter().try_for_each(|n| check_target(&dir.join(n)))
 }
 
@@ -104,17 +158,18 @@ impl Drop for Streamed {
 ///
 /// # Errors
 /// The writer's error or the rename's, naming `path`.
-pub fn write_with(
+pub fn write_with<E: Into<WriterError>>(
     path: &Path,
-    write: impl FnOnce(&Path) -> anyhow::Result<()>,
-) -> anyhow::Result<()> {
+    write: impl FnOnce(&Path) -> Result<(), E>,
+) -> Result<(), OutputError> {
     check_target(path)?;
     let tmp = temp_path(path);
     let result = write(&tmp)
-        .with_context(|| format!("writing {}", path.display()))
-        .and_then(|()| {
-            std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
-        });
+        .map_err(|e| OutputError::Write {
+            path: path.to_owned(),
+            source: e.into(),
+        })
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(OutputError::io("writing", path)));
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
@@ -125,10 +180,8 @@ pub fn write_with(
 ///
 /// # Errors
 /// I/O errors naming `path`.
-pub fn write_bytes(path: &Path, bytes: impl AsRef<[u8]>) -> anyhow::Result<()> {
-    write_with(path, |tmp| {
-        std::fs::write(tmp, bytes.as_ref()).map_err(anyhow::Error::from)
-    })
+pub fn write_bytes(path: &Path, bytes: impl AsRef<[u8]>) -> Result<(), OutputError> {
+    write_with(path, |tmp| std::fs::write(tmp, bytes.as_ref()))
 }
 
 /// A set of outputs of one folder that appear together or not at all.
@@ -146,9 +199,9 @@ impl Staged {
     ///
     /// # Errors
     /// The folder cannot be created.
-    pub fn new(dir: &Path) -> anyhow::Result<Self> {
+    pub fn new(dir: &Path) -> Result<Self, OutputError> {
         let created_dir = !dir.exists();
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(OutputError::io("creating", dir))?;
         Ok(Staged {
             dir: dir.to_path_buf(),
             created_dir,
@@ -167,31 +220,34 @@ impl Staged {
     ///
     /// # Errors
     /// The writer's error, naming the file; a destination in the way.
-    pub fn write(
+    pub fn write<E: Into<WriterError>>(
         &mut self,
         name: &str,
-        write: impl FnOnce(&Path) -> anyhow::Result<()>,
-    ) -> anyhow::Result<()> {
+        write: impl FnOnce(&Path) -> Result<(), E>,
+    ) -> Result<(), OutputError> {
         let path = self.dir.join(name);
         check_target(&path)?;
         let tmp = temp_path(&path);
         // registered first, so a failed writer's partial file is removed too
         self.files.push((tmp.clone(), path.clone()));
-        write(&tmp).with_context(|| format!("writing {}", path.display()))
+        write(&tmp).map_err(|e| OutputError::Write {
+            path,
+            source: e.into(),
+        })
     }
 
     /// Renames every staged file to its final name.
     ///
     /// # Errors
     /// A rename that fails (the remaining temporaries are removed).
-    pub fn commit(mut self) -> anyhow::Result<()> {
+    pub fn commit(mut self) -> Result<(), OutputError> {
         let files = std::mem::take(&mut self.files);
         for (k, (tmp, path)) in files.iter().enumerate() {
             if let Err(e) = std::fs::rename(tmp, path) {
                 for (rest, _) in &files[k..] {
                     let _ = std::fs::remove_file(rest);
                 }
-                return Err(e).with_context(|| format!("writing {}", path.display()));
+                return Err(OutputError::io("writing", path)(e));
             }
         }
         self.committed = true;
@@ -225,11 +281,13 @@ mod tests {
     fn a_failed_set_leaves_nothing() {
         let d = dir("failed");
         let mut set = Staged::new(&d).unwrap();
-        set.write("a.csv", |p| Ok(std::fs::write(p, "1")?)).unwrap();
+        set.write("a.csv", |p| std::fs::write(p, "1")).unwrap();
         let e = set
-            .write("b.csv", |_| anyhow::bail!("disk full"))
+            .write("b.csv", |_| Err(std::io::Error::other("disk full")))
             .unwrap_err();
-        assert!(format!("{e:#}").contains("b.csv"), "{e:#}");
+        assert!(e.to_string().contains("b.csv"), "{e}");
+        let cause = std::error::Error::source(&e).map(ToString::to_string);
+        assert_eq!(cause.as_deref(), Some("disk full"));
         drop(set);
         assert!(!d.exists(), "the new folder stays behind");
     }
@@ -239,9 +297,10 @@ mod tests {
         let d = dir("blocked");
         std::fs::create_dir_all(d.join("trace.csv")).unwrap();
         let mut set = Staged::new(&d).unwrap();
-        set.write("metrics.csv", |p| Ok(std::fs::write(p, "1")?))
-            .unwrap();
-        let e = set.write("trace.csv", |_| Ok(())).unwrap_err();
+        set.write("metrics.csv", |p| std::fs::write(p, "1")).unwrap();
+        let e = set
+            .write("trace.csv", |_| Ok::<(), std::io::Error>(()))
+            .unwrap_err();
         assert!(e.to_string().contains("folder"), "{e}");
         drop(set);
         let left: Vec<_> = std::fs::read_dir(&d).unwrap().collect();
@@ -255,8 +314,7 @@ mod tests {
         std::fs::create_dir_all(&d).unwrap();
         std::fs::write(d.join("a.csv"), "old").unwrap();
         let mut set = Staged::new(&d).unwrap();
-        set.write("a.csv", |p| Ok(std::fs::write(p, "new")?))
-            .unwrap();
+        set.write("a.csv", |p| std::fs::write(p, "new")).unwrap();
         assert_eq!(std::fs::read_to_string(d.join("a.csv")).unwrap(), "old");
         set.commit().unwrap();
         assert_eq!(std::fs::read_to_string(d.join("a.csv")).unwrap(), "new");

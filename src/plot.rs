@@ -110,12 +110,19 @@ pub(crate) fn render(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result
     let mut drawn = Ok(());
     let written = crate::output::write_with(path, |tmp| {
         drawn = render_to(tmp, path, size, fig);
-        drawn.as_ref().map_err(|e| anyhow::anyhow!("{e}")).copied()
+        drawn.as_ref().map_err(ToString::to_string).copied()
     });
     drawn?;
-    written.map_err(|e| PlotError::Draw {
-        path: path.to_owned(),
-        msg: format!("{:#}", e.root_cause()),
+    written.map_err(|e| {
+        // the innermost cause: the target in the way, or the rename's I/O error
+        let mut cause: &dyn std::error::Error = &e;
+        while let Some(c) = cause.source() {
+            cause = c;
+        }
+        PlotError::Draw {
+            path: path.to_owned(),
+            msg: cause.to_string(),
+        }
     })
 }
 

@@ -46,6 +46,36 @@ pub fn header(n_joints: usize) -> Vec<String> {
     h
 }
 
+/// CSV text of `rows` (RFC 4180 quoting, `\n` line ends), each row a record of
+/// fields; the text the outputs' small tables (`metrics.csv`, `frf.csv`, a
+/// sweep's summary rows) are made of.
+#[must_use]
+pub fn csv_text<R, F>(rows: impl IntoIterator<Item = R>) -> String
+where
+    R: IntoIterator<Item = F>,
+    F: AsRef<str>,
+{
+    let mut w = csv::WriterBuilder::new()
+        .flexible(true)
+        .from_writer(Vec::new());
+    for row in rows {
+        for f in row {
+            w.write_field(f.as_ref())
+                .expect("writing to memory cannot fail");
+        }
+        w.write_record(None::<&[u8]>)
+            .expect("writing to memory cannot fail");
+    }
+    let bytes = w.into_inner().expect("writing to memory cannot fail");
+    String::from_utf8(bytes).expect("the fields are UTF-8")
+}
+
+/// One CSV line of `fields` with its newline, as [`csv_text`] writes it.
+#[must_use]
+pub fn csv_line<F: AsRef<str>>(fields: impl IntoIterator<Item = F>) -> String {
+    csv_text([fields])
+}
+
 /// Writes the trace as CSV.
 ///
 /// # Errors

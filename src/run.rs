@@ -9,7 +9,6 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::Context;
 use implab_control::joint::{DlsIk, IkParams};
 use implab_control::{
     AxisMode, CartesianState, Chain, DbIc, DbIcParams, FuzzyImpedanceParams,
@@ -25,7 +24,10 @@ use implab_sim::{
 use nalgebra::{Isometry3, SVector, Vector3, Vector6};
 
 use crate::metrics::{self, Metrics, MetricsConfig};
-use crate::scenario::{InnerLoopKind, InnerLoopSpec, OuterLoopKind, Scenario, SensorMode};
+use crate::output::OutputError;
+use crate::scenario::{
+    InnerLoopKind, InnerLoopSpec, OuterLoopKind, Scenario, ScenarioError, SensorMode,
+};
 use crate::trace::Trace;
 use crate::trajectory::{PressAndWipe, Trajectory};
 
@@ -45,9 +47,89 @@ macro_rules! with_joints {
             4 => $f::<4>($($arg),*),
             5 => $f::<5>($($arg),*),
             6 => $f::<6>($($arg),*),
-            n => anyhow::bail!("a robot of {n} joints: implab drives 2 to 6"),
+            n => Err(RunError::Joints(n)),
         }
     };
+}
+
+/// Why a run could not be built, carried out or written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    /// A bad scenario value found when the run is built (it names the file and key).
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The scene does not load (MuJoCo's error names the file).
+    #[error(transparent)]
+    Model(#[from] implab_mujoco::MjError),
+    /// The plant refused the scene or a setting.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// A controller parameter the control crate refuses.
+    #[error(transparent)]
+    Control(#[from] implab_control::ControlError),
+    /// The URDF does not give the chain (or the tool) the controller needs.
+    #[error("reading {what}{}", path.display())]
+    Urdf {
+        /// What was read of it: empty for the chain, `the tool of ` for the tool.
+        what: &'static str,
+        /// The URDF.
+        path: PathBuf,
+        /// What is wrong with it.
+        source: implab_control::ControlError,
+    },
+    /// A robot whose joint count has no run loop.
+    #[error("a robot of {0} joints: implab drives 2 to 6")]
+    Joints(usize),
+    /// The metrics' spill file of a bounded run could not be created.
+    #[error("creating the metrics' spill file in the temporary folder")]
+    Spill(#[source] std::io::Error),
+    /// The streamed trace could not be written.
+    #[error("writing {}", path.display())]
+    Trace {
+        /// The trace file (its partial name while the run goes).
+        path: PathBuf,
+        /// The CSV writer's error.
+        source: csv::Error,
+    },
+    /// The streamed trace could not be read back for the plots.
+    #[error("reading {} back for the plots", path.display())]
+    ReadBack {
+        /// The trace file.
+        path: PathBuf,
+        /// What is wrong with it.
+        source: crate::trace_csv::TraceCsvError,
+    },
+    /// The scenario could not be written as it was run.
+    #[error("writing the scenario as run")]
+    Rerunnable(#[source] toml::ser::Error),
+    /// An output file or folder could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The error of a user's inner loop factory or tick observer.
+    #[error(transparent)]
+    User(Box<dyn std::error::Error + Send + Sync>),
+}
+
+impl RunError {
+    /// A user's own error (from an [`InnerLoopFactory`] or a [`TickObserver`]).
+    pub fn user(e: impl Into<Box<dyn std::error::Error + Send + Sync>>) -> Self {
+        RunError::User(e.into())
+    }
+}
+
+/// A bad value of scenario `sc` found when its run is built: `{file}: {message}`.
+fn invalid(sc: &Scenario, message: String) -> ScenarioError {
+    ScenarioError {
+        path: sc.path.clone(),
+        line: None,
+        message,
+    }
+}
+
+/// A `(key, message)` validation error of scenario `sc`: ``{file}: `key`: message``.
+fn invalid_key(sc: &Scenario) -> impl Fn((String, String)) -> ScenarioError + '_ {
+    |(k, m)| invalid(sc, format!("`{k}`: {m}"))
 }
 
 /// Everything a run produced.
@@ -135,7 +217,7 @@ impl World {
     ///
     /// # Errors
     /// MuJoCo load errors (naming the file) and scene errors.
-    pub fn load(sc: &Scenario) -> anyhow::Result<Self> {
+    pub fn load(sc: &Scenario) -> Result<Self, RunError> {
         Self::build(sc, &Model::from_xml(&sc.scene_path)?)
     }
 
@@ -144,14 +226,9 @@ impl World {
     ///
     /// # Errors
     /// Scene errors.
-    pub fn build(sc: &Scenario, base: &Model) -> anyhow::Result<Self> {
-        let mut scene = TableScene::resolve(base, &sc.raw.robot.names()).map_err(|e| {
-            anyhow::anyhow!(
-                "{}: `robot.mjcf` {}: {e}",
-                sc.path.display(),
-                sc.scene_path.display()
-            )
-        })?;
+    pub fn build(sc: &Scenario, base: &Model) -> Result<Self, RunError> {
+        let mut scene = TableScene::resolve(base, &sc.raw.robot.names())
+            .map_err(|e| invalid(sc, format!("`robot.mjcf` {}: {e}", sc.scene_path.display())))?;
         let t = &sc.raw.table;
         let spec = SceneSpec {
             table: TablePose {
@@ -169,19 +246,22 @@ impl World {
         for (name, xy) in &w.dish_xy_m {
             let half = scene.table_half_extent_m;
             if xy[0].abs() > half[0] || xy[1].abs() > half[1] {
-                anyhow::bail!(
-                    "{}: `world.dish_xy_m.{name}`: ({}, {}) m is off the table \
-                     (its top spans ±{} m × ±{} m)",
-                    sc.path.display(),
-                    crate::limits::num(xy[0]),
-                    crate::limits::num(xy[1]),
-                    crate::limits::num(half[0]),
-                    crate::limits::num(half[1])
-                );
+                return Err(invalid(
+                    sc,
+                    format!(
+                        "`world.dish_xy_m.{name}`: ({}, {}) m is off the table \
+                         (its top spans ±{} m × ±{} m)",
+                        crate::limits::num(xy[0]),
+                        crate::limits::num(xy[1]),
+                        crate::limits::num(half[0]),
+                        crate::limits::num(half[1])
+                    ),
+                )
+                .into());
             }
             scene
                 .set_dish_xy(base, name, *xy)
-                .map_err(|e| anyhow::anyhow!("{}: `world.dish_xy_m`: {e}", sc.path.display()))?;
+                .map_err(|e| invalid(sc, format!("`world.dish_xy_m`: {e}")))?;
         }
         let mut model = base.clone();
         model.set_timestep(sc.raw.sim.timestep_s);
@@ -249,7 +329,7 @@ fn check_reach<const N: usize>(
     rows: [usize; N],
     q_start: &SVector<f64, N>,
     traj: &Trajectory,
-) -> anyhow::Result<()> {
+) -> Result<(), RunError> {
     const NAMES: [&str; 7] = [
         "start",
         "approach",
@@ -290,20 +370,23 @@ fn check_reach<const N: usize>(
         let (dp, dr) = (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm());
         if dp > 1e-4 || dr > 1e-3 {
             let p = pose.translation.vector;
-            anyhow::bail!(
-                "{}: the {} pose ({:.3}, {:.3}, {:.3}) m, set by `{}` and the planned table \
-                 (`plan.table_*`, else `table.position_m`, `table.rpy_rad`), \
-                 is out of the arm's reach \
-                 (closest: {:.1} mm and {:.1} mrad away; IK residual {residual:.2e})",
-                sc.path.display(),
-                NAMES.get(i).unwrap_or(&"trajectory"),
-                p.x,
-                p.y,
-                p.z,
-                KEYS.get(i).unwrap_or(&"trajectory"),
-                dp * 1e3,
-                dr * 1e3
-            );
+            return Err(invalid(
+                sc,
+                format!(
+                    "the {} pose ({:.3}, {:.3}, {:.3}) m, set by `{}` and the planned table \
+                     (`plan.table_*`, else `table.position_m`, `table.rpy_rad`), \
+                     is out of the arm's reach \
+                     (closest: {:.1} mm and {:.1} mrad away; IK residual {residual:.2e})",
+                    NAMES.get(i).unwrap_or(&"trajectory"),
+                    p.x,
+                    p.y,
+                    p.z,
+                    KEYS.get(i).unwrap_or(&"trajectory"),
+                    dp * 1e3,
+                    dr * 1e3
+                ),
+            )
+            .into());
         }
         q = sol;
     }
@@ -321,7 +404,7 @@ pub fn duration_s(sc: &Scenario) -> f64 {
 ///
 /// # Errors
 /// Bad models or parameters (before the loop starts).
-pub fn run(sc: &Scenario) -> anyhow::Result<RunResult> {
+pub fn run(sc: &Scenario) -> Result<RunResult, RunError> {
     run_in(sc, World::load(sc)?)
 }
 
@@ -339,7 +422,7 @@ fn per_joint<const N: usize>(v: &[f64]) -> SVector<f64, N> {
 fn nominal_model<const N: usize>(
     sc: &Scenario,
     chain: &Chain<N>,
-) -> anyhow::Result<NominalModel<N>> {
+) -> Result<NominalModel<N>, RunError> {
     let n = &sc.raw.nominal;
     Ok(NominalModel::from_chain(chain)
         .with_armature(per_joint(&n.armature_kg_m2))?
@@ -354,7 +437,7 @@ fn nominal_model<const N: usize>(
 /// model stands in for it).
 fn inner_loop<const N: usize>(
     ctx: &ControllerContext<'_, N>,
-) -> anyhow::Result<Box<dyn InnerLoop<N>>> {
+) -> Result<Box<dyn InnerLoop<N>>, RunError> {
     let ControllerContext {
         scenario: sc,
         chain,
@@ -365,7 +448,7 @@ fn inner_loop<const N: usize>(
     let spec = sc
         .raw
         .inner_loop()
-        .map_err(|(k, m)| anyhow::anyhow!("{}: `{k}`: {m}", sc.path.display()))?;
+        .map_err(invalid_key(sc))?;
     // per Cartesian axis (x … rz) → per task row
     let on_rows = |v: &[f64; 6]| SVector::<f64, N>::from_fn(|i, _| v[rows[i]]);
     let tdc_params = |r: &crate::scenario::TdcSection| {
@@ -465,20 +548,21 @@ pub trait TickObserver {
     /// true normal force of the table on the tool, N.
     ///
     /// # Errors
-    /// Any error stops the run and is returned by [`run_observed`].
+    /// Any error stops the run and is returned by [`run_observed`]
+    /// (as [`RunError::User`]).
     fn tick(
         &mut self,
         t_s: f64,
         state: &implab_mujoco::Data,
         normal_force_n: f64,
-    ) -> anyhow::Result<()>;
+    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>>;
 }
 
 /// Runs a scenario in a world already built for it.
 ///
 /// # Errors
 /// Bad models or parameters (before the loop starts).
-pub fn run_in(sc: &Scenario, world: World) -> anyhow::Result<RunResult> {
+pub fn run_in(sc: &Scenario, world: World) -> Result<RunResult, RunError> {
     run_in_with(sc, world, &RunOptions::default(), None)
 }
 
@@ -492,7 +576,7 @@ pub fn run_observed(
     sc: &Scenario,
     world: World,
     observer: Option<&mut dyn TickObserver>,
-) -> anyhow::Result<RunResult> {
+) -> Result<RunResult, RunError> {
     run_in_with(sc, world, &RunOptions::default(), observer)
 }
 
@@ -509,7 +593,7 @@ pub fn run_in_with(
     world: World,
     opts: &RunOptions,
     observer: Option<&mut dyn TickObserver>,
-) -> anyhow::Result<RunResult> {
+) -> Result<RunResult, RunError> {
     run_in_custom(sc, world, opts, observer, &mut Builtin, true)
 }
 
@@ -539,11 +623,13 @@ pub trait InnerLoopFactory {
     /// The inner loop of one run.
     ///
     /// # Errors
-    /// Whatever stops the loop from being built; the run reports it.
+    /// Whatever stops the loop from being built; the run reports it. The
+    /// control crate's errors convert with `?`; another error goes in
+    /// [`RunError::user`].
     fn build<const N: usize>(
         &mut self,
         ctx: &ControllerContext<'_, N>,
-    ) -> anyhow::Result<Box<dyn InnerLoop<N>>>;
+    ) -> Result<Box<dyn InnerLoop<N>>, RunError>;
 }
 
 /// The inner loop `controller.inner` names.
@@ -553,7 +639,7 @@ impl InnerLoopFactory for Builtin {
     fn build<const N: usize>(
         &mut self,
         ctx: &ControllerContext<'_, N>,
-    ) -> anyhow::Result<Box<dyn InnerLoop<N>>> {
+    ) -> Result<Box<dyn InnerLoop<N>>, RunError> {
         inner_loop(ctx)
     }
 }
@@ -571,7 +657,7 @@ impl InnerLoopFactory for Builtin {
 pub fn run_with_inner_loop<F: InnerLoopFactory>(
     sc: &Scenario,
     make: &mut F,
-) -> anyhow::Result<RunResult> {
+) -> Result<RunResult, RunError> {
     run_in_custom(
         sc,
         World::load(sc)?,
@@ -591,7 +677,7 @@ fn run_in_custom<F: InnerLoopFactory>(
     observer: Option<&mut dyn TickObserver>,
     make: &mut F,
     builtin: bool,
-) -> anyhow::Result<RunResult> {
+) -> Result<RunResult, RunError> {
     with_joints!(
         world.scene.joints.len(),
         run_joints(sc, world, opts, observer, make, builtin)
@@ -606,19 +692,26 @@ fn run_joints<const N: usize>(
     mut observer: Option<&mut dyn TickObserver>,
     make: &mut impl InnerLoopFactory,
     builtin: bool,
-) -> anyhow::Result<RunResult> {
+) -> Result<RunResult, RunError> {
     let r = &sc.raw;
     let period = r.sim.control_period_s;
     let rb = &r.robot;
+    let urdf = |what| {
+        move |source| RunError::Urdf {
+            what,
+            path: sc.urdf_path.clone(),
+            source,
+        }
+    };
     let chain = Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.tool_point)
-        .with_context(|| format!("reading {}", sc.urdf_path.display()))?;
+        .map_err(urdf(""))?;
     let sensor_chain = Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.sensor_site)
-        .with_context(|| format!("reading {}", sc.urdf_path.display()))?;
+        .map_err(urdf(""))?;
     let rows = rb.task_rows::<N>();
     let sensor = r
         .sensor
         .config(r.seed)
-        .map_err(|(k, m)| anyhow::anyhow!("{}: `{k}`: {m}", sc.path.display()))?;
+        .map_err(invalid_key(sc))?;
     let physical = r.sensor.mode == SensorMode::Physical;
     let gravity = Vector3::from(world.model.gravity());
     let joints = world.scene.joints.clone();
@@ -635,7 +728,7 @@ fn run_joints<const N: usize>(
     // the tool the controller believes: the scenario's, else its URDF's
     let urdf_tool =
         implab_control::urdf_tool_inertial(&sc.urdf_path, &rb.sensor_site, &rb.tool_body)
-            .with_context(|| format!("reading the tool of {}", sc.urdf_path.display()))?;
+            .map_err(urdf("the tool of "))?;
     let tool = ToolCompensation::new(
         r.controller.tool_mass_kg.unwrap_or(urdf_tool.mass_kg),
         r.controller
@@ -651,13 +744,16 @@ fn run_joints<const N: usize>(
         for (i, (&j, &qi)) in joints.iter().zip(&q).enumerate() {
             if let Some((lo, hi)) = world.model.jnt_range(j) {
                 if !(lo..=hi).contains(&qi) {
-                    anyhow::bail!(
-                        "{}: `robot.start_q_rad[{i}]`: {} rad is outside joint {}'s limits \
-                         [{lo:.4}, {hi:.4}] rad",
-                        sc.path.display(),
-                        crate::limits::num(qi),
-                        i + 1
-                    );
+                    return Err(invalid(
+                        sc,
+                        format!(
+                            "`robot.start_q_rad[{i}]`: {} rad is outside joint {}'s limits \
+                             [{lo:.4}, {hi:.4}] rad",
+                            crate::limits::num(qi),
+                            i + 1
+                        ),
+                    )
+                    .into());
                 }
             }
         }
@@ -692,7 +788,7 @@ fn run_joints<const N: usize>(
     let excitation = match &r.excitation {
         Some(e) => Some(
             e.build(period, plan.rotation())
-                .map_err(|(k, m)| anyhow::anyhow!("{}: `{k}`: {m}", sc.path.display()))?,
+                .map_err(invalid_key(sc))?,
         ),
         None => None,
     };
@@ -752,13 +848,13 @@ fn run_joints<const N: usize>(
     // checked: 1e308 s must not wrap to 0 ticks; nothing is reserved up
     // front: a long scenario grows its buffers as it goes
     let n_ticks = crate::limits::ticks(traj.duration_s(), period)
-        .map_err(|m| anyhow::anyhow!("{}: `trajectory`: {m}", sc.path.display()))?;
+        .map_err(|m| invalid(sc, format!("`trajectory`: {m}")))?;
     let mut trace = Trace::default();
     let mut tick_times_us = Vec::new();
     let metrics_cfg = metrics_config(r, &plan);
     let mut stream = if opts.bounded {
         let st = metrics::streaming::Stream::new(&metrics_cfg)
-            .context("creating the metrics' spill file in the temporary folder")?;
+            .map_err(RunError::Spill)?;
         Some((
             st,
             metrics::streaming::CentralDifference::new(period),
@@ -774,12 +870,11 @@ fn run_joints<const N: usize>(
     let mut writer = match &opts.trace_csv {
         Some(p) => {
             if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir)
-                    .with_context(|| format!("creating {}", dir.display()))?;
+                std::fs::create_dir_all(dir).map_err(OutputError::io("creating", dir))?;
             }
             Some(
                 crate::record::TraceWriter::create(p)
-                    .with_context(|| format!("creating the trace beside {}", p.display()))?,
+                    .map_err(OutputError::io("creating the trace beside", p))?,
             )
         }
         None => None,
@@ -911,7 +1006,8 @@ fn run_joints<const N: usize>(
             p.recording_us += t0.elapsed().as_secs_f64() * 1e6;
         }
         if let Some(o) = observer.as_deref_mut() {
-            o.tick(t, plant.full_state()?, c.surface_normal_n)?;
+            o.tick(t, plant.full_state()?, c.surface_normal_n)
+                .map_err(RunError::User)?;
         }
 
         let tau: [f64; N] = out.tau_nm.into();
@@ -931,7 +1027,10 @@ fn run_joints<const N: usize>(
         };
         if let Some(w) = writer.as_mut() {
             w.push(&trace, trace.len() - 1)
-                .with_context(|| format!("writing {}", w.partial_path().display()))?;
+                .map_err(|source| RunError::Trace {
+                    path: w.partial_path().to_owned(),
+                    source,
+                })?;
         }
         ticks += 1;
         end_s = t;
@@ -962,11 +1061,9 @@ fn run_joints<const N: usize>(
     }
     let wall_s = wall.elapsed().as_secs_f64();
     if let Some(w) = writer {
-        w.finish().with_context(|| {
-            format!(
-                "writing {}",
-                opts.trace_csv.as_deref().unwrap_or(Path::new("")).display()
-            )
+        w.finish().map_err(|source| RunError::Trace {
+            path: opts.trace_csv.clone().unwrap_or_default(),
+            source,
         })?;
     }
     if let Some(p) = prof.as_mut() {
@@ -1091,16 +1188,16 @@ pub const OUTPUT_FILES: [&str; 13] = [
 ///
 /// # Errors
 /// I/O errors naming the file.
-pub fn write_outputs(sc: &Scenario, result: &RunResult, dir: &Path) -> anyhow::Result<()> {
+pub fn write_outputs(sc: &Scenario, result: &RunResult, dir: &Path) -> Result<(), RunError> {
     let mut set = crate::output::Staged::new(dir)?;
     // a streamed trace is in place already (renamed when the run ended)
     if result.trace_csv.as_deref() != Some(dir.join("trace.csv").as_path()) {
         set.write("trace.csv", |p| {
-            Ok(crate::record::write_csv_file(&result.trace, p)?)
+            crate::record::write_csv_file(&result.trace, p)
         })?;
     }
-    set.write("metrics.csv", |p| Ok(result.metrics.write_csv(p)?))?;
-    set.write("metrics.json", |p| Ok(result.metrics.write_json(p)?))?;
+    set.write("metrics.csv", |p| result.metrics.write_csv(p))?;
+    set.write("metrics.json", |p| result.metrics.write_json(p))?;
     let title = &sc.raw.name;
     // a bounded run kept no trace: its plots read the streamed one back
     let read_back;
@@ -1110,7 +1207,10 @@ pub fn write_outputs(sc: &Scenario, result: &RunResult, dir: &Path) -> anyhow::R
     ) {
         (Some(p), true) => {
             read_back = crate::trace_csv::read_csv_file_decimated(p, PLOT_ROWS)
-                .with_context(|| format!("reading {} back for the plots", p.display()))?
+                .map_err(|source| RunError::ReadBack {
+                    path: p.clone(),
+                    source,
+                })?
                 .0;
             &read_back
         }
@@ -1119,29 +1219,24 @@ pub fn write_outputs(sc: &Scenario, result: &RunResult, dir: &Path) -> anyhow::R
     for ext in ["png", "svg"] {
         let name = |n: &str| format!("{n}.{ext}");
         set.write(&name("position"), |p| {
-            Ok(crate::plot::plot_position(tr, p, title)?)
+            crate::plot::plot_position(tr, p, title)
         })?;
         set.write(&name("force"), |p| {
-            Ok(crate::plot::plot_force(tr, p, title)?)
+            crate::plot::plot_force(tr, p, title)
         })?;
         set.write(&name("wrench"), |p| {
-            Ok(crate::plot::plot_wrench_true_vs_measured(tr, p, title)?)
+            crate::plot::plot_wrench_true_vs_measured(tr, p, title)
         })?;
         set.write(&name("impedance_error"), |p| {
-            Ok(crate::plot::plot_impedance_error_with(
-                tr,
-                Some(&result.metrics_config),
-                p,
-                title,
-            )?)
+            crate::plot::plot_impedance_error_with(tr, Some(&result.metrics_config), p, title)
         })?;
     }
     if let Some(frf) = &result.frf {
         crate::frf::write_outputs(frf, dir, title)?;
     }
-    let text = toml::to_string(&rerunnable_doc(sc)).context("writing the scenario as run")?;
-    set.write("scenario.toml", |p| Ok(std::fs::write(p, text)?))?;
-    set.commit()
+    let text = toml::to_string(&rerunnable_doc(sc)).map_err(RunError::Rerunnable)?;
+    set.write("scenario.toml", |p| std::fs::write(p, text))?;
+    Ok(set.commit()?)
 }
 
 /// The scenario document with its model files as absolute paths (a run's

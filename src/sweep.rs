@@ -22,13 +22,75 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-use anyhow::Context;
 use implab_mujoco::Model;
 use rayon::prelude::*;
 
 use crate::metrics::{NAMES, TIMING_NAMES};
-use crate::run::{self, World};
+use crate::output::OutputError;
+use crate::record::csv_line;
+use crate::run::{self, RunError, World};
 use crate::scenario::{Distribution, GridAxis, Scenario, ScenarioError, Spacing, SweepSection};
+
+/// Why a sweep could not run or write its results (a run that fails is a
+/// `failed` row of the summary, not a sweep error).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SweepError {
+    /// The sweep's manifest could not be built, read or written.
+    #[error(transparent)]
+    Manifest(#[from] manifest::ManifestError),
+    /// The output folder is locked by another writer.
+    #[error(transparent)]
+    Lock(#[from] lock::LockError),
+    /// An output file or folder could not be written or read.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A run could not be built or written (inside a run: its failed row).
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// A run's video could not be made (inside a run: its failed row).
+    #[error(transparent)]
+    Video(#[from] crate::video::VideoError),
+    /// A summary that cannot be read back.
+    #[error("reading {}", path.display())]
+    Csv {
+        /// The summary file.
+        path: PathBuf,
+        /// The CSV error.
+        source: csv::Error,
+    },
+    /// The folder holds the rows of another sweep (what differs is listed).
+    #[error("{0}")]
+    OtherSweep(String),
+    /// A finished run could not be appended to the partial summary.
+    #[error(
+        "appending a finished run to {} failed ({why}); the sweep stopped, since its \
+         results would no longer survive a crash; the rows already there are kept \
+         (free space, then `--resume`)",
+        path.display()
+    )]
+    Append {
+        /// The partial summary.
+        path: PathBuf,
+        /// The failure.
+        why: String,
+    },
+    /// The worker threads could not be started.
+    #[error("starting the worker threads")]
+    Threads(#[source] rayon::ThreadPoolBuildError),
+}
+
+/// An error and its causes, `: `-separated (a failed run's row says all of it).
+fn chain_text(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        text.push_str(": ");
+        text.push_str(&c.to_string());
+        cause = c.source();
+    }
+    text
+}
 
 /// The scenario a sweep starts from, shared by all its runs.
 #[derive(Debug)]
@@ -578,7 +640,7 @@ type Finished = (Status, Vec<String>, [f64; 2]);
 /// # Errors
 /// A folder locked by another writer, resuming into a folder (or running a
 /// shard next to shards) of a different sweep, writing the outputs.
-pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutcome> {
+pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepOutcome, SweepError> {
     let dir = match opts.shard {
         Some(s) => opts.out_dir.join(s.dir_name()),
         None => opts.out_dir.clone(),
@@ -589,7 +651,7 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutc
     let manifest = manifest::Manifest::build(sweep, opts.shard)?;
     // before the shard's folder exists, so a refused shard leaves nothing behind
     check_siblings(&manifest, opts)?;
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    std::fs::create_dir_all(&dir).map_err(OutputError::io("creating", &dir))?;
     let lock = lock::Lock::acquire(&dir, opts.break_lock)?;
     check_resume(&dir, &manifest, opts)?;
     manifest.write(&dir)?;
@@ -631,7 +693,7 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutc
     for stale in ["summary.csv", "timing.csv"] {
         match std::fs::remove_file(dir.join(stale)) {
             Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(e).with_context(|| format!("removing {}", dir.join(stale).display()))
+                return Err(OutputError::io("removing", &dir.join(stale))(e).into())
             }
             _ => {}
         }
@@ -639,7 +701,7 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutc
     let partial = std::fs::OpenOptions::new()
         .append(true)
         .open(&partial_path)
-        .with_context(|| format!("opening {}", partial_path.display()))?;
+        .map_err(OutputError::io("opening", &partial_path))?;
     let partial = Mutex::new((partial, end_of_kept));
 
     // each distinct scene is parsed once, when a run first needs it; runs copy
@@ -662,7 +724,7 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutc
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs.max(1))
         .build()
-        .context("starting the worker threads")?;
+        .map_err(SweepError::Threads)?;
     // a failed append ends the sweep: without its rows on disk it is no longer crash-safe
     let append_failed: Mutex<Option<String>> = Mutex::new(None);
     let failed = || append_failed.lock().map_or(true, |f| f.is_some());
@@ -729,12 +791,10 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutc
     });
     bar.finish_and_clear();
     if let Some(e) = append_failed.lock().ok().and_then(|mut f| f.take()) {
-        anyhow::bail!(
-            "appending a finished run to {} failed ({e}); the sweep stopped, since its \
-             results would no longer survive a crash; the rows already there are kept \
-             (free space, then `--resume`)",
-            partial_path.display()
-        );
+        return Err(SweepError::Append {
+            path: partial_path,
+            why: e,
+        });
     }
     let summary = dir.join("summary.csv");
     let status: Vec<Option<Status>> = rows.iter().map(|r| r.as_ref().map(|f| f.0)).collect();
@@ -771,33 +831,36 @@ fn write_summary(
     lines: &[Option<Line>],
     timing: &Path,
     summary: &Path,
-) -> anyhow::Result<()> {
+) -> Result<(), OutputError> {
     use std::io::BufWriter;
     use std::os::unix::fs::FileExt;
-    let f =
-        std::fs::File::open(partial).with_context(|| format!("opening {}", partial.display()))?;
+    type Failure = Box<dyn std::error::Error + Send + Sync>;
+    let f = std::fs::File::open(partial).map_err(OutputError::io("opening", partial))?;
     crate::output::write_with(timing, |timing_tmp| {
-        crate::output::write_with(summary, |summary_tmp| {
-            let mut t = BufWriter::new(std::fs::File::create(timing_tmp)?);
-            let mut s = BufWriter::new(std::fs::File::create(summary_tmp)?);
-            t.write_all(b"run_id,ctrl_tick_p50_us,ctrl_tick_p99_us\n")?;
-            s.write_all(csv_line(header).as_bytes())?;
+        crate::output::write_with(summary, |summary_tmp| -> Result<(), Failure> {
+            let mut t = csv::Writer::from_writer(BufWriter::new(std::fs::File::create(
+                timing_tmp,
+            )?));
+            let mut s = csv::Writer::from_writer(BufWriter::new(std::fs::File::create(
+                summary_tmp,
+            )?));
+            t.write_record(TIMING_HEADER)?;
+            s.write_record(header)?;
             let mut buf = Vec::new();
             for &(_, at, len) in lines.iter().flatten() {
                 buf.resize(len as usize, 0);
                 f.read_exact_at(&mut buf, at)
-                    .with_context(|| format!("reading {}", partial.display()))?;
+                    .map_err(OutputError::io("reading", partial))?;
                 let rec = csv::ReaderBuilder::new()
                     .has_headers(false)
                     .from_reader(&buf[..])
                     .records()
                     .next()
                     .transpose()?
-                    .with_context(|| format!("{}: a run's line is empty", partial.display()))?;
-                let row: Vec<String> = rec.iter().take(header.len()).map(String::from).collect();
-                s.write_all(csv_line(&row).as_bytes())?;
+                    .ok_or_else(|| format!("{}: a run's line is empty", partial.display()))?;
+                s.write_record(rec.iter().take(header.len()))?;
                 let cell = |k: usize| rec.get(header.len() + k).unwrap_or("NaN");
-                writeln!(t, "{},{},{}", &row[0], cell(0), cell(1))?;
+                t.write_record([&rec[0], cell(0), cell(1)])?;
             }
             s.flush()?;
             t.flush()?;
@@ -806,10 +869,8 @@ fn write_summary(
     })
 }
 
-/// Writes a file atomically (the one output helper, [`crate::output`]).
-fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
-    crate::output::write_bytes(path, text)
-}
+/// The header of `timing.csv`: a run's wall-clock tick times, µs.
+const TIMING_HEADER: [&str; 3] = ["run_id", "ctrl_tick_p50_us", "ctrl_tick_p99_us"];
 
 /// The lines of a mismatch, as a list.
 fn bullet_list(lines: &[String]) -> String {
@@ -818,21 +879,25 @@ fn bullet_list(lines: &[String]) -> String {
 
 /// On `resume`, refuses a folder whose manifest is of another sweep, or
 /// whose rows have no manifest.
-fn check_resume(dir: &Path, now: &manifest::Manifest, opts: &SweepOptions) -> anyhow::Result<()> {
+fn check_resume(
+    dir: &Path,
+    now: &manifest::Manifest,
+    opts: &SweepOptions,
+) -> Result<(), SweepError> {
     let scenario = &now.scenario_file;
     if opts.resume {
         match manifest::Manifest::read(dir)? {
             Some(m) => {
                 let d = m.differences(now);
                 if !d.is_empty() {
-                    anyhow::bail!(
+                    return Err(SweepError::OtherSweep(format!(
                         "{} holds a sweep of a different scenario than {scenario}; \
                          --resume would mix their rows:{}\n\
                          resume with the scenario it was started with, or run without \
                          --resume (or into another --out) to start afresh",
                         dir.display(),
                         bullet_list(&d)
-                    );
+                    )));
                 }
             }
             None => {
@@ -840,12 +905,12 @@ fn check_resume(dir: &Path, now: &manifest::Manifest, opts: &SweepOptions) -> an
                     .iter()
                     .any(|f| dir.join(f).exists())
                 {
-                    anyhow::bail!(
+                    return Err(SweepError::OtherSweep(format!(
                         "{} has rows but no {}, so which sweep they belong to is unknown; \
                          run without --resume to start afresh",
                         dir.display(),
                         manifest::FILE
-                    );
+                    )));
                 }
             }
         }
@@ -855,7 +920,7 @@ fn check_resume(dir: &Path, now: &manifest::Manifest, opts: &SweepOptions) -> an
 
 /// For a shard, refuses a sweep folder whose other shards (or whose own
 /// manifest) are of another sweep, so that one folder never mixes two sweeps.
-fn check_siblings(now: &manifest::Manifest, opts: &SweepOptions) -> anyhow::Result<()> {
+fn check_siblings(now: &manifest::Manifest, opts: &SweepOptions) -> Result<(), SweepError> {
     let scenario = &now.scenario_file;
     let Some(shard) = opts.shard else {
         return Ok(());
@@ -879,13 +944,13 @@ fn check_siblings(now: &manifest::Manifest, opts: &SweepOptions) -> anyhow::Resu
         if let Some(m) = manifest::Manifest::read(&other)? {
             let d = m.differences(now);
             if !d.is_empty() {
-                anyhow::bail!(
+                return Err(SweepError::OtherSweep(format!(
                     "{} holds a sweep of a different scenario than {scenario}, and shard {shard} \
                      would go next to it:{}\n\
                      run the shards of one sweep into one --out, and another sweep into another",
                     other.display(),
                     bullet_list(&d)
-                );
+                )));
             }
         }
     }
@@ -895,20 +960,25 @@ fn check_siblings(now: &manifest::Manifest, opts: &SweepOptions) -> anyhow::Resu
 /// The rows of a finished sweep folder (`summary.csv` and `timing.csv`) in
 /// the partial file's layout, by run id: what `resume` keeps when there is
 /// no partial file.
-fn read_finished(dir: &Path, header: &[String]) -> anyhow::Result<BTreeMap<String, Vec<String>>> {
+fn read_finished(dir: &Path, header: &[String]) -> Result<Rows, SweepError> {
     let mut out = BTreeMap::new();
     let path = dir.join("summary.csv");
     if !path.exists() {
         return Ok(out);
     }
-    let mut reader =
-        csv::Reader::from_path(&path).with_context(|| format!("reading {}", path.display()))?;
-    let found: Vec<String> = reader.headers()?.iter().map(String::from).collect();
+    let csv_error = |source| SweepError::Csv {
+        path: path.clone(),
+        source,
+    };
+    let mut reader = csv::Reader::from_path(&path).map_err(csv_error)?;
+    let found: Vec<String> = reader
+        .headers()
+        .map_err(csv_error)?
+        .iter()
+        .map(String::from)
+        .collect();
     if found != header {
-        anyhow::bail!(
-            "{} belongs to a different sweep (its columns differ); resume into a fresh folder",
-            path.display()
-        );
+        return Err(other_columns(&path));
     }
     let mut timing: BTreeMap<String, [String; 2]> = BTreeMap::new();
     if let Ok(mut t) = csv::Reader::from_path(dir.join("timing.csv")) {
@@ -919,7 +989,7 @@ fn read_finished(dir: &Path, header: &[String]) -> anyhow::Result<BTreeMap<Strin
         }
     }
     for rec in reader.records() {
-        let rec = rec.with_context(|| format!("reading {}", path.display()))?;
+        let rec = rec.map_err(csv_error)?;
         let mut row: Vec<String> = rec.iter().map(String::from).collect();
         let nan = || ["NaN".to_string(), "NaN".to_string()];
         row.extend(timing.remove(&row[0]).unwrap_or_else(nan));
@@ -930,23 +1000,27 @@ fn read_finished(dir: &Path, header: &[String]) -> anyhow::Result<BTreeMap<Strin
 
 /// The finished rows of an interrupted sweep, by run id; lines that are not
 /// whole rows (cut by a kill) are dropped.
-fn read_partial(path: &Path, header: &[String]) -> anyhow::Result<BTreeMap<String, Vec<String>>> {
+fn read_partial(path: &Path, header: &[String]) -> Result<Rows, SweepError> {
     let mut out = BTreeMap::new();
     if !path.exists() {
         return Ok(out);
     }
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text = std::fs::read_to_string(path).map_err(OutputError::io("reading", path))?;
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(true)
         .flexible(true)
         .from_reader(text.as_bytes());
-    let found: Vec<String> = reader.headers()?.iter().map(String::from).collect();
+    let found: Vec<String> = reader
+        .headers()
+        .map_err(|source| SweepError::Csv {
+            path: path.to_owned(),
+            source,
+        })?
+        .iter()
+        .map(String::from)
+        .collect();
     if found != header {
-        anyhow::bail!(
-            "{} belongs to a different sweep (its columns differ); resume into a fresh folder",
-            path.display()
-        );
+        return Err(other_columns(path));
     }
     let complete = text.ends_with('\n');
     let records: Vec<csv::StringRecord> = reader.records().filter_map(Result::ok).collect();
@@ -958,6 +1032,17 @@ fn read_partial(path: &Path, header: &[String]) -> anyhow::Result<BTreeMap<Strin
         }
     }
     Ok(out)
+}
+
+/// Summary rows by run id.
+type Rows = BTreeMap<String, Vec<String>>;
+
+/// A summary of a sweep with other columns than this one.
+fn other_columns(path: &Path) -> SweepError {
+    SweepError::OtherSweep(format!(
+        "{} belongs to a different sweep (its columns differ); resume into a fresh folder",
+        path.display()
+    ))
 }
 
 /// A finished run read back from the partial file.
@@ -1037,10 +1122,10 @@ fn one_run(
         } else if let Some(frf) = &result.frf {
             // the frequency response is small: kept for every run (`implab plot`)
             let run_dir = dir.join(&r.id);
-            std::fs::create_dir_all(&run_dir)?;
+            std::fs::create_dir_all(&run_dir).map_err(OutputError::io("creating", &run_dir))?;
             crate::frf::write_outputs(frf, &run_dir, &scenario.raw.name)?;
         }
-        anyhow::Ok(result)
+        Ok::<_, SweepError>(result)
     }));
     match outcome {
         Ok(Ok(result)) => {
@@ -1063,7 +1148,7 @@ fn one_run(
             );
             (status, row, timing)
         }
-        Ok(Err(e)) => failed_row(row, params, &format!("{e:#}")),
+        Ok(Err(e)) => failed_row(row, params, &chain_text(&e)),
         Err(panic) => failed_row(
             row,
             params,
@@ -1109,23 +1194,6 @@ fn value_text(v: &toml::Value) -> String {
         toml::Value::Float(f) => crate::limits::num(*f),
         other => other.to_string(),
     }
-}
-
-/// One CSV line with its newline, quoting fields that need it.
-fn csv_line(fields: &[String]) -> String {
-    let mut line = fields
-        .iter()
-        .map(|f| {
-            if f.contains([',', '"', '\n', '\r']) {
-                format!("\"{}\"", f.replace('"', "\"\""))
-            } else {
-                f.clone()
-            }
-        })
-        .collect::<Vec<_>>()
-        .join(",");
-    line.push('\n');
-    line
 }
 
 /// Where a sweep writes by default: the scenario's output folder.

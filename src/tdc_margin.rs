@@ -32,7 +32,7 @@ impl<const N: usize> Tracker<N> {
     ///
     /// # Errors
     /// None today; kept fallible for a model without the arm's dofs.
-    pub fn new(sc: &Scenario, plant: &Plant<N>) -> anyhow::Result<Self> {
+    pub fn new(sc: &Scenario, plant: &Plant<N>) -> Result<Self, crate::run::RunError> {
         use crate::scenario::InnerLoopSpec;
         let m_bar = match sc.raw.inner_loop() {
             Ok(InnerLoopSpec::Tdc(t) | InnerLoopSpec::TdcPid(t)) => Some(&t.m_bar),
@@ -45,7 +45,7 @@ impl<const N: usize> Tracker<N> {
                 .dof_adr
                 .as_slice()
                 .try_into()
-                .map_err(|_| anyhow::anyhow!("the plant's robot has not {N} joints"))?,
+                .map_err(|_| crate::run::RunError::Joints(plant.scene().dof_adr.len()))?,
             tick: 0,
             min: f64::INFINITY,
         })

@@ -60,6 +60,9 @@ pub enum MergeError {
     /// The output folder is locked.
     #[error(transparent)]
     Lock(#[from] LockError),
+    /// The merged summary or timing could not be written.
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
     /// Reading or writing a file.
     #[error("{path}: {source}")]
     Io {
@@ -168,7 +171,8 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
     check_foreign(&found, &reference, &out)?;
     let n = reference.run_count;
     let header = super::header(&reference.param_names);
-    let mut rows: Vec<Option<(String, usize)>> = vec![None; n];
+    // each run's summary line, the shard it came from and its status
+    let mut rows: Vec<Option<(String, usize, String)>> = vec![None; n];
     let mut timing: Vec<Option<String>> = vec![None; n];
     let mut records: Vec<Option<manifest::RunRecord>> = vec![None; n];
     let mut duplicated = Vec::new();
@@ -224,12 +228,15 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
                 .filter(|&i| i < n && m.shard.map_or(true, |s| s.contains(i)))
                 .ok_or_else(|| bad(format!("{id} is not a run of this shard")))?;
             match &rows[i] {
-                Some((_, first)) => duplicated.push(format!(
+                Some((_, first, _)) => duplicated.push(format!(
                     "{id} is in {} and in {}",
                     found[*first].dir.display(),
                     f.dir.display()
                 )),
-                None => rows[i] = Some((super::csv_line(&row), k)),
+                None => {
+                    let status = row.get(2).cloned().unwrap_or_default();
+                    rows[i] = Some((crate::record::csv_line(&row), k, status));
+                }
             }
             count += 1;
         }
@@ -239,11 +246,14 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
                 expected.len()
             )));
         }
-        if let Ok(t) = std::fs::read_to_string(f.dir.join("timing.csv")) {
-            for line in t.lines().skip(1) {
-                let id = line.split(',').next().unwrap_or_default();
+        if let Ok(mut t) = csv::ReaderBuilder::new()
+            .flexible(true)
+            .from_path(f.dir.join("timing.csv"))
+        {
+            for rec in t.records().filter_map(Result::ok) {
+                let id = rec.get(0).unwrap_or_default();
                 if let Some(i) = manifest::run_index(id).filter(|&i| i < n) {
-                    timing[i] = Some(format!("{line}\n"));
+                    timing[i] = Some(crate::record::csv_line(&rec));
                 }
             }
         }
@@ -267,17 +277,20 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
             &out,
         )));
     }
-    let mut summary = super::csv_line(&header);
-    let mut times = String::from("run_id,ctrl_tick_p50_us,ctrl_tick_p99_us\n");
+    let mut summary = crate::record::csv_line(&header);
+    let mut times = crate::record::csv_line(super::TIMING_HEADER);
     let mut status: BTreeMap<String, usize> = BTreeMap::new();
     for (i, (row, t)) in rows.iter().zip(&timing).enumerate() {
-        let (line, _) = row.as_ref().expect("checked above");
+        let (line, _, st) = row.as_ref().expect("checked above");
         summary.push_str(line);
-        let st = line.split(',').nth(2).unwrap_or_default().to_string();
-        *status.entry(st).or_default() += 1;
+        *status.entry(st.clone()).or_default() += 1;
         match t {
             Some(t) => times.push_str(t),
-            None => times.push_str(&format!("{},NaN,NaN\n", manifest::run_id(i))),
+            None => times.push_str(&crate::record::csv_line([
+                manifest::run_id(i).as_str(),
+                "NaN",
+                "NaN",
+            ])),
         }
     }
     let mut merged = reference.clone();
@@ -286,14 +299,8 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
     merged.runs = RunList::Listed(records.into_iter().flatten().collect());
     merged_from.sort_by_key(|m| m.shard.index);
     merged.merged_from = merged_from;
-    super::write_atomically(&out.join("timing.csv"), &times).map_err(|e| MergeError::Io {
-        path: out.join("timing.csv"),
-        source: std::io::Error::other(format!("{e:#}")),
-    })?;
-    super::write_atomically(&out.join("summary.csv"), &summary).map_err(|e| MergeError::Io {
-        path: out.join("summary.csv"),
-        source: std::io::Error::other(format!("{e:#}")),
-    })?;
+    crate::output::write_bytes(&out.join("timing.csv"), &times)?;
+    crate::output::write_bytes(&out.join("summary.csv"), &summary)?;
     merged.write(&out)?;
     Ok(Merged {
         out,

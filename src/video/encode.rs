@@ -5,7 +5,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
 
-use anyhow::Context;
+use super::VideoError;
+use crate::output::OutputError;
 use implab_render::Frame;
 
 /// The ffmpeg program: `$IMPLAB_FFMPEG` if set, else `ffmpeg` on the `PATH`.
@@ -104,12 +105,11 @@ impl VideoSink {
     ///
     /// # Errors
     /// ffmpeg does not start, or the folder cannot be made.
-    pub fn start(dir: &Path, width: usize, height: usize, fps: f64) -> anyhow::Result<Self> {
+    pub fn start(dir: &Path, width: usize, height: usize, fps: f64) -> Result<Self, VideoError> {
         let program = ffmpeg_program();
         if !ffmpeg_available(&program) {
             let frames = dir.join("frames");
-            std::fs::create_dir_all(&frames)
-                .with_context(|| format!("creating {}", frames.display()))?;
+            std::fs::create_dir_all(&frames).map_err(OutputError::io("creating", &frames))?;
             return Ok(VideoSink::Pngs {
                 dir: frames,
                 out: dir.to_path_buf(),
@@ -120,8 +120,7 @@ impl VideoSink {
         let path = dir.join("video.mp4");
         let partial = dir.join("video.partial.mp4");
         let log = dir.join("video.ffmpeg.log");
-        let log_file =
-            std::fs::File::create(&log).with_context(|| format!("creating {}", log.display()))?;
+        let log_file = std::fs::File::create(&log).map_err(OutputError::io("creating", &log))?;
         let mut child = Command::new(&program)
             .args([
                 "-y",
@@ -142,7 +141,10 @@ impl VideoSink {
             .stdout(Stdio::null())
             .stderr(Stdio::from(log_file))
             .spawn()
-            .with_context(|| format!("starting {program}"))?;
+            .map_err(|source| VideoError::Start {
+                program: program.clone(),
+                source,
+            })?;
         let stdin = child.stdin.take();
         Ok(VideoSink::Ffmpeg {
             child,
@@ -159,7 +161,7 @@ impl VideoSink {
     ///
     /// # Errors
     /// A frame of the wrong size, ffmpeg gone, or a PNG that cannot be written.
-    pub fn push(&mut self, frame: &Frame) -> anyhow::Result<()> {
+    pub fn push(&mut self, frame: &Frame) -> Result<(), VideoError> {
         match self {
             VideoSink::Ffmpeg {
                 stdin,
@@ -168,21 +170,18 @@ impl VideoSink {
                 log,
                 ..
             } => {
-                anyhow::ensure!(
-                    (frame.width, frame.height) == *size,
-                    "a {}×{} frame in a {}×{} video",
-                    frame.width,
-                    frame.height,
-                    size.0,
-                    size.1
-                );
-                let pipe = stdin.as_mut().context("ffmpeg's input is closed")?;
-                pipe.write_all(&frame.rgb()).with_context(|| {
-                    format!(
-                        "ffmpeg stopped reading frames (its messages: {})",
-                        log.display()
-                    )
-                })?;
+                if (frame.width, frame.height) != *size {
+                    return Err(VideoError::FrameSize {
+                        got: (frame.width, frame.height),
+                        want: *size,
+                    });
+                }
+                let pipe = stdin.as_mut().ok_or(VideoError::Closed)?;
+                pipe.write_all(&frame.rgb())
+                    .map_err(|source| VideoError::Pipe {
+                        log: log.clone(),
+                        source,
+                    })?;
                 *frames += 1;
             }
             VideoSink::Pngs { dir, frames, .. } => {
@@ -197,7 +196,7 @@ impl VideoSink {
     ///
     /// # Errors
     /// No frame was recorded, or ffmpeg failed (its messages are quoted).
-    pub fn finish(self) -> anyhow::Result<VideoOutput> {
+    pub fn finish(self) -> Result<VideoOutput, VideoError> {
         match self {
             VideoSink::Ffmpeg {
                 mut child,
@@ -209,18 +208,18 @@ impl VideoSink {
                 ..
             } => {
                 drop(stdin);
-                let status = child.wait().context("waiting for ffmpeg")?;
+                let status = child.wait().map_err(VideoError::Wait)?;
                 let messages = std::fs::read_to_string(&log).unwrap_or_default();
                 if !status.success() || frames == 0 {
                     let _ = std::fs::remove_file(&partial);
-                    anyhow::bail!(
-                        "ffmpeg could not write {} ({status}, {frames} frames): {}",
-                        path.display(),
-                        messages.trim()
-                    );
+                    return Err(VideoError::Ffmpeg {
+                        path,
+                        status,
+                        frames,
+                        messages: messages.trim().to_owned(),
+                    });
                 }
-                std::fs::rename(&partial, &path)
-                    .with_context(|| format!("writing {}", path.display()))?;
+                std::fs::rename(&partial, &path).map_err(OutputError::io("writing", &path))?;
                 let _ = std::fs::remove_file(&log);
                 Ok(VideoOutput::Mp4 { path, frames })
             }
@@ -230,10 +229,9 @@ impl VideoSink {
                 fps,
                 frames,
             } => {
-                anyhow::ensure!(
-                    frames > 0,
-                    "the video has no frame (check video.start_s, end_s)"
-                );
+                if frames == 0 {
+                    return Err(VideoError::NoFrame);
+                }
                 let command = format!(
                     "ffmpeg -framerate {fps} -i {}/frame_%05d.png -c:v libx264 -pix_fmt yuv420p {}",
                     dir.display(),

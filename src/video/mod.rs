@@ -12,15 +12,90 @@ mod section;
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
 use implab_mujoco::Data;
-use implab_render::{Background, Camera, Frame, RenderOptions, Renderer};
+use implab_render::{Background, Camera, Frame, RenderError, RenderOptions, Renderer};
 
 pub use encode::{ffmpeg_program, VideoOutput, VideoSink};
 pub use section::{parse_background, validate, VideoSection};
 
+use crate::output::OutputError;
 use crate::run::{TickObserver, World};
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, ScenarioError};
+
+/// Why a video or a still could not be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum VideoError {
+    /// A bad `[video]` value (naming the file, line and key).
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The renderer failed (no OpenGL, an image too large, a PNG not written).
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// The output folder could not be made, or the video not moved in place.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A command-line value that is not a number (`--at`, `--video-runs`).
+    #[error("{flag}: `{value}` is not {what}")]
+    Parse {
+        /// The option.
+        flag: &'static str,
+        /// Its text.
+        value: String,
+        /// What it should be.
+        what: &'static str,
+        /// The parser's error.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// Times of stills that the run does not have (`--at`).
+    #[error("{0}")]
+    Times(String),
+    /// ffmpeg could not be started.
+    #[error("starting {program}")]
+    Start {
+        /// The ffmpeg program.
+        program: String,
+        /// The spawn error.
+        source: std::io::Error,
+    },
+    /// A frame of another size than the video's.
+    #[error("a {}×{} frame in a {}×{} video", got.0, got.1, want.0, want.1)]
+    FrameSize {
+        /// The frame's width and height, px.
+        got: (usize, usize),
+        /// The video's, px.
+        want: (usize, usize),
+    },
+    /// ffmpeg's input was closed already.
+    #[error("ffmpeg's input is closed")]
+    Closed,
+    /// ffmpeg stopped reading frames.
+    #[error("ffmpeg stopped reading frames (its messages: {})", log.display())]
+    Pipe {
+        /// ffmpeg's log file.
+        log: PathBuf,
+        /// The write error.
+        source: std::io::Error,
+    },
+    /// Waiting for ffmpeg failed.
+    #[error("waiting for ffmpeg")]
+    Wait(#[source] std::io::Error),
+    /// ffmpeg failed, or wrote no frame.
+    #[error("ffmpeg could not write {} ({status}, {frames} frames): {messages}", path.display())]
+    Ffmpeg {
+        /// The video.
+        path: PathBuf,
+        /// ffmpeg's exit status.
+        status: std::process::ExitStatus,
+        /// Frames sent.
+        frames: usize,
+        /// ffmpeg's messages.
+        messages: String,
+    },
+    /// A video without a frame.
+    #[error("the video has no frame (check video.start_s, end_s)")]
+    NoFrame,
+}
 
 /// The renderer and camera a scenario's `[video]` section describes, for its world.
 ///
@@ -31,11 +106,11 @@ pub fn renderer(
     sc: &Scenario,
     world: &World,
     background: Option<Background>,
-) -> anyhow::Result<(Renderer, Camera)> {
+) -> Result<(Renderer, Camera), VideoError> {
     let v = sc.raw.video.clone().unwrap_or_default();
     let model = &world.model;
     let key_error = |key: &str, msg: String| {
-        anyhow::Error::new(crate::scenario::key_error(
+        VideoError::Scenario(crate::scenario::key_error(
             &sc.path,
             &sc.text,
             &format!("video.{key}"),
@@ -81,7 +156,7 @@ pub fn renderer(
     };
     let r = Renderer::new(model.clone(), options).map_err(|e| match e {
         e @ implab_render::RenderError::TooLarge { .. } => key_error("width_px", e.to_string()),
-        e => anyhow::Error::new(e),
+        e => VideoError::Render(e),
     })?;
     Ok((r, camera))
 }
@@ -115,11 +190,11 @@ impl Recorder {
     /// # Errors
     /// As [`renderer`]; a frame rate above the control rate; the output
     /// folder cannot be written; ffmpeg does not start.
-    pub fn new(sc: &Scenario, world: &World, dir: &Path) -> anyhow::Result<Self> {
+    pub fn new(sc: &Scenario, world: &World, dir: &Path) -> Result<Self, VideoError> {
         let v = sc.raw.video.clone().unwrap_or_default();
         let rate = 1.0 / sc.raw.sim.control_period_s;
         if v.fps > rate + 1e-9 {
-            anyhow::bail!(crate::scenario::key_error(
+            return Err(VideoError::Scenario(crate::scenario::key_error(
                 &sc.path,
                 &sc.text,
                 "video.fps",
@@ -127,10 +202,10 @@ impl Recorder {
                     "{} frames/s is above the control rate {rate} Hz: frames are taken at control ticks",
                     v.fps
                 ),
-            ));
+            )));
         }
         let (renderer, camera) = renderer(sc, world, None)?;
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(OutputError::io("creating", dir))?;
         let sink = VideoSink::start(dir, v.width_px, v.height_px, v.fps)?;
         Ok(Recorder {
             renderer,
@@ -148,13 +223,18 @@ impl Recorder {
     ///
     /// # Errors
     /// ffmpeg failed, or no frame was recorded.
-    pub fn finish(self) -> anyhow::Result<VideoOutput> {
+    pub fn finish(self) -> Result<VideoOutput, VideoError> {
         self.sink.finish()
     }
 }
 
 impl TickObserver for Recorder {
-    fn tick(&mut self, t_s: f64, state: &Data, normal_force_n: f64) -> anyhow::Result<()> {
+    fn tick(
+        &mut self,
+        t_s: f64,
+        state: &Data,
+        normal_force_n: f64,
+    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         let due = self.start_s + self.next as f64 / self.fps;
         // 1 ns of slack: a frame due exactly at a tick is taken at that tick
         if t_s + 1e-9 < due || due > self.end_s + 1e-9 {
@@ -203,7 +283,7 @@ impl Snapshots {
         background: Option<Background>,
         overlay: bool,
         dir: &Path,
-    ) -> anyhow::Result<Self> {
+    ) -> Result<Self, VideoError> {
         let end = crate::run::duration_s(sc);
         let mut times: Vec<f64> = times_s.to_vec();
         times.sort_by(f64::total_cmp);
@@ -211,18 +291,18 @@ impl Snapshots {
             .iter()
             .find(|t| !t.is_finite() || **t < 0.0 || **t > end)
         {
-            anyhow::bail!(
+            return Err(VideoError::Times(format!(
                 "{}: --at {} s lies outside the run (0 to {} s)",
                 sc.path.display(),
                 crate::limits::num(*t),
                 crate::limits::num(end)
-            );
+            )));
         }
         if times.is_empty() {
-            anyhow::bail!("--at names no time");
+            return Err(VideoError::Times("--at names no time".into()));
         }
         let (renderer, camera) = renderer(sc, world, background)?;
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(OutputError::io("creating", dir))?;
         Ok(Snapshots {
             renderer,
             camera,
@@ -248,7 +328,12 @@ pub fn snapshot_name(t_s: f64) -> String {
 }
 
 impl TickObserver for Snapshots {
-    fn tick(&mut self, t_s: f64, state: &Data, normal_force_n: f64) -> anyhow::Result<()> {
+    fn tick(
+        &mut self,
+        t_s: f64,
+        state: &Data,
+        normal_force_n: f64,
+    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         while self.next < self.times_s.len() && t_s + 1e-9 >= self.times_s[self.next] {
             let want = self.times_s[self.next];
             let text = self.overlay.then(|| overlay(t_s, normal_force_n));
@@ -270,12 +355,15 @@ impl TickObserver for Snapshots {
 ///
 /// # Errors
 /// A value that is not a number.
-pub fn parse_times(s: &str) -> anyhow::Result<Vec<f64>> {
+pub fn parse_times(s: &str) -> Result<Vec<f64>, VideoError> {
     s.split(',')
         .map(|v| {
-            v.trim()
-                .parse::<f64>()
-                .with_context(|| format!("--at: `{v}` is not a time in s"))
+            v.trim().parse::<f64>().map_err(|e| VideoError::Parse {
+                flag: "--at",
+                value: v.to_owned(),
+                what: "a time in s",
+                source: e.into(),
+            })
         })
         .collect()
 }
@@ -284,16 +372,21 @@ pub fn parse_times(s: &str) -> anyhow::Result<Vec<f64>> {
 ///
 /// # Errors
 /// A value that is not a whole number.
-pub fn parse_runs(s: &str) -> anyhow::Result<Vec<usize>> {
+pub fn parse_runs(s: &str) -> Result<Vec<usize>, VideoError> {
     let mut v = s
         .split(',')
         .map(|v| {
             v.trim()
                 .trim_start_matches("run_")
                 .parse::<usize>()
-                .with_context(|| format!("--video-runs: `{v}` is not a run index"))
+                .map_err(|e| VideoError::Parse {
+                    flag: "--video-runs",
+                    value: v.to_owned(),
+                    what: "a run index",
+                    source: e.into(),
+                })
         })
-        .collect::<anyhow::Result<Vec<_>>>()?;
+        .collect::<Result<Vec<_>, _>>()?;
     v.sort_unstable();
     v.dedup();
     Ok(v)
