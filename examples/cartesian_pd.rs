@@ -61,7 +61,7 @@ impl InnerLoopFactory for Factory {
     fn build<const N: usize>(
         &mut self,
         ctx: &ControllerContext<'_, N>,
-    ) -> anyhow::Result<Box<dyn InnerLoop<N>>> {
+    ) -> Result<Box<dyn InnerLoop<N>>, implab::run::RunError> {
         Ok(Box::new(CartesianPd::new(ctx.chain, ctx.task_rows)))
     }
 }

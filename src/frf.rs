@@ -531,11 +531,7 @@ pub fn apply(
 ///
 /// # Errors
 /// I/O and plot errors naming the file.
-pub fn write_outputs(
-    frf: &Frf,
-    dir: &Path,
-    title: &str,
-) -> Result<(), crate::output::OutputError> {
+pub fn write_outputs(frf: &Frf, dir: &Path, title: &str) -> Result<(), crate::output::OutputError> {
     let p = dir.join("frf.csv");
     frf.write_csv(&p)
         .map_err(crate::output::OutputError::io("writing", &p))?;

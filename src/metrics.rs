@@ -23,7 +23,6 @@
 //! [`Trace::contact_normal_n`] (≥ 0) against `F_des` = [`Trace::f_des_n`], a pressing
 //! force of the same sign.
 
-use std::fmt::Write as _;
 use std::ops::Range;
 use std::path::Path;
 
@@ -31,6 +30,7 @@ use nalgebra::{Rotation3, Vector3};
 
 use crate::trace::Trace;
 
+mod json;
 pub mod stability;
 pub mod streaming;
 
@@ -351,13 +351,12 @@ impl Metrics {
     /// notes quoted as RFC 4180 requires.
     #[must_use]
     pub fn to_csv_string(&self) -> String {
-        let mut s = String::from("metric,value,note\n");
-        for (name, value, note) in self.to_rows() {
-            let note = note.as_deref().map(csv_field).unwrap_or_default();
-            // Writing to a String cannot fail.
-            let _ = writeln!(s, "{name},{},{note}", fmt_value(value));
-        }
-        s
+        let rows = self.to_rows().into_iter().map(|(name, value, note)| {
+            [name.to_owned(), fmt_value(value), note.unwrap_or_default()]
+        });
+        crate::record::csv_text(
+            std::iter::once(["metric", "value", "note"].map(String::from)).chain(rows),
+        )
     }
 
     /// Writes [`Metrics::to_csv_string`] to `path`.
@@ -373,26 +372,7 @@ impl Metrics {
     /// `null`, with its reason as the note.
     #[must_use]
     pub fn to_json_string(&self) -> String {
-        let rows = self.to_rows();
-        let mut s = String::from("{\n");
-        for (k, (name, value, note)) in rows.iter().enumerate() {
-            let value = if value.is_finite() {
-                fmt_value(*value)
-            } else {
-                "null".to_owned()
-            };
-            let note = note
-                .as_deref()
-                .map_or_else(|| "null".to_owned(), json_string);
-            let comma = if k + 1 < rows.len() { "," } else { "" };
-            let _ = writeln!(
-                s,
-                "  {}: {{\"value\": {value}, \"note\": {note}}}{comma}",
-                json_string(name)
-            );
-        }
-        s.push_str("}\n");
-        s
+        json::to_string(&self.to_rows())
     }
 
     /// Writes [`Metrics::to_json_string`] to `path`.
@@ -405,36 +385,8 @@ impl Metrics {
 }
 
 /// A value as CSV/JSON text: shortest round-trip form (`15.0`, `1e-7`), `NaN`, `inf`.
-fn fmt_value(v: f64) -> String {
+pub(crate) fn fmt_value(v: f64) -> String {
     format!("{v:?}")
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_owned()
-    }
-}
-
-fn json_string(s: &str) -> String {
-    let mut out = String::with_capacity(s.len() + 2);
-    out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\r' => out.push_str("\\r"),
-            '\t' => out.push_str("\\t"),
-            c if (c as u32) < 0x20 => {
-                let _ = write!(out, "\\u{:04x}", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
 }
 
 /// Computes every figure of one run.

@@ -92,9 +92,7 @@ fn check_target(path: &Path) -> Result<(), OutputError> {
     let path = path.to_owned();
     match std::fs::symlink_metadata(&path) {
         Ok(m) if m.is_dir() => Err(OutputError::InTheWay { path }),
-        Ok(m) if !m.is_file() && !m.file_type().is_symlink() => {
-            Err(OutputError::NotAFile { path })
-        }
+        Ok(m) if !m.is_file() && !m.file_type().is_symlink() => Err(OutputError::NotAFile { path }),
         _ => Ok(()),
     }
 }
@@ -297,7 +295,8 @@ mod tests {
         let d = dir("blocked");
         std::fs::create_dir_all(d.join("trace.csv")).unwrap();
         let mut set = Staged::new(&d).unwrap();
-        set.write("metrics.csv", |p| std::fs::write(p, "1")).unwrap();
+        set.write("metrics.csv", |p| std::fs::write(p, "1"))
+            .unwrap();
         let e = set
             .write("trace.csv", |_| Ok::<(), std::io::Error>(()))
             .unwrap_err();

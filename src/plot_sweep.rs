@@ -2276,7 +2276,7 @@ mod tests {
     /// `imp_track_rms_m`, run 3 diverged (its metrics are garbage), run 50 failed.
     fn synthetic_csv() -> String {
         let h = header();
-        let mut s = h.join(",") + "\n";
+        let mut rows = vec![h.clone()];
         let mut id = 0;
         for (c, ctrl) in CONTROLLERS.iter().enumerate() {
             for &k in &STIFFNESS {
@@ -2315,18 +2315,17 @@ mod tests {
                             row[v("diverged")] = "1".into();
                         }
                         row.push(match id {
-                            3 => "\"t = 1.2340 s: joint 3 speed 99 rad/s, limit 10\"".into(),
+                            3 => "t = 1.2340 s: joint 3 speed 99 rad/s, limit 10".into(),
                             50 => "crashed: no scene".into(),
                             _ => String::new(),
                         });
-                        s.push_str(&row.join(","));
-                        s.push('\n');
+                        rows.push(row);
                         id += 1;
                     }
                 }
             }
         }
-        s
+        crate::record::csv_text(rows)
     }
 
     fn tmp_dir(name: &str) -> PathBuf {

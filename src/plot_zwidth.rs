@@ -11,7 +11,6 @@
 //! `zwidth_*.csv` lists every point with its class and figures, and `zwidth_counts.csv`
 //! counts the stable and passive points per figure, inner loop and k_e.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
@@ -287,8 +286,17 @@ pub fn plot_zwidth_maps(summary: &Summary, out_dir: &Path) -> Result<Vec<PathBuf
             .collect();
     }
     let mut written = Vec::new();
-    let mut counts =
-        String::from("figure,inner,k_e_n_m,points,stable,passive,stable_and_passive\n");
+    let mut counts: Vec<Vec<String>> = vec![[
+        "figure",
+        "inner",
+        "k_e_n_m",
+        "points",
+        "stable",
+        "passive",
+        "stable_and_passive",
+    ]
+    .map(String::from)
+    .to_vec()];
     for combo in combos {
         let label: Vec<String> = combo
             .iter()
@@ -321,9 +329,20 @@ pub fn plot_zwidth_maps(summary: &Summary, out_dir: &Path) -> Result<Vec<PathBuf
                 .collect()
         };
         let mut points = Vec::new();
-        let mut table = String::from(
-            "inner,k_e_n_m,k_d_n_m,b_d_n_s_m,runs,stable,passive,contact_loss_frac,contact_chatter,port_energy_min_j\n",
-        );
+        let mut table: Vec<Vec<String>> = vec![[
+            "inner",
+            "k_e_n_m",
+            "k_d_n_m",
+            "b_d_n_s_m",
+            "runs",
+            "stable",
+            "passive",
+            "contact_loss_frac",
+            "contact_chatter",
+            "port_energy_min_j",
+        ]
+        .map(String::from)
+        .to_vec()];
         for (ri, rl) in row_labels.iter().enumerate() {
             let mut row_pts = Vec::new();
             for (ci, &ke) in col_vals.iter().enumerate() {
@@ -344,13 +363,20 @@ pub fn plot_zwidth_maps(summary: &Summary, out_dir: &Path) -> Result<Vec<PathBuf
                             .filter(|r| r.params[ibd].as_f64() == Some(bd))
                             .collect();
                         if let Some((class, loss, chatter, energy)) = pooled(summary, &runs) {
-                            let _ = writeln!(
-                                table,
-                                "{rl},{ke:?},{kd:?},{bd:?},{},{},{},{loss:?},{chatter:?},{energy:?}",
-                                runs.len(),
-                                class.stable,
-                                class.passive.map_or("unknown".to_owned(), |p| p.to_string())
-                            );
+                            table.push(vec![
+                                rl.clone(),
+                                format!("{ke:?}"),
+                                format!("{kd:?}"),
+                                format!("{bd:?}"),
+                                runs.len().to_string(),
+                                class.stable.to_string(),
+                                class
+                                    .passive
+                                    .map_or("unknown".to_owned(), |p| p.to_string()),
+                                format!("{loss:?}"),
+                                format!("{chatter:?}"),
+                                format!("{energy:?}"),
+                            ]);
                             pts.push(Point {
                                 k_d: kd,
                                 b_d: bd,
@@ -366,7 +392,15 @@ pub fn plot_zwidth_maps(summary: &Summary, out_dir: &Path) -> Result<Vec<PathBuf
                     .iter()
                     .filter(|p| p.class.stable && p.class.passive == Some(true))
                     .count();
-                let _ = writeln!(counts, "{stem},{rl},{ke:?},{n},{st},{pa},{both}");
+                counts.push(vec![
+                    stem.clone(),
+                    rl.clone(),
+                    format!("{ke:?}"),
+                    n.to_string(),
+                    st.to_string(),
+                    pa.to_string(),
+                    both.to_string(),
+                ]);
                 row_pts.push(pts);
             }
             points.push(row_pts);
@@ -403,11 +437,11 @@ pub fn plot_zwidth_maps(summary: &Summary, out_dir: &Path) -> Result<Vec<PathBuf
             written.push(path);
         }
         let path = out_dir.join(format!("{stem}.csv"));
-        write(&path, &table)?;
+        write(&path, &crate::record::csv_text(table))?;
         written.push(path);
     }
     let path = out_dir.join("zwidth_counts.csv");
-    write(&path, &counts)?;
+    write(&path, &crate::record::csv_text(counts))?;
     written.push(path);
     Ok(written)
 }

@@ -84,19 +84,47 @@ pub fn write_csv(trace: &Trace, out: impl Write) -> csv::Result<()> {
     let n_joints = trace.q_rad.first().map_or(0, Vec::len);
     let mut w = csv::Writer::from_writer(out);
     w.write_record(header(n_joints))?;
-    let mut row: Vec<String> = Vec::new();
+    let mut cells = Cells::default();
     for k in 0..trace.len() {
-        format_row(trace, k, &mut row);
-        w.write_record(&row)?;
+        write_row(&mut w, &mut cells, trace, k)?;
     }
     w.flush()?;
     Ok(())
 }
 
-/// The CSV cells of sample `k` of a trace, into `row` (cleared first).
-fn format_row(trace: &Trace, k: usize, row: &mut Vec<String>) {
-    row.clear();
-    row.push(format!("{:.6}", trace.t_s[k]));
+/// Numbers written as CSV fields, each formatted into one reused buffer: a
+/// row costs no allocation (the trace is written once per control tick).
+#[derive(Debug, Default)]
+pub(crate) struct Cells {
+    buf: Vec<u8>,
+}
+
+impl Cells {
+    /// Writes `args` (e.g. `format_args!("{x:.6e}")`) as the next field of `w`'s record.
+    pub(crate) fn put<W: Write>(
+        &mut self,
+        w: &mut csv::Writer<W>,
+        args: std::fmt::Arguments<'_>,
+    ) -> csv::Result<()> {
+        self.buf.clear();
+        self.buf.write_fmt(args)?;
+        w.write_field(&self.buf)
+    }
+
+    /// Ends `w`'s record.
+    pub(crate) fn end<W: Write>(w: &mut csv::Writer<W>) -> csv::Result<()> {
+        w.write_record(None::<&[u8]>)
+    }
+}
+
+/// Writes sample `k` of a trace as one CSV record.
+fn write_row<W: Write>(
+    w: &mut csv::Writer<W>,
+    cells: &mut Cells,
+    trace: &Trace,
+    k: usize,
+) -> csv::Result<()> {
+    cells.put(w, format_args!("{:.6}", trace.t_s[k]))?;
     for v in [
         &trace.p_m[k],
         &trace.p_d_m[k],
@@ -105,7 +133,9 @@ fn format_row(trace: &Trace, k: usize, row: &mut Vec<String>) {
         &trace.v_d_m_s[k],
         &trace.rot_err_rad[k],
     ] {
-        row.extend(v.iter().map(|x| format!("{x:.9e}")));
+        for x in v.iter() {
+            cells.put(w, format_args!("{x:.9e}"))?;
+        }
     }
     for v in [
         &trace.f_int_true[k],
@@ -113,7 +143,9 @@ fn format_row(trace: &Trace, k: usize, row: &mut Vec<String>) {
         &trace.ft_true[k],
         &trace.ft_meas[k],
     ] {
-        row.extend(v.iter().map(|x| format!("{x:.6e}")));
+        for x in v.iter() {
+            cells.put(w, format_args!("{x:.6e}"))?;
+        }
     }
     for x in [
         trace.contact_normal_n[k],
@@ -121,11 +153,16 @@ fn format_row(trace: &Trace, k: usize, row: &mut Vec<String>) {
         trace.dish_force_n[k],
         trace.dish_disp_m[k],
     ] {
-        row.push(format!("{x:.6e}"));
+        cells.put(w, format_args!("{x:.6e}"))?;
     }
-    row.push(u8::from(trace.planned_contact[k]).to_string());
-    row.extend(trace.q_rad[k].iter().map(|x| format!("{x:.9e}")));
-    row.extend(trace.tau_nm[k].iter().map(|x| format!("{x:.6e}")));
+    cells.put(w, format_args!("{}", u8::from(trace.planned_contact[k])))?;
+    for x in &trace.q_rad[k] {
+        cells.put(w, format_args!("{x:.9e}"))?;
+    }
+    for x in &trace.tau_nm[k] {
+        cells.put(w, format_args!("{x:.6e}"))?;
+    }
+    Cells::end(w)
 }
 
 /// A trace CSV written row by row while the run goes, through a buffered
@@ -136,7 +173,7 @@ pub struct TraceWriter {
     w: csv::Writer<std::io::BufWriter<std::fs::File>>,
     tmp: std::path::PathBuf,
     dest: std::path::PathBuf,
-    row: Vec<String>,
+    cells: Cells,
     header_written: bool,
 }
 
@@ -154,7 +191,7 @@ impl TraceWriter {
             w: csv::Writer::from_writer(std::io::BufWriter::with_capacity(1 << 16, f)),
             tmp,
             dest: dest.to_path_buf(),
-            row: Vec::new(),
+            cells: Cells::default(),
             header_written: false,
         })
     }
@@ -169,8 +206,7 @@ impl TraceWriter {
             self.w.write_record(header(trace.q_rad[k].len()))?;
             self.header_written = true;
         }
-        format_row(trace, k, &mut self.row);
-        self.w.write_record(&self.row)
+        write_row(&mut self.w, &mut self.cells, trace, k)
     }
 
     /// Flushes and renames the partial file to its destination.

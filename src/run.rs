@@ -445,10 +445,7 @@ fn inner_loop<const N: usize>(
         period_s: period,
         q0_rad: q0,
     } = *ctx;
-    let spec = sc
-        .raw
-        .inner_loop()
-        .map_err(invalid_key(sc))?;
+    let spec = sc.raw.inner_loop().map_err(invalid_key(sc))?;
     // per Cartesian axis (x … rz) → per task row
     let on_rows = |v: &[f64; 6]| SVector::<f64, N>::from_fn(|i, _| v[rows[i]]);
     let tdc_params = |r: &crate::scenario::TdcSection| {
@@ -703,15 +700,12 @@ fn run_joints<const N: usize>(
             source,
         }
     };
-    let chain = Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.tool_point)
-        .map_err(urdf(""))?;
-    let sensor_chain = Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.sensor_site)
-        .map_err(urdf(""))?;
+    let chain =
+        Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.tool_point).map_err(urdf(""))?;
+    let sensor_chain =
+        Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.sensor_site).map_err(urdf(""))?;
     let rows = rb.task_rows::<N>();
-    let sensor = r
-        .sensor
-        .config(r.seed)
-        .map_err(invalid_key(sc))?;
+    let sensor = r.sensor.config(r.seed).map_err(invalid_key(sc))?;
     let physical = r.sensor.mode == SensorMode::Physical;
     let gravity = Vector3::from(world.model.gravity());
     let joints = world.scene.joints.clone();
@@ -786,10 +780,7 @@ fn run_joints<const N: usize>(
 
     check_reach(sc, &chain, rows, &SVector::from(first.q_rad), &traj)?;
     let excitation = match &r.excitation {
-        Some(e) => Some(
-            e.build(period, plan.rotation())
-                .map_err(invalid_key(sc))?,
-        ),
+        Some(e) => Some(e.build(period, plan.rotation()).map_err(invalid_key(sc))?),
         None => None,
     };
     if let Some(ex) = &excitation {
@@ -853,8 +844,7 @@ fn run_joints<const N: usize>(
     let mut tick_times_us = Vec::new();
     let metrics_cfg = metrics_config(r, &plan);
     let mut stream = if opts.bounded {
-        let st = metrics::streaming::Stream::new(&metrics_cfg)
-            .map_err(RunError::Spill)?;
+        let st = metrics::streaming::Stream::new(&metrics_cfg).map_err(RunError::Spill)?;
         Some((
             st,
             metrics::streaming::CentralDifference::new(period),
@@ -1221,9 +1211,7 @@ pub fn write_outputs(sc: &Scenario, result: &RunResult, dir: &Path) -> Result<()
         set.write(&name("position"), |p| {
             crate::plot::plot_position(tr, p, title)
         })?;
-        set.write(&name("force"), |p| {
-            crate::plot::plot_force(tr, p, title)
-        })?;
+        set.write(&name("force"), |p| crate::plot::plot_force(tr, p, title))?;
         set.write(&name("wrench"), |p| {
             crate::plot::plot_wrench_true_vs_measured(tr, p, title)
         })?;

@@ -35,7 +35,6 @@
 //! The controllers see the joint encoders, the wrist sensor and the plan only;
 //! MuJoCo's ground truth goes to the trace and the metrics.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -55,7 +54,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde::Deserialize;
 
-use crate::metrics::{self, Metric, Metrics, MetricsConfig};
+use crate::metrics::{self, fmt_value, Metric, Metrics, MetricsConfig};
 use crate::plot::{self, Dash, Figure, ImageFormat, PlotError, FONT, INK};
 use crate::scenario::ScenarioError;
 use crate::trace::Trace;
@@ -1264,20 +1263,19 @@ impl ScaraRun {
     }
 }
 
-fn fmt_value(v: f64) -> String {
-    format!("{v:?}")
-}
-
 impl ScaraComparison {
     /// The comparison table: header `metric,pd,fuzzy`, one row per figure of
     /// [`ScaraRun::rows`] (units in the names, NaN written `NaN`).
     #[must_use]
     pub fn to_csv_string(&self) -> String {
-        let mut s = String::from("metric,pd,fuzzy\n");
-        for ((name, a, _), (_, b, _)) in self.pd.rows().iter().zip(self.fuzzy.rows()) {
-            let _ = writeln!(s, "{name},{},{}", fmt_value(*a), fmt_value(b));
-        }
-        s
+        let header = ["metric", "pd", "fuzzy"].map(String::from);
+        let rows = self
+            .pd
+            .rows()
+            .into_iter()
+            .zip(self.fuzzy.rows())
+            .map(|((name, a, _), (_, b, _))| [name.to_owned(), fmt_value(a), fmt_value(b)]);
+        crate::record::csv_text(std::iter::once(header).chain(rows))
     }
 
     /// Lines for the terminal: the bands and the main figures of both controllers.
@@ -1353,33 +1351,57 @@ impl ScaraComparison {
 /// The SCARA-specific CSV of one run: one row per tick, units in every column.
 fn series_csv(run: &ScaraRun) -> String {
     let (t, s) = (&run.trace, &run.series);
-    let mut out = String::from(
-        "t_s,e_normal_m,e_tangential_m,pos_err_m,f_n_true_n,f_n_meas_n,f_des_n,dev_normal_m,\
-         b_normal_n_s_m,b_tangential_n_s_m,k_tangential_n_m,kp1_nm_rad,kp2_nm_rad,\
-         kd1_nm_s_rad,kd2_nm_s_rad\n",
-    );
-    for k in 0..t.len() {
-        let _ = writeln!(
-            out,
-            "{:.6},{:.9e},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e},{:.9e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}",
-            t.t_s[k],
-            s.e_normal_m[k],
-            s.e_tangential_m[k],
-            (t.p_m[k] - t.p_d_m[k]).norm(),
-            t.contact_normal_n[k],
-            s.f_n_meas_n[k],
-            t.f_des_n[k],
-            s.dev_normal_m[k],
-            s.b_normal_n_s_m[k],
-            s.b_tangential_n_s_m[k],
-            s.k_tangential_n_m[k],
-            s.kp_nm_rad[k][0],
-            s.kp_nm_rad[k][1],
-            s.kd_nm_s_rad[k][0],
-            s.kd_nm_s_rad[k][1],
-        );
-    }
-    out
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut cells = crate::record::Cells::default();
+    let mut rows = || -> csv::Result<()> {
+        w.write_record([
+            "t_s",
+            "e_normal_m",
+            "e_tangential_m",
+            "pos_err_m",
+            "f_n_true_n",
+            "f_n_meas_n",
+            "f_des_n",
+            "dev_normal_m",
+            "b_normal_n_s_m",
+            "b_tangential_n_s_m",
+            "k_tangential_n_m",
+            "kp1_nm_rad",
+            "kp2_nm_rad",
+            "kd1_nm_s_rad",
+            "kd2_nm_s_rad",
+        ])?;
+        for k in 0..t.len() {
+            cells.put(&mut w, format_args!("{:.6}", t.t_s[k]))?;
+            for x in [
+                s.e_normal_m[k],
+                s.e_tangential_m[k],
+                (t.p_m[k] - t.p_d_m[k]).norm(),
+            ] {
+                cells.put(&mut w, format_args!("{x:.9e}"))?;
+            }
+            for x in [t.contact_normal_n[k], s.f_n_meas_n[k], t.f_des_n[k]] {
+                cells.put(&mut w, format_args!("{x:.6e}"))?;
+            }
+            cells.put(&mut w, format_args!("{:.9e}", s.dev_normal_m[k]))?;
+            for x in [
+                s.b_normal_n_s_m[k],
+                s.b_tangential_n_s_m[k],
+                s.k_tangential_n_m[k],
+                s.kp_nm_rad[k][0],
+                s.kp_nm_rad[k][1],
+                s.kd_nm_s_rad[k][0],
+                s.kd_nm_s_rad[k][1],
+            ] {
+                cells.put(&mut w, format_args!("{x:.6e}"))?;
+            }
+            crate::record::Cells::end(&mut w)?;
+        }
+        Ok(())
+    };
+    rows().expect("writing to memory cannot fail");
+    let bytes = w.into_inner().expect("writing to memory cannot fail");
+    String::from_utf8(bytes).expect("numbers are ASCII")
 }
 
 /// Writes one run into `dir`: `trace.csv` (the project's layout), `scara.csv`,

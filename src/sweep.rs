@@ -838,12 +838,10 @@ fn write_summary(
     let f = std::fs::File::open(partial).map_err(OutputError::io("opening", partial))?;
     crate::output::write_with(timing, |timing_tmp| {
         crate::output::write_with(summary, |summary_tmp| -> Result<(), Failure> {
-            let mut t = csv::Writer::from_writer(BufWriter::new(std::fs::File::create(
-                timing_tmp,
-            )?));
-            let mut s = csv::Writer::from_writer(BufWriter::new(std::fs::File::create(
-                summary_tmp,
-            )?));
+            let mut t =
+                csv::Writer::from_writer(BufWriter::new(std::fs::File::create(timing_tmp)?));
+            let mut s =
+                csv::Writer::from_writer(BufWriter::new(std::fs::File::create(summary_tmp)?));
             t.write_record(TIMING_HEADER)?;
             s.write_record(header)?;
             let mut buf = Vec::new();

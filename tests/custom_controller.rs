@@ -20,7 +20,7 @@ impl InnerLoopFactory for Counting<'_> {
     fn build<const N: usize>(
         &mut self,
         ctx: &ControllerContext<'_, N>,
-    ) -> anyhow::Result<Box<dyn InnerLoop<N>>> {
+    ) -> Result<Box<dyn InnerLoop<N>>, implab::run::RunError> {
         self.built += 1;
         assert_eq!(ctx.period_s, self.scenario.raw.sim.control_period_s);
         assert_eq!(ctx.task_rows.len(), self.scenario.raw.robot.n_joints());
