@@ -534,7 +534,7 @@ impl run::TickObserver for NoOp {
         _t_s: f64,
         _state: &Data,
         _normal_force_n: f64,
-    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    ) -> Result<(), crate::BoxError> {
         Ok(())
     }
 }

@@ -31,6 +31,10 @@ pub mod trajectory;
 pub mod video;
 pub mod zwidth;
 
+/// Any error, boxed: what a writer of [`output::write_with`], a user's
+/// [`run::TickObserver`] or inner-loop factory may fail with, kept as the cause.
+pub type BoxError = Box<dyn std::error::Error + Send + Sync>;
+
 /// What a user's own inner loop implements and works with ([`run::run_with_inner_loop`]).
 pub use implab_control::{
     pose_err, select_rows, Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel,

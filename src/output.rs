@@ -10,10 +10,6 @@
 
 use std::path::{Path, PathBuf};
 
-/// The error a writer passed to [`write_with`] or [`Staged::write`] may fail
-/// with: any error (an I/O, CSV, JSON or plot error), kept as the cause.
-pub type WriterError = Box<dyn std::error::Error + Send + Sync>;
-
 /// An output (or a file or folder beside it) that could not be written, read,
 /// created or removed; every variant names the path.
 #[derive(Debug, thiserror::Error)]
@@ -48,7 +44,7 @@ pub enum OutputError {
         /// The output file.
         path: PathBuf,
         /// The writer's error.
-        source: WriterError,
+        source: crate::BoxError,
     },
     /// A plot could not be drawn.
     #[error(transparent)]
@@ -156,7 +152,7 @@ impl Drop for Streamed {
 ///
 /// # Errors
 /// The writer's error or the rename's, naming `path`.
-pub fn write_with<E: Into<WriterError>>(
+pub fn write_with<E: Into<crate::BoxError>>(
     path: &Path,
     write: impl FnOnce(&Path) -> Result<(), E>,
 ) -> Result<(), OutputError> {
@@ -218,7 +214,7 @@ impl Staged {
     ///
     /// # Errors
     /// The writer's error, naming the file; a destination in the way.
-    pub fn write<E: Into<WriterError>>(
+    pub fn write<E: Into<crate::BoxError>>(
         &mut self,
         name: &str,
         write: impl FnOnce(&Path) -> Result<(), E>,

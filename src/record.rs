@@ -237,3 +237,73 @@ pub fn write_csv_file(trace: &Trace, path: &Path) -> csv::Result<()> {
     let f = std::fs::File::create(path)?;
     write_csv(trace, std::io::BufWriter::new(f))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_lines_quote_only_what_needs_it() {
+        // the quoting the summaries were written with before the csv crate wrote them
+        assert_eq!(csv_line(["run_00001", "1", "ok", ""]), "run_00001,1,ok,\n");
+        assert_eq!(
+            csv_line(["a,b", "say \"hi\"", "two\nlines", "1e-7"]),
+            "\"a,b\",\"say \"\"hi\"\"\",\"two\nlines\",1e-7\n"
+        );
+        assert_eq!(csv_text([["x", "y"], ["1", "2"]]), "x,y\n1,2\n");
+    }
+
+    #[test]
+    fn a_streamed_trace_is_the_written_one() {
+        let mut tr = Trace::default();
+        for k in 0..3 {
+            let x = k as f64 * 0.1 + 1e-10;
+            tr.t_s.push(k as f64 * 1e-3);
+            for v in [
+                &mut tr.p_m,
+                &mut tr.p_d_m,
+                &mut tr.p_r_m,
+                &mut tr.v_m_s,
+                &mut tr.v_d_m_s,
+                &mut tr.rot_err_rad,
+            ] {
+                v.push(nalgebra::Vector3::repeat(x));
+            }
+            for v in [
+                &mut tr.f_int_true,
+                &mut tr.f_int_meas,
+                &mut tr.ft_true,
+                &mut tr.ft_meas,
+            ] {
+                v.push(nalgebra::Vector6::repeat(-x));
+            }
+            tr.a_d_m_s2.push(nalgebra::Vector3::zeros());
+            tr.contact_normal_n.push(x);
+            tr.f_des_n.push(f64::NAN);
+            tr.dish_force_n.push(0.0);
+            tr.dish_disp_m.push(x);
+            tr.planned_contact.push(k == 1);
+            tr.q_rad.push(vec![x; 2]);
+            tr.tau_nm.push(vec![-x; 2]);
+        }
+        let mut whole = Vec::new();
+        write_csv(&tr, &mut whole).unwrap();
+        let text = String::from_utf8(whole).unwrap();
+        let row: Vec<&str> = text.lines().nth(2).unwrap().split(',').collect();
+        assert_eq!(row.len(), header(2).len());
+        assert_eq!(row[0], "0.001000");
+        assert_eq!(row[1], "1.000000001e-1");
+        assert_eq!(row[19], "-1.000000e-1");
+        assert_eq!(row[44], "NaN");
+        assert_eq!(row[47], "1");
+
+        let dest = std::env::temp_dir().join(format!("implab-record-{}.csv", std::process::id()));
+        let mut w = TraceWriter::create(&dest).unwrap();
+        for k in 0..tr.len() {
+            w.push(&tr, k).unwrap();
+        }
+        w.finish().unwrap();
+        assert_eq!(std::fs::read_to_string(&dest).unwrap(), text);
+        std::fs::remove_file(dest).unwrap();
+    }
+}

@@ -108,12 +108,12 @@ pub enum RunError {
     Output(#[from] OutputError),
     /// The error of a user's inner loop factory or tick observer.
     #[error(transparent)]
-    User(Box<dyn std::error::Error + Send + Sync>),
+    User(crate::BoxError),
 }
 
 impl RunError {
     /// A user's own error (from an [`InnerLoopFactory`] or a [`TickObserver`]).
-    pub fn user(e: impl Into<Box<dyn std::error::Error + Send + Sync>>) -> Self {
+    pub fn user(e: impl Into<crate::BoxError>) -> Self {
         RunError::User(e.into())
     }
 }
@@ -552,7 +552,7 @@ pub trait TickObserver {
         t_s: f64,
         state: &implab_mujoco::Data,
         normal_force_n: f64,
-    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>>;
+    ) -> Result<(), crate::BoxError>;
 }
 
 /// Runs a scenario in a world already built for it.

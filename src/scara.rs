@@ -94,7 +94,7 @@ pub enum ScaraError {
         /// The file or folder.
         path: PathBuf,
         /// The cause.
-        source: Box<dyn std::error::Error + Send + Sync>,
+        source: crate::BoxError,
     },
     /// A plot could not be drawn.
     #[error(transparent)]
@@ -102,9 +102,7 @@ pub enum ScaraError {
 }
 
 /// A write error at `path`.
-fn write_err<E: Into<Box<dyn std::error::Error + Send + Sync>>>(
-    path: &Path,
-) -> impl FnOnce(E) -> ScaraError + '_ {
+fn write_err<E: Into<crate::BoxError>>(path: &Path) -> impl FnOnce(E) -> ScaraError + '_ {
     move |e| ScaraError::Write {
         path: path.to_owned(),
         source: e.into(),

@@ -834,10 +834,9 @@ fn write_summary(
 ) -> Result<(), OutputError> {
     use std::io::BufWriter;
     use std::os::unix::fs::FileExt;
-    type Failure = Box<dyn std::error::Error + Send + Sync>;
     let f = std::fs::File::open(partial).map_err(OutputError::io("opening", partial))?;
     crate::output::write_with(timing, |timing_tmp| {
-        crate::output::write_with(summary, |summary_tmp| -> Result<(), Failure> {
+        crate::output::write_with(summary, |summary_tmp| -> Result<(), crate::BoxError> {
             let mut t =
                 csv::Writer::from_writer(BufWriter::new(std::fs::File::create(timing_tmp)?));
             let mut s =

@@ -45,7 +45,7 @@ pub enum VideoError {
         /// What it should be.
         what: &'static str,
         /// The parser's error.
-        source: Box<dyn std::error::Error + Send + Sync>,
+        source: crate::BoxError,
     },
     /// Times of stills that the run does not have (`--at`).
     #[error("{0}")]
@@ -229,12 +229,7 @@ impl Recorder {
 }
 
 impl TickObserver for Recorder {
-    fn tick(
-        &mut self,
-        t_s: f64,
-        state: &Data,
-        normal_force_n: f64,
-    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    fn tick(&mut self, t_s: f64, state: &Data, normal_force_n: f64) -> Result<(), crate::BoxError> {
         let due = self.start_s + self.next as f64 / self.fps;
         // 1 ns of slack: a frame due exactly at a tick is taken at that tick
         if t_s + 1e-9 < due || due > self.end_s + 1e-9 {
@@ -328,12 +323,7 @@ pub fn snapshot_name(t_s: f64) -> String {
 }
 
 impl TickObserver for Snapshots {
-    fn tick(
-        &mut self,
-        t_s: f64,
-        state: &Data,
-        normal_force_n: f64,
-    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    fn tick(&mut self, t_s: f64, state: &Data, normal_force_n: f64) -> Result<(), crate::BoxError> {
         while self.next < self.times_s.len() && t_s + 1e-9 >= self.times_s[self.next] {
             let want = self.times_s[self.next];
             let text = self.overlay.then(|| overlay(t_s, normal_force_n));
