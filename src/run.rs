@@ -614,6 +614,8 @@ fn run_joints<const N: usize>(
         .with_context(|| format!("reading {}", sc.urdf_path.display()))?;
     let sensor_chain = Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.sensor_site)
         .with_context(|| format!("reading {}", sc.urdf_path.display()))?;
+    // the sensor sits on the last body (the usual case): both frames from one pass
+    let same_joints = sensor_chain.joints() == chain.joints();
     let rows = rb.task_rows::<N>();
     let sensor = r
         .sensor
@@ -806,8 +808,11 @@ fn run_joints<const N: usize>(
             q_rad: q,
             qd_rad_s: SVector::from(obs.qd_rad_s),
         };
-        let tcp = chain.fk(&q);
-        let ft = sensor_chain.fk(&q);
+        let (tcp, ft) = if same_joints {
+            chain.fk_and_frame(&q, sensor_chain.tip_offset())
+        } else {
+            (chain.fk(&q), sensor_chain.fk(&q))
+        };
         let r_sensor = ft.rotation.to_rotation_matrix().into_inner();
         // a physical reading carries the tool's weight: remove the believed one
         let reading = if physical {

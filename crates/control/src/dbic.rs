@@ -28,6 +28,13 @@
 //! `ė = ω_d − ω`. `J̇ q̇` is the exact tool-point bias acceleration
 //! ([`NominalModel::tip_bias_acceleration`]). `J⁻¹` is LU or, near a
 //! singularity, the damped inverse (same rule as [`crate::Tdc`]).
+//!
+//! Per tick one forward pass of the model gives `M̃` (composite rigid
+//! bodies), the bias (Newton–Euler), `J̇ q̇` and, when the model's joints and
+//! tool offset are the chain's (a model built by
+//! [`NominalModel::from_chain`] of that chain), the tool pose and the
+//! Jacobian too, the same figures as [`Chain::fk_jacobian`]; otherwise the
+//! chain's own are computed. `M̃` is never inverted, `J` once.
 
 use nalgebra::{SMatrix, SVector, Vector6};
 
@@ -164,19 +171,23 @@ impl<const N: usize> DbIc<N> {
     ) -> DbIcOutput<N> {
         let p = &self.params;
         let (q, qd) = (&meas.q_rad, &meas.qd_rad_s);
-        let (x, j6) = chain.fk_jacobian(q);
+        // M, bias, J̇q̇ and, for a model of this chain, the tool pose and the
+        // Jacobian from one forward pass of the nominal model
+        let mut d = self.model.dynamics_terms_with_kinematics(q, qd);
+        if !self.model.has_kinematics_of(chain) {
+            (d.tip_pose, d.jacobian) = chain.fk_jacobian(q);
+        }
+        let (x, j6) = (&d.tip_pose, &d.jacobian);
         let j = SMatrix::<f64, N, N>::from_fn(|r, c| j6[(self.rows[r], c)]);
         let (j_inv, dls) = invert_task_jacobian(&j, p.cond_max, p.dls_lambda);
-        let e = select_rows(&pose_err(&target.x_r, &x), &self.rows);
+        let e = select_rows(&pose_err(&target.x_r, x), &self.rows);
         let e_dot = target.v_r - j * qd;
         let f_int = select_rows(f_int_base, &self.rows);
         let xdd_cmd = target.a_r
             + (p.b_d.component_mul(&e_dot) + p.k_d.component_mul(&e) - f_int).component_div(&p.m_d);
-        // M, bias and J̇q̇ from one forward pass of the nominal model
-        let (m, bias, tip_bias) = self.model.dynamics_terms(q, qd);
-        let jdqd = select_rows(&tip_bias, &self.rows);
+        let jdqd = select_rows(&d.tip_bias, &self.rows);
         let qdd_cmd = j_inv * (xdd_cmd - jdqd);
-        let tau = m * qdd_cmd + bias + j6.transpose() * f_int_base;
+        let tau = d.mass * qdd_cmd + d.bias + j6.transpose() * f_int_base;
         DbIcOutput {
             tau_nm: tau,
             e,

@@ -41,7 +41,7 @@
 //! `(0, 0, −9.81)` m/s² (MuJoCo's default). Joint torques in N·m (N for
 //! prismatic joints).
 
-use nalgebra::{Isometry3, Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector6};
+use nalgebra::{Isometry3, Matrix3, SMatrix, SVector, Vector3, Vector6};
 
 use crate::error::{check_non_negative, check_positive, ControlError};
 use crate::kinematics::{Chain, ChainJoint, JointKind, LinkInertial};
@@ -98,6 +98,32 @@ struct Pass<const N: usize> {
     a: [Vector3<f64>; N],
     /// Tool point (m).
     tip: Vector3<f64>,
+    /// Tool frame, the same figure as [`Chain::fk`] (the same operations in
+    /// the same order).
+    tip_pose: Isometry3<f64>,
+}
+
+/// Each body's centre-of-mass offset `R c` (m) and inertia about its centre
+/// `R I Rᵀ` (kg·m²), base-frame axes: what the RNEA and the CRBA both need.
+#[derive(Debug, Clone, Copy)]
+struct BodiesInBase<const N: usize> {
+    rc: [Vector3<f64>; N],
+    iw: [Matrix3<f64>; N],
+}
+
+/// [`NominalModel::dynamics_terms`] with the kinematics of the same pass.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct DynamicsTerms<const N: usize> {
+    /// `M(q)` (kg·m²; kg), armature included.
+    pub mass: SMatrix<f64, N, N>,
+    /// `C(q,q̇)q̇ + g(q) + D q̇ + F_c tanh(q̇/v_s)` (N·m; N).
+    pub bias: SVector<f64, N>,
+    /// `J̇ q̇` of the tool point, `[linear (m/s²); angular (rad/s²)]`, base frame.
+    pub tip_bias: Vector6<f64>,
+    /// Tool pose, base frame (m).
+    pub tip_pose: Isometry3<f64>,
+    /// Geometric Jacobian of the tool point, base frame (as [`Chain::jacobian`]).
+    pub jacobian: SMatrix<f64, 6, N>,
 }
 
 /// Nominal joint-space dynamics of a serial chain. See the [module docs](self).
@@ -121,11 +147,6 @@ fn check_vec<const N: usize>(name: &str, v: &SVector<f64, N>) -> Result<(), Cont
         check_non_negative(format!("{name}[{i}]"), v[i])?;
     }
     Ok(())
-}
-
-/// `[v]×`, the cross-product matrix.
-fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
-    v.cross_matrix()
 }
 
 impl<const N: usize> NominalModel<N> {
@@ -308,6 +329,7 @@ impl<const N: usize> NominalModel<N> {
             wd: [Vector3::zeros(); N],
             a: [Vector3::zeros(); N],
             tip: Vector3::zeros(),
+            tip_pose: Isometry3::identity(),
         };
         let mut t = Isometry3::identity();
         let (mut w, mut wd, mut a, mut o_prev) =
@@ -315,7 +337,7 @@ impl<const N: usize> NominalModel<N> {
         for (i, j) in self.joints.iter().enumerate() {
             let tj = t * j.origin;
             let z = tj.rotation * j.axis.into_inner();
-            t = tj * j.motion(q[i]);
+            t = j.apply_motion(&tj, q[i]);
             let o = t.translation.vector;
             let r = o - o_prev;
             // Acceleration of the point o as a point of the previous body.
@@ -339,8 +361,22 @@ impl<const N: usize> NominalModel<N> {
             p.a[i] = a;
             o_prev = o;
         }
-        p.tip = (t * self.tip_offset).translation.vector;
+        p.tip_pose = t * self.tip_offset;
+        p.tip = p.tip_pose.translation.vector;
         p
+    }
+
+    /// The bodies' inertial data in base-frame axes at the pass's pose.
+    fn bodies_in_base(&self, p: &Pass<N>) -> BodiesInBase<N> {
+        let mut out = BodiesInBase {
+            rc: [Vector3::zeros(); N],
+            iw: [Matrix3::zeros(); N],
+        };
+        for (i, b) in self.bodies.iter().enumerate() {
+            out.rc[i] = p.rot[i] * b.com_m;
+            out.iw[i] = p.rot[i] * b.inertia_kg_m2 * p.rot[i].transpose();
+        }
+        out
     }
 
     /// Rigid-body RNEA with base acceleration `a0` (= −g for gravity).
@@ -351,11 +387,12 @@ impl<const N: usize> NominalModel<N> {
         qdd: &SVector<f64, N>,
         a0: &Vector3<f64>,
     ) -> SVector<f64, N> {
-        self.backward(&self.pass(q, qd, qdd, a0))
+        let p = self.pass(q, qd, qdd, a0);
+        self.backward(&p, &self.bodies_in_base(&p))
     }
 
     /// The backward (force) half of the RNEA on a forward pass.
-    fn backward(&self, p: &Pass<N>) -> SVector<f64, N> {
+    fn backward(&self, p: &Pass<N>, w: &BodiesInBase<N>) -> SVector<f64, N> {
         let mut tau = SVector::<f64, N>::zeros();
         // Force / moment (about o_{i+1}) that body i exerts on body i+1.
         let mut f_next = Vector3::zeros();
@@ -363,9 +400,8 @@ impl<const N: usize> NominalModel<N> {
         let mut o_next = Vector3::zeros();
         for i in (0..N).rev() {
             let b = &self.bodies[i];
-            let rc = p.rot[i] * b.com_m;
+            let (rc, i_w) = (w.rc[i], w.iw[i]);
             let a_c = p.a[i] + p.wd[i].cross(&rc) + p.w[i].cross(&p.w[i].cross(&rc));
-            let i_w = p.rot[i] * b.inertia_kg_m2 * p.rot[i].transpose();
             let f = a_c * b.mass_kg;
             let n = i_w * p.wd[i] + p.w[i].cross(&(i_w * p.w[i]));
             let f_i = f + f_next;
@@ -386,7 +422,13 @@ impl<const N: usize> NominalModel<N> {
     pub fn friction(&self, qd: &SVector<f64, N>) -> SVector<f64, N> {
         let s = self.coulomb_slip;
         SVector::<f64, N>::from_fn(|i, _| {
-            self.viscous[i] * qd[i] + self.coulomb[i] * (qd[i] / s).tanh()
+            let d = self.viscous[i] * qd[i];
+            // no tanh to evaluate for a joint without Coulomb friction
+            if self.coulomb[i] == 0.0 {
+                d
+            } else {
+                d + self.coulomb[i] * (qd[i] / s).tanh()
+            }
         })
     }
 
@@ -440,7 +482,8 @@ impl<const N: usize> NominalModel<N> {
     /// positive definite if every joint moves some mass or has armature.
     #[must_use]
     pub fn mass_matrix(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-        self.crba(&self.pass(q, &SVector::zeros(), &SVector::zeros(), &Vector3::zeros()))
+        let p = self.pass(q, &SVector::zeros(), &SVector::zeros(), &Vector3::zeros());
+        self.crba(&p, &self.bodies_in_base(&p))
     }
 
     /// `M(q)`, [`bias`](Self::bias)`(q, q̇)` and
@@ -455,53 +498,130 @@ impl<const N: usize> NominalModel<N> {
     ) -> (SMatrix<f64, N, N>, SVector<f64, N>, Vector6<f64>) {
         let a0 = -self.gravity;
         let p = self.pass(q, qd, &SVector::zeros(), &a0);
-        let bias = self.backward(&p) + self.friction(qd);
-        (self.crba(&p), bias, tip_acceleration(&p, &a0))
+        let w = self.bodies_in_base(&p);
+        let bias = self.backward(&p, &w) + self.friction(qd);
+        (self.crba(&p, &w), bias, tip_acceleration(&p, &a0))
+    }
+
+    /// [`dynamics_terms`](Self::dynamics_terms) with the kinematics of the
+    /// same pass: the tool pose and the geometric Jacobian, the same figures
+    /// as [`Chain::fk_jacobian`] of the chain the model was built from.
+    pub(crate) fn dynamics_terms_with_kinematics(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> DynamicsTerms<N> {
+        let a0 = -self.gravity;
+        let p = self.pass(q, qd, &SVector::zeros(), &a0);
+        let w = self.bodies_in_base(&p);
+        let mut jacobian = SMatrix::<f64, 6, N>::zeros();
+        for i in 0..N {
+            let z = p.z[i];
+            // a revolute joint's body origin is its joint point (no translation)
+            let (lin, ang) = match self.joints[i].kind {
+                JointKind::Revolute => (z.cross(&(p.tip - p.o[i])), z),
+                JointKind::Prismatic => (z, Vector3::zeros()),
+            };
+            jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&lin);
+            jacobian.fixed_view_mut::<3, 1>(3, i).copy_from(&ang);
+        }
+        DynamicsTerms {
+            mass: self.crba(&p, &w),
+            bias: self.backward(&p, &w) + self.friction(qd),
+            tip_bias: tip_acceleration(&p, &a0),
+            tip_pose: p.tip_pose,
+            jacobian,
+        }
+    }
+
+    /// Whether this model's kinematics are `chain`'s (the same joints and
+    /// tool offset, as [`from_chain`](Self::from_chain) copies them): then its
+    /// poses are the chain's, figure for figure.
+    pub(crate) fn has_kinematics_of(&self, chain: &Chain<N>) -> bool {
+        self.joints == *chain.joints() && self.tip_offset == *chain.tip_offset()
+    }
+
+    /// Gravity torque [`gravity`](Self::gravity) and the tool pose at `q`
+    /// from one kinematic pass (the pose the same figure as [`Chain::fk`] of
+    /// the chain the model was built from).
+    ///
+    /// The RNEA at `q̇ = q̈ = 0` reduced to what survives: every body carries
+    /// its weight only, so with `m_i` the mass and `h_i` the first moment
+    /// (`Σ m_k c_k`, base frame) of bodies `i … N−1`,
+    /// `τ_i = z_i · ((h_i − m_i o_i) × (−g))` (revolute) or `z_i · (−m_i g)`
+    /// (prismatic): the same torque as [`gravity`](Self::gravity) up to
+    /// rounding, without its inertia tensors and velocity terms.
+    pub(crate) fn gravity_and_tip_pose(
+        &self,
+        q: &SVector<f64, N>,
+    ) -> (SVector<f64, N>, Isometry3<f64>) {
+        let mut o = [Vector3::zeros(); N];
+        let mut z = [Vector3::zeros(); N];
+        let mut c = [Vector3::zeros(); N];
+        let mut t = Isometry3::identity();
+        for (i, j) in self.joints.iter().enumerate() {
+            let tj = t * j.origin;
+            z[i] = tj.rotation * j.axis.into_inner();
+            t = j.apply_motion(&tj, q[i]);
+            o[i] = t.translation.vector;
+            c[i] = (t * nalgebra::Point3::from(self.bodies[i].com_m)).coords;
+        }
+        let up = -self.gravity;
+        let mut tau = SVector::<f64, N>::zeros();
+        let (mut m, mut h) = (0.0, Vector3::zeros());
+        for i in (0..N).rev() {
+            let b = &self.bodies[i];
+            m += b.mass_kg;
+            h += c[i] * b.mass_kg;
+            tau[i] = match self.joints[i].kind {
+                JointKind::Revolute => z[i].dot(&(h - o[i] * m).cross(&up)),
+                JointKind::Prismatic => z[i].dot(&up) * m,
+            };
+        }
+        (tau, t * self.tip_offset)
     }
 
     /// The composite-rigid-body half of [`mass_matrix`](Self::mass_matrix):
-    /// only the pass's poses and axes are used.
-    fn crba(&self, p: &Pass<N>) -> SMatrix<f64, N, N> {
-        // Spatial inertia of each body about the base origin, composite from the tip.
-        let mut ic = [Matrix6::<f64>::zeros(); N];
-        let mut acc = Matrix6::<f64>::zeros();
+    /// only the pass's poses and axes are used. The composite inertia of
+    /// bodies `i … N−1` about the base origin is kept as its mass `m`, first
+    /// moment `h` and rotational inertia `I_O` (the blocks of the spatial
+    /// inertia `[[I_O, [h]×], [−[h]×, m 1]]`), and applied to a motion vector
+    /// `[ω; v]` as `[I_O ω + h × v; m v − h × ω]`.
+    fn crba(&self, p: &Pass<N>, w: &BodiesInBase<N>) -> SMatrix<f64, N, N> {
+        let mut comp = [(0.0, Vector3::zeros(), Matrix3::zeros()); N];
+        let (mut m, mut h, mut i_o) = (0.0, Vector3::<f64>::zeros(), Matrix3::<f64>::zeros());
         for i in (0..N).rev() {
             let b = &self.bodies[i];
-            let c = p.o[i] + p.rot[i] * b.com_m;
-            let i_c = p.rot[i] * b.inertia_kg_m2 * p.rot[i].transpose();
-            let i_o =
-                i_c + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * b.mass_kg;
-            let hx = skew(&(c * b.mass_kg));
-            let mut s = Matrix6::zeros();
-            s.fixed_view_mut::<3, 3>(0, 0).copy_from(&i_o);
-            s.fixed_view_mut::<3, 3>(0, 3).copy_from(&hx);
-            s.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-hx));
-            s.fixed_view_mut::<3, 3>(3, 3)
-                .copy_from(&(Matrix3::identity() * b.mass_kg));
-            acc += s;
-            ic[i] = acc;
+            let c = p.o[i] + w.rc[i];
+            m += b.mass_kg;
+            h += c * b.mass_kg;
+            i_o +=
+                w.iw[i] + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * b.mass_kg;
+            comp[i] = (m, h, i_o);
         }
-        let motion: [Vector6<f64>; N] = core::array::from_fn(|i| {
+        // joint motion vectors S = [ω; v_O]
+        let motion: [(Vector3<f64>, Vector3<f64>); N] = core::array::from_fn(|i| {
             let z = p.z[i];
             match self.joints[i].kind {
-                JointKind::Revolute => {
-                    let v = p.o[i].cross(&z);
-                    Vector6::new(z.x, z.y, z.z, v.x, v.y, v.z)
-                }
-                JointKind::Prismatic => Vector6::new(0.0, 0.0, 0.0, z.x, z.y, z.z),
+                JointKind::Revolute => (z, p.o[i].cross(&z)),
+                JointKind::Prismatic => (Vector3::zeros(), z),
             }
         });
-        let mut m = SMatrix::<f64, N, N>::zeros();
+        let mut mm = SMatrix::<f64, N, N>::zeros();
         for i in 0..N {
-            let f = ic[i] * motion[i];
+            let (mi, hi, ii) = &comp[i];
+            let (om, v) = &motion[i];
+            let f_ang = ii * om + hi.cross(v);
+            let f_lin = v * *mi - hi.cross(om);
             for j in 0..=i {
-                let v = motion[j].dot(&f);
-                m[(i, j)] = v;
-                m[(j, i)] = v;
+                let (oj, vj) = &motion[j];
+                let x = oj.dot(&f_ang) + vj.dot(&f_lin);
+                mm[(i, j)] = x;
+                mm[(j, i)] = x;
             }
-            m[(i, i)] += self.armature[i];
+            mm[(i, i)] += self.armature[i];
         }
-        m
+        mm
     }
 
     /// Forward dynamics `q̈ = M(q)⁻¹ (τ − bias(q, q̇))` (rad/s²; m/s²) by
@@ -689,6 +809,49 @@ mod tests {
         assert_relative_eq!(pl.total_mass_kg(), M1 + M2 + mp, epsilon = 1e-14);
         assert!(base.clone().with_mass_scale(0.0).is_err());
         assert!(base.with_armature(Vector2::new(-1.0, 0.0)).is_err());
+    }
+
+    fn m1013() -> Chain<6> {
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../assets/doosan_m1013/m1013.urdf");
+        Chain::from_urdf_file(&path, "base_link", "tcp").unwrap()
+    }
+
+    #[test]
+    fn one_pass_kinematics_are_the_chains_and_gravity_the_rnea() {
+        let chain = m1013();
+        let model = NominalModel::from_chain(&chain)
+            .with_payload(Payload::point(1.2, Vector3::new(0.0, 0.02, 0.05)))
+            .unwrap()
+            .with_viscous_friction(SVector::repeat(2.0))
+            .unwrap();
+        let mut seed = 3u64;
+        let mut r = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        };
+        for _ in 0..20 {
+            let q = SVector::<f64, 6>::from_fn(|_, _| 3.0 * r());
+            let qd = SVector::<f64, 6>::from_fn(|_, _| 2.0 * r());
+            let (g, x) = model.gravity_and_tip_pose(&q);
+            assert_eq!(x, chain.fk(&q));
+            let g_rnea = model.gravity(&q);
+            assert_relative_eq!(g, g_rnea, epsilon = 1e-12 * g_rnea.amax());
+            let d = model.dynamics_terms_with_kinematics(&q, &qd);
+            assert_eq!((d.tip_pose, d.jacobian), chain.fk_jacobian(&q));
+            assert_eq!((d.mass, d.bias, d.tip_bias), model.dynamics_terms(&q, &qd));
+        }
+        assert!(model.has_kinematics_of(&chain));
+        let flange = Chain::<6>::from_urdf_file(
+            &std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join("../../assets/doosan_m1013/m1013.urdf"),
+            "base_link",
+            "link_6",
+        )
+        .unwrap();
+        assert!(!model.has_kinematics_of(&flange));
     }
 
     #[test]

@@ -235,29 +235,40 @@ impl<const N: usize> FuzzyPd<N> {
         e_dot: &SVector<f64, N>,
     ) -> (SVector<f64, N>, SVector<f64, N>) {
         let p = &self.params;
+        let (fp, fd) = (&self.fis_kp, &self.fis_kd);
+        // both systems fuzzify the same inputs: once, when their partitions agree
+        let shared = fp.in1 == fd.in1 && fp.in2 == fd.in2;
         let mut kp = p.kp0;
         let mut kd = p.kd0;
         for i in 0..N {
             let x1 = normalise(e[i], p.e_range[i]);
             let x2 = normalise(e_dot[i], p.ed_range[i]);
-            kp[i] += p.dkp_max[i] * self.fis_kp.infer(x1, x2);
-            kd[i] += p.dkd_max[i] * self.fis_kd.infer(x1, x2);
+            let (a, b) = (fp.in1.active(x1), fp.in2.active(x2));
+            kp[i] += p.dkp_max[i] * fp.infer_of(a, b);
+            kd[i] += p.dkd_max[i]
+                * if shared {
+                    fd.infer_of(a, b)
+                } else {
+                    fd.infer(x1, x2)
+                };
         }
         (kp, kd)
     }
 
-    /// One tick with a joint reference given directly.
-    pub fn update_joint(
+    /// The joint law for a joint reference, with the gravity torque `g`
+    /// (N·m; N) of the gravity model at `meas.q_rad`, if it has one.
+    fn law(
         &mut self,
         meas: &JointMeasurement<N>,
         reference: &JointReference<N>,
+        g: Option<&SVector<f64, N>>,
     ) -> JointLoopOutput<N> {
         let e_q = reference.q_rad - meas.q_rad;
         let e_qd = reference.qd_rad_s - meas.qd_rad_s;
         let (kp, kd) = self.gains(&e_q, &e_qd);
         let mut tau = kp.component_mul(&e_q) + kd.component_mul(&e_qd);
-        if let Some(m) = &self.gravity {
-            tau += m.gravity(&meas.q_rad);
+        if let Some(g) = g {
+            tau += g;
         }
         JointLoopOutput {
             tau_nm: tau,

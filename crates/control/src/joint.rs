@@ -7,7 +7,7 @@
 //! (`x_d + E → inverse kinematics → joint PD`):
 //!
 //! ```text
-//! x_r, ẋ_r ──► DlsIk: q_r = IK(x_r) (warm-started Newton/DLS), q̇_r = J(q_r)⁻¹ ẋ_r
+//! x_r, ẋ_r ──► DlsIk: q_r = IK(x_r) (warm-started Newton/DLS), q̇_r = J⁻¹ ẋ_r
 //!          ──► joint law: τ = [g̃(q)] + Kp (q_r − q) + [Ki ∫(q_r − q)] + Kd (q̇_r − q̇)
 //! ```
 //!
@@ -27,17 +27,31 @@ use nalgebra::{SMatrix, SVector};
 
 use crate::dynamics::NominalModel;
 use crate::error::{check_non_negative, check_positive, ControlError};
-use crate::kinematics::Chain;
+use crate::kinematics::{Chain, JointKind};
 use crate::spatial::{pose_err, select_rows};
 use crate::tdc::{invert_task_jacobian, validate_rows, DEFAULT_COND_MAX, DEFAULT_DLS_LAMBDA};
 use crate::traits::{JointMeasurement, TaskTarget};
 
-/// The task-level half every joint-space loop shares: `update_task` (the IK
-/// of the task target, then `update_joint`) and the [`InnerLoop`](crate::InnerLoop)
-/// implementation (`reset` is the type's own).
+/// The task-level half every joint-space loop shares: `update_joint` (the
+/// type's joint law `law` with its gravity model's `g̃(q)`), `update_task`
+/// (the IK of the task target, then `update_joint`) and the
+/// [`InnerLoop`](crate::InnerLoop) implementation (`reset` is the type's own).
 macro_rules! joint_space_loop {
     ($ty:ident, $name:literal) => {
         impl<const N: usize> $ty<N> {
+            /// One tick with a joint reference given directly.
+            pub fn update_joint(
+                &mut self,
+                meas: &$crate::JointMeasurement<N>,
+                reference: &$crate::joint::JointReference<N>,
+            ) -> $crate::joint::JointLoopOutput<N> {
+                let g = self
+                    .gravity
+                    .as_ref()
+                    .map(|m| m.gravity_and_tip_pose(&meas.q_rad).0);
+                self.law(meas, reference, g.as_ref())
+            }
+
             /// One tick from a task target through the IK.
             pub fn update_task(
                 &mut self,
@@ -58,10 +72,25 @@ macro_rules! joint_space_loop {
                 target: &$crate::TaskTarget<N>,
                 _f_int_base: &nalgebra::Vector6<f64>,
             ) -> $crate::InnerOutput<N> {
-                let o = self.update_task(chain, meas, target);
+                let r = self.ik.reference(chain, target, meas);
+                // the measured tool pose (for the task error) and g̃(q) from one
+                // pass when the gravity model's kinematics are the chain's
+                let q = &meas.q_rad;
+                let (g, x) = match &self.gravity {
+                    Some(m) if m.has_kinematics_of(chain) => {
+                        let (g, x) = m.gravity_and_tip_pose(q);
+                        (Some(g), x)
+                    }
+                    Some(m) => (Some(m.gravity_and_tip_pose(q).0), chain.fk(q)),
+                    None => (None, chain.fk(q)),
+                };
+                let o = self.law(meas, &r, g.as_ref());
                 $crate::InnerOutput {
                     tau_nm: o.tau_nm,
-                    e: $crate::joint::task_error(chain, self.ik.rows(), meas, target),
+                    e: $crate::spatial::select_rows(
+                        &$crate::spatial::pose_err(&target.x_r, &x),
+                        self.ik.rows(),
+                    ),
                 }
             }
 
@@ -138,7 +167,9 @@ pub struct JointReference<const N: usize> {
     pub q_rad: SVector<f64, N>,
     /// Reference joint velocities `q̇_r` (rad/s; m/s).
     pub qd_rad_s: SVector<f64, N>,
-    /// Largest task-error component left by the IK (m or rad); 0 for a given reference.
+    /// Largest task-error component left by the IK (m or rad), as computed at
+    /// `q_rad` or, for a step accepted without a final forward kinematics, its
+    /// bound (see [`DlsIk`]); 0 for a given reference.
     pub ik_residual: f64,
     /// IK iterations used this tick (0 for a given reference).
     pub ik_iterations: usize,
@@ -159,14 +190,49 @@ impl<const N: usize> JointReference<N> {
 
 /// Warm-started Newton inverse kinematics with a damped least-squares step.
 ///
-/// Solves `select_rows(pose_err(x_r, fk(q)), rows) = 0` for `q` by
-/// `q ← clamp(q + J⁻¹ e)` with the task Jacobian `J` (rows `rows` of the
-/// geometric Jacobian), `J⁻¹` by LU or, near a singularity, the damped
+/// Solves `e(q) = select_rows(pose_err(x_r, fk(q)), rows) = 0` for `q` by
+/// `q ← clamp(q + dq)`, `dq = J⁻¹ e`, with the task Jacobian `J` (rows `rows`
+/// of the geometric Jacobian), `J⁻¹` by LU or, near a singularity, the damped
 /// inverse `Jᵀ(JJᵀ + λ²I)⁻¹` (same rule as TDC); each step limited to
 /// `max_step` (∞-norm) and clamped to the URDF joint limits. The first solve
 /// after construction or [`reset`](Self::reset) starts from the measured
 /// joints, the second from the first solution, later ones from the last two
 /// solutions extrapolated one step. Allocation-free.
+///
+/// # What a solve guarantees
+/// Every iteration evaluates the forward kinematics and the Jacobian once, at
+/// the current `q`. A solve ends in one of three ways:
+/// 1. **Verified.** The largest task-error component at the current `q`,
+///    computed from that evaluation, is `≤ tol`: `q` is returned with that
+///    residual (0 iterations when the warm start already meets it).
+/// 2. **Accepted step.** The step just taken from `q` was a full Newton step
+///    (LU inverse, not damped, not limited by `max_step`, not clamped by a
+///    joint limit) and its second-order bound `B` on the task error at
+///    `q + dq` satisfies `2B ≤ tol`, with `s = ‖dq‖₁ ≤ 10⁻³` and the
+///    rotation error `|φ| ≤ 0.1` rad at `q` (all three rotation components,
+///    task rows or not): `q + dq` is returned with the residual `B`, and no
+///    forward kinematics is spent only to check it. Here
+///    `B = ½·max(ρ, 1)·s² + 0.51·|φ|·s`, where `ρ` is an upper bound on the
+///    distance from any joint to the tool point over the whole joint range
+///    (the lengths of the joint offsets after the first joint and of the tool
+///    offset, plus the largest travel of each prismatic joint; m). Since `J dq = e(q)`, the
+///    error at `q + dq` is the Taylor remainder: on position rows at most
+///    `½·max(ρ, 1)·s²` (each second derivative of the tool point is bounded by
+///    `ρ`, or by 1 for a prismatic–revolute pair); on rotation rows at most
+///    `¼·s²` (the rotation about the joint axes against its linearisation)
+///    plus `0.51·|φ|·s` (the rotation-vector error's derivative differs from
+///    the geometric Jacobian by `J_r⁻¹(φ) − I`, of norm `≤ 0.51·|φ|` for
+///    `|φ| ≤ 0.1`). The neglected terms are of third order in `s`, relatively
+///    `O(s)`, which the factor 2 covers: an accepted step's residual is below
+///    `B ≤ tol/2` up to terms relatively `O(10⁻³)`, plus the rounding of the
+///    forward kinematics itself (a few ulp of the tool's distance from the
+///    base, about `10⁻¹⁵` m for a 1 m arm).
+/// 3. **Out of iterations.** After `max_iters` steps the residual at the last
+///    `q`, computed from its evaluation, is returned even if `> tol`.
+///
+/// With the default tolerance and a reference that moves smoothly at 1 kHz,
+/// the common tick is case 1 or case 2 after one step: one forward kinematics
+/// with its Jacobian and one inverse per tick.
 #[derive(Debug, Clone)]
 pub struct DlsIk<const N: usize> {
     params: IkParams,
@@ -175,6 +241,38 @@ pub struct DlsIk<const N: usize> {
     /// The solution before `q_last`: the warm start extrapolates the two.
     q_prev: Option<SVector<f64, N>>,
 }
+
+/// How [`DlsIk::solve`] ended, with the Jacobian's inverse where it has one.
+struct Solution<const N: usize> {
+    q: SVector<f64, N>,
+    iters: usize,
+    residual: f64,
+    /// The task Jacobian at the last point whose forward kinematics was evaluated.
+    j: SMatrix<f64, N, N>,
+    /// Its inverse, if the solve computed it (an accepted step).
+    j_inv: Option<SMatrix<f64, N, N>>,
+}
+
+/// Upper bound on the distance from any joint to the tool point over the
+/// whole joint range (m): the joint offsets after the first joint and the tool
+/// offset, plus each prismatic joint's largest travel (∞ if unbounded).
+fn reach_bound<const N: usize>(chain: &Chain<N>) -> f64 {
+    let mut r = chain.tip_offset().translation.vector.norm();
+    for (i, j) in chain.joints().iter().enumerate() {
+        if i > 0 {
+            r += j.origin.translation.vector.norm();
+        }
+        if j.kind == JointKind::Prismatic {
+            r += j.limits.lower.abs().max(j.limits.upper.abs());
+        }
+    }
+    r
+}
+
+/// Largest step `‖dq‖₁` accepted without a final forward kinematics (rad; m).
+const ACCEPT_STEP_MAX: f64 = 1e-3;
+/// Largest rotation error `|φ|` (rad) at which a step is accepted without one.
+const ACCEPT_ROT_MAX: f64 = 0.1;
 
 impl<const N: usize> DlsIk<N> {
     /// An IK on the task rows `rows` (distinct indices `< 6` of `[x, y, z, rx, ry, rz]`).
@@ -211,8 +309,11 @@ impl<const N: usize> DlsIk<N> {
     }
 
     /// Solve for the pose `target` (base frame) from `q_seed` (rad; m).
-    /// Returns `(q, iterations, residual)` with the residual the largest
-    /// task-error component (m or rad) at `q`. Does not touch the warm start.
+    /// Returns `(q, iterations, residual)`: the residual is the largest
+    /// task-error component (m or rad) at `q` as computed there, or, for a
+    /// step accepted without a final forward kinematics, its bound `B ≤ tol/2`
+    /// (see [What a solve guarantees](Self#what-a-solve-guarantees)). Does not
+    /// touch the warm start.
     #[must_use]
     pub fn solve(
         &self,
@@ -220,47 +321,78 @@ impl<const N: usize> DlsIk<N> {
         target: &nalgebra::Isometry3<f64>,
         q_seed: &SVector<f64, N>,
     ) -> (SVector<f64, N>, usize, f64) {
-        let (q, iters, res, _) = self.solve_with_jacobian(chain, target, q_seed);
-        (q, iters, res)
+        let s = self.solve_full(chain, target, q_seed);
+        (s.q, s.iters, s.residual)
     }
 
-    /// [`DlsIk::solve`], with the task Jacobian at the solution (computed by
-    /// its last convergence check, so not computed again).
-    fn solve_with_jacobian(
+    /// [`DlsIk::solve`], with the task Jacobian of the last forward
+    /// kinematics and, where the solve computed it, its inverse.
+    fn solve_full(
         &self,
         chain: &Chain<N>,
         target: &nalgebra::Isometry3<f64>,
         q_seed: &SVector<f64, N>,
-    ) -> (SVector<f64, N>, usize, f64, SMatrix<f64, N, N>) {
+    ) -> Solution<N> {
         let p = &self.params;
         let limits = chain.joint_limits();
+        let k_pos = 0.5 * reach_bound(chain).max(1.0);
         let mut q = *q_seed;
         let mut iters = 0;
         loop {
             let (x, j6) = chain.fk_jacobian(&q);
-            let e = select_rows(&pose_err(target, &x), &self.rows);
+            let e6 = pose_err(target, &x);
+            let e = select_rows(&e6, &self.rows);
             let res = e.amax();
             let j = SMatrix::<f64, N, N>::from_fn(|r, c| j6[(self.rows[r], c)]);
             if res <= p.tol || iters >= p.max_iters {
-                return (q, iters, res, j);
+                return Solution {
+                    q,
+                    iters,
+                    residual: res,
+                    j,
+                    j_inv: None,
+                };
             }
-            let (j_inv, _) = invert_task_jacobian(&j, p.cond_max, p.dls_lambda);
+            let (j_inv, damped) = invert_task_jacobian(&j, p.cond_max, p.dls_lambda);
             let mut dq = j_inv * e;
             let m = dq.amax();
-            if m > p.max_step {
+            let limited = m > p.max_step;
+            if limited {
                 dq *= p.max_step / m;
             }
-            q += dq;
+            let unclamped = q + dq;
+            let mut clamped = false;
+            q = unclamped;
             for (qi, l) in q.iter_mut().zip(limits.iter()) {
-                *qi = qi.clamp(l.lower, l.upper);
+                let c = qi.clamp(l.lower, l.upper);
+                clamped |= c != *qi;
+                *qi = c;
             }
             iters += 1;
+            if !(damped || limited || clamped) {
+                // a full Newton step: the error left is its Taylor remainder
+                let s = dq.lp_norm(1);
+                let phi = e6.fixed_rows::<3>(3).norm();
+                let bound = k_pos * s * s + 0.51 * phi * s;
+                if s <= ACCEPT_STEP_MAX && phi <= ACCEPT_ROT_MAX && 2.0 * bound <= p.tol {
+                    return Solution {
+                        q,
+                        iters,
+                        residual: bound,
+                        j,
+                        j_inv: Some(j_inv),
+                    };
+                }
+            }
         }
     }
 
     /// The joint reference for a task target: `q_r` by [`solve`](Self::solve)
     /// (warm start: the last two solutions extrapolated one step, else the
-    /// last, else `meas.q_rad`), `q̇_r = J(q_r)⁻¹ ẋ_r`.
+    /// last, else `meas.q_rad`), `q̇_r = J⁻¹ ẋ_r` with the Jacobian of the
+    /// solve's last forward kinematics: at `q_r` itself, or, for an accepted
+    /// step `dq`, at `q_r − dq` (the inverse the step used), which differs from
+    /// `J(q_r)⁻¹ ẋ_r` by a relative `O(‖dq‖₁)`.
     pub fn reference(
         &mut self,
         chain: &Chain<N>,
@@ -281,15 +413,17 @@ impl<const N: usize> DlsIk<N> {
             (Some(a), None) => a,
             _ => meas.q_rad,
         };
-        let (q, iters, res, j) = self.solve_with_jacobian(chain, &target.x_r, &seed);
+        let sol = self.solve_full(chain, &target.x_r, &seed);
         self.q_prev = self.q_last;
-        self.q_last = Some(q);
-        let (j_inv, _) = invert_task_jacobian(&j, self.params.cond_max, self.params.dls_lambda);
+        self.q_last = Some(sol.q);
+        let j_inv = sol.j_inv.unwrap_or_else(|| {
+            invert_task_jacobian(&sol.j, self.params.cond_max, self.params.dls_lambda).0
+        });
         JointReference {
-            q_rad: q,
+            q_rad: sol.q,
             qd_rad_s: j_inv * target.v_r,
-            ik_residual: res,
-            ik_iterations: iters,
+            ik_residual: sol.residual,
+            ik_iterations: sol.iters,
         }
     }
 }
@@ -309,16 +443,6 @@ pub struct JointLoopOutput<const N: usize> {
     pub kd: SVector<f64, N>,
     /// The joint reference that was tracked.
     pub reference: JointReference<N>,
-}
-
-/// Task error `x_r − x` on the task rows at the measured joints (m; rad).
-pub(crate) fn task_error<const N: usize>(
-    chain: &Chain<N>,
-    rows: &[usize; N],
-    meas: &JointMeasurement<N>,
-    target: &TaskTarget<N>,
-) -> SVector<f64, N> {
-    select_rows(&pose_err(&target.x_r, &chain.fk(&meas.q_rad)), rows)
 }
 
 fn check_gains<const N: usize>(name: &str, v: &SVector<f64, N>) -> Result<(), ControlError> {
@@ -372,17 +496,19 @@ impl<const N: usize> JointPd<N> {
         self
     }
 
-    /// One tick with a joint reference given directly.
-    pub fn update_joint(
+    /// The joint law for a joint reference, with the gravity torque `g`
+    /// (N·m; N) of the gravity model at `meas.q_rad`, if it has one.
+    fn law(
         &mut self,
         meas: &JointMeasurement<N>,
         reference: &JointReference<N>,
+        g: Option<&SVector<f64, N>>,
     ) -> JointLoopOutput<N> {
         let e_q = reference.q_rad - meas.q_rad;
         let e_qd = reference.qd_rad_s - meas.qd_rad_s;
         let mut tau = self.kp.component_mul(&e_q) + self.kd.component_mul(&e_qd);
-        if let Some(m) = &self.gravity {
-            tau += m.gravity(&meas.q_rad);
+        if let Some(g) = g {
+            tau += g;
         }
         JointLoopOutput {
             tau_nm: tau,
@@ -506,11 +632,13 @@ impl<const N: usize> JointPid<N> {
         &self.integral
     }
 
-    /// One tick with a joint reference given directly.
-    pub fn update_joint(
+    /// The joint law for a joint reference, with the gravity torque `g`
+    /// (N·m; N) of the gravity model at `meas.q_rad`, if it has one.
+    fn law(
         &mut self,
         meas: &JointMeasurement<N>,
         reference: &JointReference<N>,
+        g: Option<&SVector<f64, N>>,
     ) -> JointLoopOutput<N> {
         let p = &self.params;
         let e_q = reference.q_rad - meas.q_rad;
@@ -526,8 +654,8 @@ impl<const N: usize> JointPid<N> {
         let mut tau = p.kp.component_mul(&e_q)
             + p.ki.component_mul(&self.integral)
             + p.kd.component_mul(&e_qd);
-        if let Some(m) = &self.gravity {
-            tau += m.gravity(&meas.q_rad);
+        if let Some(g) = g {
+            tau += g;
         }
         JointLoopOutput {
             tau_nm: tau,
@@ -600,6 +728,114 @@ mod tests {
         let j = chain.jacobian(&r.q_rad);
         let v = Vector2::new((j.row(0) * r.qd_rad_s)[0], (j.row(1) * r.qd_rad_s)[0]);
         assert_relative_eq!(v, Vector2::new(0.1, -0.2), epsilon = 1e-12);
+    }
+
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    /// The largest task-error component at `q`, computed afresh.
+    fn true_residual<const N: usize>(
+        chain: &Chain<N>,
+        rows: &[usize; N],
+        target: &Isometry3<f64>,
+        q: &SVector<f64, N>,
+    ) -> f64 {
+        select_rows(&pose_err(target, &chain.fk(q)), rows).amax()
+    }
+
+    /// Solves from `q` to the pose at `q + δ` for steps of every size the
+    /// warm start leaves: each returned residual is at least the true one, and
+    /// every solve that converged is within the tolerance. Returns how many
+    /// solves ended on an accepted step (a reported bound above the true residual).
+    fn check_residual_bound<const N: usize>(
+        chain: &Chain<N>,
+        rows: [usize; N],
+        q_mid: &SVector<f64, N>,
+        spread: f64,
+    ) -> usize {
+        let params = IkParams::default();
+        let ik = DlsIk::new(params, rows).unwrap();
+        let mut seed = 11;
+        let mut accepted = 0;
+        for k in 0..400 {
+            let q = q_mid + SVector::<f64, N>::from_fn(|_, _| spread * lcg(&mut seed));
+            // step sizes from 1e-8 to 1e-4 rad per joint, log-spaced
+            let size = 10f64.powf(-8.0 + 4.0 * f64::from(k % 40) / 39.0);
+            let dq = SVector::<f64, N>::from_fn(|_, _| size * lcg(&mut seed));
+            let target = chain.fk(&(q + dq));
+            let (sol, iters, res) = ik.solve(chain, &target, &q);
+            let r = true_residual(chain, &rows, &target, &sol);
+            assert!(iters < params.max_iters, "no convergence at step {size:e}");
+            assert!(res <= params.tol, "reported {res:e} above the tolerance");
+            // the forward kinematics' own rounding (a few ulp of ~1 m) aside
+            assert!(
+                r <= res + 1e-14,
+                "true residual {r:e} above the reported {res:e}"
+            );
+            if r < res {
+                accepted += 1;
+                assert!(2.0 * res <= params.tol);
+            }
+        }
+        accepted
+    }
+
+    #[test]
+    fn an_accepted_step_bounds_the_true_residual() {
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../assets/doosan_m1013/m1013.urdf");
+        let m1013 = Chain::<6>::from_urdf_file(&path, "base_link", "tcp").unwrap();
+        let home = SVector::<f64, 6>::from([-0.046, 0.398, 1.6, 0.0, 1.144, -0.046]);
+        let n = check_residual_bound(&m1013, [0, 1, 2, 3, 4, 5], &home, 0.5);
+        // the small steps end on an accepted step, the large ones are verified
+        assert!(n > 100 && n < 400, "{n} of 400 accepted");
+        // two task rows of three (the rotation about z is not one): the
+        // rotation error outside the rows enters the bound
+        let n = check_residual_bound(&scara(), [0, 1], &Vector2::new(0.3, 1.2), 0.2);
+        assert!(n > 100 && n < 400, "{n} of 400 accepted");
+    }
+
+    #[test]
+    fn a_smooth_reference_costs_one_step_a_tick() {
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../assets/doosan_m1013/m1013.urdf");
+        let chain = Chain::<6>::from_urdf_file(&path, "base_link", "tcp").unwrap();
+        let rows = [0, 1, 2, 3, 4, 5];
+        let mut ik = DlsIk::new(IkParams::default(), rows).unwrap();
+        let home = SVector::<f64, 6>::from([-0.046, 0.398, 1.6, 0.0, 1.144, -0.046]);
+        let amp = SVector::<f64, 6>::from([0.3, 0.2, 0.2, 0.3, 0.2, 0.3]);
+        let meas = JointMeasurement {
+            q_rad: home,
+            qd_rad_s: SVector::zeros(),
+        };
+        let mut one_step = 0;
+        for k in 0..2000 {
+            // 1 kHz, joint accelerations up to 0.5 rad/s²
+            let t = f64::from(k) * 1e-3;
+            let q = home + amp * (1.3 * t).sin();
+            let qd = amp * (1.3 * (1.3 * t).cos());
+            let state = CartesianState {
+                pose: chain.fk(&q),
+                twist: chain.jacobian(&q) * qd,
+                accel: nalgebra::Vector6::zeros(),
+            };
+            let r = ik.reference(&chain, &TaskTarget::from_cartesian(&state, &rows), &meas);
+            assert!(true_residual(&chain, &rows, &state.pose, &r.q_rad) <= 1e-10);
+            if k > 2 {
+                assert!(
+                    (r.qd_rad_s - qd).amax() < 1e-6,
+                    "q̇_r {} vs {qd}",
+                    r.qd_rad_s
+                );
+                one_step += usize::from(r.ik_iterations == 1 && r.ik_residual <= 5e-11);
+            }
+        }
+        // one forward kinematics a tick: an accepted step (bound ≤ tol/2)
+        assert!(one_step > 1900, "{one_step} of 1997 ticks");
     }
 
     #[test]

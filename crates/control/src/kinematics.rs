@@ -83,6 +83,21 @@ impl ChainJoint {
             ),
         }
     }
+
+    /// `t · motion(q)`: for a revolute joint only the rotations are
+    /// multiplied (the product would add `t`'s rotation of a zero
+    /// translation, an exact zero), so the figure is the product's.
+    #[must_use]
+    #[inline]
+    pub fn apply_motion(&self, t: &Isometry3<f64>, q: f64) -> Isometry3<f64> {
+        match self.kind {
+            JointKind::Revolute => Isometry3::from_parts(
+                t.translation,
+                t.rotation * UnitQuaternion::from_axis_angle(&self.axis, q),
+            ),
+            JointKind::Prismatic => t * self.motion(q),
+        }
+    }
 }
 
 /// Mass properties of one moving body, in the body frame.
@@ -442,11 +457,30 @@ impl<const N: usize> Chain<N> {
     /// Tip pose in the base frame for joint positions `q` (rad or m); translation in m.
     #[must_use]
     pub fn fk(&self, q: &SVector<f64, N>) -> Isometry3<f64> {
+        self.last_body(q) * self.tip_offset
+    }
+
+    /// [`Chain::fk`] and the pose of a second frame fixed to the last body,
+    /// `other_tip` in that body's frame (e.g. the [`tip_offset`](Self::tip_offset)
+    /// of another chain with the same joints), from one pass: the same
+    /// figures as two calls of `fk`.
+    #[must_use]
+    pub fn fk_and_frame(
+        &self,
+        q: &SVector<f64, N>,
+        other_tip: &Isometry3<f64>,
+    ) -> (Isometry3<f64>, Isometry3<f64>) {
+        let t = self.last_body(q);
+        (t * self.tip_offset, t * other_tip)
+    }
+
+    /// Pose of the last body (the base frame if `N = 0`) at `q`.
+    fn last_body(&self, q: &SVector<f64, N>) -> Isometry3<f64> {
         let mut t = Isometry3::identity();
         for (j, &qi) in self.joints.iter().zip(q.iter()) {
-            t = t * j.origin * j.motion(qi);
+            t = j.apply_motion(&(t * j.origin), qi);
         }
-        t * self.tip_offset
+        t
     }
 
     /// Geometric Jacobian of the tool point (tip-link origin), base frame.
@@ -470,7 +504,7 @@ impl<const N: usize> Chain<N> {
             t *= j.origin;
             axes[i] = t.rotation * j.axis.into_inner();
             points[i] = t.translation.vector;
-            t *= j.motion(qi);
+            t = j.apply_motion(&t, qi);
         }
         let tip = t * self.tip_offset;
         let p_tip = tip.translation.vector;
@@ -766,6 +800,29 @@ mod tests {
         for _ in 0..20 {
             let q = Vector2::new(3.0 * lcg(&mut seed), 3.0 * lcg(&mut seed));
             assert!((planar.jacobian(&q) - fd_jacobian(&planar, &q)).abs().max() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn one_pass_frames_are_the_products_figure_for_figure() {
+        let chain = Chain::<6>::from_urdf_str(&odd_urdf(), "base", "tcp").unwrap();
+        let other = Isometry3::from_parts(
+            Translation3::new(0.03, -0.02, 0.05),
+            UnitQuaternion::from_euler_angles(0.2, -0.4, 0.7),
+        );
+        let mut seed = 5;
+        for _ in 0..50 {
+            let q = SVector::<f64, 6>::from_fn(|_, _| 3.0 * lcg(&mut seed));
+            let mut t = Isometry3::identity();
+            for (j, &qi) in chain.joints().iter().zip(q.iter()) {
+                assert_eq!(j.apply_motion(&t, qi), t * j.motion(qi));
+                t = t * j.origin * j.motion(qi);
+            }
+            assert_eq!(chain.fk(&q), t * chain.tip_offset());
+            assert_eq!(
+                chain.fk_and_frame(&q, &other),
+                (t * chain.tip_offset(), t * other)
+            );
         }
     }
 

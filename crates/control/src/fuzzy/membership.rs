@@ -150,6 +150,10 @@ impl MembershipShape {
     }
 }
 
+/// The (at most two) values of a [`Partition7`] with non-zero grade at an
+/// input, `((index, grade), (index, grade))`, as [`Partition7::active`] gives them.
+pub type Active = ((usize, f64), (usize, f64));
+
 /// Seven membership functions `NB … PB` forming a partition of unity (see the
 /// [module docs](self)).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -243,7 +247,7 @@ impl Partition7 {
     /// `((index, grade), (index + 1, 1 − grade))` for `x` between two peaks,
     /// or `((k, 1), (k, 0))` on a plateau / at a peak. Grades sum to 1.
     #[must_use]
-    pub fn active(&self, x: f64) -> ((usize, f64), (usize, f64)) {
+    pub fn active(&self, x: f64) -> Active {
         let p = &self.peaks;
         if x.is_nan() || x <= p[0] {
             return ((0, 1.0), (0, 0.0));

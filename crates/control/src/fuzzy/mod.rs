@@ -17,5 +17,5 @@
 pub mod membership;
 pub mod rules;
 
-pub use membership::{denormalise, normalise, MembershipShape, Partition7, Term};
+pub use membership::{denormalise, normalise, Active, MembershipShape, Partition7, Term};
 pub use rules::{Defuzzifier, Fis2, RuleTable, CENTROID_SAMPLES};

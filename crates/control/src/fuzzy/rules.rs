@@ -21,7 +21,7 @@
 //!
 //! Both are bounded to `[−1, 1]`; both are allocation-free.
 
-use super::membership::{Partition7, Term};
+use super::membership::{Active, Partition7, Term};
 use crate::error::ControlError;
 
 /// Number of grid points of the centroid defuzzifier.
@@ -146,8 +146,14 @@ impl Fis2 {
     /// normalised inputs `(x1, x2)` (saturated to the universe).
     #[must_use]
     pub fn strengths(&self, x1: f64, x2: f64) -> [f64; 7] {
-        let a = self.in1.active(x1);
-        let b = self.in2.active(x2);
+        self.strengths_of(self.in1.active(x1), self.in2.active(x2))
+    }
+
+    /// [`strengths`](Self::strengths) from the inputs' active values
+    /// ([`Partition7::active`] of `in1` and `in2`), e.g. shared by two systems
+    /// with the same input partitions.
+    #[must_use]
+    pub fn strengths_of(&self, a: Active, b: Active) -> [f64; 7] {
         let mut w = [0.0f64; 7];
         for (i, mi) in [a.0, a.1] {
             for (j, mj) in [b.0, b.1] {
@@ -212,6 +218,49 @@ impl Fis2 {
     pub fn infer(&self, x1: f64, x2: f64) -> f64 {
         self.defuzzify(&self.strengths(x1, x2))
     }
+
+    /// [`infer`](Self::infer) from the inputs' active values (see
+    /// [`strengths_of`](Self::strengths_of)). The weighted average visits
+    /// only the (at most four) rules that fire instead of all seven output
+    /// values: the same figure up to rounding.
+    #[must_use]
+    pub fn infer_of(&self, a: Active, b: Active) -> f64 {
+        if self.defuzzifier != Defuzzifier::WeightedAverage {
+            return self.defuzzify(&self.strengths_of(a, b));
+        }
+        let mut w = [0.0f64; 7];
+        let mut fired = [0usize; 4];
+        let mut n = 0;
+        for (i, mi) in [a.0, a.1] {
+            for (j, mj) in [b.0, b.1] {
+                // grades are never NaN: min and max without NaN handling
+                let s = if mi < mj { mi } else { mj };
+                if s > 0.0 {
+                    let c = self.rules.table[i][j].index();
+                    if s > w[c] {
+                        w[c] = s;
+                    }
+                    fired[n] = c;
+                    n += 1;
+                }
+            }
+        }
+        let (mut num, mut den) = (0.0, 0.0);
+        for &c in &fired[..n] {
+            // each output value once, with its aggregated strength
+            let wc = w[c];
+            if wc > 0.0 {
+                num += wc * self.out.peaks()[c];
+                den += wc;
+                w[c] = 0.0;
+            }
+        }
+        if den > 0.0 {
+            (num / den).clamp(-1.0, 1.0)
+        } else {
+            0.0
+        }
+    }
 }
 
 #[cfg(test)]
@@ -261,6 +310,23 @@ mod tests {
         }
         // Weighted average: (0.5·⅓ + 0.5·⅔ + 0.3·1)/1.3 = 0.8/1.3.
         assert_relative_eq!(fis.infer(0.1, 0.5), 0.8 / 1.3, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn inference_from_active_values_is_the_full_inference() {
+        for defuzzifier in [Defuzzifier::WeightedAverage, Defuzzifier::Centroid] {
+            let mut fis = Fis2::new(sum_table());
+            fis.defuzzifier = defuzzifier;
+            fis.in2 = Partition7::new([-0.9, -0.5, -0.2, 0.1, 0.3, 0.6, 0.95]).unwrap();
+            for i in -25..=25 {
+                for j in -25..=25 {
+                    // both inputs beyond the universe at the ends, on peaks and between them
+                    let (x1, x2) = (f64::from(i) / 21.0, f64::from(j) / 19.0);
+                    let (a, b) = (fis.in1.active(x1), fis.in2.active(x2));
+                    assert_relative_eq!(fis.infer_of(a, b), fis.infer(x1, x2), epsilon = 1e-15);
+                }
+            }
+        }
     }
 
     #[test]
