@@ -94,6 +94,26 @@ fn fastest(mut run: impl FnMut() -> anyhow::Result<RunResult>) -> anyhow::Result
     Ok(best)
 }
 
+/// [`fastest`], with each tick's fastest time over the [`REPEATS`] runs (µs):
+/// the runs are the same bit for bit, so tick `k` does the same work in each,
+/// and the machine's other work only ever slows one down.
+fn fastest_with_ticks(
+    mut run: impl FnMut() -> anyhow::Result<RunResult>,
+) -> anyhow::Result<(RunResult, Vec<f64>)> {
+    let mut best = run()?;
+    let mut ticks = best.tick_times_us.clone();
+    for _ in 1..REPEATS {
+        let r = run()?;
+        for (t, u) in ticks.iter_mut().zip(&r.tick_times_us) {
+            *t = t.min(*u);
+        }
+        if r.wall_s < best.wall_s {
+            best = r;
+        }
+    }
+    Ok((best, ticks))
+}
+
 /// The highest of [`REPEATS`] rates.
 fn best_rate(mut rate: impl FnMut() -> anyhow::Result<f64>) -> anyhow::Result<f64> {
     let mut best = rate()?;
@@ -253,7 +273,7 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> anyhow::Result<Vec<Ro
             });
             continue;
         }
-        let result = fastest(|| bench_run(&s, true, &plain))?;
+        let (result, mut best_ticks) = fastest_with_ticks(|| bench_run(&s, true, &plain))?;
         let rate = loop_rate(&result, substeps);
         let sched = bare_schedule_rate(&result.sleep.unwrap_or_default(), bare_awake, bare_asleep);
         let mut ticks = result.tick_times_us.clone();
@@ -269,9 +289,16 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> anyhow::Result<Vec<Ro
             ),
             target: "ratio ≥ 0.9".into(),
         });
+        let (b50, b99) = (
+            percentile(&mut best_ticks, 0.5),
+            percentile(&mut best_ticks, 0.99),
+        );
         rows.push(Row {
             what: format!("controller tick, {inner}"),
-            value: format!("p50 {p50:.2} µs, p99 {p99:.2} µs"),
+            value: format!(
+                "p50 {p50:.2} µs, p99 {p99:.2} µs in the fastest run; each tick's fastest of \
+                 {REPEATS}: p50 {b50:.2} µs, p99 {b99:.2} µs"
+            ),
             target: "p99 < 10 µs".into(),
         });
     }
