@@ -110,7 +110,8 @@ pub(crate) use joint_space_loop;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IkParams {
     /// Maximum Newton iterations per solve (≥ 1). Warm-started from the
-    /// previous tick's solution, a 1 kHz reference needs 1–2.
+    /// previous ticks' solutions, a smooth 1 kHz reference needs one, accepted
+    /// without a second forward kinematics (see [`DlsIk`]).
     pub max_iters: usize,
     /// Convergence tolerance on the largest task-error component (m or rad).
     pub tol: f64,
@@ -215,8 +216,9 @@ impl<const N: usize> JointReference<N> {
 ///    `B = ½·max(ρ, 1)·s² + 0.51·|φ|·s`, where `ρ` is an upper bound on the
 ///    distance from any joint to the tool point over the whole joint range
 ///    (the lengths of the joint offsets after the first joint and of the tool
-///    offset, plus the largest travel of each prismatic joint; m). Since `J dq = e(q)`, the
-///    error at `q + dq` is the Taylor remainder: on position rows at most
+///    offset, plus the largest travel of each prismatic joint; m). Since
+///    `J dq = e(q)`, the error at `q + dq` is the Taylor remainder: on
+///    position rows at most
 ///    `½·max(ρ, 1)·s²` (each second derivative of the tool point is bounded by
 ///    `ρ`, or by 1 for a prismatic–revolute pair); on rotation rows at most
 ///    `¼·s²` (the rotation about the joint axes against its linearisation)
