@@ -161,7 +161,7 @@ impl<const N: usize> FuzzyPdParams<N> {
     }
 }
 
-/// Fuzzy self-tuning joint PD (see the [module docs](self)); implements [`InnerLoop`].
+/// Fuzzy self-tuning joint PD (see the [module docs](self)); implements [`InnerLoop`](crate::InnerLoop).
 #[derive(Debug, Clone)]
 pub struct FuzzyPd<const N: usize> {
     params: FuzzyPdParams<N>,
