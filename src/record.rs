@@ -46,6 +46,36 @@ pub fn header(n_joints: usize) -> Vec<String> {
     h
 }
 
+/// CSV text of `rows` (RFC 4180 quoting, `\n` line ends), each row a record of
+/// fields; the text the outputs' small tables (`metrics.csv`, `frf.csv`, a
+/// sweep's summary rows) are made of.
+#[must_use]
+pub fn csv_text<R, F>(rows: impl IntoIterator<Item = R>) -> String
+where
+    R: IntoIterator<Item = F>,
+    F: AsRef<str>,
+{
+    let mut w = csv::WriterBuilder::new()
+        .flexible(true)
+        .from_writer(Vec::new());
+    for row in rows {
+        for f in row {
+            w.write_field(f.as_ref())
+                .expect("writing to memory cannot fail");
+        }
+        w.write_record(None::<&[u8]>)
+            .expect("writing to memory cannot fail");
+    }
+    let bytes = w.into_inner().expect("writing to memory cannot fail");
+    String::from_utf8(bytes).expect("the fields are UTF-8")
+}
+
+/// One CSV line of `fields` with its newline, as [`csv_text`] writes it.
+#[must_use]
+pub fn csv_line<F: AsRef<str>>(fields: impl IntoIterator<Item = F>) -> String {
+    csv_text([fields])
+}
+
 /// Writes the trace as CSV.
 ///
 /// # Errors
@@ -54,19 +84,47 @@ pub fn write_csv(trace: &Trace, out: impl Write) -> csv::Result<()> {
     let n_joints = trace.q_rad.first().map_or(0, Vec::len);
     let mut w = csv::Writer::from_writer(out);
     w.write_record(header(n_joints))?;
-    let mut row: Vec<String> = Vec::new();
+    let mut cells = Cells::default();
     for k in 0..trace.len() {
-        format_row(trace, k, &mut row);
-        w.write_record(&row)?;
+        write_row(&mut w, &mut cells, trace, k)?;
     }
     w.flush()?;
     Ok(())
 }
 
-/// The CSV cells of sample `k` of a trace, into `row` (cleared first).
-fn format_row(trace: &Trace, k: usize, row: &mut Vec<String>) {
-    row.clear();
-    row.push(format!("{:.6}", trace.t_s[k]));
+/// Numbers written as CSV fields, each formatted into one reused buffer: a
+/// row costs no allocation (the trace is written once per control tick).
+#[derive(Debug, Default)]
+pub(crate) struct Cells {
+    buf: Vec<u8>,
+}
+
+impl Cells {
+    /// Writes `args` (e.g. `format_args!("{x:.6e}")`) as the next field of `w`'s record.
+    pub(crate) fn put<W: Write>(
+        &mut self,
+        w: &mut csv::Writer<W>,
+        args: std::fmt::Arguments<'_>,
+    ) -> csv::Result<()> {
+        self.buf.clear();
+        self.buf.write_fmt(args)?;
+        w.write_field(&self.buf)
+    }
+
+    /// Ends `w`'s record.
+    pub(crate) fn end<W: Write>(w: &mut csv::Writer<W>) -> csv::Result<()> {
+        w.write_record(None::<&[u8]>)
+    }
+}
+
+/// Writes sample `k` of a trace as one CSV record.
+fn write_row<W: Write>(
+    w: &mut csv::Writer<W>,
+    cells: &mut Cells,
+    trace: &Trace,
+    k: usize,
+) -> csv::Result<()> {
+    cells.put(w, format_args!("{:.6}", trace.t_s[k]))?;
     for v in [
         &trace.p_m[k],
         &trace.p_d_m[k],
@@ -75,7 +133,9 @@ fn format_row(trace: &Trace, k: usize, row: &mut Vec<String>) {
         &trace.v_d_m_s[k],
         &trace.rot_err_rad[k],
     ] {
-        row.extend(v.iter().map(|x| format!("{x:.9e}")));
+        for x in v.iter() {
+            cells.put(w, format_args!("{x:.9e}"))?;
+        }
     }
     for v in [
         &trace.f_int_true[k],
@@ -83,7 +143,9 @@ fn format_row(trace: &Trace, k: usize, row: &mut Vec<String>) {
         &trace.ft_true[k],
         &trace.ft_meas[k],
     ] {
-        row.extend(v.iter().map(|x| format!("{x:.6e}")));
+        for x in v.iter() {
+            cells.put(w, format_args!("{x:.6e}"))?;
+        }
     }
     for x in [
         trace.contact_normal_n[k],
@@ -91,11 +153,16 @@ fn format_row(trace: &Trace, k: usize, row: &mut Vec<String>) {
         trace.dish_force_n[k],
         trace.dish_disp_m[k],
     ] {
-        row.push(format!("{x:.6e}"));
+        cells.put(w, format_args!("{x:.6e}"))?;
     }
-    row.push(u8::from(trace.planned_contact[k]).to_string());
-    row.extend(trace.q_rad[k].iter().map(|x| format!("{x:.9e}")));
-    row.extend(trace.tau_nm[k].iter().map(|x| format!("{x:.6e}")));
+    cells.put(w, format_args!("{}", u8::from(trace.planned_contact[k])))?;
+    for x in &trace.q_rad[k] {
+        cells.put(w, format_args!("{x:.9e}"))?;
+    }
+    for x in &trace.tau_nm[k] {
+        cells.put(w, format_args!("{x:.6e}"))?;
+    }
+    Cells::end(w)
 }
 
 /// A trace CSV written row by row while the run goes, through a buffered
@@ -106,7 +173,7 @@ pub struct TraceWriter {
     w: csv::Writer<std::io::BufWriter<std::fs::File>>,
     tmp: std::path::PathBuf,
     dest: std::path::PathBuf,
-    row: Vec<String>,
+    cells: Cells,
     header_written: bool,
 }
 
@@ -124,7 +191,7 @@ impl TraceWriter {
             w: csv::Writer::from_writer(std::io::BufWriter::with_capacity(1 << 16, f)),
             tmp,
             dest: dest.to_path_buf(),
-            row: Vec::new(),
+            cells: Cells::default(),
             header_written: false,
         })
     }
@@ -139,8 +206,7 @@ impl TraceWriter {
             self.w.write_record(header(trace.q_rad[k].len()))?;
             self.header_written = true;
         }
-        format_row(trace, k, &mut self.row);
-        self.w.write_record(&self.row)
+        write_row(&mut self.w, &mut self.cells, trace, k)
     }
 
     /// Flushes and renames the partial file to its destination.
@@ -170,4 +236,74 @@ impl TraceWriter {
 pub fn write_csv_file(trace: &Trace, path: &Path) -> csv::Result<()> {
     let f = std::fs::File::create(path)?;
     write_csv(trace, std::io::BufWriter::new(f))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_lines_quote_only_what_needs_it() {
+        // the quoting the summaries were written with before the csv crate wrote them
+        assert_eq!(csv_line(["run_00001", "1", "ok", ""]), "run_00001,1,ok,\n");
+        assert_eq!(
+            csv_line(["a,b", "say \"hi\"", "two\nlines", "1e-7"]),
+            "\"a,b\",\"say \"\"hi\"\"\",\"two\nlines\",1e-7\n"
+        );
+        assert_eq!(csv_text([["x", "y"], ["1", "2"]]), "x,y\n1,2\n");
+    }
+
+    #[test]
+    fn a_streamed_trace_is_the_written_one() {
+        let mut tr = Trace::default();
+        for k in 0..3 {
+            let x = k as f64 * 0.1 + 1e-10;
+            tr.t_s.push(k as f64 * 1e-3);
+            for v in [
+                &mut tr.p_m,
+                &mut tr.p_d_m,
+                &mut tr.p_r_m,
+                &mut tr.v_m_s,
+                &mut tr.v_d_m_s,
+                &mut tr.rot_err_rad,
+            ] {
+                v.push(nalgebra::Vector3::repeat(x));
+            }
+            for v in [
+                &mut tr.f_int_true,
+                &mut tr.f_int_meas,
+                &mut tr.ft_true,
+                &mut tr.ft_meas,
+            ] {
+                v.push(nalgebra::Vector6::repeat(-x));
+            }
+            tr.a_d_m_s2.push(nalgebra::Vector3::zeros());
+            tr.contact_normal_n.push(x);
+            tr.f_des_n.push(f64::NAN);
+            tr.dish_force_n.push(0.0);
+            tr.dish_disp_m.push(x);
+            tr.planned_contact.push(k == 1);
+            tr.q_rad.push(vec![x; 2]);
+            tr.tau_nm.push(vec![-x; 2]);
+        }
+        let mut whole = Vec::new();
+        write_csv(&tr, &mut whole).unwrap();
+        let text = String::from_utf8(whole).unwrap();
+        let row: Vec<&str> = text.lines().nth(2).unwrap().split(',').collect();
+        assert_eq!(row.len(), header(2).len());
+        assert_eq!(row[0], "0.001000");
+        assert_eq!(row[1], "1.000000001e-1");
+        assert_eq!(row[19], "-1.000000e-1");
+        assert_eq!(row[44], "NaN");
+        assert_eq!(row[47], "1");
+
+        let dest = std::env::temp_dir().join(format!("implab-record-{}.csv", std::process::id()));
+        let mut w = TraceWriter::create(&dest).unwrap();
+        for k in 0..tr.len() {
+            w.push(&tr, k).unwrap();
+        }
+        w.finish().unwrap();
+        assert_eq!(std::fs::read_to_string(&dest).unwrap(), text);
+        std::fs::remove_file(dest).unwrap();
+    }
 }
