@@ -712,6 +712,8 @@ fn run_joints<const N: usize>(
         Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.tool_point).map_err(urdf(""))?;
     let sensor_chain =
         Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.sensor_site).map_err(urdf(""))?;
+    // the sensor sits on the last body (the usual case): both frames from one pass
+    let same_joints = sensor_chain.joints() == chain.joints();
     let sensor = r.sensor.config(r.seed).map_err(invalid_key(sc))?;
     let physical = r.sensor.mode == SensorMode::Physical;
     let gravity = Vector3::from(world.model.gravity());
@@ -899,8 +901,11 @@ fn run_joints<const N: usize>(
             q_rad: q,
             qd_rad_s: SVector::from(obs.qd_rad_s),
         };
-        let tcp = chain.fk(&q);
-        let ft = sensor_chain.fk(&q);
+        let (tcp, ft) = if same_joints {
+            chain.fk_and_frame(&q, sensor_chain.tip_offset())
+        } else {
+            (chain.fk(&q), sensor_chain.fk(&q))
+        };
         let r_sensor = ft.rotation.to_rotation_matrix().into_inner();
         // a physical reading carries the tool's weight: remove the believed one
         let reading = if physical {

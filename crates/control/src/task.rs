@@ -146,7 +146,13 @@ impl<const N: usize> TaskRows<N> {
         x: &Isometry3<f64>,
         q: &SVector<f64, N>,
     ) -> SVector<f64, N> {
-        let e6 = pose_err(x_r, x);
+        self.error_of(&pose_err(x_r, x), q)
+    }
+
+    /// [`TaskRows::error`] from the pose error `e6 = pose_err(x_r, x)`
+    /// already computed.
+    #[must_use]
+    pub fn error_of(&self, e6: &Vector6<f64>, q: &SVector<f64, N>) -> SVector<f64, N> {
         SVector::<f64, N>::from_fn(|r, _| match self.rows[r] {
             TaskRow::Cartesian(k) => e6[k],
             TaskRow::Posture { joint, q_rad } => q_rad - q[joint],
