@@ -181,7 +181,8 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: cases() / 16, ..ProptestConfig::default() })]
 
     /// Any number, finite or not, in any numeric field either runs (to its end
-    /// or to a divergence) within the budget, or is refused naming the key, and
+    /// or to a divergence) within the budget, is over the budget (which the CLI
+    /// refuses without --yes), or is refused naming the key, and
     /// never panics.
     #[test]
     fn any_number_in_a_numeric_field_runs_or_names_its_key(
@@ -230,7 +231,14 @@ proptest! {
             }
             Ok(sc) => {
                 let cost = implab::limits::cost(&sc.raw).unwrap();
-                prop_assert!(cost.within_budget(), "{slot} = {value:e}: {cost:?}");
+                // a valid but long run (e.g. a 1e4 s approach): not an error of
+                // the file, `implab run` refuses it without --yes, saying what
+                // it costs (the hostile corpus, `c2_over_budget.toml`); nothing
+                // to run here
+                if !cost.within_budget() {
+                    prop_assert!(!cost.describe().is_empty());
+                    return Ok(());
+                }
                 let run = std::panic::catch_unwind(|| implab::run::run(&sc));
                 prop_assert!(run.is_ok(), "the run panicked on {slot} = {value:e}");
                 match run.unwrap() {
