@@ -828,8 +828,12 @@ mod tests {
                 twist: chain.jacobian(&q) * qd,
                 accel: nalgebra::Vector6::zeros(),
             };
-            let r = ik.reference(&chain, &TaskTarget::from_cartesian(&state, &rows), &meas);
-            assert!(true_residual(&chain, &rows, &state.pose, &r.q_rad) <= 1e-10);
+            let r = ik.reference(
+                &chain,
+                &TaskTarget::from_cartesian(&state, &rows.into()),
+                &meas,
+            );
+            assert!(true_residual(&chain, &rows.into(), &state.pose, &r.q_rad) <= 1e-10);
             if k > 2 {
                 assert!(
                     (r.qd_rad_s - qd).amax() < 1e-6,
