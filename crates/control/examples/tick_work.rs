@@ -102,7 +102,7 @@ fn main() {
                 q_rad: home + amp * (w * (t - 0.01)).sin(),
                 qd_rad_s: amp * (w * (w * (t - 0.01)).cos()),
             };
-            (meas, TaskTarget::from_cartesian(&state, &ROWS))
+            (meas, TaskTarget::from_cartesian(&state, &ROWS.into()))
         })
         .collect();
     let push = Vector6::new(0.0, 0.0, -10.0, 0.0, 0.0, 0.0);
