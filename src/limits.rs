@@ -61,6 +61,7 @@ pub type Range = (&'static str, f64, f64, &'static str);
 /// [`crate::scenario::validate`] first; these are the magnitudes.
 pub const RANGES: &[Range] = &[
     ("robot.start_q_rad", -7.0, 7.0, "rad"),
+    ("robot.posture_q_rad", -7.0, 7.0, "rad"),
     ("table.position_m", -3.0, 3.0, "m"),
     ("table.rpy_rad", -7.0, 7.0, "rad"),
     ("table.stiffness_n_m", 0.0, 1e9, "N/m"),
@@ -86,6 +87,10 @@ pub const RANGES: &[Range] = &[
     ("tdc.k2", 0.0, 1e12, "1/s²"),
     ("dbic.k1", 0.0, 1e6, "1/s"),
     ("dbic.k2", 0.0, 1e12, "1/s²"),
+    ("tdc.posture_k1", 0.0, 1e6, "1/s"),
+    ("tdc.posture_k2", 0.0, 1e12, "1/s²"),
+    ("dbic.posture_k1", 0.0, 1e6, "1/s"),
+    ("dbic.posture_k2", 0.0, 1e12, "1/s²"),
     ("controller.f_des_n", 0.0, 1e4, "N"),
     ("controller.tool_mass_kg", 0.0, 100.0, "kg"),
     ("controller.tool_com_m", -1.0, 1.0, "m"),
@@ -179,6 +184,7 @@ fn values(r: &RawScenario, key: &str) -> Vec<f64> {
     let opt = |v: Option<f64>| v.into_iter().collect::<Vec<_>>();
     match key {
         "robot.start_q_rad" => r.robot.start_q_rad.clone().unwrap_or_default(),
+        "robot.posture_q_rad" => r.robot.posture_q_rad.clone().unwrap_or_default(),
         "table.position_m" => r.table.position_m.to_vec(),
         "table.rpy_rad" => r.table.rpy_rad.to_vec(),
         "table.stiffness_n_m" => vec![r.table.stiffness_n_m],
@@ -204,6 +210,18 @@ fn values(r: &RawScenario, key: &str) -> Vec<f64> {
         "tdc.k2" => r.tdc.as_ref().map(|t| t.k2.to_vec()).unwrap_or_default(),
         "dbic.k1" => r.dbic.k1.to_vec(),
         "dbic.k2" => r.dbic.k2.to_vec(),
+        "tdc.posture_k1" => r
+            .tdc
+            .as_ref()
+            .map(|t| vec![t.posture_k1])
+            .unwrap_or_default(),
+        "tdc.posture_k2" => r
+            .tdc
+            .as_ref()
+            .map(|t| vec![t.posture_k2])
+            .unwrap_or_default(),
+        "dbic.posture_k1" => vec![r.dbic.posture_k1],
+        "dbic.posture_k2" => vec![r.dbic.posture_k2],
         "controller.f_des_n" => vec![c.f_des_n],
         "controller.tool_mass_kg" => opt(c.tool_mass_kg),
         "controller.tool_com_m" => c.tool_com_m.map(Vec::from).unwrap_or_default(),
@@ -491,6 +509,7 @@ mod tests {
             // optional fields may be absent; every other field has values
             let optional = [
                 "robot.start_q_rad",
+                "robot.posture_q_rad",
                 "impedance.damping_n_s_m",
                 "impedance.damping_ratio",
                 "impedance.damping_ratio_env_stiffness_n_m",

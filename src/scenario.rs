@@ -1287,11 +1287,15 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
             non_negative("tdc.k1", tdc.k1[k])?;
             non_negative("tdc.k2", tdc.k2[k])?;
         }
+        non_negative("tdc.posture_k1", tdc.posture_k1)?;
+        non_negative("tdc.posture_k2", tdc.posture_k2)?;
     }
     for k in 0..6 {
         non_negative("dbic.k1", r.dbic.k1[k])?;
         non_negative("dbic.k2", r.dbic.k2[k])?;
     }
+    non_negative("dbic.posture_k1", r.dbic.posture_k1)?;
+    non_negative("dbic.posture_k2", r.dbic.posture_k2)?;
     r.inner_loop()?;
     non_negative("controller.f_des_n", r.controller.f_des_n)?;
     if r.controller.inner == InnerLoopKind::Dbic

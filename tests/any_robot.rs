@@ -430,4 +430,17 @@ fn a_posture_that_does_not_fit_is_refused_by_name() {
     );
     let e = load(&len);
     assert!(e.contains("robot.posture_q_rad"), "{e}");
+    for (section, key, v) in [
+        ("tdc", "posture_k1", -1.0),
+        ("dbic", "posture_k2", f64::INFINITY),
+    ] {
+        let mut gain = doc.clone();
+        gain.entry(section)
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .unwrap()
+            .insert(key.into(), v.into());
+        let e = load(&gain);
+        assert!(e.contains(&format!("{section}.{key}")), "{e}");
+    }
 }
