@@ -81,12 +81,18 @@ impl Bound {
 /// # Errors
 /// `(key, message)` for an unknown figure or a malformed bound.
 pub fn parse(table: &toml::Table) -> Result<Vec<Bound>, (String, String)> {
-    let names: Vec<&str> = NAMES
+    parse_figures(table, "expect", &contract_figures(), "the metrics contract")
+}
+
+/// The figures of the metrics contract a bound may name: every one but the
+/// text `diverge_reason`.
+#[must_use]
+pub fn contract_figures() -> Vec<&'static str> {
+    NAMES
         .iter()
         .copied()
         .filter(|&n| n != "diverge_reason")
-        .collect();
-    parse_figures(table, "expect", &names, "the metrics contract")
+        .collect()
 }
 
 /// Parses a table of bounds on the figures `names` (`what` names them in

@@ -1258,11 +1258,7 @@ pub fn expect_bounds(
     let Some(expect) = &r.expect else {
         return Ok(Vec::new());
     };
-    let mut names: Vec<&str> = metrics::NAMES
-        .iter()
-        .copied()
-        .filter(|&n| n != "diverge_reason")
-        .collect();
+    let mut names = crate::check::contract_figures();
     names.extend(SCARA_FIGURES);
     let mut out = Vec::new();
     for (key, v) in expect {

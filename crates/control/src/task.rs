@@ -90,13 +90,12 @@ impl<const N: usize> TaskRows<N> {
     pub fn validate(&self) -> Result<(), ControlError> {
         for (i, r) in self.rows.iter().enumerate() {
             let name = format!("task_rows[{i}]");
-            let dup = self.rows[..i].contains(r)
-                || self.rows[..i].iter().any(|p| match (p, r) {
-                    (TaskRow::Posture { joint: a, .. }, TaskRow::Posture { joint: b, .. }) => {
-                        a == b
-                    }
-                    _ => false,
-                });
+            // a posture row is the same coordinate as another on the same joint
+            let dup = self.rows[..i].iter().any(|p| match (p, r) {
+                (TaskRow::Cartesian(a), TaskRow::Cartesian(b)) => a == b,
+                (TaskRow::Posture { joint: a, .. }, TaskRow::Posture { joint: b, .. }) => a == b,
+                _ => false,
+            });
             match *r {
                 TaskRow::Cartesian(c) if c >= 6 => {
                     return Err(ControlError::invalid(name, c as f64, "must be < 6"));
@@ -164,10 +163,7 @@ impl<const N: usize> TaskRows<N> {
     /// and carries no force).
     #[must_use]
     pub fn select(&self, v: &Vector6<f64>) -> SVector<f64, N> {
-        SVector::<f64, N>::from_fn(|r, _| match self.rows[r] {
-            TaskRow::Cartesian(k) => v[k],
-            TaskRow::Posture { .. } => 0.0,
-        })
+        self.pick(&(*v).into(), 0.0)
     }
 
     /// A per-row parameter: `per_axis[k]` on the Cartesian row `k`,
