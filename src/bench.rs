@@ -452,8 +452,18 @@ fn run_peak_memory(sc: &Scenario, exe: &Path, extra_s: f64) -> Result<(f64, f64)
     let mut doc = run::rerunnable_doc(sc);
     doc.remove("expect");
     doc.remove("sweep");
-    let hold = sc.raw.trajectory.hold_s + extra_s;
-    sweep::set_key(&mut doc, "trajectory.hold_s", toml::Value::Float(hold))
+    // the phase that holds (or repeats) what the task does in steady state
+    let key = match sc.raw.task {
+        crate::scenario::TaskKind::PressAndWipe => Some("trajectory.hold_s".to_string()),
+        crate::scenario::TaskKind::PressAndHold => Some("press_and_hold.press_s".to_string()),
+        _ => crate::limits::last_segment_key(&sc.raw),
+    }
+    .ok_or_else(|| BenchError::Unusable("the task has no segment to lengthen".into()))?;
+    let held = crate::limits::segments(&sc.raw)
+        .into_iter()
+        .find(|s| s.0 == key)
+        .map_or(0.0, |s| s.1);
+    sweep::set_key(&mut doc, &key, toml::Value::Float(held + extra_s))
         .map_err(BenchError::Unusable)?;
     let sim_s = run::duration_s(sc) + extra_s;
     let text = toml::to_string(&doc).map_err(|source| BenchError::Toml {
@@ -487,15 +497,8 @@ fn short_sweep_text(sc: &Scenario, n: usize) -> Result<String, BenchError> {
     doc.remove("sweep");
     // very short runs (60 ticks), the dishes awake (no robot-only model to
     // load per run): the sweep's own footprint per run is what is measured
-    for (key, v) in [
-        ("trajectory.approach_s", 0.01),
-        ("trajectory.descend_s", 0.01),
-        ("trajectory.press_s", 0.01),
-        ("trajectory.wipe_s", 0.01),
-        ("trajectory.hold_s", 0.01),
-        ("trajectory.retract_s", 0.01),
-    ] {
-        sweep::set_key(&mut doc, key, toml::Value::Float(v)).map_err(BenchError::Unusable)?;
+    for (key, _) in crate::limits::segments(&sc.raw) {
+        sweep::set_key(&mut doc, &key, toml::Value::Float(0.01)).map_err(BenchError::Unusable)?;
     }
     sweep::set_key(&mut doc, "sim.sleep", toml::Value::Boolean(false))
         .map_err(BenchError::Unusable)?;

@@ -137,13 +137,57 @@ setting! {
 }
 
 setting! {
-    /// The top-level `kind` of a scenario that is not an arm at its table.
-    pub enum ScenarioKind {
-        /// Paper 001's 2-DOF SCARA experiment (`implab::scara`).
-        Scara = ("scara", "SCARA"),
+    /// `task`: what the tool is asked to do (each with its own section).
+    pub enum TaskKind {
+        /// Approach, press, wipe a line on the planned table, hold, retract
+        /// (section `[trajectory]`).
+        PressAndWipe = ("press_and_wipe", "press and wipe"),
+        /// Approach, press one point of the planned table, retract (section
+        /// `[press_and_hold]`).
+        PressAndHold = ("press_and_hold", "press and hold"),
+        /// A horizontal circle with a desired contact force from a given time
+        /// on (section `[circle]`).
+        Circle = ("circle", "circle"),
+        /// Minimum-jerk moves through a list of poses with durations (section
+        /// `[waypoints]`).
+        Waypoints = ("waypoints", "waypoints"),
     }
 }
 
+setting! {
+    /// `environment`: what the tool can touch besides MuJoCo's own contacts.
+    pub enum EnvironmentKind {
+        /// The compliant table top and its dinnerware (section `[table]`).
+        Table = ("table", "table"),
+        /// The compliant inner wall of a ring (section `[ring]`).
+        Ring = ("ring", "ring"),
+        /// Nothing: free space.
+        FreeSpace = ("free_space", "free space"),
+    }
+}
+
+setting! {
+    /// `circle.contact`: where a circle's planned contact normal points.
+    pub enum CircleContact {
+        /// Along the circle's radius: the tool presses outward on a wall around
+        /// the circle (a ring), and the task frame turns with the path.
+        Radial = ("radial", "radial"),
+        /// Along the circle's axis (base z): the tool presses down on a
+        /// horizontal surface below the circle.
+        Axial = ("axial", "axial"),
+    }
+}
+
+setting! {
+    /// `waypoints.frame`: the frame the waypoints' poses are written in.
+    pub enum WaypointFrame {
+        /// The robot's base frame.
+        Base = ("base", "base"),
+        /// The planned table's surface frame (z its outward normal); the task
+        /// frame is then that of the table.
+        Table = ("table", "planned table"),
+    }
+}
 impl SensorPreset {
     /// The AFT200 settings of this preset.
     #[must_use]
@@ -226,5 +270,12 @@ mod tests {
             .unwrap()
             .to_string();
         assert!(e.contains("pid") && e.contains("dbic"), "{e}");
+    }
+}
+setting! {
+    /// The top-level `kind` of a scenario that is not an arm at its table.
+    pub enum ScenarioKind {
+        /// Paper 001's 2-DOF SCARA experiment (`implab::scara`).
+        Scara = ("scara", "SCARA"),
     }
 }

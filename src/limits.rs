@@ -74,6 +74,25 @@ pub const RANGES: &[Range] = &[
     ("trajectory.press_depth_m", 0.0, 0.5, "m"),
     ("trajectory.wipe_start_m", -3.0, 3.0, "m"),
     ("trajectory.wipe_end_m", -3.0, 3.0, "m"),
+    ("press_and_hold.approach_height_m", 0.0, 2.0, "m"),
+    ("press_and_hold.press_depth_m", 0.0, 0.5, "m"),
+    ("press_and_hold.point_m", -3.0, 3.0, "m"),
+    ("ring.centre_m", -3.0, 3.0, "m"),
+    ("ring.radius_m", 0.0, 3.0, "m"),
+    ("ring.half_height_m", 0.0, 3.0, "m"),
+    ("ring.stiffness_n_m", 0.0, 1e9, "N/m"),
+    ("ring.damping_n_s_m", 0.0, 1e7, "N·s/m"),
+    ("ring.friction", 0.0, 10.0, ""),
+    ("ring.slip_speed_m_s", 0.0, 10.0, "m/s"),
+    ("circle.centre_m", -3.0, 3.0, "m"),
+    ("circle.radius_m", 0.0, 3.0, "m"),
+    ("circle.omega_rad_s", -1e3, 1e3, "rad/s"),
+    ("circle.start_offset_m", -3.0, 3.0, "m"),
+    ("circle.rpy_rad", -7.0, 7.0, "rad"),
+    ("waypoints.p_m", -3.0, 3.0, "m"),
+    ("waypoints.rpy_rad", -7.0, 7.0, "rad"),
+    ("metrics.pos_band_m", 0.0, 10.0, "m"),
+    ("metrics.force_band_n", 0.0, 1e4, "N"),
     ("impedance.mass_kg", 0.0, 1e4, "kg"),
     ("impedance.damping_n_s_m", 0.0, 1e7, "N·s/m"),
     ("impedance.damping_ratio", 0.0, 100.0, "1"),
@@ -173,30 +192,63 @@ fn all_within(key: &str, v: &[f64], lo: f64, hi: f64, unit: &str) -> Result<(), 
 
 /// The values of a numeric field of a parsed scenario, by its dotted key.
 fn values(r: &RawScenario, key: &str) -> Vec<f64> {
-    let (t, i, c, j, n, w) = (
-        &r.trajectory,
-        &r.impedance,
-        &r.controller,
-        &r.joint,
-        &r.nominal,
-        &r.world,
-    );
+    let (i, c, j, n, w) = (&r.impedance, &r.controller, &r.joint, &r.nominal, &r.world);
     let opt = |v: Option<f64>| v.into_iter().collect::<Vec<_>>();
+    let table = |f: fn(&crate::scenario::TableSection) -> Vec<f64>| {
+        r.table.as_ref().map(f).unwrap_or_default()
+    };
+    let ring = |f: fn(&crate::scenario::RingSection) -> Vec<f64>| {
+        r.ring.as_ref().map(f).unwrap_or_default()
+    };
+    let traj = |f: fn(&crate::scenario::TrajectorySection) -> Vec<f64>| {
+        r.trajectory.as_ref().map(f).unwrap_or_default()
+    };
+    let hold = |f: fn(&crate::scenario::PressAndHoldSection) -> Vec<f64>| {
+        r.press_and_hold.as_ref().map(f).unwrap_or_default()
+    };
+    let circle = |f: fn(&crate::scenario::CircleSection) -> Vec<f64>| {
+        r.circle.as_ref().map(f).unwrap_or_default()
+    };
+    let points = |f: fn(&crate::scenario::WaypointSection) -> Vec<f64>| {
+        r.waypoints
+            .iter()
+            .flat_map(|w| w.point.iter().flat_map(f))
+            .collect()
+    };
     match key {
         "robot.start_q_rad" => r.robot.start_q_rad.clone().unwrap_or_default(),
         "robot.posture_q_rad" => r.robot.posture_q_rad.clone().unwrap_or_default(),
-        "table.position_m" => r.table.position_m.to_vec(),
-        "table.rpy_rad" => r.table.rpy_rad.to_vec(),
-        "table.stiffness_n_m" => vec![r.table.stiffness_n_m],
-        "table.damping_n_s_m" => vec![r.table.damping_n_s_m],
-        "table.friction" => vec![r.table.friction],
-        "table.slip_speed_m_s" => vec![r.table.slip_speed_m_s],
+        "table.position_m" => table(|t| t.position_m.to_vec()),
+        "table.rpy_rad" => table(|t| t.rpy_rad.to_vec()),
+        "table.stiffness_n_m" => table(|t| vec![t.stiffness_n_m]),
+        "table.damping_n_s_m" => table(|t| vec![t.damping_n_s_m]),
+        "table.friction" => table(|t| vec![t.friction]),
+        "table.slip_speed_m_s" => table(|t| vec![t.slip_speed_m_s]),
         "plan.table_position_m" => r.plan.table_position_m.map(Vec::from).unwrap_or_default(),
         "plan.table_rpy_rad" => r.plan.table_rpy_rad.map(Vec::from).unwrap_or_default(),
-        "trajectory.approach_height_m" => vec![t.approach_height_m],
-        "trajectory.press_depth_m" => vec![t.press_depth_m],
-        "trajectory.wipe_start_m" => t.wipe_start_m.to_vec(),
-        "trajectory.wipe_end_m" => t.wipe_end_m.to_vec(),
+        "trajectory.approach_height_m" => traj(|t| vec![t.approach_height_m]),
+        "trajectory.press_depth_m" => traj(|t| vec![t.press_depth_m]),
+        "trajectory.wipe_start_m" => traj(|t| t.wipe_start_m.to_vec()),
+        "trajectory.wipe_end_m" => traj(|t| t.wipe_end_m.to_vec()),
+        "press_and_hold.approach_height_m" => hold(|t| vec![t.approach_height_m]),
+        "press_and_hold.press_depth_m" => hold(|t| vec![t.press_depth_m]),
+        "press_and_hold.point_m" => hold(|t| t.point_m.to_vec()),
+        "ring.centre_m" => ring(|g| g.centre_m.to_vec()),
+        "ring.radius_m" => ring(|g| vec![g.radius_m]),
+        "ring.half_height_m" => ring(|g| vec![g.half_height_m]),
+        "ring.stiffness_n_m" => ring(|g| vec![g.stiffness_n_m]),
+        "ring.damping_n_s_m" => ring(|g| vec![g.damping_n_s_m]),
+        "ring.friction" => ring(|g| vec![g.friction]),
+        "ring.slip_speed_m_s" => ring(|g| vec![g.slip_speed_m_s]),
+        "circle.centre_m" => circle(|c| c.centre_m.to_vec()),
+        "circle.radius_m" => circle(|c| vec![c.radius_m]),
+        "circle.omega_rad_s" => circle(|c| vec![c.omega_rad_s]),
+        "circle.start_offset_m" => circle(|c| c.start_offset_m.map(Vec::from).unwrap_or_default()),
+        "circle.rpy_rad" => circle(|c| c.rpy_rad.map(Vec::from).unwrap_or_default()),
+        "waypoints.p_m" => points(|p| p.p_m.to_vec()),
+        "waypoints.rpy_rad" => points(|p| p.rpy_rad.map(Vec::from).unwrap_or_default()),
+        "metrics.pos_band_m" => vec![r.metrics.pos_band_m],
+        "metrics.force_band_n" => vec![r.metrics.force_band_n],
         "impedance.mass_kg" => i.mass_kg.to_vec(),
         "impedance.damping_n_s_m" => i.damping_n_s_m.map(Vec::from).unwrap_or_default(),
         "impedance.damping_ratio" => i.damping_ratio.map(Vec::from).unwrap_or_default(),
@@ -244,18 +296,53 @@ fn values(r: &RawScenario, key: &str) -> Vec<f64> {
     }
 }
 
-/// The durations of the trajectory segments, by key.
+/// The durations of the task's segments, by key, in the order they run.
 #[must_use]
-pub fn segments(r: &RawScenario) -> [(&'static str, f64); 6] {
-    let t = &r.trajectory;
-    [
-        ("trajectory.approach_s", t.approach_s),
-        ("trajectory.descend_s", t.descend_s),
-        ("trajectory.press_s", t.press_s),
-        ("trajectory.wipe_s", t.wipe_s),
-        ("trajectory.hold_s", t.hold_s),
-        ("trajectory.retract_s", t.retract_s),
-    ]
+pub fn segments(r: &RawScenario) -> Vec<(String, f64)> {
+    use crate::scenario::TaskSpec;
+    let keyed = |section: &str, v: &[(&str, f64)]| -> Vec<(String, f64)> {
+        v.iter().map(|&(k, d)| (format!("{section}.{k}"), d)).collect()
+    };
+    match r.task_spec() {
+        Ok(TaskSpec::PressAndWipe(t)) => keyed(
+            "trajectory",
+            &[
+                ("approach_s", t.approach_s),
+                ("descend_s", t.descend_s),
+                ("press_s", t.press_s),
+                ("wipe_s", t.wipe_s),
+                ("hold_s", t.hold_s),
+                ("retract_s", t.retract_s),
+            ],
+        ),
+        Ok(TaskSpec::PressAndHold(t)) => keyed(
+            "press_and_hold",
+            &[
+                ("approach_s", t.approach_s),
+                ("descend_s", t.descend_s),
+                ("press_s", t.press_s),
+                ("retract_s", t.retract_s),
+            ],
+        ),
+        Ok(TaskSpec::Circle(c)) => keyed(
+            "circle",
+            &[("lead_in_s", c.lead_in_s), ("duration_s", c.duration_s)],
+        ),
+        Ok(TaskSpec::Waypoints(w)) => w
+            .point
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (format!("waypoints.point[{i}].duration_s"), p.duration_s))
+            .collect(),
+        Err(_) => Vec::new(),
+    }
+}
+
+/// The key that holds the task's last segment (where a too-long run is
+/// blamed, and what `implab bench` lengthens).
+#[must_use]
+pub fn last_segment_key(r: &RawScenario) -> Option<String> {
+    segments(r).pop().map(|s| s.0)
 }
 
 /// The physical range of every numeric field and the timing rules: the
@@ -278,6 +365,7 @@ pub fn check(r: &RawScenario) -> Result<(), Invalid> {
     )?;
     let mut total = 0.0;
     for (key, d) in segments(r) {
+        let key = key.as_str();
         within(key, d, 0.0, MAX_DURATION_S, "s")?;
         if d > 0.0 && d < MIN_PERIODS_PER_SEGMENT * period {
             return Err((
@@ -294,7 +382,7 @@ pub fn check(r: &RawScenario) -> Result<(), Invalid> {
     }
     if total > MAX_DURATION_S {
         return Err((
-            "trajectory.retract_s".into(),
+            last_segment_key(r).unwrap_or_else(|| "task".into()),
             format!(
                 "the trajectory lasts {} s in all, more than the {} s a run may last",
                 num(total),

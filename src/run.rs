@@ -21,15 +21,16 @@ use implab_sim::{
     f_int_at_point, JointElasticity, Plant, RobotTruth, SceneSpec, SimError, SleepParams,
     SleepStats, StepProfile, SurfaceParams, TablePose, TableScene, WrenchSource,
 };
-use nalgebra::{Isometry3, SVector, Vector3, Vector6};
+use nalgebra::{Isometry3, Rotation3, SVector, UnitQuaternion, Vector3, Vector6};
 
-use crate::metrics::{self, Metrics, MetricsConfig};
+use crate::metrics::{self, Metric, Metrics, MetricsConfig};
 use crate::output::OutputError;
 use crate::scenario::{
+    CircleContact, TaskSpec, WaypointFrame,
     InnerLoopKind, InnerLoopSpec, OuterLoopKind, Scenario, ScenarioError, SensorMode,
 };
 use crate::trace::Trace;
-use crate::trajectory::{PressAndWipe, Trajectory};
+use crate::trajectory::{Circle, Plan, PressAndWipe, Trajectory};
 
 /// Half-width of the fuzzy impedance regulator's position-error universe, m.
 const FUZZY_E_RANGE_M: f64 = 0.005;
@@ -230,7 +231,16 @@ impl World {
     pub fn build(sc: &Scenario, base: &Model) -> Result<Self, RunError> {
         let mut scene = TableScene::resolve(base, &sc.raw.robot.names())
             .map_err(|e| invalid(sc, format!("`robot.mjcf` {}: {e}", sc.scene_path.display())))?;
-        let t = &sc.raw.table;
+        let Some(t) = sc.raw.table() else {
+            return Err(invalid(
+                sc,
+                format!(
+                    "`environment`: `{}` is not built yet in this world",
+                    sc.raw.environment.key()
+                ),
+            )
+            .into());
+        };
         let spec = SceneSpec {
             table: TablePose {
                 position_m: Vector3::from(t.position_m),
@@ -309,13 +319,142 @@ impl World {
     }
 }
 
-/// The table pose the controller plans on.
-fn planned_table(sc: &Scenario) -> TablePose {
-    let (t, p) = (&sc.raw.table, &sc.raw.plan);
-    TablePose {
+/// The table pose the controller plans on (none without a table).
+fn planned_table(sc: &Scenario) -> Option<TablePose> {
+    let (t, p) = (sc.raw.table()?, &sc.raw.plan);
+    Some(TablePose {
         position_m: Vector3::from(p.table_position_m.unwrap_or(t.position_m)),
         rpy_rad: Vector3::from(p.table_rpy_rad.unwrap_or(t.rpy_rad)),
+    })
+}
+
+/// The plan of a scenario's task from the start pose `start` (what the
+/// encoders say), on the planned table where the task needs one.
+fn plan_of(sc: &Scenario, start: Isometry3<f64>) -> Result<Plan, RunError> {
+    let table = planned_table(sc);
+    let on_table = || {
+        table.ok_or_else(|| invalid(sc, "`task`: the task is planned on a table".into()))
+    };
+    let rpy = |a: [f64; 3]| UnitQuaternion::from_euler_angles(a[0], a[1], a[2]);
+    Ok(match sc.raw.task_spec().map_err(invalid_key(sc))? {
+        TaskSpec::PressAndWipe(tr) => Plan::Moves(Trajectory::press_and_wipe(
+            start,
+            &PressAndWipe {
+                surface: on_table()?.isometry(),
+                approach_height_m: tr.approach_height_m,
+                press_depth_m: tr.press_depth_m,
+                wipe_start_m: tr.wipe_start_m,
+                wipe_end_m: tr.wipe_end_m,
+                durations_s: [
+                    tr.approach_s,
+                    tr.descend_s,
+                    tr.press_s,
+                    tr.wipe_s,
+                    tr.hold_s,
+                    tr.retract_s,
+                ],
+            },
+        )),
+        TaskSpec::PressAndHold(h) => Plan::Moves(Trajectory::press_and_wipe(
+            start,
+            &PressAndWipe {
+                surface: on_table()?.isometry(),
+                approach_height_m: h.approach_height_m,
+                press_depth_m: h.press_depth_m,
+                wipe_start_m: h.point_m,
+                wipe_end_m: h.point_m,
+                durations_s: [h.approach_s, h.descend_s, h.press_s, 0.0, 0.0, h.retract_s],
+            },
+        )),
+        TaskSpec::Circle(c) => Plan::circle(
+            start,
+            Circle {
+                centre_m: Vector3::from(c.centre_m),
+                radius_m: c.radius_m,
+                omega_rad_s: c.omega_rad_s,
+                duration_s: c.duration_s,
+                rot: c
+                    .rpy_rad
+                    .map_or(start.rotation, rpy)
+                    .to_rotation_matrix(),
+                radial: c.contact == CircleContact::Radial,
+                contact_from_s: c.contact_from_s,
+            },
+            c.lead_in_s,
+        ),
+        TaskSpec::Waypoints(w) => {
+            let frame = match w.frame {
+                WaypointFrame::Base => Isometry3::identity(),
+                WaypointFrame::Table => on_table()?.isometry(),
+            };
+            let mut rot = frame.rotation.inverse() * start.rotation;
+            let moves: Vec<_> = w
+                .point
+                .iter()
+                .map(|p| {
+                    if let Some(a) = p.rpy_rad {
+                        rot = rpy(a);
+                    }
+                    let local = Isometry3::from_parts(Vector3::from(p.p_m).into(), rot);
+                    (frame * local, p.duration_s, p.contact)
+                })
+                .collect();
+            Plan::Moves(Trajectory::through(
+                start,
+                frame.rotation.to_rotation_matrix(),
+                &moves,
+            ))
+        }
+    })
+}
+
+/// For a circle that starts beside its first point: the joint positions
+/// that put the tool there, by inverse kinematics on the controller's chain
+/// from `q_seed` (none for the other tasks).
+///
+/// # Errors
+/// A start out of the arm's reach, naming the key.
+fn circle_start<const N: usize>(
+    sc: &Scenario,
+    chain: &Chain<N>,
+    rows: TaskRows<N>,
+    q_seed: &SVector<f64, N>,
+) -> Result<Option<[f64; N]>, RunError> {
+    let Ok(TaskSpec::Circle(c)) = sc.raw.task_spec() else {
+        return Ok(None);
+    };
+    let Some(offset) = c.start_offset_m else {
+        return Ok(None);
+    };
+    let start = chain.fk(q_seed);
+    let plan = plan_of(sc, start)?;
+    let mut goal = plan.at(0.0);
+    goal.p_m += Vector3::from(offset);
+    let target = Isometry3::from_parts(
+        goal.p_m.into(),
+        UnitQuaternion::from_rotation_matrix(&goal.rot),
+    );
+    let ik = DlsIk::new(
+        IkParams {
+            max_iters: 200,
+            tol: 1e-12,
+            ..IkParams::default()
+        },
+        rows,
+    )?;
+    let (q, _, residual) = ik.solve(chain, &target, q_seed);
+    if residual > 1e-9 {
+        return Err(invalid(
+            sc,
+            format!(
+                "`circle.start_offset_m`: the start point ({:.4}, {:.4}, {:.4}) m is out of the \
+                 arm's reach from its start configuration (IK residual {residual:.3e})",
+                goal.p_m.x, goal.p_m.y, goal.p_m.z
+            ),
+        )
+        .into());
     }
+    Ok(Some(q.into()))
 }
 
 /// Checks that every waypoint of the plan is a pose the arm can reach (inverse
@@ -329,8 +468,9 @@ fn check_reach<const N: usize>(
     chain: &Chain<N>,
     rows: TaskRows<N>,
     q_start: &SVector<f64, N>,
-    traj: &Trajectory,
+    plan: &Plan,
 ) -> Result<(), RunError> {
+    // press-and-wipe: the segments' ends by name, with the keys that place them
     const NAMES: [&str; 7] = [
         "start",
         "approach",
@@ -340,7 +480,6 @@ fn check_reach<const N: usize>(
         "hold",
         "retract",
     ];
-    // the keys that place each waypoint
     const KEYS: [&str; 7] = [
         "robot.start_q_rad",
         "trajectory.wipe_start_m, trajectory.approach_height_m",
@@ -350,6 +489,7 @@ fn check_reach<const N: usize>(
         "trajectory.wipe_end_m",
         "trajectory.wipe_end_m, trajectory.approach_height_m",
     ];
+    let named = sc.raw.task == crate::scenario::TaskKind::PressAndWipe;
     let ik = DlsIk::new(
         IkParams {
             max_iters: 500,
@@ -359,7 +499,7 @@ fn check_reach<const N: usize>(
         rows,
     )?;
     let mut q = *q_start;
-    for (i, pose) in traj.waypoints().iter().enumerate() {
+    for (i, (pose, name)) in plan.checkpoints().iter().enumerate() {
         let (sol, _, residual) = ik.solve(chain, pose, &q);
         // only the task axes are the arm's to reach
         let mut e = implab_control::pose_err(pose, &chain.fk(&sol));
@@ -371,18 +511,27 @@ fn check_reach<const N: usize>(
         let (dp, dr) = (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm());
         if dp > 1e-4 || dr > 1e-3 {
             let p = pose.translation.vector;
+            let (what, keys) = if named {
+                (
+                    NAMES.get(i).copied().unwrap_or("trajectory").to_string(),
+                    format!(
+                        "`{}` and the planned table (`plan.table_*`, else `table.position_m`, \
+                         `table.rpy_rad`)",
+                        KEYS.get(i).unwrap_or(&"trajectory")
+                    ),
+                )
+            } else {
+                (name.clone(), format!("`[{}]`", task_section(sc)))
+            };
             return Err(invalid(
                 sc,
                 format!(
-                    "the {} pose ({:.3}, {:.3}, {:.3}) m, set by `{}` and the planned table \
-                     (`plan.table_*`, else `table.position_m`, `table.rpy_rad`), \
+                    "the {what} pose ({:.3}, {:.3}, {:.3}) m, set by {keys}, \
                      is out of the arm's reach \
                      (closest: {:.1} mm and {:.1} mrad away; IK residual {residual:.2e})",
-                    NAMES.get(i).unwrap_or(&"trajectory"),
                     p.x,
                     p.y,
                     p.z,
-                    KEYS.get(i).unwrap_or(&"trajectory"),
                     dp * 1e3,
                     dr * 1e3
                 ),
@@ -394,11 +543,18 @@ fn check_reach<const N: usize>(
     Ok(())
 }
 
+/// The section of a scenario's task.
+fn task_section(sc: &Scenario) -> &'static str {
+    match sc.raw.task {
+        crate::scenario::TaskKind::PressAndWipe => "trajectory",
+        other => other.key(),
+    }
+}
+
 /// Duration of a scenario's trajectory, s.
 #[must_use]
 pub fn duration_s(sc: &Scenario) -> f64 {
-    let t = &sc.raw.trajectory;
-    t.approach_s + t.descend_s + t.press_s + t.wipe_s + t.hold_s + t.retract_s
+    crate::limits::segments(&sc.raw).iter().map(|s| s.1).sum()
 }
 
 /// Runs a scenario to its end (or its divergence), loading its scene.
@@ -764,33 +920,21 @@ fn run_joints<const N: usize>(
     }
 
     // the plan: from where the encoders say the tool is, onto the believed table
-    let plan = planned_table(sc);
-    let first = plant.observe();
+    let mut first = plant.observe();
     let rows = rb.task_rows::<N>(&first.q_rad);
+    if let Some(q) = circle_start(sc, &chain, rows, &SVector::from(first.q_rad))? {
+        plant.set_robot_state(&q, &[0.0; N]);
+        first = plant.observe();
+    }
     let start = chain.fk(&SVector::from(first.q_rad));
-    let tr = &r.trajectory;
-    let traj = Trajectory::press_and_wipe(
-        start,
-        &PressAndWipe {
-            surface: plan.isometry(),
-            approach_height_m: tr.approach_height_m,
-            press_depth_m: tr.press_depth_m,
-            wipe_start_m: tr.wipe_start_m,
-            wipe_end_m: tr.wipe_end_m,
-            durations_s: [
-                tr.approach_s,
-                tr.descend_s,
-                tr.press_s,
-                tr.wipe_s,
-                tr.hold_s,
-                tr.retract_s,
-            ],
-        },
-    );
+    let plan = plan_of(sc, start)?;
+    // the task frame at the start (the table's, or the path's first)
+    let frame0 = plan.at(0.0).task_frame;
+    let turning = plan.frame_turns();
 
-    check_reach(sc, &chain, rows, &SVector::from(first.q_rad), &traj)?;
+    check_reach(sc, &chain, rows, &SVector::from(first.q_rad), &plan)?;
     let excitation = match &r.excitation {
-        Some(e) => Some(e.build(period, plan.rotation()).map_err(invalid_key(sc))?),
+        Some(e) => Some(e.build(period, frame0).map_err(invalid_key(sc))?),
         None => None,
     };
     if let Some(ex) = &excitation {
@@ -808,16 +952,13 @@ fn run_joints<const N: usize>(
     let (a, ra) = (imp.active, imp.rot_active);
     imp_params.active = [a[0], a[1], a[2], ra[0], ra[1], ra[2]];
     let mut filter = ImpedanceFilter::new(imp_params, period)?;
-    filter.set_task_frame(plan.rotation());
+    filter.set_task_frame(frame0);
     let ctl = &r.controller;
     let force_tracking = ctl.outer == OuterLoopKind::ForceTracking;
     if force_tracking {
+        // the desired force acts along the planned normal, the task frame's z
         let mut modes = [AxisMode::Impedance; 6];
-        for (m, &a) in modes.iter_mut().zip(&imp.active) {
-            if a {
-                *m = AxisMode::ForceTracking;
-            }
-        }
+        modes[2] = AxisMode::ForceTracking;
         filter.set_axis_modes(modes);
     }
     let mut regulator = if ctl.fuzzy_impedance {
@@ -844,15 +985,14 @@ fn run_joints<const N: usize>(
         period_s: period,
         q0_rad: SVector::from(first.q_rad),
     })?;
-    let normal = plan.rotation() * Vector3::z();
 
     // checked: 1e308 s must not wrap to 0 ticks; nothing is reserved up
     // front: a long scenario grows its buffers as it goes
-    let n_ticks = crate::limits::ticks(traj.duration_s(), period)
-        .map_err(|m| invalid(sc, format!("`trajectory`: {m}")))?;
+    let n_ticks = crate::limits::ticks(plan.duration_s(), period)
+        .map_err(|m| invalid(sc, format!("`{}`: {m}", task_section(sc))))?;
     let mut trace = Trace::default();
     let mut tick_times_us = Vec::new();
-    let metrics_cfg = metrics_config(r, &plan);
+    let metrics_cfg = metrics_config(r, frame0);
     let mut stream = if opts.bounded {
         let st = metrics::streaming::Stream::new(&metrics_cfg).map_err(RunError::Spill)?;
         Some((
@@ -919,7 +1059,10 @@ fn run_joints<const N: usize>(
             &ft.translation.vector,
             &tcp.translation.vector,
         );
-        let d = traj.at(t);
+        let d = plan.at(t);
+        if turning {
+            filter.set_task_frame(d.task_frame);
+        }
         let desired = CartesianState {
             pose: Isometry3::from_parts(
                 d.p_m.into(),
@@ -930,7 +1073,11 @@ fn run_joints<const N: usize>(
         };
         // for DB-IC the filter still runs, as the ideal impedance response to the
         // measured force (the x_r its accuracy is judged against)
-        let reference = filter.reference(&desired, &dev);
+        let reference = if turning {
+            filter.reference_turning(&desired, &dev, &d.task_frame_omega_rad_s)
+        } else {
+            filter.reference(&desired, &dev)
+        };
         // an arm that does not regulate every rotation: those rotations are
         // the measured ones, not an error to correct
         let mut regulated = if dbic { desired } else { reference };
@@ -950,14 +1097,14 @@ fn run_joints<const N: usize>(
             // impedance prescribes), not x_d − x, which in contact stays at the press
             // depth (x_d is deliberately below the surface)
             let e_base = reference.pose.translation.vector - tcp.translation.vector;
-            let e_task = stack(&(plan.rotation().transpose() * e_base), &Vector3::zeros());
+            let e_task = stack(&(d.task_frame.transpose() * e_base), &Vector3::zeros());
             reg.apply(&mut filter, &e_task)?;
         }
         dev = if force_tracking {
             let mut f_des_base = Vector6::zeros();
             f_des_base
                 .fixed_rows_mut::<3>(0)
-                .copy_from(&(-normal * f_des));
+                .copy_from(&(-(d.task_frame * Vector3::z()) * f_des));
             filter.step_base_with_desired(&f_int, &f_des_base)
         } else {
             filter.step_base(&f_int)
@@ -1096,6 +1243,24 @@ fn run_joints<const N: usize>(
         }
     };
     metrics.tdc_stability_margin_min = tdc_margin.metric();
+    if turning {
+        // these figures need one fixed task frame (the contract's residual,
+        // identification and port energy act on its axes)
+        let why = "not defined while the task frame turns with the path (a radial circle): \
+                   the figure needs one fixed task frame";
+        for m in [
+            &mut metrics.imp_resid_rms_n,
+            &mut metrics.imp_resid_rel,
+            &mut metrics.imp_resid_rel_steady,
+            &mut metrics.imp_resid_impact_rms_n,
+            &mut metrics.k_id_rel_err,
+            &mut metrics.b_id_rel_err,
+            &mut metrics.m_id_rel_err,
+            &mut metrics.port_energy_min_j,
+        ] {
+            *m = Metric::nan(why);
+        }
+    }
     let analysed = if opts.bounded { &window } else { &trace };
     let frf = excitation.map(|ex| crate::frf::apply(analysed, &ex, &cfg, period, &mut metrics));
     Ok(RunResult {
@@ -1115,7 +1280,7 @@ fn run_joints<const N: usize>(
 }
 
 /// The target impedance and task frame the metrics judge a run against.
-fn metrics_config(r: &crate::scenario::RawScenario, plan: &TablePose) -> MetricsConfig {
+fn metrics_config(r: &crate::scenario::RawScenario, task_rot: Rotation3<f64>) -> MetricsConfig {
     let imp = &r.impedance;
     let mut cfg = MetricsConfig::new(
         Vector3::from(imp.mass_kg),
@@ -1123,7 +1288,9 @@ fn metrics_config(r: &crate::scenario::RawScenario, plan: &TablePose) -> Metrics
         Vector3::from(imp.stiffness_n_m),
     );
     cfg.active = imp.active;
-    cfg.task_rot = plan.rotation();
+    cfg.task_rot = task_rot;
+    cfg.pos_band_m = r.metrics.pos_band_m;
+    cfg.force_band_n = r.metrics.force_band_n;
     cfg
 }
 

@@ -17,7 +17,10 @@ use std::path::{Path, PathBuf};
 use implab_control::{TaskRow, TaskRows};
 use serde::Deserialize;
 
-pub use crate::kinds::{InnerLoopKind, OuterLoopKind, Quantisation, SensorMode, SensorPreset};
+pub use crate::kinds::{
+    CircleContact, EnvironmentKind, InnerLoopKind, OuterLoopKind, Quantisation, SensorMode,
+    SensorPreset, TaskKind, WaypointFrame,
+};
 
 /// A scenario error: where and what.
 #[derive(Debug, thiserror::Error)]
@@ -46,13 +49,39 @@ pub struct RawScenario {
     pub sim: SimSection,
     /// The arm: model files, names, task axes, start state.
     pub robot: RobotSection,
-    /// The table as it really is.
-    pub table: TableSection,
+    /// What the tool can touch: `table` (default, section `[table]`), `ring`
+    /// (section `[ring]`) or `free_space`.
+    #[serde(default = "default_environment")]
+    pub environment: EnvironmentKind,
+    /// The table as it really is (required by `environment = "table"`).
+    #[serde(default)]
+    pub table: Option<TableSection>,
+    /// The compliant ring (required by `environment = "ring"`).
+    #[serde(default)]
+    pub ring: Option<RingSection>,
     /// The table as the controller believes it is (defaults to the truth).
     #[serde(default)]
     pub plan: PlanSection,
-    /// The task trajectory.
-    pub trajectory: TrajectorySection,
+    /// What the tool is asked to do: `press_and_wipe` (default, section
+    /// `[trajectory]`), `press_and_hold`, `circle` or `waypoints` (the
+    /// sections of those names).
+    #[serde(default = "default_task")]
+    pub task: TaskKind,
+    /// The press-and-wipe task.
+    #[serde(default)]
+    pub trajectory: Option<TrajectorySection>,
+    /// The press-and-hold task.
+    #[serde(default)]
+    pub press_and_hold: Option<PressAndHoldSection>,
+    /// The circle task.
+    #[serde(default)]
+    pub circle: Option<CircleSection>,
+    /// The waypoints task.
+    #[serde(default)]
+    pub waypoints: Option<WaypointsSection>,
+    /// Thresholds of the figures (optional).
+    #[serde(default)]
+    pub metrics: MetricsSection,
     /// The outer impedance loop.
     pub impedance: ImpedanceSection,
     /// The inner time-delay-control loop's gains (required when
@@ -84,9 +113,16 @@ pub struct RawScenario {
     /// impedance over frequency (optional).
     #[serde(default)]
     pub excitation: Option<crate::excitation::ExcitationSection>,
-    /// Bounds on metrics checked by `implab check` (optional).
+    /// Bounds on metrics checked by `implab check` (optional; with
+    /// `[cases]`, one table per case: `[expect.<case>]`).
     #[serde(default)]
     pub expect: Option<toml::Table>,
+    /// Named variants of the scenario, each a table of dotted keys it
+    /// overrides (`[cases.pd]`, `"controller.inner" = "joint_pd"`): `run`
+    /// and `check` run every case, `sweep` crosses them with its grid
+    /// (optional).
+    #[serde(default)]
+    pub cases: Option<toml::Table>,
     /// How `--video` and `implab snapshot` film the run (optional).
     #[serde(default)]
     pub video: Option<crate::video::VideoSection>,
@@ -615,6 +651,295 @@ fn default_friction() -> f64 {
 
 fn default_slip_speed() -> f64 {
     1e-3
+}
+
+fn default_environment() -> EnvironmentKind {
+    EnvironmentKind::Table
+}
+
+fn default_task() -> TaskKind {
+    TaskKind::PressAndWipe
+}
+
+/// `[ring]`: the inner wall of a ring around a vertical axis, pressed from
+/// inside (the tool pushes radially outward), with the compliant surface law
+/// of the table.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RingSection {
+    /// A point of the ring's vertical axis at the middle of the wall's band,
+    /// base frame, m.
+    pub centre_m: [f64; 3],
+    /// Radius of the undeformed wall, m.
+    pub radius_m: f64,
+    /// Half height of the band of the wall the law acts on, m.
+    #[serde(default = "default_half_height")]
+    pub half_height_m: f64,
+    /// Normal stiffness of the wall, N/m.
+    pub stiffness_n_m: f64,
+    /// Normal damping of the wall, N·s/m.
+    pub damping_n_s_m: f64,
+    /// Coulomb friction coefficient between the tool point and the wall.
+    #[serde(default = "default_friction")]
+    pub friction: f64,
+    /// Slip speed of the friction regularisation, m/s.
+    #[serde(default = "default_slip_speed")]
+    pub slip_speed_m_s: f64,
+}
+
+fn default_half_height() -> f64 {
+    0.03
+}
+
+/// `[press_and_hold]`: approach, press one point of the planned table, hold,
+/// retract; table-frame geometry.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PressAndHoldSection {
+    /// Height of the approach and retract points above the planned surface, m.
+    pub approach_height_m: f64,
+    /// Depth of the desired tool point below the planned surface while pressing, m.
+    pub press_depth_m: f64,
+    /// The pressed point, table-frame (x, y), m.
+    pub point_m: [f64; 2],
+    /// Move from the start pose to the approach point, s.
+    pub approach_s: f64,
+    /// Descend to the press depth, s.
+    pub descend_s: f64,
+    /// Hold the press, s.
+    pub press_s: f64,
+    /// Retract to the approach height, s.
+    pub retract_s: f64,
+}
+
+/// `[circle]`: a horizontal circle `x = c_x + r·sin ωτ`, `y = c_y + r·cos ωτ`
+/// at the height of its centre (τ the time on the circle), with the planned
+/// contact (and `controller.f_des_n`) from `contact_from_s` on.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CircleSection {
+    /// Centre, base frame, m (its z is the tool point's height on the circle).
+    pub centre_m: [f64; 3],
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Angular rate ω, rad/s (positive: clockwise seen from above).
+    pub omega_rad_s: f64,
+    /// Time on the circle, s.
+    pub duration_s: f64,
+    /// Where the planned contact normal points: `radial` (default; a wall
+    /// around the circle, the task frame turns with the path) or `axial` (a
+    /// horizontal surface below the circle).
+    #[serde(default = "default_circle_contact")]
+    pub contact: CircleContact,
+    /// Run time from which contact is planned and the desired force acts, s
+    /// (the force step).
+    #[serde(default)]
+    pub contact_from_s: f64,
+    /// Start the robot at rest at the circle's first point plus this offset,
+    /// base frame, m (joint positions by inverse kinematics from the start
+    /// configuration); without it the robot starts where its start
+    /// configuration puts it and `lead_in_s` brings it onto the circle.
+    pub start_offset_m: Option<[f64; 3]>,
+    /// Minimum-jerk move from the start pose onto the circle's first point, s
+    /// (0: the circle starts at once).
+    #[serde(default)]
+    pub lead_in_s: f64,
+    /// Tool orientation on the circle, roll, pitch, yaw in the base frame, rad
+    /// (default: the start's).
+    pub rpy_rad: Option<[f64; 3]>,
+}
+
+fn default_circle_contact() -> CircleContact {
+    CircleContact::Radial
+}
+
+/// `[waypoints]`: minimum-jerk moves from the start pose through a list of
+/// poses, each reached after its duration.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaypointsSection {
+    /// The frame the poses are written in: `base` (default) or `table` (the
+    /// planned table's surface frame, which is then the task frame).
+    #[serde(default = "default_waypoint_frame")]
+    pub frame: WaypointFrame,
+    /// The poses, in order (`[[waypoints.point]]`).
+    pub point: Vec<WaypointSection>,
+}
+
+fn default_waypoint_frame() -> WaypointFrame {
+    WaypointFrame::Base
+}
+
+/// One waypoint.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaypointSection {
+    /// Tool-point position, m, in the waypoints' frame.
+    pub p_m: [f64; 3],
+    /// Tool orientation, roll, pitch, yaw in the waypoints' frame, rad
+    /// (default: that of the previous pose).
+    pub rpy_rad: Option<[f64; 3]>,
+    /// Time of the move from the previous pose to this one, s.
+    pub duration_s: f64,
+    /// Whether contact is planned during the move to this pose (the desired
+    /// force acts there).
+    #[serde(default)]
+    pub contact: bool,
+}
+
+/// `[metrics]`: thresholds of the figures.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricsSection {
+    /// Band on ‖p − p_d‖ of `pos_converge_s`, m.
+    #[serde(default = "default_pos_band")]
+    pub pos_band_m: f64,
+    /// Band on |F_n − F_des| of `force_converge_s`, N.
+    #[serde(default = "default_force_band")]
+    pub force_band_n: f64,
+    /// The final window of the `*_late_*` tracking figures, s (none: those
+    /// figures are not reported).
+    pub late_window_s: Option<f64>,
+}
+
+fn default_pos_band() -> f64 {
+    crate::metrics::DEFAULT_POS_BAND_M
+}
+
+fn default_force_band() -> f64 {
+    crate::metrics::DEFAULT_FORCE_BAND_N
+}
+
+impl Default for MetricsSection {
+    fn default() -> Self {
+        MetricsSection {
+            pos_band_m: default_pos_band(),
+            force_band_n: default_force_band(),
+            late_window_s: None,
+        }
+    }
+}
+
+/// The chosen task with its section: what a run builds its plan from.
+#[derive(Debug, Clone, Copy)]
+pub enum TaskSpec<'a> {
+    /// `press_and_wipe` with `[trajectory]`.
+    PressAndWipe(&'a TrajectorySection),
+    /// `press_and_hold` with `[press_and_hold]`.
+    PressAndHold(&'a PressAndHoldSection),
+    /// `circle` with `[circle]`.
+    Circle(&'a CircleSection),
+    /// `waypoints` with `[waypoints]`.
+    Waypoints(&'a WaypointsSection),
+}
+
+/// The chosen environment with its section.
+#[derive(Debug, Clone, Copy)]
+pub enum EnvironmentSpec<'a> {
+    /// `table` with `[table]`.
+    Table(&'a TableSection),
+    /// `ring` with `[ring]`.
+    Ring(&'a RingSection),
+    /// `free_space`.
+    FreeSpace,
+}
+
+impl RawScenario {
+    /// The chosen task with its section.
+    ///
+    /// # Errors
+    /// `("task", message)` when the task's section is missing, or the name
+    /// of another task's section when one is given.
+    pub fn task_spec(&self) -> Result<TaskSpec<'_>, Invalid> {
+        let given = [
+            (TaskKind::PressAndWipe, "trajectory", self.trajectory.is_some()),
+            (TaskKind::PressAndHold, "press_and_hold", self.press_and_hold.is_some()),
+            (TaskKind::Circle, "circle", self.circle.is_some()),
+            (TaskKind::Waypoints, "waypoints", self.waypoints.is_some()),
+        ];
+        for (kind, section, present) in given {
+            if present && kind != self.task {
+                return Err((
+                    section.to_string(),
+                    format!(
+                        "[{section}] belongs to `task = \"{}\"`, but the task is `{}`",
+                        kind.key(),
+                        self.task.key()
+                    ),
+                ));
+            }
+        }
+        let missing = |section: &str| {
+            (
+                "task".to_string(),
+                format!("`{}` needs a [{section}] section", self.task.key()),
+            )
+        };
+        Ok(match self.task {
+            TaskKind::PressAndWipe => {
+                TaskSpec::PressAndWipe(self.trajectory.as_ref().ok_or_else(|| missing("trajectory"))?)
+            }
+            TaskKind::PressAndHold => TaskSpec::PressAndHold(
+                self.press_and_hold
+                    .as_ref()
+                    .ok_or_else(|| missing("press_and_hold"))?,
+            ),
+            TaskKind::Circle => {
+                TaskSpec::Circle(self.circle.as_ref().ok_or_else(|| missing("circle"))?)
+            }
+            TaskKind::Waypoints => {
+                TaskSpec::Waypoints(self.waypoints.as_ref().ok_or_else(|| missing("waypoints"))?)
+            }
+        })
+    }
+
+    /// The chosen environment with its section.
+    ///
+    /// # Errors
+    /// `("environment", message)` when its section is missing, or the name of
+    /// the other environment's section when that is given.
+    pub fn environment_spec(&self) -> Result<EnvironmentSpec<'_>, Invalid> {
+        let env = self.environment;
+        let stray = |section: &str| {
+            (
+                section.to_string(),
+                format!(
+                    "[{section}] is given, but the environment is `{}`",
+                    env.key()
+                ),
+            )
+        };
+        let missing = |section: &str| {
+            (
+                "environment".to_string(),
+                format!("`{}` needs a [{section}] section", env.key()),
+            )
+        };
+        if self.table.is_some() && env != EnvironmentKind::Table {
+            return Err(stray("table"));
+        }
+        if self.ring.is_some() && env != EnvironmentKind::Ring {
+            return Err(stray("ring"));
+        }
+        Ok(match env {
+            EnvironmentKind::Table => {
+                EnvironmentSpec::Table(self.table.as_ref().ok_or_else(|| missing("table"))?)
+            }
+            EnvironmentKind::Ring => {
+                EnvironmentSpec::Ring(self.ring.as_ref().ok_or_else(|| missing("ring"))?)
+            }
+            EnvironmentKind::FreeSpace => EnvironmentSpec::FreeSpace,
+        })
+    }
+
+    /// The table, if the environment is one.
+    #[must_use]
+    pub fn table(&self) -> Option<&TableSection> {
+        match self.environment {
+            EnvironmentKind::Table => self.table.as_ref(),
+            _ => None,
+        }
+    }
 }
 
 /// `[plan]`: the table pose the trajectory is planned on.
@@ -1200,33 +1525,13 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     implab_sim::substeps(r.sim.control_period_s, r.sim.timestep_s)
         .map_err(|e| ("sim.control_period_s".to_string(), e.to_string()))?;
     validate_robot(r)?;
-    finite("table.position_m", &r.table.position_m)?;
-    finite("table.rpy_rad", &r.table.rpy_rad)?;
-    positive("table.stiffness_n_m", r.table.stiffness_n_m)?;
-    non_negative("table.damping_n_s_m", r.table.damping_n_s_m)?;
-    non_negative("table.friction", r.table.friction)?;
-    positive("table.slip_speed_m_s", r.table.slip_speed_m_s)?;
-    if let Some(p) = &r.plan.table_position_m {
-        finite("plan.table_position_m", p)?;
+    validate_environment(r)?;
+    validate_task(r)?;
+    positive("metrics.pos_band_m", r.metrics.pos_band_m)?;
+    positive("metrics.force_band_n", r.metrics.force_band_n)?;
+    if let Some(w) = r.metrics.late_window_s {
+        positive("metrics.late_window_s", w)?;
     }
-    if let Some(p) = &r.plan.table_rpy_rad {
-        finite("plan.table_rpy_rad", p)?;
-    }
-    let t = &r.trajectory;
-    positive("trajectory.approach_height_m", t.approach_height_m)?;
-    non_negative("trajectory.press_depth_m", t.press_depth_m)?;
-    finite("trajectory.wipe_start_m", &t.wipe_start_m)?;
-    finite("trajectory.wipe_end_m", &t.wipe_end_m)?;
-    for (k, v) in [
-        ("trajectory.approach_s", t.approach_s),
-        ("trajectory.descend_s", t.descend_s),
-        ("trajectory.wipe_s", t.wipe_s),
-        ("trajectory.retract_s", t.retract_s),
-    ] {
-        positive(k, v)?;
-    }
-    non_negative("trajectory.press_s", t.press_s)?;
-    non_negative("trajectory.hold_s", t.hold_s)?;
     if let Some(k) = &r.world.joint_stiffness_nm_rad {
         for &v in k {
             positive("world.joint_stiffness_nm_rad", v)?;
@@ -1377,6 +1682,149 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
         finite("controller.tool_com_m", c)?;
     }
     crate::limits::check(r)?;
+    Ok(())
+}
+
+/// The environment's section is the one its kind names, with sound mechanics.
+fn validate_environment(r: &RawScenario) -> Result<(), Invalid> {
+    match r.environment_spec()? {
+        EnvironmentSpec::Table(t) => {
+            finite("table.position_m", &t.position_m)?;
+            finite("table.rpy_rad", &t.rpy_rad)?;
+            positive("table.stiffness_n_m", t.stiffness_n_m)?;
+            non_negative("table.damping_n_s_m", t.damping_n_s_m)?;
+            non_negative("table.friction", t.friction)?;
+            positive("table.slip_speed_m_s", t.slip_speed_m_s)?;
+        }
+        EnvironmentSpec::Ring(g) => {
+            finite("ring.centre_m", &g.centre_m)?;
+            positive("ring.radius_m", g.radius_m)?;
+            positive("ring.half_height_m", g.half_height_m)?;
+            positive("ring.stiffness_n_m", g.stiffness_n_m)?;
+            non_negative("ring.damping_n_s_m", g.damping_n_s_m)?;
+            non_negative("ring.friction", g.friction)?;
+            positive("ring.slip_speed_m_s", g.slip_speed_m_s)?;
+        }
+        EnvironmentSpec::FreeSpace => {}
+    }
+    let planned = r.plan.table_position_m.is_some() || r.plan.table_rpy_rad.is_some();
+    if planned && r.environment != EnvironmentKind::Table {
+        return Err((
+            "plan".into(),
+            format!(
+                "[plan] is the believed table, but the environment is `{}`",
+                r.environment.key()
+            ),
+        ));
+    }
+    if let Some(p) = &r.plan.table_position_m {
+        finite("plan.table_position_m", p)?;
+    }
+    if let Some(p) = &r.plan.table_rpy_rad {
+        finite("plan.table_rpy_rad", p)?;
+    }
+    Ok(())
+}
+
+/// The task's section is the one its kind names, with a sound geometry and
+/// timing (durations' ranges are [`crate::limits::check`]'s).
+fn validate_task(r: &RawScenario) -> Result<(), Invalid> {
+    let needs_table = |what: &str| -> Result<(), Invalid> {
+        if r.environment == EnvironmentKind::Table {
+            Ok(())
+        } else {
+            Err((
+                "task".into(),
+                format!(
+                    "{what} is planned on the table, but the environment is `{}`",
+                    r.environment.key()
+                ),
+            ))
+        }
+    };
+    match r.task_spec()? {
+        TaskSpec::PressAndWipe(t) => {
+            needs_table("`press_and_wipe`")?;
+            positive("trajectory.approach_height_m", t.approach_height_m)?;
+            non_negative("trajectory.press_depth_m", t.press_depth_m)?;
+            finite("trajectory.wipe_start_m", &t.wipe_start_m)?;
+            finite("trajectory.wipe_end_m", &t.wipe_end_m)?;
+            for (k, v) in [
+                ("trajectory.approach_s", t.approach_s),
+                ("trajectory.descend_s", t.descend_s),
+                ("trajectory.wipe_s", t.wipe_s),
+                ("trajectory.retract_s", t.retract_s),
+            ] {
+                positive(k, v)?;
+            }
+            non_negative("trajectory.press_s", t.press_s)?;
+            non_negative("trajectory.hold_s", t.hold_s)?;
+        }
+        TaskSpec::PressAndHold(t) => {
+            needs_table("`press_and_hold`")?;
+            positive("press_and_hold.approach_height_m", t.approach_height_m)?;
+            non_negative("press_and_hold.press_depth_m", t.press_depth_m)?;
+            finite("press_and_hold.point_m", &t.point_m)?;
+            for (k, v) in [
+                ("press_and_hold.approach_s", t.approach_s),
+                ("press_and_hold.descend_s", t.descend_s),
+                ("press_and_hold.press_s", t.press_s),
+                ("press_and_hold.retract_s", t.retract_s),
+            ] {
+                positive(k, v)?;
+            }
+        }
+        TaskSpec::Circle(c) => {
+            finite("circle.centre_m", &c.centre_m)?;
+            positive("circle.radius_m", c.radius_m)?;
+            finite("circle.omega_rad_s", &[c.omega_rad_s])?;
+            positive("circle.duration_s", c.duration_s)?;
+            non_negative("circle.contact_from_s", c.contact_from_s)?;
+            non_negative("circle.lead_in_s", c.lead_in_s)?;
+            if let Some(o) = &c.start_offset_m {
+                finite("circle.start_offset_m", o)?;
+            }
+            if let Some(a) = &c.rpy_rad {
+                finite("circle.rpy_rad", a)?;
+            }
+            if c.start_offset_m.is_none() && c.lead_in_s == 0.0 {
+                return Err((
+                    "circle.lead_in_s".into(),
+                    "the robot must get onto the circle: give `circle.start_offset_m` (start \
+                     beside its first point) or a positive `circle.lead_in_s` (move there)"
+                        .into(),
+                ));
+            }
+            if c.contact == CircleContact::Radial
+                && r.impedance.rot_active.iter().any(|&a| a)
+            {
+                return Err((
+                    "impedance.rot_active".into(),
+                    "a radial circle's task frame turns with the path; compliant rotations \
+                     are not defined in a turning frame"
+                        .into(),
+                ));
+            }
+        }
+        TaskSpec::Waypoints(w) => {
+            if w.frame == WaypointFrame::Table {
+                needs_table("`waypoints.frame = \"table\"`")?;
+            }
+            if w.point.is_empty() {
+                return Err((
+                    "waypoints.point".into(),
+                    "needs at least one `[[waypoints.point]]`".into(),
+                ));
+            }
+            for (i, p) in w.point.iter().enumerate() {
+                finite(&format!("waypoints.point[{i}].p_m"), &p.p_m)?;
+                if let Some(a) = &p.rpy_rad {
+                    finite(&format!("waypoints.point[{i}].rpy_rad"), a)?;
+                }
+                positive(&format!("waypoints.point[{i}].duration_s"), p.duration_s)?;
+            }
+        }
+    }
     Ok(())
 }
 

@@ -445,6 +445,37 @@ impl ImpedanceFilter {
             accel: Vector6::new(acc.x, acc.y, acc.z, alpha.x, alpha.y, alpha.z),
         }
     }
+
+    /// [`reference`](Self::reference) in a task frame that turns at the
+    /// angular velocity `omega_frame_rad_s` (base frame, rad/s, constant over
+    /// the tick): the translational deviation `E = R_task(t)·e` then has the
+    /// exact derivatives `Ė = R_task·ė + ω×E` and
+    /// `Ë = R_task·ë + 2ω×(R_task·ė) + ω×(ω×E)`, so
+    /// `v_r = v_d − Ė`, `a_r = a_d − Ë` (a path whose contact normal turns
+    /// with it, e.g. a circle pressed against a ring's wall).
+    ///
+    /// The rotational part is that of [`reference`](Self::reference): exact
+    /// while the rotational deviation is zero (no compliant rotation), which
+    /// is what a caller with a turning frame must ensure.
+    #[must_use]
+    pub fn reference_turning(
+        &self,
+        desired: &CartesianState,
+        dev: &ImpedanceOutput,
+        omega_frame_rad_s: &Vector3<f64>,
+    ) -> CartesianState {
+        let mut r = self.reference(desired, dev);
+        let lin = |v: &Vector6<f64>| self.r_task * Vector3::new(v[0], v[1], v[2]);
+        let (e, e_dot) = (lin(&dev.e), lin(&dev.e_dot));
+        let w = omega_frame_rad_s;
+        let dv = w.cross(&e);
+        let da = 2.0 * w.cross(&e_dot) + w.cross(&dv);
+        for i in 0..3 {
+            r.twist[i] -= dv[i];
+            r.accel[i] -= da[i];
+        }
+        r
+    }
 }
 
 #[cfg(test)]
@@ -628,6 +659,52 @@ mod tests {
             &r.pose.rotation.to_rotation_matrix(),
         );
         assert_relative_eq!(de, Vector3::new(0.0, 0.0, 0.01), epsilon = 1e-12);
+    }
+
+    #[test]
+    fn a_turning_frame_gives_the_exact_derivatives_of_the_reference() {
+        // a deviation held constant in a frame turning about z at w: the base
+        // frame reference p_r(t) = p_d − R(t)·e must have v_r, a_r equal to the
+        // numerical derivatives of p_r
+        let mut filt = ImpedanceFilter::new(
+            ImpedanceParams::new(Vector6::repeat(1.0), Vector6::repeat(10.0), Vector6::zeros()),
+            1e-3,
+        )
+        .unwrap();
+        let w = 1.3;
+        let omega = Vector3::new(0.0, 0.0, w);
+        let dev = ImpedanceOutput {
+            e: Vector6::new(0.01, -0.02, 0.005, 0.0, 0.0, 0.0),
+            e_dot: Vector6::new(0.1, 0.05, 0.0, 0.0, 0.0, 0.0),
+            e_ddot: Vector6::new(-0.2, 0.3, 0.1, 0.0, 0.0, 0.0),
+        };
+        let desired = CartesianState {
+            pose: Isometry3::identity(),
+            twist: Vector6::zeros(),
+            accel: Vector6::zeros(),
+        };
+        // e(t) = e + ė t + ë t²/2 in the frame R(t) = Rz(w t)
+        let p_r = |filt: &mut ImpedanceFilter, t: f64| {
+            filt.set_task_frame(Rotation3::from_axis_angle(&Vector3::z_axis(), w * t));
+            let d = ImpedanceOutput {
+                e: dev.e + dev.e_dot * t + dev.e_ddot * (0.5 * t * t),
+                e_dot: dev.e_dot + dev.e_ddot * t,
+                e_ddot: dev.e_ddot,
+            };
+            filt.reference_turning(&desired, &d, &omega)
+        };
+        let h = 1e-4;
+        let (before, now, after) = (p_r(&mut filt, -h), p_r(&mut filt, 0.0), p_r(&mut filt, h));
+        let pos = |s: &CartesianState| s.pose.translation.vector;
+        let v_num = (pos(&after) - pos(&before)) / (2.0 * h);
+        let a_num = (pos(&after) - 2.0 * pos(&now) + pos(&before)) / (h * h);
+        for i in 0..3 {
+            assert_relative_eq!(now.twist[i], v_num[i], epsilon = 1e-8);
+            assert_relative_eq!(now.accel[i], a_num[i], epsilon = 1e-5);
+        }
+        // and the fixed-frame reference misses the turning terms
+        let fixed = filt.reference(&desired, &dev);
+        assert!((fixed.twist.fixed_rows::<3>(0) - now.twist.fixed_rows::<3>(0)).norm() > 1e-3);
     }
 
     #[test]
