@@ -8,6 +8,7 @@
 //! and [`plot`] write CSV and PNG.
 
 pub mod bench;
+pub mod cases;
 pub mod check;
 pub mod excitation;
 pub mod frf;

@@ -96,6 +96,10 @@ enum Command {
         /// (one on another host that is known to be gone).
         #[arg(long)]
         break_lock: bool,
+        /// The case of a scenario with `[cases]` whose sweep to run (its
+        /// runs go to the case's folder).
+        #[arg(long)]
+        case: Option<String>,
         /// Do not draw the sweep's plots when it finishes (`implab plot` draws
         /// them later; a shard never draws them, its merge does).
         #[arg(long)]
@@ -271,6 +275,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             shard_count,
             break_lock,
             video_runs,
+            case,
             no_plots,
         } => {
             let shard = match shard.as_deref() {
@@ -286,6 +291,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 shard,
                 break_lock,
                 plots: !no_plots,
+                case,
             };
             let video_runs = match video_runs {
                 Some(v) => implab::video::parse_runs(&v)?,
@@ -358,10 +364,58 @@ fn run_one(
         return run_scara(scenario, &text, out);
     }
     let sc = Scenario::parse(scenario, &text)?;
-    let cost = implab::limits::cost(&sc.raw)
-        .map_err(|(k, m)| implab::scenario::key_error(scenario, &text, &k, m))?;
-    within_budget(scenario, cost, yes)?;
     let dir = out.unwrap_or_else(|| sc.raw.output_dir.clone());
+    let cases = sc.cases()?;
+    if cases.is_empty() {
+        return Ok(run_and_write(&sc, &dir, video, yes)?.1);
+    }
+    // every case on its own, into its own folder; then the comparison
+    implab::output::check_targets(&dir, &implab::cases::COMPARISON_FILES)?;
+    let mut results = Vec::new();
+    let mut code = ExitCode::SUCCESS;
+    for (label, case) in &cases {
+        eprintln!("implab: case `{label}`");
+        let case_dir = dir.join(label);
+        let (result, c) = run_and_write(case, &case_dir, video, yes)?;
+        if c != ExitCode::SUCCESS {
+            code = c;
+        }
+        let Some(result) = result else {
+            continue;
+        };
+        let (trace, _) = implab::trace_csv::read_csv_file_decimated(
+            &case_dir.join("trace.csv"),
+            implab::run::PLOT_ROWS,
+        )?;
+        results.push(implab::cases::CaseResult {
+            label: label.clone(),
+            metrics: result.metrics,
+            trace,
+        });
+    }
+    if !results.is_empty() {
+        implab::cases::write_comparison(&dir, &sc.raw.name, &results)?;
+        eprintln!(
+            "implab: {} cases compared in {}",
+            results.len(),
+            dir.join(implab::cases::COMPARISON_FILES[0]).display()
+        );
+    }
+    Ok(code)
+}
+
+/// Runs one scenario into `dir` and writes its outputs; the result (none if
+/// the run failed in a MuJoCo fatal error) and the exit code.
+fn run_and_write(
+    sc: &Scenario,
+    dir: &Path,
+    video: bool,
+    yes: bool,
+) -> anyhow::Result<(Option<implab::run::RunResult>, ExitCode)> {
+    let scenario = sc.path.as_path();
+    let cost = implab::limits::cost(&sc.raw)
+        .map_err(|(k, m)| implab::scenario::key_error(scenario, &sc.text, &k, m))?;
+    within_budget(scenario, cost, yes)?;
     eprintln!(
         "implab: running {} ({}): {} control ticks, {} physics steps",
         sc.raw.name,
@@ -371,8 +425,8 @@ fn run_one(
     );
     // a folder in the way is refused before anything is written; a run that
     // fails takes its streamed trace (or the folder it created) with it
-    implab::output::check_targets(&dir, &implab::run::OUTPUT_FILES)?;
-    let streamed = implab::output::Streamed::new(&dir, &["trace.csv", "trace.csv.partial"]);
+    implab::output::check_targets(dir, &implab::run::OUTPUT_FILES)?;
+    let streamed = implab::output::Streamed::new(dir, &["trace.csv", "trace.csv.partial"]);
     let opts = implab::run::RunOptions {
         trace_csv: Some(dir.join("trace.csv")),
         bounded: true,
@@ -381,12 +435,12 @@ fn run_one(
     // a MuJoCo fatal error (a panic) fails this run: one line, exit 1
     let attempt = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
         || -> anyhow::Result<implab::run::RunResult> {
-            let world = implab::run::World::load(&sc)?;
+            let world = implab::run::World::load(sc)?;
             if !video {
-                return Ok(implab::run::run_in_with(&sc, world, &opts, None)?);
+                return Ok(implab::run::run_in_with(sc, world, &opts, None)?);
             }
-            let mut rec = implab::video::Recorder::new(&sc, &world, &dir)?;
-            let result = implab::run::run_in_with(&sc, world, &opts, Some(&mut rec))?;
+            let mut rec = implab::video::Recorder::new(sc, &world, dir)?;
+            let result = implab::run::run_in_with(sc, world, &opts, Some(&mut rec))?;
             eprintln!("implab: {}", rec.finish()?.message());
             Ok(result)
         },
@@ -398,10 +452,10 @@ fn run_one(
                 "implab: the run failed: {}",
                 sweep::panic_message(panic.as_ref())
             );
-            return Ok(ExitCode::from(EXIT_FAILED));
+            return Ok((None, ExitCode::from(EXIT_FAILED)));
         }
     };
-    implab::run::write_outputs(&sc, &result, &dir)?;
+    implab::run::write_outputs(sc, &result, dir)?;
     streamed.keep();
     if let Some(mib) = implab::bench::peak_rss_mib() {
         eprintln!("implab: peak memory {mib:.1} MiB");
@@ -425,11 +479,13 @@ fn run_one(
             None => eprintln!("  {name:<20} {value:>12.6e}"),
         }
     }
-    if let Some((t, why)) = &result.divergence {
+    let code = if let Some((t, why)) = &result.divergence {
         eprintln!("implab: the run diverged at t = {t:.4} s: {why}");
-        return Ok(ExitCode::from(EXIT_FAILED));
-    }
-    Ok(ExitCode::SUCCESS)
+        ExitCode::from(EXIT_FAILED)
+    } else {
+        ExitCode::SUCCESS
+    };
+    Ok((Some(result), code))
 }
 
 /// `implab snapshot`: stills at the given times.
@@ -515,6 +571,8 @@ struct Placement {
     shard: Option<sweep::shard::Shard>,
     break_lock: bool,
     plots: bool,
+    /// The case to sweep, of a scenario with `[cases]`.
+    case: Option<String>,
 }
 
 /// Draws a finished sweep's plots into `dir/plots/`; a sweep with nothing to
@@ -561,6 +619,15 @@ fn merge(
     Ok(ExitCode::SUCCESS)
 }
 
+/// The labels of a scenario's cases, comma-separated.
+fn cases_list(cases: &[(String, Scenario)]) -> String {
+    cases
+        .iter()
+        .map(|(l, _)| l.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 fn run_sweep(
     scenario: &Path,
     place: Placement,
@@ -589,7 +656,28 @@ fn run_sweep(
             scenario.display()
         );
     }
-    let sc = Scenario::parse(scenario, &text)?;
+    let base = Scenario::parse(scenario, &text)?;
+    let mut cases = base.cases()?;
+    let labels = || cases_list(&cases);
+    let sc = match &place.case {
+        None if cases.is_empty() => base,
+        None => bail!(
+            "{}: the scenario has cases ({}); choose the one to sweep with --case",
+            scenario.display(),
+            labels()
+        ),
+        Some(c) => match cases.iter().position(|(l, _)| l == c) {
+            Some(k) => cases.swap_remove(k).1,
+            None if cases.is_empty() => {
+                bail!("--case {c}: {} has no [cases]", scenario.display())
+            }
+            None => bail!(
+                "--case {c}: {} has no such case; its cases are {}",
+                scenario.display(),
+                labels()
+            ),
+        },
+    };
     let Some(sw) = &sc.raw.sweep else {
         bail!("{} has no [sweep] section", scenario.display());
     };
@@ -735,14 +823,24 @@ fn check(paths: &[PathBuf], yes: bool) -> anyhow::Result<ExitCode> {
             }
             continue;
         }
-        let sc = Scenario::parse(f, &text)?;
-        let cost = implab::limits::cost(&sc.raw)
-            .map_err(|(k, m)| implab::scenario::key_error(f, &text, &k, m))?;
-        within_budget(f, cost, yes)?;
-        if let Some(e) = &sc.raw.expect {
+        let base = Scenario::parse(f, &text)?;
+        let cases = base.cases()?;
+        let runs: Vec<(Option<String>, Scenario)> = if cases.is_empty() {
+            vec![(None, base)]
+        } else {
+            cases.into_iter().map(|(l, c)| (Some(l), c)).collect()
+        };
+        for (label, sc) in runs {
+            let Some(e) = &sc.raw.expect else {
+                continue;
+            };
+            let cost = implab::limits::cost(&sc.raw)
+                .map_err(|(k, m)| implab::scenario::key_error(f, &text, &k, m))?;
+            within_budget(f, cost, yes)?;
+            let at = label.as_ref().map_or(String::new(), |l| format!("expect.{l}."));
             let bounds = implab::check::parse(e)
-                .map_err(|(k, m)| anyhow::anyhow!("{}: `{k}`: {m}", f.display()))?;
-            scenarios.push((sc, bounds));
+                .map_err(|(k, m)| anyhow::anyhow!("{}: `{at}{k}`: {m}", f.display()))?;
+            scenarios.push((label, sc, bounds));
         }
     }
     if scenarios.is_empty() && scara.is_empty() {
@@ -758,10 +856,14 @@ fn check(paths: &[PathBuf], yes: bool) -> anyhow::Result<ExitCode> {
         }
         regressions += missed.len();
     };
-    for (sc, bounds) in &scenarios {
+    for (label, sc, bounds) in &scenarios {
         let result = implab::run::run(sc)?;
         let missed = implab::check::evaluate(bounds, &result.metrics);
-        report(sc.path.display().to_string(), bounds.len(), &missed);
+        let what = match label {
+            Some(l) => format!("{} [{l}]", sc.path.display()),
+            None => sc.path.display().to_string(),
+        };
+        report(what, bounds.len(), &missed);
     }
     for (sc, per_controller) in &scara {
         let cmp = implab::scara::run(sc)?;

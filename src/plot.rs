@@ -721,6 +721,71 @@ pub fn plot_force(trace: &Trace, path: &Path, title: &str) -> Result<(), PlotErr
     draw_figure(trace, path, title, (1, 1), &[panel])
 }
 
+/// The colours of the cases of [`plot_cases`], in order (then repeated).
+const CASE_COLORS: [RGBColor; 6] = [BLUE, VERMILION, GREEN, ORANGE, PURPLE, SKY];
+
+/// Plots the named cases of one scenario side by side against time (s): the
+/// true normal contact force of each (with the first case's desired force,
+/// where defined), and each case's tracking error ‖p − p_d‖ (m). The time axis
+/// is the first case's.
+///
+/// # Errors
+/// [`PlotError`] when there is no case, the font cannot be registered or the
+/// image cannot be drawn or written.
+pub fn plot_cases(cases: &[(&str, &Trace)], path: &Path, title: &str) -> Result<(), PlotError> {
+    let Some((_, first)) = cases.first() else {
+        return Err(PlotError::Draw {
+            path: path.to_owned(),
+            msg: "no case to plot".into(),
+        });
+    };
+    let color = |i: usize| CASE_COLORS[i % CASE_COLORS.len()];
+    let mut force: Vec<Series> = cases
+        .iter()
+        .enumerate()
+        .map(|(i, (label, tr))| {
+            Series::new(
+                label,
+                color(i),
+                Dash::Solid,
+                xy(tr, &tr.contact_normal_n, |&f| f),
+            )
+        })
+        .collect();
+    force.push(Series::new(
+        "F_des (desired)",
+        INK,
+        Dash::Dotted,
+        xy(first, &first.f_des_n, |&f| f),
+    ));
+    let error = cases
+        .iter()
+        .enumerate()
+        .map(|(i, (label, tr))| {
+            let e: Vec<(f64, f64)> = tr
+                .t_s
+                .iter()
+                .zip(tr.p_m.iter().zip(&tr.p_d_m))
+                .map(|(&t, (p, d))| (t, (p - d).norm()))
+                .collect();
+            Series::new(label, color(i), Dash::Solid, e)
+        })
+        .collect();
+    let panels = [
+        Panel {
+            y_desc: "contact normal force (N)".to_owned(),
+            x_desc: false,
+            series: force,
+        },
+        Panel {
+            y_desc: "tracking error ‖p − p_d‖ (m)".to_owned(),
+            x_desc: true,
+            series: error,
+        },
+    ];
+    draw_figure(first, path, title, (2, 1), &panels)
+}
+
 /// Plots the sensor-frame wrench against time (s), true (ideal sensor) against the
 /// reading delivered to the controller: six panels, forces Fx, Fy, Fz (N) on the left,
 /// moments Tx, Ty, Tz (N·m) on the right.

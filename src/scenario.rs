@@ -1219,14 +1219,108 @@ impl Scenario {
         merge_description(path, text, &mut doc)?;
         let raw = check_doc(&doc).map_err(|(key, msg)| key_error(path, text, &key, msg))?;
         let (scene_path, urdf_path) = model_files(path, text, &raw.robot.mjcf, &raw.robot.urdf)?;
-        Ok(Scenario {
+        let sc = Scenario {
             path: path.to_path_buf(),
             text: text.to_string(),
             doc,
             raw,
             scene_path,
             urdf_path,
-        })
+        };
+        // every case is a scenario of its own: refused here, by name
+        sc.cases()?;
+        Ok(sc)
+    }
+}
+
+impl Scenario {
+    /// The scenario's `[cases]`, each a scenario of its own, in the file's
+    /// order of labels (sorted): the document with the case's dotted keys
+    /// set, `output_dir` its own subfolder `<output_dir>/<case>`, `[expect]`
+    /// the case's `[expect.<case>]`, and no `[cases]`. Empty without
+    /// `[cases]`.
+    ///
+    /// # Errors
+    /// [`ScenarioError`] at `cases.<case>` for a case that is not a table, a
+    /// label that is not a plain name, a key that cannot be set, or a case
+    /// whose scenario does not validate; at `expect` for a bound table that
+    /// names no case.
+    pub fn cases(&self) -> Result<Vec<(String, Scenario)>, ScenarioError> {
+        let Some(cases) = &self.raw.cases else {
+            return Ok(Vec::new());
+        };
+        let err = |key: &str, msg: String| key_error(&self.path, &self.text, key, msg);
+        if cases.is_empty() {
+            return Err(err("cases", "[cases] names no case".into()));
+        }
+        let expect = self.raw.expect.clone().unwrap_or_default();
+        for (label, bounds) in &expect {
+            if !cases.contains_key(label) || !bounds.is_table() {
+                return Err(err(
+                    &format!("expect.{label}"),
+                    format!(
+                        "with [cases], bounds go in one table per case ([expect.<case>]); \
+                         the cases are {}",
+                        cases.keys().cloned().collect::<Vec<_>>().join(", ")
+                    ),
+                ));
+            }
+        }
+        let mut out = Vec::new();
+        for (label, keys) in cases {
+            let here = format!("cases.{label}");
+            if label.is_empty()
+                || !label
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+            {
+                return Err(err(
+                    &here,
+                    format!("`{label}`: a case's label is a plain name (letters, digits, _ and -), its output folder"),
+                ));
+            }
+            let Some(keys) = keys.as_table() else {
+                return Err(err(
+                    &here,
+                    "a case is a table of the dotted keys it sets".into(),
+                ));
+            };
+            let mut doc = self.doc.clone();
+            doc.remove("cases");
+            doc.remove("expect");
+            for (key, value) in keys {
+                if key == "cases" || key.starts_with("cases.") || key.starts_with("expect") {
+                    return Err(err(&here, format!("`{key}`: a case cannot set cases or bounds")));
+                }
+                crate::sweep::set_key(&mut doc, key, value.clone())
+                    .map_err(|m| err(&here, format!("`{key}`: {m}")))?;
+            }
+            let dir = self.raw.output_dir.join(label);
+            doc.insert(
+                "output_dir".into(),
+                toml::Value::String(dir.to_string_lossy().into_owned()),
+            );
+            if let Some(b) = expect.get(label) {
+                doc.insert("expect".into(), b.clone());
+            }
+            let raw = check_doc(&doc).map_err(|(key, msg)| {
+                err(&here, format!("case `{label}`: `{key}`: {msg}"))
+            })?;
+            let (scene_path, urdf_path) =
+                model_files(&self.path, &self.text, &raw.robot.mjcf, &raw.robot.urdf)?;
+            out.push((
+                label.clone(),
+                Scenario {
+                    path: self.path.clone(),
+                    text: self.text.clone(),
+                    doc,
+                    raw,
+                    scene_path,
+                    urdf_path,
+                },
+            ));
+        }
+        Ok(out)
     }
 }
 
