@@ -18,8 +18,8 @@ use implab_control::{
 };
 use implab_mujoco::Model;
 use implab_sim::{
-    f_int_at_point, JointElasticity, Plant, RobotTruth, SceneSpec, SimError, SleepParams,
-    SleepStats, StepProfile, SurfaceParams, TablePose, TableScene, WrenchSource,
+    f_int_at_point, EnvKind, EnvSpec, JointElasticity, Plant, RobotTruth, Scene, SimError,
+    SleepParams, SleepStats, StepProfile, SurfaceParams, TablePose, TableSpec, WrenchSource,
 };
 use nalgebra::{Isometry3, SVector, Vector3, Vector6};
 
@@ -203,9 +203,9 @@ pub struct World {
     /// The scene model with the scenario's table pose, stiffness and timestep.
     pub model: Arc<Model>,
     /// Resolved scene ids.
-    pub scene: TableScene,
-    /// The true table.
-    pub spec: SceneSpec,
+    pub scene: Scene,
+    /// The true environment (the table).
+    pub spec: EnvSpec,
     /// The scene without its dinnerware and with the same edits, stepped while
     /// every dish sleeps (None: `[sim] sleep = false`).
     pub robot_only: Option<Model>,
@@ -228,10 +228,10 @@ impl World {
     /// # Errors
     /// Scene errors.
     pub fn build(sc: &Scenario, base: &Model) -> Result<Self, RunError> {
-        let mut scene = TableScene::resolve(base, &sc.raw.robot.names())
+        let mut scene = Scene::resolve(base, &sc.raw.robot.names(), EnvKind::Table)
             .map_err(|e| invalid(sc, format!("`robot.mjcf` {}: {e}", sc.scene_path.display())))?;
         let t = &sc.raw.table;
-        let spec = SceneSpec {
+        let spec = EnvSpec::Table(TableSpec {
             table: TablePose {
                 position_m: Vector3::from(t.position_m),
                 rpy_rad: Vector3::from(t.rpy_rad),
@@ -242,10 +242,10 @@ impl World {
                 friction: t.friction,
                 slip_speed_m_s: t.slip_speed_m_s,
             },
-        };
+        });
         let w = &sc.raw.world;
         for (name, xy) in &w.dish_xy_m {
-            let half = scene.table_half_extent_m;
+            let half = scene.table().map_or([0.0; 2], |t| t.half_extent_m);
             if xy[0].abs() > half[0] || xy[1].abs() > half[1] {
                 return Err(invalid(
                     sc,

@@ -8,7 +8,7 @@
 //! - The surface: the inner wall of a compliant ring (a cylindrical bore) around
 //!   the circle's axis, so the circle lies on the undeformed wall and the contact
 //!   normal is the circle's outward radial direction `n(t) = (sin ωt, cos ωt)`.
-//!   Its law is implab's surface in N/m ([`implab_sim::scara::RingSurface`]).
+//!   Its law is implab's surface in N/m ([`implab_sim::RingSurface`]).
 //!   This is the one geometry in which a planar 2-DOF arm can track the circle in
 //!   x *and* y and press a force at the same time (a flat wall would fix one
 //!   coordinate).
@@ -45,8 +45,32 @@ use implab_control::{
     TaskTarget,
 };
 use implab_mujoco::Model;
-use implab_sim::scara::{place_ring, RingSurface, ScaraPlant, SCARA_NJ};
-use implab_sim::{f_int_at_point, Aft200Config, SimError, SurfaceParams};
+use implab_sim::{
+    f_int_at_point, Aft200Config, EnvKind, EnvSpec, Plant, RingSurface, RobotNames, Scene,
+    SimError, SurfaceParams,
+};
+
+/// Number of SCARA joints.
+const SCARA_NJ: usize = 2;
+
+/// The names of the SCARA's MJCF (`assets/scara/scara.xml`, as its
+/// `robot.toml` gives them); the ring acts on the tool point, so no pad.
+fn scara_names() -> RobotNames {
+    let s = |v: &str| v.to_string();
+    RobotNames {
+        joints: vec![s("joint_1"), s("joint_2")],
+        actuators: vec![s("act_1"), s("act_2")],
+        base: s("base_link"),
+        flange: s("link_2"),
+        sensor_site: s("ft_sensor"),
+        force_sensor: s("ft_force"),
+        torque_sensor: s("ft_torque"),
+        tool_body: s("quill"),
+        tool_pad: None,
+        tool_point: s("tcp"),
+        keyframe: s("home"),
+    }
+}
 use nalgebra::{
     Isometry3, Matrix3, Rotation3, SVector, Translation3, UnitQuaternion, Vector3, Vector6,
 };
@@ -1065,7 +1089,9 @@ pub fn run_controller(
         .sensor
         .config(r.seed)
         .map_err(|(k, m)| crate::scenario::key_error(&sc.path, &sc.text, &k, m))?;
-    let mut plant = ScaraPlant::new(model, sc.ring(z), period, sensor)?;
+    let scene = Scene::resolve(&model, &scara_names(), EnvKind::Ring)?;
+    let mut plant =
+        Plant::<SCARA_NJ>::new(model, scene, EnvSpec::Ring(sc.ring(z)), period, sensor)?;
     let q0 = start_q(sc, &chain)?;
     plant.set_robot_state(&q0, &[0.0; SCARA_NJ]);
     let mut ctl = Controller::new(sc, kind, chain, sensor_chain, circle)?;
@@ -1110,7 +1136,7 @@ pub fn run_controller(
         trace.f_int_meas.push(out.f_int_meas);
         trace.ft_true.push(c.wrench_sensor);
         trace.ft_meas.push(obs.ft.wrench);
-        trace.contact_normal_n.push(c.normal_n);
+        trace.contact_normal_n.push(c.surface_normal_n);
         trace.f_des_n.push(out.f_des_n);
         trace.dish_force_n.push(f64::NAN);
         trace.dish_disp_m.push(f64::NAN);
@@ -1206,7 +1232,8 @@ pub fn load_model(sc: &ScaraScenario) -> Result<Arc<Model>, ScaraError> {
         let chain = chain_to(sc, "tcp")?;
         chain.fk(&SVector::zeros()).translation.z
     };
-    place_ring(&mut model, &sc.ring(z));
+    Scene::resolve(&model, &scara_names(), EnvKind::Ring)?
+        .apply(&mut model, &EnvSpec::Ring(sc.ring(z)))?;
     Ok(Arc::new(model))
 }
 

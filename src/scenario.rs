@@ -485,8 +485,10 @@ pub struct RobotSection {
     pub torque_sensor: String,
     /// The first body (MJCF) and link (URDF) beyond the sensor: the tool.
     pub tool_body: String,
-    /// The tool's contact pad, an MJCF box geom.
-    pub tool_pad: String,
+    /// The tool's contact pad, an MJCF box geom: required at a table, where
+    /// the table surface acts on it (elsewhere the environment acts on the
+    /// tool point).
+    pub tool_pad: Option<String>,
     /// The MJCF site and the URDF link of the tool point.
     pub tool_point: String,
     /// The MJCF keyframe the run starts from.

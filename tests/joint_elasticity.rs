@@ -12,7 +12,7 @@ use std::sync::Arc;
 use implab::scenario::Scenario;
 use implab_mujoco::Model;
 use implab_sim::{
-    Aft200Config, Plant, RobotTruth, SceneSpec, SurfaceParams, TablePose, TableScene,
+    Aft200Config, EnvKind, EnvSpec, Plant, RobotTruth, Scene, SurfaceParams, TablePose, TableSpec,
 };
 
 /// The M1013's joints.
@@ -25,15 +25,15 @@ fn locked_motor_and_link_torque_give_the_set_stiffness() {
     // the M1013 as its description gives it (names and drive stiffness)
     let sc = Scenario::load(&root.join("scenarios/press_and_wipe.toml")).unwrap();
     let base = Model::from_xml(&sc.scene_path).unwrap();
-    let scene = TableScene::resolve(&base, &sc.raw.robot.names()).unwrap();
+    let scene = Scene::resolve(&base, &sc.raw.robot.names(), EnvKind::Table).unwrap();
     // the table far below the tool: no contact
-    let spec = SceneSpec {
+    let spec = EnvSpec::Table(TableSpec {
         table: TablePose {
             position_m: Vector3::new(0.75, 0.0, -0.5),
             rpy_rad: Vector3::zeros(),
         },
         surface: SurfaceParams::default(),
-    };
+    });
     let mut model = base.clone();
     scene.apply(&mut model, &spec).unwrap();
     let truth = RobotTruth {

@@ -17,7 +17,9 @@ use std::sync::Arc;
 
 use implab::scenario::Scenario;
 use implab_mujoco::Model;
-use implab_sim::{Aft200Config, Plant, SceneSpec, SurfaceParams, TablePose, TableScene};
+use implab_sim::{
+    Aft200Config, EnvKind, EnvSpec, Plant, Scene, SurfaceParams, TablePose, TableSpec,
+};
 use nalgebra::Vector3;
 
 /// The M1013's joints.
@@ -67,11 +69,11 @@ fn push(plant: &mut Plant<NJ>, surface_z: f64, force_n: f64) -> (f64, f64) {
 fn realised_surface_stiffness_is_the_set_value_in_n_per_m() {
     let sc = Scenario::load(&root().join("scenarios/press_and_wipe.toml")).unwrap();
     let base = Model::from_xml(&sc.scene_path).unwrap();
-    let scene = TableScene::resolve(&base, &sc.raw.robot.names()).unwrap();
+    let scene = Scene::resolve(&base, &sc.raw.robot.names(), EnvKind::Table).unwrap();
     for k_e in STIFFNESSES_N_M {
         // the surface at the pad face of the home pose
         let surface_z = 0.30;
-        let spec = SceneSpec {
+        let spec = EnvSpec::Table(TableSpec {
             table: TablePose {
                 position_m: Vector3::new(0.75, 0.0, surface_z),
                 rpy_rad: Vector3::zeros(),
@@ -81,7 +83,7 @@ fn realised_surface_stiffness_is_the_set_value_in_n_per_m() {
                 damping_n_s_m: 2.0 * (k_e * 10.0).sqrt(),
                 ..SurfaceParams::default()
             },
-        };
+        });
         let mut model = base.clone();
         scene.apply(&mut model, &spec).unwrap();
         let mut plant = Plant::new(

@@ -25,7 +25,7 @@
 
 use implab_mujoco::Model;
 
-use crate::scene::TableScene;
+use crate::scene::Scene;
 use crate::SimError;
 
 /// The elastic-joint parameters, one entry per robot joint.
@@ -77,7 +77,7 @@ impl JointElasticity {
     }
 }
 
-impl TableScene {
+impl Scene {
     /// Prepares a model copy for elastic joints of stiffness `stiffness_nm_rad` and
     /// structural damping `damping_nm_s_rad` (per joint): each joint's armature (the
     /// reflected rotor inertia, after any `armature_scale`) moves off the link joint to

@@ -1,6 +1,7 @@
-//! The simulation side of implab: MuJoCo scenes of any arm at a table, the
-//! emulated AIDIN AFT200 force/torque sensor, and the plant stepped at the
-//! control period.
+//! The simulation side of implab: MuJoCo scenes of any arm in its environment
+//! (a table with dinnerware, the compliant ring of paper 001's SCARA, free
+//! space), the emulated AIDIN AFT200 force/torque sensor, and the plant
+//! stepped at the control period.
 //!
 //! Data flow of one tick: [`Plant::observe`] (encoders + [`ft::Aft200`]
 //! reading) → controller (in `implab-control`, which never sees MuJoCo) →
@@ -11,8 +12,8 @@ pub mod elastic;
 pub mod error;
 pub mod ft;
 pub mod plant;
+pub mod ring;
 pub mod rng;
-pub mod scara;
 pub mod scene;
 pub mod sleep;
 pub mod surface;
@@ -23,7 +24,11 @@ pub use ft::{f_int_at_point, Aft200, Aft200Config, FtReading, Wrench};
 pub use plant::{
     substeps, ContactState, HandForce, Observation, Plant, StepProfile, Truth, WrenchSource,
 };
-pub use scene::{GeomRole, RobotNames, SceneSpec, TablePose, TableScene, MAX_JOINTS, MIN_JOINTS};
+pub use ring::RingSurface;
+pub use scene::{
+    EnvKind, EnvScene, EnvSpec, GeomRole, RobotNames, Scene, TableIds, TablePose, TableSpec,
+    MAX_JOINTS, MIN_JOINTS,
+};
 pub use sleep::{prepare_robot_only, robot_only_model, SleepParams, SleepStats};
 pub use surface::{PatchForce, PointForce, Surface, SurfaceParams, PATCH_CELLS};
 pub use truth::RobotTruth;

@@ -1,18 +1,31 @@
-//! [`Plant`]: the simulated arm of `N` joints at the table, stepped at the control period
-//! with a zero-order hold on the joint torques.
+//! [`Plant`]: the simulated arm of `N` joints in its environment ([`EnvSpec`]: a
+//! table, a ring, free space), stepped at the control period with a zero-order
+//! hold on the joint torques.
 //!
-//! One control tick:
+//! # The environment's force
+//! Before every physics step the environment's compliant surface acts on the
+//! tool through `xfrc_applied` (where MuJoCo's own force/torque sensors see it):
+//! - table: the surface pressure over the pad's contact face
+//!   ([`crate::surface::Surface::patch_force`]), on the pad's body;
+//! - ring: the wall's force on the tool point ([`RingSurface::point_force`]),
+//!   on the tool point's body, with its moment about that body's centre of mass;
+//! - free space: none.
+//!
+//! MuJoCo's own contacts (the tool against dinnerware, or anything else the
+//! model lets collide) and the virtual hand ([`Plant::set_hand_force`]) act in
+//! every environment.
+//!
+//! # One control tick
 //! 1. [`Plant::observe`] runs `mj_step1` (state at time t: kinematics,
-//!    collision), evaluates the table surface force on the pad
-//!    ([`crate::surface`]) and returns what the real robot offers: joint
-//!    positions and velocities (encoders) and the AFT200 reading. The reading
-//!    holds the surface force at time t and the MuJoCo contact forces (the
-//!    tool against dinnerware) of the last physics step.
+//!    collision), evaluates the environment's force on the tool and returns
+//!    what the real robot offers: joint positions and velocities (encoders)
+//!    and the AFT200 reading. The reading holds the environment's force at
+//!    time t and the MuJoCo contact forces of the last physics step.
 //! 2. The controller computes torques from that observation alone.
 //! 3. [`Plant::actuate`] writes the torques (clamped to the actuator limits),
 //!    finishes the step with `mj_step2`, and runs the remaining physics steps
-//!    of the period with the same torques (the surface force is re-evaluated
-//!    before every physics step).
+//!    of the period with the same torques (the environment's force is
+//!    re-evaluated before every physics step).
 //!
 //! [`Plant::truth`] gives the ground truth of the current tick (tool pose and
 //! velocity, true wrench, contact and dinnerware figures) for metrics and
@@ -24,13 +37,14 @@ use std::time::Instant;
 
 use implab_mujoco::profile::Timer;
 use implab_mujoco::{
-    handlers, total_warnings, ActuatorId, Data, Model, WarningCounts, WARNING_NAMES,
+    handlers, total_warnings, ActuatorId, Data, GeomId, Model, WarningCounts, WARNING_NAMES,
 };
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use crate::elastic::{JointElasticity, Rotors};
 use crate::ft::{Aft200, Aft200Config, FtReading, Wrench};
-use crate::scene::{GeomRole, SceneSpec, TableScene};
+use crate::ring::RingSurface;
+use crate::scene::{EnvSpec, GeomRole, Scene};
 use crate::sleep::{
     dish_sphere, robot_capsules, Capsule, SleepParams, SleepStats, Sleeper, Sphere,
 };
@@ -78,7 +92,9 @@ pub struct ContactState {
     /// What a real sensor sees: `wrench_sensor` plus the tool's own gravity
     /// and inertial load, sensor frame, N and N·m (from the last physics step).
     pub wrench_physical: Wrench,
-    /// Total normal force of the table surface on the tool pad, N (≥ 0).
+    /// Total normal force of the environment's compliant surface on the tool,
+    /// N (≥ 0): the table top's on the pad, or the ring wall's on the tool
+    /// point; zero in free space.
     pub surface_normal_n: f64,
     /// Largest magnitude of the summed contact force between the robot/tool and
     /// one dinnerware body, N.
@@ -106,16 +122,16 @@ pub struct Truth {
     pub dish_disp_m: f64,
 }
 
-/// The simulated robot of `N` joints, its table and its sensor, in one run.
+/// The simulated robot of `N` joints, its environment and its sensor, in one run.
 pub struct Plant<const N: usize> {
     /// The full scene's state (robot and dinnerware).
     full: Data,
-    scene: TableScene,
-    spec: SceneSpec,
+    scene: Scene,
+    spec: EnvSpec,
     substeps: usize,
     sensor: Aft200,
     source: WrenchSource,
-    surface: Surface,
+    law: EnvLaw,
     mj_contacts: ToolContacts,
     contact: ContactState,
     dish_start: Vec<Vector3<f64>>,
@@ -166,18 +182,20 @@ pub struct StepProfile {
 }
 
 impl<const N: usize> Plant<N> {
-    /// A plant on `model` (already edited with [`TableScene::apply`]) with the
-    /// given control period, reset to the home pose.
+    /// A plant on `model` (already edited with [`Scene::apply`] for `spec`)
+    /// in the environment `spec`, with the given control period and sensor
+    /// settings, reset to the start keyframe.
     ///
     /// # Errors
     /// [`SimError::Timing`] if the control period is not a positive whole
     /// multiple of the physics timestep; [`SimError::Scene`] if the scene's
-    /// robot does not have `N` joints; [`SimError::Model`] if MuJoCo cannot
-    /// allocate.
+    /// robot does not have `N` joints, `spec` is not of the scene's kind or
+    /// not valid ([`Scene::check_spec`]), or a sensor setting is invalid;
+    /// [`SimError::Model`] if MuJoCo cannot allocate.
     pub fn new(
         model: Arc<Model>,
-        scene: TableScene,
-        spec: SceneSpec,
+        scene: Scene,
+        spec: EnvSpec,
         control_period_s: f64,
         sensor: Aft200Config,
     ) -> Result<Self, SimError> {
@@ -196,16 +214,20 @@ impl<const N: usize> Plant<N> {
         let joint_range = joints.map(|j| model.jnt_range(j));
         // well beyond any pose the arm can take: its reach from the base
         let workspace_radius_m = WORKSPACE_MARGIN * scene.reach_m;
-        let surface = scene.surface(&spec);
+        scene.check_spec(&spec)?;
+        let law = EnvLaw::new(&scene, &spec);
+        let sensor = Aft200::try_new(sensor).map_err(|e| SimError::Scene {
+            message: format!("sensor: {e}"),
+        })?;
         let data = Data::new(model)?;
         let mut plant = Plant {
             full: data,
             scene,
             spec,
             substeps,
-            sensor: Aft200::new(sensor),
+            sensor,
             source: WrenchSource::default(),
-            surface,
+            law,
             mj_contacts: ToolContacts::default(),
             contact: ContactState::default(),
             dish_start: Vec::new(),
@@ -235,6 +257,10 @@ impl<const N: usize> Plant<N> {
     /// plant takes a private copy of its model if the model is shared, and is
     /// reset.
     ///
+    /// A scene without dinnerware (a ring, free space, or a table without
+    /// dishes) has nothing to sleep: the call changes nothing and
+    /// [`Plant::sleep_stats`] stays `None`.
+    ///
     /// # Errors
     /// [`SimError::Scene`] if the robot-only model does not match the scene;
     /// [`SimError::Model`] if MuJoCo cannot allocate.
@@ -243,6 +269,9 @@ impl<const N: usize> Plant<N> {
         params: SleepParams,
         robot_only: Option<Model>,
     ) -> Result<(), SimError> {
+        if self.scene.dishes().is_empty() {
+            return Ok(());
+        }
         if self.full.model_mut().is_none() {
             let own = Model::clone(self.full.model());
             self.full = Data::new(Arc::new(own))?;
@@ -293,7 +322,7 @@ impl<const N: usize> Plant<N> {
 
     /// Makes every joint elastic ([`crate::elastic`]): from now on the actuators drive
     /// the motor sides and [`Plant::observe`] reads the motor-side encoders. The model
-    /// must have been prepared with [`TableScene::make_joints_elastic`] (armature moved
+    /// must have been prepared with [`Scene::make_joints_elastic`] (armature moved
     /// to the rotors). The motors start where the springs hold the current state.
     ///
     /// # Errors
@@ -390,7 +419,7 @@ impl<const N: usize> Plant<N> {
 
     /// The scene ids.
     #[must_use]
-    pub fn scene(&self) -> &TableScene {
+    pub fn scene(&self) -> &Scene {
         &self.scene
     }
 
@@ -434,7 +463,8 @@ impl<const N: usize> Plant<N> {
         active_mut(&mut self.full, &mut self.sleeper)
     }
 
-    /// Back to the home pose with the dinnerware on the table (every dish awake).
+    /// Back to the start keyframe with the dinnerware (if any) on the table
+    /// (every dish awake).
     pub fn reset(&mut self) {
         self.wake_all();
         self.scene.reset(&mut self.full, &self.spec);
@@ -443,7 +473,7 @@ impl<const N: usize> Plant<N> {
         self.refresh_contacts();
         self.dish_start = self
             .scene
-            .dishes
+            .dishes()
             .iter()
             .map(|&b| Vector3::from(self.full.xpos(b)))
             .collect();
@@ -505,7 +535,7 @@ impl<const N: usize> Plant<N> {
     /// Contact figures of a state fresh from a forward pass.
     fn refresh_contacts(&mut self) {
         self.mj_contacts = self.mujoco_contacts();
-        let surface = self.apply_surface();
+        let surface = self.apply_env();
         self.contact = self.contact_state(&surface);
     }
 
@@ -522,7 +552,7 @@ impl<const N: usize> Plant<N> {
             p.mujoco_us += (now - t1).as_secs_f64() * 1e6;
         }
         let t2 = self.profile.is_some().then(Instant::now);
-        let surface = self.apply_surface();
+        let surface = self.apply_env();
         self.contact = self.contact_state(&surface);
         let d = self.d();
         let (qpos, qvel) = (d.qpos(), d.qvel());
@@ -560,7 +590,7 @@ impl<const N: usize> Plant<N> {
         // the dishes live in the full state (pinned there while they sleep)
         let dish_disp_m = self
             .scene
-            .dishes
+            .dishes()
             .iter()
             .zip(&self.dish_start)
             .map(|(&b, p0)| (Vector3::from(self.full.xpos(b)) - p0).norm())
@@ -626,7 +656,7 @@ impl<const N: usize> Plant<N> {
         self.check_step(t_start, 1)?;
         for k in 1..self.substeps {
             timed(self.d_mut(), Data::step1);
-            self.apply_surface();
+            self.apply_env();
             self.couple_rotors(&applied);
             timed(self.d_mut(), Data::step2);
             self.pin_sleeping();
@@ -868,45 +898,52 @@ impl<const N: usize> Plant<N> {
         new_warnings(active(&self.full, &self.sleeper), &mut self.warnings)
     }
 
-    /// Evaluates the surface pressure over the pad's contact face (its +z
-    /// face, away from the flange; [`Surface::patch_force`]) and the virtual
+    /// Evaluates the environment's force on the tool (the table surface's
+    /// pressure over the pad's contact face, its +z face away from the flange,
+    /// [`Surface::patch_force`]; or the ring wall's force on the tool point,
+    /// [`RingSurface::point_force`]; nothing in free space) and the virtual
     /// hand's force (if any) for the current state (after kinematics and
-    /// velocities), and applies them to the pad's body through `xfrc_applied`
-    /// (force and moment about the body's centre of mass), where MuJoCo's own
+    /// velocities), and applies them to the body they act on (the pad's at a
+    /// table, the tool point's otherwise) through `xfrc_applied` (force and
+    /// moment about the body's centre of mass), where MuJoCo's own
     /// force/torque sensors see them too. Returns what the tool feels at the
-    /// current time (the surface, plus the hand's `f(t)`).
-    fn apply_surface(&mut self) -> ToolContacts {
-        let pad = self.scene.pad;
+    /// current time (the environment, plus the hand's `f(t)`).
+    fn apply_env(&mut self) -> ToolContacts {
         let d = self.d();
-        let body = d.model().geom_body(pad);
-        let size = d.model().geom_size(pad);
-        let centre = Vector3::from(d.geom_xpos(pad));
-        let r = rot(d.geom_xmat(pad));
-        let vel = d.geom_velocity(pad);
-        let omega = Vector3::new(vel[0], vel[1], vel[2]);
-        let v_centre = Vector3::new(vel[3], vel[4], vel[5]);
-        let arm = r * Vector3::new(0.0, 0.0, size[2]);
-        let face = centre + arm;
-        let v_face = v_centre + omega.cross(&arm);
-        let patch = self.surface.patch_force(
-            &face,
-            &(r * Vector3::x()),
-            &(r * Vector3::y()),
-            [size[0], size[1]],
-            &v_face,
-            &omega,
-        );
-        let mut out = ToolContacts {
-            force: patch.force_n,
-            moment_about_world_origin: patch.moment_nm + face.cross(&patch.force_n),
-            surface_normal_n: patch.normal_n,
-            dish_force_n: 0.0,
+        let tcp = self.scene.tcp;
+        let (body, mut out) = match &self.law {
+            EnvLaw::Table { surface, pad } => {
+                (d.model().geom_body(*pad), pad_force(d, surface, *pad))
+            }
+            EnvLaw::Ring(ring) => {
+                let p = Vector3::from(d.site_xpos(tcp));
+                let v6 = d.site_velocity(tcp);
+                let v = Vector3::new(v6[3], v6[4], v6[5]);
+                let (force, normal) = ring
+                    .point_force(&p, &v)
+                    .map_or((Vector3::zeros(), 0.0), |f| (f.force_n, f.normal_n));
+                let out = ToolContacts {
+                    force,
+                    moment_about_world_origin: p.cross(&force),
+                    surface_normal_n: normal,
+                    dish_force_n: 0.0,
+                    point: Some(p),
+                };
+                (d.model().site_body(tcp), out)
+            }
+            EnvLaw::FreeSpace => {
+                let out = ToolContacts {
+                    point: Some(Vector3::from(d.site_xpos(tcp))),
+                    ..ToolContacts::default()
+                };
+                (d.model().site_body(tcp), out)
+            }
         };
         let (mut force, mut moment) = (out.force, out.moment_about_world_origin);
         if let Some(hand) = &self.hand {
             let t = d.time();
             let h = d.model().timestep();
-            let p = Vector3::from(d.site_xpos(self.scene.tcp));
+            let p = Vector3::from(d.site_xpos(tcp));
             let (now, held) = (hand(t), hand(t + 0.5 * h));
             out.force += now;
             out.moment_about_world_origin += p.cross(&now);
@@ -914,7 +951,12 @@ impl<const N: usize> Plant<N> {
             moment += p.cross(&held);
         }
         let com = Vector3::from(d.xipos(body));
-        let moment_about_com = moment - com.cross(&force);
+        // a force at one point (the tool point, where the hand acts too) keeps
+        // its lever arm exact; a distributed one goes through the world origin
+        let moment_about_com = match out.point {
+            Some(p) => (p - com).cross(&force),
+            None => moment - com.cross(&force),
+        };
         let b = body.index();
         let xfrc = &mut self.d_mut().xfrc_applied_mut()[6 * b..6 * b + 6];
         xfrc[..3].copy_from_slice(force.as_slice());
@@ -964,7 +1006,7 @@ impl<const N: usize> Plant<N> {
                 let b = d.model().geom_body(dish_geom);
                 if let Some(k) = self
                     .scene
-                    .dishes
+                    .dishes()
                     .iter()
                     .position(|&db| d.model().body_in_subtree(b, db))
                 {
@@ -983,9 +1025,14 @@ impl<const N: usize> Plant<N> {
         let r_sensor = rot(d.site_xmat(self.scene.ft_site)).into_inner();
         let origin = Vector3::from(d.site_xpos(self.scene.ft_site));
         let f = surface.force + self.mj_contacts.force;
-        let m_world =
-            surface.moment_about_world_origin + self.mj_contacts.moment_about_world_origin;
-        let m_origin = m_world - origin.cross(&f);
+        let m_origin = match surface.point {
+            None => {
+                let m_world =
+                    surface.moment_about_world_origin + self.mj_contacts.moment_about_world_origin;
+                m_world - origin.cross(&f)
+            }
+            Some(_) => surface.moment_about(&origin) + self.mj_contacts.moment_about(&origin),
+        };
         let rt = r_sensor.transpose();
         let mut wrench_sensor = Wrench::zeros();
         wrench_sensor.fixed_rows_mut::<3>(0).copy_from(&(rt * f));
@@ -1010,12 +1057,41 @@ impl<const N: usize> Plant<N> {
     }
 }
 
+/// The table surface's pressure over the contact face of the pad (its +z
+/// face, away from the flange) in the state `d`.
+fn pad_force(d: &Data, surface: &Surface, pad: GeomId) -> ToolContacts {
+    let size = d.model().geom_size(pad);
+    let centre = Vector3::from(d.geom_xpos(pad));
+    let r = rot(d.geom_xmat(pad));
+    let vel = d.geom_velocity(pad);
+    let omega = Vector3::new(vel[0], vel[1], vel[2]);
+    let v_centre = Vector3::new(vel[3], vel[4], vel[5]);
+    let arm = r * Vector3::new(0.0, 0.0, size[2]);
+    let face = centre + arm;
+    let v_face = v_centre + omega.cross(&arm);
+    let patch = surface.patch_force(
+        &face,
+        &(r * Vector3::x()),
+        &(r * Vector3::y()),
+        [size[0], size[1]],
+        &v_face,
+        &omega,
+    );
+    ToolContacts {
+        force: patch.force_n,
+        moment_about_world_origin: patch.moment_nm + face.cross(&patch.force_n),
+        surface_normal_n: patch.normal_n,
+        dish_force_n: 0.0,
+        point: None,
+    }
+}
+
 /// How far past a joint limit the state may go before the run counts as
 /// diverged, rad (the soft limit constraint lets it pass a little).
 const JOINT_LIMIT_SLACK_RAD: f64 = 0.05;
 
 /// The workspace radius beyond which a run counts as diverged, as a multiple
-/// of the arm's reach bound ([`TableScene::reach_m`]).
+/// of the arm's reach bound ([`Scene::reach_m`]).
 const WORKSPACE_MARGIN: f64 = 1.5;
 
 /// Most dinnerware bodies a scene may hold (a fixed bound keeps the per-step
@@ -1029,10 +1105,53 @@ struct ToolContacts {
     force: Vector3<f64>,
     /// Total moment on the tool about the world origin, N·m.
     moment_about_world_origin: Vector3<f64>,
-    /// Normal force of the table surface, N.
+    /// Normal force of the environment's compliant surface, N.
     surface_normal_n: f64,
     /// Largest summed force between the robot/tool and one dish, N.
     dish_force_n: f64,
+    /// The point where all of `force` acts, when it is a pure force at one
+    /// point (the ring's and the hand's, at the tool point), world frame, m:
+    /// moments are then taken as `(point − o) × force`.
+    point: Option<Vector3<f64>>,
+}
+
+impl ToolContacts {
+    /// The moment of these forces about `o` (world frame, m), N·m.
+    fn moment_about(&self, o: &Vector3<f64>) -> Vector3<f64> {
+        match self.point {
+            Some(p) => (p - o).cross(&self.force),
+            None => self.moment_about_world_origin - o.cross(&self.force),
+        }
+    }
+}
+
+/// The environment's force law, as the plant evaluates it.
+enum EnvLaw {
+    /// The table's compliant top, pressed by the pad.
+    Table {
+        /// The table's surface in this run.
+        surface: Surface,
+        /// The tool's contact pad.
+        pad: GeomId,
+    },
+    /// The ring's wall, pressed by the tool point.
+    Ring(RingSurface),
+    /// No environment force.
+    FreeSpace,
+}
+
+impl EnvLaw {
+    /// The law of `spec` (already checked against the scene's kind).
+    fn new(scene: &Scene, spec: &EnvSpec) -> Self {
+        match (spec, scene.table(), scene.pad) {
+            (EnvSpec::Table(t), Some(ids), Some(pad)) => EnvLaw::Table {
+                surface: t.surface(ids.half_extent_m),
+                pad,
+            },
+            (EnvSpec::Ring(r), _, _) => EnvLaw::Ring(*r),
+            _ => EnvLaw::FreeSpace,
+        }
+    }
 }
 
 /// A diverged state: `qpos`, `qvel` or `qacc` not finite.

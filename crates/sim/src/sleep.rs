@@ -45,7 +45,7 @@ use std::path::Path;
 use implab_mujoco::{BodyId, Data, GeomId, JointId, Model};
 use nalgebra::Vector3;
 
-use crate::scene::{GeomRole, TableScene};
+use crate::scene::{GeomRole, Scene};
 use crate::SimError;
 
 /// When dishes fall asleep and how early they wake.
@@ -151,12 +151,13 @@ impl Sleeper {
     /// the same edits as `full` (checked here), if there is one.
     pub fn new(
         full: &Model,
-        scene: &TableScene,
+        scene: &Scene,
         params: SleepParams,
         lite: Option<Model>,
     ) -> Result<Self, SimError> {
         let mut dishes = Vec::new();
-        for (&b, &qpos_adr) in scene.dishes.iter().zip(&scene.dish_qpos_adr) {
+        let dish_adr = scene.table().map_or(&[][..], |t| &t.dish_qpos_adr);
+        for (&b, &qpos_adr) in scene.dishes().iter().zip(dish_adr) {
             let j = full.body_joint(b).ok_or_else(|| SimError::Scene {
                 message: "a dinnerware body without a free joint".into(),
             })?;
@@ -713,13 +714,10 @@ fn strip_dishes(text: &str, dir: &Path) -> Option<String> {
 ///
 /// # Errors
 /// [`SimError::Scene`] naming what does not match.
-pub fn prepare_robot_only(
-    full: &Model,
-    lite: &mut Model,
-    scene: &TableScene,
-) -> Result<bool, SimError> {
+pub fn prepare_robot_only(full: &Model, lite: &mut Model, scene: &Scene) -> Result<bool, SimError> {
     let mut dishes = Vec::new();
-    for (&b, &qpos_adr) in scene.dishes.iter().zip(&scene.dish_qpos_adr) {
+    let dish_adr = scene.table().map_or(&[][..], |t| &t.dish_qpos_adr);
+    for (&b, &qpos_adr) in scene.dishes().iter().zip(dish_adr) {
         let dof_adr = full.body_joint(b).map_or(0, |j| full.jnt_dofadr(j));
         let geoms = full
             .geoms()
@@ -805,7 +803,7 @@ fn check_robot_only(full: &Model, lite: &Model, dishes: &[DishSleep]) -> Result<
 /// Whether a robot geom could collide with anything in the robot-only model
 /// (explicit pairs, or contact bits matching a geom of another body that is
 /// not welded to the same rigid group).
-fn robot_can_touch(m: &Model, scene: &TableScene) -> bool {
+fn robot_can_touch(m: &Model, scene: &Scene) -> bool {
     if m.npair() > 0 {
         return true;
     }

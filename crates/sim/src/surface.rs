@@ -36,6 +36,8 @@
 
 use nalgebra::{Isometry3, Point3, Vector3};
 
+use crate::SimError;
+
 /// Mechanical parameters of the surface.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SurfaceParams {
@@ -57,6 +59,46 @@ impl Default for SurfaceParams {
             friction: 0.3,
             slip_speed_m_s: 1e-3,
         }
+    }
+}
+
+impl SurfaceParams {
+    /// Checks the mechanics: stiffness positive, damping and friction ≥ 0,
+    /// slip speed positive, all finite. `what` names the surface in the error
+    /// (e.g. "table surface").
+    ///
+    /// # Errors
+    /// [`SimError::Scene`] naming the surface, the bad figure and its value.
+    pub fn validate(&self, what: &str) -> Result<(), SimError> {
+        for (ok, rule, v) in [
+            (
+                self.stiffness_n_m > 0.0,
+                "stiffness (N/m) must be positive",
+                self.stiffness_n_m,
+            ),
+            (
+                self.damping_n_s_m >= 0.0,
+                "damping (N·s/m) must be ≥ 0",
+                self.damping_n_s_m,
+            ),
+            (
+                self.friction >= 0.0,
+                "friction coefficient must be ≥ 0",
+                self.friction,
+            ),
+            (
+                self.slip_speed_m_s > 0.0,
+                "slip speed (m/s) must be positive",
+                self.slip_speed_m_s,
+            ),
+        ] {
+            if !(ok && v.is_finite()) {
+                return Err(SimError::Scene {
+                    message: format!("{what} {rule}, got {v}"),
+                });
+            }
+        }
+        Ok(())
     }
 }
 

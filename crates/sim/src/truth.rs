@@ -5,7 +5,7 @@
 use implab_mujoco::Model;
 use nalgebra::{Matrix3, Quaternion, SymmetricEigen, UnitQuaternion, Vector3};
 
-use crate::scene::TableScene;
+use crate::scene::Scene;
 use crate::SimError;
 
 /// The truth of one run's robot, relative to the model as built.
@@ -36,7 +36,7 @@ impl Default for RobotTruth {
     }
 }
 
-impl TableScene {
+impl Scene {
     /// Applies a robot truth to a model copy (before any `Data` exists).
     ///
     /// # Errors
@@ -136,11 +136,12 @@ mod tests {
     use super::*;
     use std::path::Path;
 
-    fn model() -> (Model, TableScene) {
+    fn model() -> (Model, Scene) {
         let path =
             Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/doosan_m1013/scene_table.xml");
         let m = Model::from_xml(path).unwrap();
-        let s = TableScene::resolve(&m, &crate::test_robot::m1013_names()).unwrap();
+        let s =
+            Scene::resolve(&m, &crate::test_robot::m1013_names(), crate::EnvKind::Table).unwrap();
         (m, s)
     }
 

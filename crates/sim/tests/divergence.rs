@@ -5,7 +5,9 @@ use std::path::Path;
 use std::sync::Arc;
 
 use implab_mujoco::Model;
-use implab_sim::{Aft200Config, Plant, SceneSpec, SimError, SurfaceParams, TablePose, TableScene};
+use implab_sim::{
+    Aft200Config, EnvKind, EnvSpec, Plant, Scene, SimError, SurfaceParams, TablePose, TableSpec,
+};
 use nalgebra::Vector3;
 
 mod common;
@@ -18,14 +20,14 @@ fn a_mujoco_reset_is_reported_at_the_tick_it_happens() {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/doosan_m1013/scene_table.xml");
     let model = Model::from_xml(path).unwrap();
-    let scene = TableScene::resolve(&model, &common::m1013_names()).unwrap();
-    let spec = SceneSpec {
+    let scene = Scene::resolve(&model, &common::m1013_names(), EnvKind::Table).unwrap();
+    let spec = EnvSpec::Table(TableSpec {
         table: TablePose {
             position_m: Vector3::new(0.75, 0.0, 0.10),
             rpy_rad: Vector3::zeros(),
         },
         surface: SurfaceParams::default(),
-    };
+    });
     let mut model = model;
     scene.apply(&mut model, &spec).unwrap();
     let period = 1e-3;

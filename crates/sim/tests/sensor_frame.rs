@@ -8,7 +8,7 @@ use std::sync::Arc;
 use approx::assert_relative_eq;
 use implab_mujoco::Model;
 use implab_sim::{
-    Aft200Config, Plant, SceneSpec, SurfaceParams, TablePose, TableScene, WrenchSource,
+    Aft200Config, EnvKind, EnvSpec, Plant, Scene, SurfaceParams, TablePose, TableSpec, WrenchSource,
 };
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
@@ -19,12 +19,12 @@ const NJ: usize = 6;
 
 const HOME_TCP_Z_M: f64 = 0.30;
 
-fn plant(table_z_m: f64, rpy: Vector3<f64>) -> (Plant<NJ>, SceneSpec) {
+fn plant(table_z_m: f64, rpy: Vector3<f64>) -> (Plant<NJ>, TableSpec) {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/doosan_m1013/scene_table.xml");
     let mut model = Model::from_xml(path).unwrap();
-    let scene = TableScene::resolve(&model, &common::m1013_names()).unwrap();
-    let spec = SceneSpec {
+    let scene = Scene::resolve(&model, &common::m1013_names(), EnvKind::Table).unwrap();
+    let table = TableSpec {
         table: TablePose {
             position_m: Vector3::new(0.75, 0.0, table_z_m),
             rpy_rad: rpy,
@@ -35,9 +35,10 @@ fn plant(table_z_m: f64, rpy: Vector3<f64>) -> (Plant<NJ>, SceneSpec) {
             ..SurfaceParams::default()
         },
     };
+    let spec = EnvSpec::Table(table);
     scene.apply(&mut model, &spec).unwrap();
     let p = Plant::new(Arc::new(model), scene, spec, 1e-3, Aft200Config::default()).unwrap();
-    (p, spec)
+    (p, table)
 }
 
 fn home_q(p: &Plant<NJ>) -> [f64; NJ] {

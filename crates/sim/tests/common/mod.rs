@@ -39,7 +39,10 @@ pub fn names_from(path: &Path) -> RobotNames {
         force_sensor: s("force_sensor"),
         torque_sensor: s("torque_sensor"),
         tool_body: s("tool_body"),
-        tool_pad: s("tool_pad"),
+        tool_pad: r
+            .get("tool_pad")
+            .and_then(|v| v.as_str())
+            .map(str::to_string),
         tool_point: s("tool_point"),
         keyframe: s("keyframe"),
     }
