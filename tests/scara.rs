@@ -438,3 +438,39 @@ fn a_start_out_of_reach_is_a_typed_error_at_its_key() {
         "{err}"
     );
 }
+
+#[test]
+fn the_robot_description_fits_the_generic_path() {
+    let file = assets().join("robot.toml");
+    let doc: toml::Table = toml::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let robot: implab::scenario::RobotSection = doc["robot"].clone().try_into().unwrap();
+    let joint: implab::scenario::JointSection = doc["joint"].clone().try_into().unwrap();
+    let nominal: implab::scenario::NominalSection = doc["nominal"].clone().try_into().unwrap();
+    // the joint gains are the scenario's PD gains; the MJCF has no armature
+    let sc = ScaraScenario::load(&scenario_path()).unwrap();
+    assert_eq!(joint.kp_nm_rad, sc.raw.pd.kp_nm_rad.to_vec());
+    assert_eq!(joint.kd_nm_s_rad, sc.raw.pd.kd_nm_s_rad.to_vec());
+    let model = Model::from_xml(assets().join(&robot.mjcf)).unwrap();
+    let armature: Vec<f64> = (0..model.nv()).map(|i| model.dof_armature()[i]).collect();
+    assert_eq!(nominal.armature_kg_m2, armature);
+    // the MJCF resolves in the ring environment (no pad needed) ...
+    let names = robot.names();
+    assert_eq!(names.tool_pad, None);
+    let scene = implab_sim::Scene::resolve(&model, &names, implab_sim::EnvKind::Ring).unwrap();
+    assert_eq!(model.nkey(), 1, "the start keyframe `{}`", names.keyframe);
+    // ... and the URDF's base, sensor and tool-point links are the MJCF's frames
+    let urdf = assets().join(&robot.urdf);
+    let tool = Chain::<2>::from_urdf_file(&urdf, &robot.base, &robot.tool_point).unwrap();
+    let sensor = Chain::<2>::from_urdf_file(&urdf, &robot.base, &robot.sensor_site).unwrap();
+    let mut d = Data::new(Arc::new(model)).unwrap();
+    d.reset_keyframe(scene.home);
+    d.forward();
+    let q = SVector::<f64, 2>::from_fn(|i, _| d.qpos()[scene.qpos_adr[i]]);
+    for (chain, site) in [(&tool, scene.tcp), (&sensor, scene.ft_site)] {
+        let x = chain.fk(&q);
+        let p = Vector3::from(d.site_xpos(site));
+        let r = Matrix3::from_row_slice(&d.site_xmat(site));
+        assert!((x.translation.vector - p).norm() < 1e-9);
+        assert!((x.rotation.to_rotation_matrix().into_inner() - r).norm() < 1e-9);
+    }
+}
