@@ -18,15 +18,15 @@ use implab_control::{
 };
 use implab_mujoco::Model;
 use implab_sim::{
-    f_int_at_point, JointElasticity, Plant, RobotTruth, SceneSpec, SimError, SleepParams,
-    SleepStats, StepProfile, SurfaceParams, TablePose, TableScene, WrenchSource,
+    f_int_at_point, EnvKind, RingSurface, EnvSpec, JointElasticity, Plant, RobotTruth, Scene, SimError,
+    SleepParams, SleepStats, StepProfile, SurfaceParams, TablePose, TableSpec, WrenchSource,
 };
 use nalgebra::{Isometry3, Rotation3, SVector, UnitQuaternion, Vector3, Vector6};
 
 use crate::metrics::{self, Metric, Metrics, MetricsConfig};
 use crate::output::OutputError;
 use crate::scenario::{
-    CircleContact, TaskSpec, WaypointFrame,
+    CircleContact, EnvironmentSpec, TaskSpec, WaypointFrame,
     InnerLoopKind, InnerLoopSpec, OuterLoopKind, Scenario, ScenarioError, SensorMode,
 };
 use crate::trace::Trace;
@@ -204,9 +204,9 @@ pub struct World {
     /// The scene model with the scenario's table pose, stiffness and timestep.
     pub model: Arc<Model>,
     /// Resolved scene ids.
-    pub scene: TableScene,
-    /// The true table.
-    pub spec: SceneSpec,
+    pub scene: Scene,
+    /// The true environment (the table).
+    pub spec: EnvSpec,
     /// The scene without its dinnerware and with the same edits, stepped while
     /// every dish sleeps (None: `[sim] sleep = false`).
     pub robot_only: Option<Model>,
@@ -229,33 +229,43 @@ impl World {
     /// # Errors
     /// Scene errors.
     pub fn build(sc: &Scenario, base: &Model) -> Result<Self, RunError> {
-        let mut scene = TableScene::resolve(base, &sc.raw.robot.names())
-            .map_err(|e| invalid(sc, format!("`robot.mjcf` {}: {e}", sc.scene_path.display())))?;
-        let Some(t) = sc.raw.table() else {
-            return Err(invalid(
-                sc,
-                format!(
-                    "`environment`: `{}` is not built yet in this world",
-                    sc.raw.environment.key()
-                ),
-            )
-            .into());
+        let env = sc.raw.environment_spec().map_err(invalid_key(sc))?;
+        let kind = match env {
+            EnvironmentSpec::Table(_) => EnvKind::Table,
+            EnvironmentSpec::Ring(_) => EnvKind::Ring,
+            EnvironmentSpec::FreeSpace => EnvKind::FreeSpace,
         };
-        let spec = SceneSpec {
-            table: TablePose {
-                position_m: Vector3::from(t.position_m),
-                rpy_rad: Vector3::from(t.rpy_rad),
-            },
-            surface: SurfaceParams {
-                stiffness_n_m: t.stiffness_n_m,
-                damping_n_s_m: t.damping_n_s_m,
-                friction: t.friction,
-                slip_speed_m_s: t.slip_speed_m_s,
-            },
+        let mut scene = Scene::resolve(base, &sc.raw.robot.names(), kind)
+            .map_err(|e| invalid(sc, format!("`robot.mjcf` {}: {e}", sc.scene_path.display())))?;
+        let spec = match env {
+            EnvironmentSpec::Table(t) => EnvSpec::Table(TableSpec {
+                table: TablePose {
+                    position_m: Vector3::from(t.position_m),
+                    rpy_rad: Vector3::from(t.rpy_rad),
+                },
+                surface: SurfaceParams {
+                    stiffness_n_m: t.stiffness_n_m,
+                    damping_n_s_m: t.damping_n_s_m,
+                    friction: t.friction,
+                    slip_speed_m_s: t.slip_speed_m_s,
+                },
+            }),
+            EnvironmentSpec::Ring(g) => EnvSpec::Ring(RingSurface {
+                centre_m: Vector3::from(g.centre_m),
+                radius_m: g.radius_m,
+                half_height_m: g.half_height_m,
+                params: SurfaceParams {
+                    stiffness_n_m: g.stiffness_n_m,
+                    damping_n_s_m: g.damping_n_s_m,
+                    friction: g.friction,
+                    slip_speed_m_s: g.slip_speed_m_s,
+                },
+            }),
+            EnvironmentSpec::FreeSpace => EnvSpec::FreeSpace,
         };
         let w = &sc.raw.world;
         for (name, xy) in &w.dish_xy_m {
-            let half = scene.table_half_extent_m;
+            let half = scene.table().map_or([0.0; 2], |t| t.half_extent_m);
             if xy[0].abs() > half[0] || xy[1].abs() > half[1] {
                 return Err(invalid(
                     sc,
@@ -296,7 +306,7 @@ impl World {
         } else {
             None
         };
-        let robot_only = if sc.raw.sim.sleep {
+        let robot_only = if sc.raw.sim.sleep && !scene.dishes().is_empty() {
             // the same edits as the full model (the plant checks they match)
             let mut lite = implab_sim::robot_only_model(&sc.scene_path)?;
             lite.set_timestep(sc.raw.sim.timestep_s);
