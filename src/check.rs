@@ -84,12 +84,13 @@ pub fn parse(table: &toml::Table) -> Result<Vec<Bound>, (String, String)> {
     parse_figures(table, "expect", &contract_figures(), "the metrics contract")
 }
 
-/// The figures of the metrics contract a bound may name: every one but the
-/// text `diverge_reason`.
+/// The figures a bound may name: every one of the metrics contract but the
+/// text `diverge_reason`, and the final window's (`[metrics] late_window_s`).
 #[must_use]
 pub fn contract_figures() -> Vec<&'static str> {
     NAMES
         .iter()
+        .chain(&crate::metrics::late::LATE_NAMES)
         .copied()
         .filter(|&n| n != "diverge_reason")
         .collect()

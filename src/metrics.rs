@@ -31,6 +31,7 @@ use nalgebra::{Rotation3, Vector3};
 use crate::trace::Trace;
 
 mod json;
+pub mod late;
 pub mod stability;
 pub mod streaming;
 
@@ -253,6 +254,9 @@ pub struct Metrics {
     pub diverge_t_s: f64,
     /// Why the run diverged (empty when it did not).
     pub diverge_reason: String,
+    /// The final window's tracking figures (`[metrics] late_window_s`; none
+    /// without it), after the contract's in [`Metrics::to_rows`].
+    pub late: Option<late::LateFigures>,
 }
 
 /// Names of the figures of [`Metrics::to_rows`], in that order.
@@ -302,7 +306,7 @@ impl Metrics {
     #[must_use]
     pub fn to_rows(&self) -> Vec<(&'static str, f64, Option<String>)> {
         let m = |name: &'static str, x: &Metric| (name, x.value, x.reason.clone());
-        vec![
+        let mut rows = vec![
             m("free_track_rms_m", &self.free_track_rms_m),
             m("imp_track_rms_m", &self.imp_track_rms_m),
             m("imp_track_max_m", &self.imp_track_max_m),
@@ -343,7 +347,11 @@ impl Metrics {
                     "not diverged".to_owned()
                 }),
             ),
-        ]
+        ];
+        if let Some(l) = &self.late {
+            rows.extend(l.to_rows());
+        }
+        rows
     }
 
     /// The figures as CSV text: header `metric,value,note`, one row per figure of
@@ -458,6 +466,7 @@ pub fn compute(
         diverged,
         diverge_t_s,
         diverge_reason,
+        late: None,
     }
 }
 
@@ -501,6 +510,7 @@ pub(crate) fn all_nan(
         diverged,
         diverge_t_s,
         diverge_reason,
+        late: None,
     }
 }
 

@@ -894,16 +894,21 @@ fn run_joints<const N: usize>(
     if physical {
         plant.set_wrench_source(WrenchSource::Physical);
     }
-    // the tool the controller believes: the scenario's, else its URDF's
-    let urdf_tool =
-        implab_control::urdf_tool_inertial(&sc.urdf_path, &rb.sensor_site, &rb.tool_body)
-            .map_err(urdf("the tool of "))?;
-    let tool = ToolCompensation::new(
-        r.controller.tool_mass_kg.unwrap_or(urdf_tool.mass_kg),
-        r.controller
-            .tool_com_m
-            .map_or(urdf_tool.com_m, Vector3::from),
-    )?;
+    // the tool the controller believes, for a physical reading only (a
+    // contacts reading carries no tool load): the scenario's, else its URDF's
+    let tool = if physical {
+        let urdf_tool =
+            implab_control::urdf_tool_inertial(&sc.urdf_path, &rb.sensor_site, &rb.tool_body)
+                .map_err(urdf("the tool of "))?;
+        Some(ToolCompensation::new(
+            r.controller.tool_mass_kg.unwrap_or(urdf_tool.mass_kg),
+            r.controller
+                .tool_com_m
+                .map_or(urdf_tool.com_m, Vector3::from),
+        )?)
+    } else {
+        None
+    };
     let mut rezero = r.sensor.rezero_at_s.clone();
     rezero.sort_by(f64::total_cmp);
     let mut rezero = rezero.into_iter().peekable();
@@ -1002,6 +1007,11 @@ fn run_joints<const N: usize>(
         .map_err(|m| invalid(sc, format!("`{}`: {m}", task_section(sc))))?;
     let mut trace = Trace::default();
     let mut tick_times_us = Vec::new();
+    // the final window's figures, over the window before the planned last tick
+    let mut late = r
+        .metrics
+        .late_window_s
+        .map(|w| metrics::late::LateWindow::new(w, n_ticks.saturating_sub(1) as f64 * period));
     let metrics_cfg = metrics_config(r, frame0);
     let mut stream = if opts.bounded {
         let st = metrics::streaming::Stream::new(&metrics_cfg).map_err(RunError::Spill)?;
@@ -1058,10 +1068,9 @@ fn run_joints<const N: usize>(
         };
         let r_sensor = ft.rotation.to_rotation_matrix().into_inner();
         // a physical reading carries the tool's weight: remove the believed one
-        let reading = if physical {
-            tool.compensate(&obs.ft.wrench, &r_sensor, &gravity, None)
-        } else {
-            obs.ft.wrench
+        let reading = match &tool {
+            Some(tool) => tool.compensate(&obs.ft.wrench, &r_sensor, &gravity, None),
+            None => obs.ft.wrench,
         };
         let f_int = f_int_at_point(
             &reading,
@@ -1173,18 +1182,27 @@ fn run_joints<const N: usize>(
         let tau: [f64; N] = out.tau_nm.into();
         let stepped = plant.actuate(&tau);
         let record = prof.is_some().then(Instant::now);
-        let stop = match stepped {
-            Ok(applied) => {
-                trace.tau_nm.push(applied.to_vec());
-                false
-            }
+        let (stop, tau_rec) = match stepped {
+            Ok(applied) => (false, applied),
             Err(SimError::Diverged { time_s, reason }) => {
-                trace.tau_nm.push(tau.to_vec());
                 divergence = Some((time_s, reason));
-                true
+                (true, tau)
             }
             Err(e) => return Err(e.into()),
         };
+        trace.tau_nm.push(tau_rec.to_vec());
+        if let Some(lw) = late.as_mut() {
+            lw.push(&metrics::late::LateSample {
+                t_s: t,
+                p_m: truth.tcp_pos_m,
+                p_d_m: d.p_m,
+                task_frame: d.task_frame,
+                f_n: c.surface_normal_n,
+                f_des_n: *trace.f_des_n.last().unwrap_or(&f64::NAN),
+                planned_contact: d.planned_contact,
+                tau_abs_max_nm: tau_rec.iter().fold(0.0, |m, v| m.max(v.abs())),
+            });
+        }
         if let Some(w) = writer.as_mut() {
             w.push(&trace, trace.len() - 1)
                 .map_err(|source| RunError::Trace {
@@ -1253,6 +1271,7 @@ fn run_joints<const N: usize>(
         }
     };
     metrics.tdc_stability_margin_min = tdc_margin.metric();
+    metrics.late = late.map(|l| l.finish(&metrics.force_converge_s));
     if turning {
         // these figures need one fixed task frame (the contract's residual,
         // identification and port energy act on its axes)

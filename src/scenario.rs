@@ -1753,7 +1753,8 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     if let Some(ex) = &r.excitation {
         ex.validate(r.sim.control_period_s)?;
     }
-    if let Some(e) = &r.expect {
+    // with cases, each case's own `[expect.<case>]` is checked in its scenario
+    if let (Some(e), None) = (&r.expect, &r.cases) {
         crate::check::parse(e)?;
     }
     if let Some(v) = &r.video {

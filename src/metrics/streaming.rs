@@ -824,6 +824,7 @@ impl Stream {
             diverged,
             diverge_t_s,
             diverge_reason,
+            late: None,
         }
     }
 }
