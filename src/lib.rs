@@ -1,35 +1,48 @@
 //! implab: a testbed for robot force and impedance control on MuJoCo 2.2.
 //!
-//! A scenario file ([`scenario`]) describes the world (an arm, named by its
-//! `[robot]` section, at a table with dinnerware), the plan and the controller; [`run`] closes the 1 kHz
-//! loop between the simulated plant (`implab-sim`) and the controller
-//! (`implab-control`) and records a [`trace::Trace`]; [`metrics`] turns it
-//! into the impedance-accuracy figures of the metrics contract; [`record`]
-//! and [`plot`] write CSV and PNG.
+//! The modules follow the data path of a run:
+//!
+//! 1. [`scenario`] reads and validates a scenario file (the world: an arm named by its
+//!    `[robot]` section at a table with dinnerware; the plan; the controller), with the
+//!    setting names of [`kinds`] and the bounds of [`limits`];
+//! 2. [`trajectory`] is the task the plan describes (press and wipe), and
+//!    [`frequency::excitation`] the optional known force of a virtual hand;
+//! 3. [`run`] closes the loop between the simulated plant (`implab-sim`) and the
+//!    controller (`implab-control`) at the control period ([`scara`]: the SCARA
+//!    experiment; [`video`]: films and stills of a run);
+//! 4. [`record`] keeps what the loop records, the [`record::Trace`], and writes and reads
+//!    it as `trace.csv`;
+//! 5. [`metrics`] turns it into the figures of the metrics contract, [`frequency::frf`]
+//!    into the rendered impedance over frequency, and [`check`] holds them against a
+//!    scenario's `[expect]` bounds;
+//! 6. [`sweep`] runs a grid of scenarios into one `summary.csv` (on one machine or in
+//!    shards), and [`zwidth`] classifies its runs as stable and passive;
+//! 7. [`plot`] draws a run's and a sweep's figures, PNG or SVG;
+//!
+//! and every file goes through [`output`]'s atomic writes. [`bench`] measures the loop.
 
 pub mod bench;
 pub mod check;
-pub mod excitation;
-pub mod frf;
+pub mod frequency;
 pub mod kinds;
 pub mod limits;
 pub mod metrics;
 pub mod output;
 pub mod plot;
-pub mod plot_bode;
-pub mod plot_sweep;
-pub mod plot_zwidth;
 pub mod record;
 pub mod run;
 pub mod scara;
 pub mod scenario;
 pub mod sweep;
-pub mod tdc_margin;
-pub mod trace;
-pub mod trace_csv;
 pub mod trajectory;
 pub mod video;
 pub mod zwidth;
+
+// Crate-internal short names of modules that moved into folders, for the code of
+// `run`, `scenario` and `scara` that still names them by their old paths.
+use frequency::{excitation, frf};
+use metrics::tdc_margin;
+use record::read as trace_csv;
 
 /// Any error, boxed: what a writer of [`output::write_with`], a user's
 /// [`run::TickObserver`] or inner-loop factory may fail with, kept as the cause.

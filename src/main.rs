@@ -307,7 +307,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     dir.display()
                 );
             }
-            let written = implab::plot_sweep::plot_dir(&dir)?;
+            let written = implab::plot::sweep::plot_dir(&dir)?;
             if written.is_empty() {
                 bail!(
                     "{} holds no trace.csv or summary.csv (nor run folders with a trace.csv)",
@@ -520,7 +520,7 @@ struct Placement {
 /// Draws a finished sweep's plots into `dir/plots/`; a sweep with nothing to
 /// plot says why and is no failure (its summary is what it produced).
 fn sweep_plots(dir: &Path) -> anyhow::Result<()> {
-    match implab::plot_sweep::plot_sweep_dir(dir) {
+    match implab::plot::sweep::plot_sweep_dir(dir) {
         Ok(written) => {
             eprintln!(
                 "implab: wrote {} plots under {} (skip with --no-plots)",
@@ -529,7 +529,7 @@ fn sweep_plots(dir: &Path) -> anyhow::Result<()> {
             );
             Ok(())
         }
-        Err(e @ implab::plot_sweep::PlotSweepError::Nothing { .. }) => {
+        Err(e @ implab::plot::sweep::PlotSweepError::Nothing { .. }) => {
             eprintln!("implab: no sweep plots: {e}");
             Ok(())
         }

@@ -25,10 +25,10 @@ use nalgebra::{Isometry3, SVector, Vector3, Vector6};
 
 use crate::metrics::{self, Metrics, MetricsConfig};
 use crate::output::OutputError;
+use crate::record::Trace;
 use crate::scenario::{
     InnerLoopKind, InnerLoopSpec, OuterLoopKind, Scenario, ScenarioError, SensorMode,
 };
-use crate::trace::Trace;
 use crate::trajectory::{PressAndWipe, Trajectory};
 
 /// Half-width of the fuzzy impedance regulator's position-error universe, m.

@@ -56,8 +56,8 @@ use serde::Deserialize;
 
 use crate::metrics::{self, fmt_value, Metric, Metrics, MetricsConfig};
 use crate::plot::{self, Dash, Figure, ImageFormat, PlotError, FONT, INK};
+use crate::record::Trace;
 use crate::scenario::ScenarioError;
-use crate::trace::Trace;
 
 /// Why a SCARA run or writing its outputs failed.
 #[derive(Debug, thiserror::Error)]

@@ -1,5 +1,5 @@
 //! The impedance the robot renders, over frequency, from a run with a known
-//! excitation ([`crate::excitation`]).
+//! excitation ([`crate::frequency::excitation`]).
 //!
 //! # Definitions
 //! Along the excited task axis `a` (unit vector, base frame), from ground truth:
@@ -37,9 +37,9 @@ use std::path::Path;
 
 use nalgebra::{Complex, Matrix2, Vector2, Vector3};
 
-use crate::excitation::{Excitation, Signal};
+use super::excitation::{Excitation, Signal};
 use crate::metrics::Metric;
-use crate::trace::Trace;
+use crate::record::Trace;
 
 /// Coherence (magnitude squared) a bin needs to be judged.
 pub const MIN_COHERENCE: f64 = 0.9;
@@ -551,7 +551,7 @@ pub fn write_outputs(frf: &Frf, dir: &Path, title: &str) -> Result<(), crate::ou
         .collect();
     for ext in ["png", "svg"] {
         let p = dir.join(format!("bode.{ext}"));
-        crate::plot_bode::plot_bode(&[("rendered".to_owned(), rows.clone())], &p, title)?;
+        crate::plot::bode::plot_bode(&[("rendered".to_owned(), rows.clone())], &p, title)?;
     }
     Ok(())
 }
@@ -657,8 +657,8 @@ pub fn target_of(
 
 #[cfg(test)]
 mod tests {
+    use super::super::excitation::ExcitationSection;
     use super::*;
-    use crate::excitation::ExcitationSection;
     use nalgebra::{Rotation3, Vector6};
 
     /// A trace of an ideal impedance `M ẍ + B ẋ + K x = h(t)` along z (free space),

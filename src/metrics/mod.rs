@@ -28,11 +28,12 @@ use std::path::Path;
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::trace::Trace;
+use crate::record::Trace;
 
 mod json;
 pub mod stability;
 pub mod streaming;
+pub mod tdc_margin;
 
 /// Default contact threshold on the true normal force, N (the contract's 0.5 N).
 pub const DEFAULT_CONTACT_THRESHOLD_N: f64 = 0.5;
@@ -190,7 +191,7 @@ pub struct Metrics {
     /// run, s.
     pub impact_settle_s: Metric,
     /// Relative error (K̂ − K_d)/K_d of the stiffness identified from excitation
-    /// ([`crate::frf`]), dimensionless; NaN without excitation.
+    /// ([`crate::frequency::frf`]), dimensionless; NaN without excitation.
     pub k_id_rel_err: Metric,
     /// Relative error (B̂ − B_d)/B_d of the identified damping, dimensionless.
     pub b_id_rel_err: Metric,
@@ -1147,7 +1148,7 @@ mod tests {
             "{:?}",
             m.imp_resid_impact_rms_n
         );
-        // identification needs a known excitation (crate::frf), whatever the trace
+        // identification needs a known excitation (crate::frequency::frf), whatever the trace
         for x in [&m.k_id_rel_err, &m.b_id_rel_err, &m.m_id_rel_err] {
             is_nan_with(x, "not identifiable without excitation");
         }

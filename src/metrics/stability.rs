@@ -34,7 +34,7 @@
 use nalgebra::Vector3;
 
 use super::{field, Metric, MetricsConfig, Phases};
-use crate::trace::Trace;
+use crate::record::Trace;
 
 /// `contact_chatter`: standard deviation over mean of the normal force over the steady
 /// window (dimensionless; 0 is a quiet contact). Where the trace records the planned

@@ -27,7 +27,7 @@ use super::{
 };
 
 /// One control tick of a run, as the metrics need it (fields as in
-/// [`crate::trace::Trace`], base frame, SI units).
+/// [`crate::record::Trace`], base frame, SI units).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Sample {
     /// Simulation time, s.
@@ -603,7 +603,7 @@ impl Stream {
     }
 
     /// The figures of the samples pushed (the tick-time and identification
-    /// figures are NaN here: [`TickStats`] and [`crate::frf`] fill them).
+    /// figures are NaN here: [`TickStats`] and [`crate::frequency::frf`] fill them).
     #[must_use]
     pub fn finish(mut self, divergence: Option<(f64, String)>) -> Metrics {
         let n = self.n;
@@ -914,7 +914,7 @@ impl TickStats {
 /// tests that hold it to [`super::compute`]).
 #[cfg(test)]
 pub(crate) fn compute_streaming(
-    trace: &crate::trace::Trace,
+    trace: &crate::record::Trace,
     cfg: &MetricsConfig,
     ticks: &[f64],
     divergence: Option<(f64, String)>,

@@ -8,7 +8,7 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use crate::frf::CsvRow;
+use crate::frequency::frf::CsvRow;
 use crate::plot::{
     ensure_font, render, Dash, Figure, ImageFormat, PlotError, BLUE, FONT, GREEN, HEIGHT_PX, INK,
     LINE_PX, ORANGE, PURPLE, SKY, VERMILION, WIDTH_PX,
@@ -184,11 +184,11 @@ impl Figure for Bode<'_> {
 /// # Errors
 /// A malformed `frf.csv` ([`PlotSweepError::Format`]), a plot that cannot be written.
 pub fn plot_sweep_bode(
-    summary: &crate::plot_sweep::Summary,
+    summary: &crate::plot::sweep::Summary,
     dir: &Path,
     out_dir: &Path,
-) -> Result<Vec<std::path::PathBuf>, crate::plot_sweep::PlotSweepError> {
-    use crate::plot_sweep::PlotSweepError;
+) -> Result<Vec<std::path::PathBuf>, crate::plot::sweep::PlotSweepError> {
+    use crate::plot::sweep::PlotSweepError;
     let names = summary.param_names();
     let inner = names.iter().position(|n| n == "controller.inner");
     let mut groups: Vec<(String, Vec<Curve>)> = Vec::new();
@@ -197,10 +197,11 @@ pub fn plot_sweep_bode(
         if !path.is_file() {
             continue;
         }
-        let rows = crate::frf::read_csv(&path).map_err(|msg| PlotSweepError::Format {
-            path: path.clone(),
-            msg,
-        })?;
+        let rows =
+            crate::frequency::frf::read_csv(&path).map_err(|msg| PlotSweepError::Format {
+                path: path.clone(),
+                msg,
+            })?;
         let key: Vec<String> = names
             .iter()
             .zip(&run.params)
@@ -211,7 +212,7 @@ pub fn plot_sweep_bode(
         let key = key.join(", ");
         let label = inner.map_or_else(
             || run.run_id.clone(),
-            |k| crate::plot_sweep::value_label(&names[k], &run.params[k]),
+            |k| crate::plot::sweep::value_label(&names[k], &run.params[k]),
         );
         match groups.iter_mut().find(|(g, _)| *g == key) {
             Some((_, curves)) => curves.push((label, rows)),

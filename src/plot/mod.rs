@@ -20,7 +20,11 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{register_font, FontStyle};
 
 use crate::metrics::MetricsConfig;
-use crate::trace::Trace;
+use crate::record::Trace;
+
+pub mod bode;
+pub mod sweep;
+pub mod zwidth;
 
 /// Width of every plot, px.
 pub const WIDTH_PX: u32 = 1600;
@@ -793,7 +797,7 @@ pub fn impedance_residual(trace: &Trace, target: &MetricsConfig) -> Vec<f64> {
         if a.len() == n {
             a.to_vec()
         } else {
-            crate::trace_csv::derivative(&trace.t_s, v)
+            crate::record::read::derivative(&trace.t_s, v)
         }
     };
     let a_d = accel(&trace.a_d_m_s2, &trace.v_d_m_s);
@@ -836,7 +840,7 @@ pub fn plot_impedance_error(trace: &Trace, path: &Path, title: &str) -> Result<(
 ///   `imp_resid_rms_n` defines it (with the true `F_int`), beside ‖F_int‖ on the same
 ///   axes for scale. The residual needs `target` (it shows as "(no data)" without one);
 ///   the accelerations are the trace's, or central differences of its velocities when
-///   the trace has none (as after [`crate::trace_csv::read_csv`]).
+///   the trace has none (as after [`crate::record::read::read_csv`]).
 ///
 /// Unlike the metric, the curves cover the whole run, free phase included.
 ///

@@ -16,8 +16,8 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::plot::sweep::{PlotSweepError, Run, Status, Summary, Value, GROUP_PARAM};
 use crate::plot::{self, Figure, ImageFormat, FONT, INK};
-use crate::plot_sweep::{PlotSweepError, Run, Status, Summary, Value, GROUP_PARAM};
 use crate::zwidth::Class;
 
 /// The swept target stiffness along the contact normal, N/m (x axis).
@@ -419,7 +419,7 @@ pub fn plot_zwidth_maps(summary: &Summary, out_dir: &Path) -> Result<Vec<PathBuf
                 row_labels.clone()
             } else {
                 rows.iter()
-                    .map(|v| crate::plot_sweep::value_label(GROUP_PARAM, v))
+                    .map(|v| crate::plot::sweep::value_label(GROUP_PARAM, v))
                     .collect()
             },
             cols: col_vals.clone(),

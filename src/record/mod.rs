@@ -1,10 +1,19 @@
-//! The time-series CSV of a run: one row per control tick, SI units in every
-//! column name, base frame unless the column says `sensor`.
+//! What a run records and how it is kept: the [`Trace`] in memory ([`trace`]), written
+//! as the time-series CSV of the run (this module: the column [`header`], the whole-trace
+//! [`write_csv`] and the streaming [`TraceWriter`] the loop appends to every tick) and
+//! read back into a [`Trace`] ([`read`]).
+//!
+//! The CSV has one row per control tick, SI units in every column name, base frame
+//! unless the column says `sensor`.
 
 use std::io::Write;
 use std::path::Path;
 
-use crate::trace::Trace;
+pub mod read;
+pub mod trace;
+
+pub use read::{read_csv, read_csv_file, read_csv_file_decimated, TraceCsvError};
+pub use trace::Trace;
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 const WRENCH: [&str; 6] = ["fx_n", "fy_n", "fz_n", "mx_nm", "my_nm", "mz_nm"];

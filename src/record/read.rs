@@ -17,8 +17,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Vector3, Vector6};
 
-use crate::record::header;
-use crate::trace::Trace;
+use super::{header, Trace};
 
 /// Why a trace CSV could not be read.
 #[derive(Debug, thiserror::Error)]
@@ -256,8 +255,8 @@ pub fn derivative(t: &[f64], v: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::write_csv;
     use super::*;
-    use crate::record::write_csv;
 
     /// A short trace with distinct values in every field, some non-finite.
     fn synthetic(n: usize, n_joints: usize) -> Trace {

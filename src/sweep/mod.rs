@@ -1120,7 +1120,7 @@ fn one_run(
             // the frequency response is small: kept for every run (`implab plot`)
             let run_dir = dir.join(&r.id);
             std::fs::create_dir_all(&run_dir).map_err(OutputError::io("creating", &run_dir))?;
-            crate::frf::write_outputs(frf, &run_dir, &scenario.raw.name)?;
+            crate::frequency::frf::write_outputs(frf, &run_dir, &scenario.raw.name)?;
         }
         Ok::<_, SweepError>(result)
     }));

@@ -12,7 +12,7 @@
 //!   (its figures are not trusted) or the figure is NaN.
 //!
 //! The classification is done when the map is drawn, from the figures of the sweep's
-//! `summary.csv` ([`crate::plot_zwidth`]), so that a summary of any sweep can be
+//! `summary.csv` ([`crate::plot::zwidth`]), so that a summary of any sweep can be
 //! classified again without re-running it.
 //!
 //! [`virtual_wall`] is the analytic check: a mass behind a sampled-data virtual wall,

@@ -27,7 +27,7 @@
 use nalgebra::{Vector3, Vector6};
 
 use crate::metrics::MetricsConfig;
-use crate::trace::Trace;
+use crate::record::Trace;
 
 /// A mass behind a sampled-data virtual wall.
 #[derive(Debug, Clone, Copy, PartialEq)]

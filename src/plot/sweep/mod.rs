@@ -44,7 +44,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::metrics::MetricsConfig;
 use crate::plot::{self, Dash, Figure, ImageFormat, PlotError, FONT, INK};
-use crate::trace_csv::{self, TraceCsvError};
+use crate::record::read::{self, TraceCsvError};
 
 /// Width of every sweep plot, px (3.5 in at 300 dpi).
 pub const WIDTH_PX: u32 = 1050;
@@ -2070,7 +2070,7 @@ pub fn plot_all(summary_path: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, Plo
             }
         }
     }
-    written.extend(crate::plot_zwidth::plot_zwidth_maps(&summary, out_dir)?);
+    written.extend(crate::plot::zwidth::plot_zwidth_maps(&summary, out_dir)?);
     Ok(written)
 }
 
@@ -2127,7 +2127,7 @@ fn impedance_target(doc: &toml::Table) -> Option<MetricsConfig> {
 /// [`PlotSweepError::Trace`] when `trace.csv` cannot be read, [`PlotSweepError::Plot`]
 /// when a plot cannot be written.
 pub fn replot_run(run_dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
-    let trace = trace_csv::read_csv_file(&run_dir.join("trace.csv"))?;
+    let trace = read::read_csv_file(&run_dir.join("trace.csv"))?;
     let doc: Option<toml::Table> = std::fs::read_to_string(run_dir.join("scenario.toml"))
         .ok()
         .and_then(|t| t.parse().ok());
@@ -2224,7 +2224,7 @@ pub fn plot_sweep_dir(dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
         Err(e @ PlotSweepError::Nothing { .. }) => nothing = Some(e),
         Err(e) => return Err(e),
     }
-    written.extend(crate::plot_bode::plot_sweep_bode(
+    written.extend(crate::plot::bode::plot_sweep_bode(
         &read_summary(&summary)?,
         dir,
         &plots,
@@ -2249,7 +2249,7 @@ pub fn value_label(param: &str, value: &Value) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::trace::Trace;
+    use crate::record::Trace;
     use nalgebra::Vector6;
 
     const CONTROLLERS: [&str; 3] = ["tdc", "tdc_pid", "joint_pid"];
