@@ -468,84 +468,127 @@ pub(crate) fn polylines(pieces: Vec<[(f64, f64); 2]>, format: ImageFormat) -> Ve
     out
 }
 
-/// Sample line of a legend entry, px.
-const LEGEND_LINE_PX: i32 = 64;
-/// Gap between the sample line and its label, and between entries, px.
-const LEGEND_GAP_PX: i32 = 14;
-const LEGEND_ROW_PX: i32 = 46;
+/// The legend of the time-series figures.
+const LEGEND: Legend = Legend {
+    text_px: LEGEND_PX,
+    line_px: 64,
+    gap_px: 14,
+    row_px: 46,
+};
 
-/// One legend entry: label, colour, dash.
-type LegendItem = (String, RGBColor, Dash);
-
-/// Lays the legend entries out in rows that fit `width` px: `(x, row)` of each entry.
-fn legend_layout<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    items: &[LegendItem],
-    width: i32,
-) -> Vec<(i32, i32)> {
-    let font: TextStyle = (FONT, LEGEND_PX).into();
-    let mut out = Vec::with_capacity(items.len());
-    let (mut x, mut row) = (0, 0);
-    for (label, _, _) in items {
-        let text_w = area.estimate_text_size(label, &font).map_or(
-            label.chars().count() as i32 * LEGEND_PX as i32 / 2,
-            |(w, _)| w as i32,
-        );
-        let w = LEGEND_LINE_PX + LEGEND_GAP_PX + text_w;
-        if x > 0 && x + w > width {
-            x = 0;
-            row += 1;
-        }
-        out.push((x, row));
-        x += w + 3 * LEGEND_GAP_PX;
-    }
-    out
+/// The sizes of a family of figures' legend, px. A legend is a list of entries, each a
+/// sample (a line, a marker) followed by its label, laid out in centred rows; every
+/// family of figures (a run's time series, a sweep's curves) lays its legend out with
+/// [`Legend::layout`] and draws it with [`Legend::draw`], its own samples drawn by
+/// the caller.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Legend {
+    /// Type size of the labels.
+    pub text_px: u32,
+    /// Length of the sample before each label.
+    pub line_px: i32,
+    /// Gap between the sample and its label (three of them between entries).
+    pub gap_px: i32,
+    /// Height of one row.
+    pub row_px: i32,
 }
 
-/// Draws the legend entries at the positions of [`legend_layout`], centred rows.
-fn draw_legend<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    items: &[LegendItem],
-    layout: &[(i32, i32)],
-) -> Result<(), String> {
-    let font = (FONT, LEGEND_PX)
-        .into_font()
-        .color(&INK)
-        .pos(Pos::new(HPos::Left, VPos::Center));
-    let (w, _) = area.dim_in_pixel();
-    // Centre each row: its right end is the right end of its last entry.
-    let row_end = |row: i32| {
-        items
+impl Legend {
+    /// Lays `labels` out in rows that fit `wrap_px`, each row centred in `centre_px`:
+    /// `(x, row)` of each entry's sample, px from the left of the legend.
+    pub(crate) fn layout<DB: DrawingBackend, S: AsRef<str>>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        labels: &[S],
+        wrap_px: i32,
+        centre_px: i32,
+    ) -> Vec<(i32, i32)> {
+        let font: TextStyle = (FONT, self.text_px).into();
+        let widths: Vec<i32> = labels
             .iter()
-            .zip(layout)
-            .filter(|(_, &(_, r))| r == row)
-            .map(|((label, _, _), &(x, _))| {
-                let tw = area
-                    .estimate_text_size(label, &font)
-                    .map_or(0, |(tw, _)| tw as i32);
-                x + LEGEND_LINE_PX + LEGEND_GAP_PX + tw
+            .map(|l| {
+                let l = l.as_ref();
+                let tw = area.estimate_text_size(l, &font).map_or(
+                    l.chars().count() as i32 * self.text_px as i32 / 2,
+                    |(w, _)| w as i32,
+                );
+                self.line_px + self.gap_px + tw
             })
-            .max()
-            .unwrap_or(0)
-    };
-    for ((label, color, dash), &(x, row)) in items.iter().zip(layout) {
-        let x = x + (w as i32 - row_end(row)) / 2;
-        let y = LEGEND_ROW_PX / 2 + row * LEGEND_ROW_PX;
-        let line = vec![(x, y), (x + LEGEND_LINE_PX, y)];
-        let style = color.stroke_width(LINE_PX);
-        match dash.pattern() {
-            None => area.draw(&PathElement::new(line, style)),
-            Some((d, g)) => area.draw(&DashedPathElement::new(line, d, g, style)),
+            .collect();
+        let mut pos = Vec::with_capacity(labels.len());
+        let (mut x, mut row) = (0, 0);
+        for &w in &widths {
+            if x > 0 && x + w > wrap_px {
+                x = 0;
+                row += 1;
+            }
+            pos.push((x, row));
+            x += w + 3 * self.gap_px;
         }
-        .map_err(|e| e.to_string())?;
-        area.draw(&Text::new(
-            label.as_str(),
-            (x + LEGEND_LINE_PX + LEGEND_GAP_PX, y),
-            font.clone(),
-        ))
-        .map_err(|e| e.to_string())?;
+        // Centre each row: its right end is the right end of its last entry.
+        for r in 0..Self::rows(&pos) {
+            let end = pos
+                .iter()
+                .zip(&widths)
+                .filter(|(p, _)| p.1 == r)
+                .map(|(p, w)| p.0 + w)
+                .max()
+                .unwrap_or(0);
+            let shift = (centre_px - end) / 2;
+            pos.iter_mut()
+                .filter(|p| p.1 == r)
+                .for_each(|p| p.0 += shift);
+        }
+        pos
     }
-    Ok(())
+
+    /// The number of rows of a [`Legend::layout`].
+    pub(crate) fn rows(layout: &[(i32, i32)]) -> i32 {
+        layout.iter().map(|p| p.1 + 1).max().unwrap_or(0)
+    }
+
+    /// The height of a [`Legend::layout`], px.
+    pub(crate) fn height(&self, layout: &[(i32, i32)]) -> i32 {
+        Self::rows(layout) * self.row_px
+    }
+
+    /// Draws the entries of `labels` at the positions of `layout` shifted right by `x0`
+    /// px: `sample(area, k, (x, y))` draws entry `k`'s sample from `(x, y)` (its left
+    /// end on the row's centre line, `line_px` long), then the label follows it.
+    pub(crate) fn draw<DB: DrawingBackend, S: AsRef<str>>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        labels: &[S],
+        layout: &[(i32, i32)],
+        x0: i32,
+        mut sample: impl FnMut(&DrawingArea<DB, Shift>, usize, (i32, i32)) -> Result<(), String>,
+    ) -> Result<(), String> {
+        let font = (FONT, self.text_px)
+            .into_font()
+            .color(&INK)
+            .pos(Pos::new(HPos::Left, VPos::Center));
+        for (k, (label, &(x, row))) in labels.iter().zip(layout).enumerate() {
+            let x = x0 + x;
+            let y = self.row_px / 2 + row * self.row_px;
+            sample(area, k, (x, y))?;
+            area.draw(&Text::new(
+                label.as_ref(),
+                (x + self.line_px + self.gap_px, y),
+                font.clone(),
+            ))
+            .map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+}
+
+/// A label with "(no data)" appended when its series has no finite sample to show.
+pub(crate) fn legend_label(label: &str, empty: bool) -> String {
+    if empty {
+        format!("{label} (no data)")
+    } else {
+        label.to_owned()
+    }
 }
 
 /// A figure of time-series panels laid out in `rows` × `cols` (row-major) under a title.
@@ -604,7 +647,7 @@ impl Figure for TimeFigure<'_> {
         // One legend for the figure, above the panels: every curve label of every panel,
         // once, in order of appearance; a curve with no finite sample in any panel is
         // marked "(no data)".
-        let mut items: Vec<LegendItem> = Vec::new();
+        let mut items: Vec<(String, RGBColor, Dash)> = Vec::new();
         let mut seen: Vec<&str> = Vec::new();
         for s in panels.iter().flat_map(|p| &p.series) {
             if seen.contains(&s.label.as_str()) {
@@ -616,17 +659,22 @@ impl Figure for TimeFigure<'_> {
                 .flat_map(|p| &p.series)
                 .filter(|o| o.label == s.label)
                 .all(|o| o.segments.is_empty());
-            let label = if empty {
-                format!("{} (no data)", s.label)
-            } else {
-                s.label.clone()
-            };
-            items.push((label, s.color, s.dash));
+            items.push((legend_label(&s.label, empty), s.color, s.dash));
         }
-        let layout = legend_layout(&body, &items, WIDTH_PX as i32 - 40);
-        let legend_rows = layout.iter().map(|&(_, r)| r + 1).max().unwrap_or(0);
-        let (legend, body) = body.split_vertically(legend_rows * LEGEND_ROW_PX + 8);
-        draw_legend(&legend, &items, &layout)?;
+        let labels: Vec<&str> = items.iter().map(|i| i.0.as_str()).collect();
+        let (w, _) = body.dim_in_pixel();
+        let layout = LEGEND.layout(&body, &labels, WIDTH_PX as i32 - 40, w as i32);
+        let (legend, body) = body.split_vertically(LEGEND.height(&layout) + 8);
+        LEGEND.draw(&legend, &labels, &layout, 0, |area, k, (x, y)| {
+            let (_, color, dash) = items[k];
+            let line = vec![(x, y), (x + LEGEND.line_px, y)];
+            let style = color.stroke_width(LINE_PX);
+            match dash.pattern() {
+                None => area.draw(&PathElement::new(line, style)),
+                Some((d, g)) => area.draw(&DashedPathElement::new(line, d, g, style)),
+            }
+            .map_err(|e| e.to_string())
+        })?;
         let areas = body.split_evenly(self.grid);
         for (area, panel) in areas.iter().zip(panels) {
             draw_panel(area, panel, t_range, format)?;

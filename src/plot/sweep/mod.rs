@@ -73,14 +73,17 @@ const NOTE_COLUMNS: [&str; 1] = ["diverge_reason"];
 
 const TICK_PX: u32 = 31;
 const DESC_PX: u32 = 34;
-const LEGEND_PX: u32 = 30;
 const CAPTION_PX: u32 = 26;
 const LINE_PX: u32 = 5;
 /// Marker radius, px.
 const MARKER_R: f64 = 11.0;
-const LEGEND_LINE_PX: i32 = 70;
-const LEGEND_GAP_PX: i32 = 12;
-const LEGEND_ROW_PX: i32 = 42;
+/// The legend of the sweep's curves.
+const LEGEND: plot::Legend = plot::Legend {
+    text_px: 30,
+    line_px: 70,
+    gap_px: 12,
+    row_px: 42,
+};
 const GRID: RGBColor = RGBColor(215, 215, 215);
 const GRID_LIGHT: RGBColor = RGBColor(236, 236, 236);
 const CAPTION_INK: RGBColor = RGBColor(70, 70, 70);
@@ -1234,87 +1237,26 @@ struct LegendEntry {
     marker: Marker,
 }
 
-/// Lays legend entries out in centred rows that fit `width` px: `(x, row)` of each.
-fn legend_layout<DB: DrawingBackend>(
+/// Draws the sample of a legend entry from `(x, y)`: its line (if any) with its marker
+/// in the middle.
+fn draw_legend_sample<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
-    entries: &[LegendEntry],
-    width: i32,
-) -> Vec<(i32, i32)> {
-    let font: TextStyle = (FONT, LEGEND_PX).into();
-    let widths: Vec<i32> = entries
-        .iter()
-        .map(|e| {
-            let tw = area.estimate_text_size(&e.label, &font).map_or(
-                e.label.chars().count() as i32 * LEGEND_PX as i32 / 2,
-                |(w, _)| w as i32,
-            );
-            LEGEND_LINE_PX + LEGEND_GAP_PX + tw
-        })
-        .collect();
-    let mut pos = Vec::with_capacity(entries.len());
-    let (mut x, mut row) = (0, 0);
-    for &w in &widths {
-        if x > 0 && x + w > width {
-            x = 0;
-            row += 1;
-        }
-        pos.push((x, row));
-        x += w + 3 * LEGEND_GAP_PX;
-    }
-    // Centre each row.
-    let rows = pos.iter().map(|p| p.1).max().map_or(0, |r| r + 1);
-    for r in 0..rows {
-        let end = pos
-            .iter()
-            .zip(&widths)
-            .filter(|(p, _)| p.1 == r)
-            .map(|(p, w)| p.0 + w)
-            .max()
-            .unwrap_or(0);
-        let shift = (width - end) / 2;
-        pos.iter_mut()
-            .filter(|p| p.1 == r)
-            .for_each(|p| p.0 += shift);
-    }
-    pos
-}
-
-/// Draws the legend entries at the positions of [`legend_layout`].
-fn draw_legend<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    entries: &[LegendEntry],
-    layout: &[(i32, i32)],
-    x0: i32,
+    entry: &LegendEntry,
+    (x, y): (i32, i32),
 ) -> Result<(), String> {
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    let font = (FONT, LEGEND_PX)
-        .into_font()
-        .color(&INK)
-        .pos(Pos::new(HPos::Left, VPos::Center));
-    for (entry, &(x, row)) in entries.iter().zip(layout) {
-        let x = x0 + x;
-        let y = LEGEND_ROW_PX / 2 + row * LEGEND_ROW_PX;
-        if let Some(dash) = entry.dash {
-            let pts = [
-                (f64::from(x), f64::from(y)),
-                (f64::from(x + LEGEND_LINE_PX), f64::from(y)),
-            ];
-            let style = entry.color.stroke_width(LINE_PX);
-            for [a, b] in plot::stroke_pieces(&pts, |p| *p, dash.pattern()) {
-                let p = |q: (f64, f64)| (q.0.round() as i32, q.1.round() as i32);
-                area.draw(&PathElement::new(vec![p(a), p(b)], style))
-                    .map_err(e)?;
-            }
+    if let Some(dash) = entry.dash {
+        let pts = [
+            (f64::from(x), f64::from(y)),
+            (f64::from(x + LEGEND.line_px), f64::from(y)),
+        ];
+        let style = entry.color.stroke_width(LINE_PX);
+        for [a, b] in plot::stroke_pieces(&pts, |p| *p, dash.pattern()) {
+            let p = |q: (f64, f64)| (q.0.round() as i32, q.1.round() as i32);
+            area.draw(&PathElement::new(vec![p(a), p(b)], style))
+                .map_err(|e| e.to_string())?;
         }
-        draw_marker(area, (x + LEGEND_LINE_PX / 2, y), entry.marker, entry.color)?;
-        area.draw(&Text::new(
-            entry.label.as_str(),
-            (x + LEGEND_LINE_PX + LEGEND_GAP_PX, y),
-            font.clone(),
-        ))
-        .map_err(e)?;
     }
-    Ok(())
+    draw_marker(area, (x + LEGEND.line_px / 2, y), entry.marker, entry.color)
 }
 
 /// Draws centred text lines at the top of `area`; returns the height used, px.
@@ -1440,13 +1382,9 @@ impl Figure for LineFigure {
             .enumerate()
             .map(|(k, g)| {
                 let (color, dash, marker) = group_style(k);
-                let label = if g.points.iter().all(|p| p.stats.n == 0) {
-                    format!("{} (no data)", g.label)
-                } else {
-                    g.label.clone()
-                };
+                let empty = g.points.iter().all(|p| p.stats.n == 0);
                 LegendEntry {
-                    label,
+                    label: plot::legend_label(&g.label, empty),
                     color,
                     dash: (!categorical).then_some(dash),
                     marker,
@@ -1454,10 +1392,12 @@ impl Figure for LineFigure {
             })
             .collect();
         let (_, body) = body.split_vertically(top + 4);
-        let layout = legend_layout(&body, &entries, w as i32 - 40);
-        let rows = layout.iter().map(|p| p.1 + 1).max().unwrap_or(0);
-        let (legend, body) = body.split_vertically(rows * LEGEND_ROW_PX + 6);
-        draw_legend(&legend, &entries, &layout, 14)?;
+        let labels: Vec<&str> = entries.iter().map(|e| e.label.as_str()).collect();
+        let layout = LEGEND.layout(&body, &labels, w as i32 - 40, w as i32 - 40);
+        let (legend, body) = body.split_vertically(LEGEND.height(&layout) + 6);
+        LEGEND.draw(&legend, &labels, &layout, 14, |area, k, at| {
+            draw_legend_sample(area, &entries[k], at)
+        })?;
 
         let mut chart = ChartBuilder::on(&body)
             .margin(8)
