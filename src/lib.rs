@@ -19,7 +19,7 @@
 //!    shards), and [`zwidth`] classifies its runs as stable and passive;
 //! 7. [`plot`] draws a run's and a sweep's figures, PNG or SVG;
 //!
-//! and every file goes through [`output`]'s atomic writes. [`bench`] measures the loop.
+//! and every file goes through [`output`]'s atomic writes. [`bench`](mod@bench) measures the loop.
 
 pub mod bench;
 pub mod check;

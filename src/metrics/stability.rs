@@ -33,7 +33,8 @@
 
 use nalgebra::Vector3;
 
-use super::{field, Metric, MetricsConfig, Phases};
+use super::compute::{field, Phases};
+use super::{Metric, MetricsConfig};
 use crate::record::Trace;
 
 /// `contact_chatter`: standard deviation over mean of the normal force over the steady

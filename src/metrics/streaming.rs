@@ -371,7 +371,7 @@ impl Stream {
         Ok(Self {
             cfg: cfg.clone(),
             to_task: cfg.task_rot.inverse(),
-            mask: super::active_mask(cfg),
+            mask: super::compute::active_mask(cfg),
             spill: Spill::create()?,
             io_err: None,
             n: 0,
@@ -941,7 +941,7 @@ pub(crate) fn compute_streaming(
         });
     }
     let mut m = st.finish(divergence);
-    (m.ctrl_tick_p50_us, m.ctrl_tick_p99_us) = super::tick_percentiles(ticks);
+    (m.ctrl_tick_p50_us, m.ctrl_tick_p99_us) = super::compute::tick_percentiles(ticks);
     m
 }
 
@@ -970,7 +970,7 @@ mod tests {
             us.push(d.as_secs_f64() * 1e6);
         }
         let (p50, p99) = st.percentiles();
-        let (r50, r99) = super::super::tick_percentiles(&us);
+        let (r50, r99) = super::super::compute::tick_percentiles(&us);
         assert_eq!(p50.value.to_bits(), r50.value.to_bits());
         assert_eq!(p99.value.to_bits(), r99.value.to_bits());
         assert!(TickStats::default().percentiles().0.value.is_nan());

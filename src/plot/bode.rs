@@ -182,7 +182,7 @@ impl Figure for Bode<'_> {
 /// run with `[excitation]`). Returns the files written (none when no run has one).
 ///
 /// # Errors
-/// A malformed `frf.csv` ([`PlotSweepError::Format`]), a plot that cannot be written.
+/// A malformed `frf.csv` ([`PlotSweepError::Format`](crate::plot::sweep::PlotSweepError::Format)), a plot that cannot be written.
 pub fn plot_sweep_bode(
     summary: &crate::plot::sweep::Summary,
     dir: &Path,

@@ -69,7 +69,7 @@ struct HeatFigure {
 /// values. PNG or SVG by the extension of `path`.
 ///
 /// # Errors
-/// As [`plot_metric_vs_param`].
+/// As [`plot_metric_vs_param`](super::plot_metric_vs_param).
 pub fn plot_heatmap(
     summary: &Summary,
     metric: &str,
@@ -85,7 +85,7 @@ pub fn plot_heatmap(
 /// stated in the caption.
 ///
 /// # Errors
-/// As [`plot_metric_vs_param`], also for an unknown parameter in `only`.
+/// As [`plot_metric_vs_param`](super::plot_metric_vs_param), also for an unknown parameter in `only`.
 pub fn plot_heatmap_where(
     summary: &Summary,
     metric: &str,

@@ -91,7 +91,7 @@ pub struct Run {
     pub notes: Vec<String>,
 }
 
-/// A sweep summary CSV, typed: see the [module docs](self) for the format.
+/// A sweep summary CSV, typed: see the [module docs](super) for the format.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
     pub(super) origin: PathBuf,
@@ -460,7 +460,7 @@ pub struct Group {
     pub n_failed: usize,
 }
 
-/// The curves of [`plot_metric_vs_param`]: the metric's statistics at every level of
+/// The curves of [`plot_metric_vs_param`](super::plot_metric_vs_param): the metric's statistics at every level of
 /// `param`, one [`Group`] per level of `group_by` (one group when `None`).
 ///
 /// # Errors
