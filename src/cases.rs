@@ -9,7 +9,7 @@ use std::path::Path;
 
 use crate::metrics::{fmt_value, Metrics};
 use crate::output::OutputError;
-use crate::trace::Trace;
+use crate::record::Trace;
 
 /// The files [`write_comparison`] writes into the scenario's folder.
 pub const COMPARISON_FILES: [&str; 2] = ["comparison.csv", "comparison.png"];

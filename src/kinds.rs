@@ -272,10 +272,3 @@ mod tests {
         assert!(e.contains("pid") && e.contains("dbic"), "{e}");
     }
 }
-setting! {
-    /// The top-level `kind` of a scenario that is not an arm at its table.
-    pub enum ScenarioKind {
-        /// Paper 001's 2-DOF SCARA experiment (`implab::scara`).
-        Scara = ("scara", "SCARA"),
-    }
-}

@@ -1,34 +1,42 @@
 //! implab: a testbed for robot force and impedance control on MuJoCo 2.2.
 //!
-//! A scenario file ([`scenario`]) describes the world (an arm, named by its
-//! `[robot]` section, at a table with dinnerware), the plan and the controller; [`run`] closes the 1 kHz
-//! loop between the simulated plant (`implab-sim`) and the controller
-//! (`implab-control`) and records a [`trace::Trace`]; [`metrics`] turns it
-//! into the impedance-accuracy figures of the metrics contract; [`record`]
-//! and [`plot`] write CSV and PNG.
+//! The modules follow the data path of a run:
+//!
+//! 1. [`scenario`] reads and validates a scenario file (the world: an arm named by its
+//!    `[robot]` section in its environment; the task; the controller), with the
+//!    setting names of [`kinds`] and the bounds of [`limits`];
+//! 2. [`task`] is the plan the task becomes (press and wipe, press and hold, a circle
+//!    with a force step, waypoints) with its task frame, and
+//!    [`frequency::excitation`] the optional known force of a virtual hand;
+//! 3. [`run`] closes the loop between the simulated plant (`implab-sim`: the arm in
+//!    its environment, a table, a ring or free space) and the controller
+//!    (`implab-control`) at the control period ([`cases`]: a scenario's named
+//!    variants side by side; [`video`]: films and stills of a run);
+//! 4. [`record`] keeps what the loop records, the [`record::Trace`], and writes and reads
+//!    it as `trace.csv`;
+//! 5. [`metrics`] turns it into the figures of the metrics contract, [`frequency::frf`]
+//!    into the rendered impedance over frequency, and [`check`] holds them against a
+//!    scenario's `[expect]` bounds;
+//! 6. [`sweep`] runs a grid of scenarios into one `summary.csv` (on one machine or in
+//!    shards), and [`zwidth`] classifies its runs as stable and passive;
+//! 7. [`plot`] draws a run's and a sweep's figures, PNG or SVG;
+//!
+//! and every file goes through [`output`]'s atomic writes. [`bench`](mod@bench) measures the loop.
 
 pub mod bench;
 pub mod cases;
 pub mod check;
-pub mod excitation;
-pub mod frf;
+pub mod frequency;
 pub mod kinds;
 pub mod limits;
 pub mod metrics;
 pub mod output;
 pub mod plot;
-pub mod plot_bode;
-pub mod plot_sweep;
-pub mod plot_zwidth;
 pub mod record;
 pub mod run;
-pub mod scara;
 pub mod scenario;
 pub mod sweep;
-pub mod tdc_margin;
-pub mod trace;
-pub mod trace_csv;
-pub mod trajectory;
+pub mod task;
 pub mod video;
 pub mod zwidth;
 

@@ -313,7 +313,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     dir.display()
                 );
             }
-            let written = implab::plot_sweep::plot_dir(&dir)?;
+            let written = implab::plot::sweep::plot_dir(&dir)?;
             if written.is_empty() {
                 bail!(
                     "{} holds no trace.csv or summary.csv (nor run folders with a trace.csv)",
@@ -354,15 +354,6 @@ fn run_one(
     yes: bool,
 ) -> anyhow::Result<ExitCode> {
     let text = implab::scenario::read_text(scenario)?;
-    if implab::scara::is_scara_scenario(&text) {
-        if video {
-            bail!(
-                "{}: --video films table scenarios; the SCARA comparison has no video",
-                scenario.display()
-            );
-        }
-        return run_scara(scenario, &text, out);
-    }
     let sc = Scenario::parse(scenario, &text)?;
     let dir = out.unwrap_or_else(|| sc.raw.output_dir.clone());
     let cases = sc.cases()?;
@@ -383,7 +374,7 @@ fn run_one(
         let Some(result) = result else {
             continue;
         };
-        let (trace, _) = implab::trace_csv::read_csv_file_decimated(
+        let (trace, _) = implab::record::read_csv_file_decimated(
             &case_dir.join("trace.csv"),
             implab::run::PLOT_ROWS,
         )?;
@@ -498,9 +489,6 @@ fn snapshot(
     size_px: (Option<usize>, Option<usize>),
 ) -> anyhow::Result<ExitCode> {
     let text = implab::scenario::read_text(scenario)?;
-    if implab::scara::is_scara_scenario(&text) {
-        bail!("{}: snapshots film table scenarios", scenario.display());
-    }
     let times = implab::video::parse_times(at)?;
     let background = background
         .map(|b| {
@@ -543,27 +531,6 @@ fn snapshot(
     Ok(ExitCode::SUCCESS)
 }
 
-/// The second paper's SCARA comparison: plain PD against fuzzy impedance control.
-fn run_scara(scenario: &Path, text: &str, out: Option<PathBuf>) -> anyhow::Result<ExitCode> {
-    let sc = implab::scara::ScaraScenario::parse(scenario, text)?;
-    let dir = out.unwrap_or_else(|| sc.raw.output_dir.clone());
-    eprintln!(
-        "implab: running the SCARA comparison {}",
-        scenario.display()
-    );
-    let cmp = implab::scara::run(&sc)?;
-    implab::scara::write_outputs(&sc, &cmp, &dir)?;
-    for line in cmp.summary_lines() {
-        eprintln!("  {line}");
-    }
-    eprintln!("implab: outputs in {}", dir.display());
-    Ok(if cmp.diverged() {
-        ExitCode::from(EXIT_FAILED)
-    } else {
-        ExitCode::SUCCESS
-    })
-}
-
 /// Where a sweep writes: its folder, its shard, whether to break a lock,
 /// whether to draw its plots when it finishes.
 struct Placement {
@@ -578,7 +545,7 @@ struct Placement {
 /// Draws a finished sweep's plots into `dir/plots/`; a sweep with nothing to
 /// plot says why and is no failure (its summary is what it produced).
 fn sweep_plots(dir: &Path) -> anyhow::Result<()> {
-    match implab::plot_sweep::plot_sweep_dir(dir) {
+    match implab::plot::sweep::plot_sweep_dir(dir) {
         Ok(written) => {
             eprintln!(
                 "implab: wrote {} plots under {} (skip with --no-plots)",
@@ -587,7 +554,7 @@ fn sweep_plots(dir: &Path) -> anyhow::Result<()> {
             );
             Ok(())
         }
-        Err(e @ implab::plot_sweep::PlotSweepError::Nothing { .. }) => {
+        Err(e @ implab::plot::sweep::PlotSweepError::Nothing { .. }) => {
             eprintln!("implab: no sweep plots: {e}");
             Ok(())
         }
@@ -650,12 +617,6 @@ fn run_sweep(
         Some(n) => n,
     };
     let text = implab::scenario::read_text(scenario)?;
-    if implab::scara::is_scara_scenario(&text) {
-        bail!(
-            "{}: sweeps run table scenarios; run a SCARA scenario with `implab run`",
-            scenario.display()
-        );
-    }
     let base = Scenario::parse(scenario, &text)?;
     let mut cases = base.cases()?;
     let labels = || cases_list(&cases);
@@ -810,19 +771,8 @@ fn scenario_files(paths: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
 fn check(paths: &[PathBuf], yes: bool) -> anyhow::Result<ExitCode> {
     let files = scenario_files(paths)?;
     let mut scenarios = Vec::new();
-    let mut scara = Vec::new();
     for f in &files {
         let text = implab::scenario::read_text(f)?;
-        if implab::scara::is_scara_scenario(&text) {
-            // the SCARA comparison: bounds per controller (`[expect.pd]`, `[expect.fuzzy]`)
-            let sc = implab::scara::ScaraScenario::parse(f, &text)?;
-            let bounds = implab::scara::expect_bounds(&sc.raw)
-                .map_err(|(k, m)| implab::scenario::key_error(f, &text, &k, m))?;
-            if !bounds.is_empty() {
-                scara.push((sc, bounds));
-            }
-            continue;
-        }
         let base = Scenario::parse(f, &text)?;
         let cases = base.cases()?;
         let runs: Vec<(Option<String>, Scenario)> = if cases.is_empty() {
@@ -843,7 +793,7 @@ fn check(paths: &[PathBuf], yes: bool) -> anyhow::Result<ExitCode> {
             scenarios.push((label, sc, bounds));
         }
     }
-    if scenarios.is_empty() && scara.is_empty() {
+    if scenarios.is_empty() {
         bail!("no scenario with an [expect] section under the given paths");
     }
     let mut regressions = 0;
@@ -865,22 +815,9 @@ fn check(paths: &[PathBuf], yes: bool) -> anyhow::Result<ExitCode> {
         };
         report(what, bounds.len(), &missed);
     }
-    for (sc, per_controller) in &scara {
-        let cmp = implab::scara::run(sc)?;
-        for (ctl, bounds) in per_controller {
-            let run = match ctl {
-                implab::scara::ScaraController::Pd => &cmp.pd,
-                implab::scara::ScaraController::Fuzzy => &cmp.fuzzy,
-            };
-            let rows: Vec<(&str, f64)> = run.rows().iter().map(|r| (r.0, r.1)).collect();
-            let missed = implab::check::evaluate_rows(bounds, &rows);
-            let what = format!("{} [{}]", sc.path.display(), ctl.name());
-            report(what, bounds.len(), &missed);
-        }
-    }
     println!(
         "{} scenarios checked, {regressions} regressions",
-        scenarios.len() + scara.len()
+        scenarios.len()
     );
     Ok(if regressions == 0 {
         ExitCode::SUCCESS

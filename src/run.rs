@@ -25,12 +25,12 @@ use nalgebra::{Isometry3, Rotation3, SVector, UnitQuaternion, Vector3, Vector6};
 
 use crate::metrics::{self, Metric, Metrics, MetricsConfig};
 use crate::output::OutputError;
+use crate::record::Trace;
 use crate::scenario::{
     CircleContact, EnvironmentSpec, TaskSpec, WaypointFrame,
     InnerLoopKind, InnerLoopSpec, OuterLoopKind, Scenario, ScenarioError, SensorMode,
 };
-use crate::trace::Trace;
-use crate::trajectory::{Circle, Plan, PressAndWipe, Trajectory};
+use crate::task::{Circle, Plan, PressAndWipe, Trajectory};
 
 /// Half-width of the fuzzy impedance regulator's position-error universe, m.
 const FUZZY_E_RANGE_M: f64 = 0.005;
@@ -100,7 +100,7 @@ pub enum RunError {
         /// The trace file.
         path: PathBuf,
         /// What is wrong with it.
-        source: crate::trace_csv::TraceCsvError,
+        source: crate::record::TraceCsvError,
     },
     /// The scenario could not be written as it was run.
     #[error("writing the scenario as run")]
@@ -156,7 +156,7 @@ pub struct RunResult {
     /// The trace CSV written while the run went (with [`RunOptions::trace_csv`]).
     pub trace_csv: Option<PathBuf>,
     /// The rendered impedance over frequency, for a run with `[excitation]`.
-    pub frf: Option<crate::frf::Frf>,
+    pub frf: Option<crate::frequency::frf::Frf>,
     /// Control ticks run (also with [`RunOptions::bounded`], whose trace is empty).
     pub ticks: usize,
     /// Simulation time of the last tick, s (0 without a tick).
@@ -956,7 +956,7 @@ fn run_joints<const N: usize>(
         let ex = ex.clone();
         plant.set_hand_force(Some(Box::new(move |t| ex.force_vec_n(t))));
     }
-    let mut tdc_margin = crate::tdc_margin::Tracker::new(sc, &plant)?;
+    let mut tdc_margin = crate::metrics::tdc_margin::Tracker::new(sc, &plant)?;
 
     let imp = &r.impedance;
     let mut imp_params = ImpedanceParams::new(
@@ -1024,7 +1024,7 @@ fn run_joints<const N: usize>(
         None
     };
     // the samples the frequency response analyses, and the last one
-    let frf_window = excitation.as_ref().map(crate::frf::window_s);
+    let frf_window = excitation.as_ref().map(crate::frequency::frf::window_s);
     let mut window = Trace::default();
     let (mut ticks, mut end_s) = (0usize, 0.0);
     let mut writer = match &opts.trace_csv {
@@ -1291,7 +1291,7 @@ fn run_joints<const N: usize>(
         }
     }
     let analysed = if opts.bounded { &window } else { &trace };
-    let frf = excitation.map(|ex| crate::frf::apply(analysed, &ex, &cfg, period, &mut metrics));
+    let frf = excitation.map(|ex| crate::frequency::frf::apply(analysed, &ex, &cfg, period, &mut metrics));
     Ok(RunResult {
         trace,
         metrics,
@@ -1405,7 +1405,7 @@ pub fn write_outputs(sc: &Scenario, result: &RunResult, dir: &Path) -> Result<()
         result.trace.is_empty() && result.ticks > 0,
     ) {
         (Some(p), true) => {
-            read_back = crate::trace_csv::read_csv_file_decimated(p, PLOT_ROWS)
+            read_back = crate::record::read_csv_file_decimated(p, PLOT_ROWS)
                 .map_err(|source| RunError::ReadBack {
                     path: p.clone(),
                     source,
@@ -1429,7 +1429,7 @@ pub fn write_outputs(sc: &Scenario, result: &RunResult, dir: &Path) -> Result<()
         })?;
     }
     if let Some(frf) = &result.frf {
-        crate::frf::write_outputs(frf, dir, title)?;
+        crate::frequency::frf::write_outputs(frf, dir, title)?;
     }
     let text = toml::to_string(&rerunnable_doc(sc)).map_err(RunError::Rerunnable)?;
     set.write("scenario.toml", |p| std::fs::write(p, text))?;

@@ -112,7 +112,7 @@ pub struct RawScenario {
     /// A known force on the tool beyond the sensor, to measure the rendered
     /// impedance over frequency (optional).
     #[serde(default)]
-    pub excitation: Option<crate::excitation::ExcitationSection>,
+    pub excitation: Option<crate::frequency::excitation::ExcitationSection>,
     /// Bounds on metrics checked by `implab check` (optional; with
     /// `[cases]`, one table per case: `[expect.<case>]`).
     #[serde(default)]
@@ -1303,6 +1303,14 @@ impl Scenario {
                 toml::Value::String(dir.to_string_lossy().into_owned()),
             );
             if let Some(b) = expect.get(label) {
+                let table = b.as_table().cloned().unwrap_or_default();
+                crate::check::parse_figures(
+                    &table,
+                    &format!("expect.{label}"),
+                    &crate::check::contract_figures(),
+                    "the metrics contract",
+                )
+                .map_err(|(key, msg)| err(&key, msg))?;
                 doc.insert("expect".into(), b.clone());
             }
             let raw = check_doc(&doc).map_err(|(key, msg)| {

@@ -237,7 +237,7 @@ fn scenario(dir: &Path, m_bar: &str, inner: &str) -> Scenario {
 /// The mean normal force (N) over the last half of the press hold, and
 /// whether contact held through it.
 fn press_force(sc: &Scenario, result: &implab::run::RunResult) -> (f64, bool) {
-    let tr = &sc.raw.trajectory;
+    let tr = sc.raw.trajectory.as_ref().unwrap();
     let hold_end = tr.approach_s + tr.descend_s + tr.press_s;
     let window = (hold_end - 0.5 * tr.press_s)..hold_end;
     let f: Vec<f64> = (0..result.trace.len())
@@ -265,8 +265,8 @@ fn holds_the_oracle_force(
     assert!(result.divergence.is_none(), "{:?}", result.divergence);
     assert!(result.trace.q_rad.iter().all(|q| q.len() == joints));
     let r = &sc.raw;
-    let (k_d, k_e) = (r.impedance.stiffness_n_m[2], r.table.stiffness_n_m);
-    let oracle = k_d * k_e / (k_d + k_e) * r.trajectory.press_depth_m;
+    let (k_d, k_e) = (r.impedance.stiffness_n_m[2], r.table.as_ref().unwrap().stiffness_n_m);
+    let oracle = k_d * k_e / (k_d + k_e) * r.trajectory.as_ref().unwrap().press_depth_m;
     let (mean, held) = press_force(&sc, &result);
     assert!(held, "contact held through the press");
     assert!(

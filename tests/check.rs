@@ -20,22 +20,23 @@ fn shipped_scenarios_meet_their_bounds() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(text.contains("0 regressions"), "{text}");
-    // the SCARA comparison's bounds are checked too, per controller
-    for ctl in ["[pd]", "[fuzzy]"] {
+    // a scenario with cases is checked per case
+    for case in ["[pd]", "[fuzzy]"] {
         assert!(
-            text.contains(&format!("scara_fuzzy_vs_pd.toml {ctl} (")),
+            text.contains(&format!("scara_fuzzy_vs_pd.toml {case} (")),
             "{text}"
         );
     }
 }
 
 #[test]
-fn a_scara_bound_is_checked_per_controller_and_a_bad_one_refused_by_name() {
+fn a_bound_is_checked_per_case_and_a_bad_one_refused_by_name() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(root.join("scenarios/scara_fuzzy_vs_pd.toml")).unwrap();
     let text = text
         .replace("../assets/", &format!("{}/assets/", root.display()))
         .replace("duration_s = 10.0", "duration_s = 2.5");
+    assert!(text.contains("duration_s = 2.5"));
     let dir = std::env::temp_dir().join(format!("implab-check-scara-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("scara.toml");
@@ -58,7 +59,7 @@ fn a_scara_bound_is_checked_per_controller_and_a_bad_one_refused_by_name() {
             && stdout.contains("bound: force_err_rms_late_n < 1e-9"),
         "{stdout}"
     );
-    // a figure the comparison does not have, and a controller it does not run
+    // a figure the contract does not have, and a case the scenario does not have
     for (bad, key) in [
         ("[expect.pd]\nforce_rms = \"< 1\"\n", "expect.pd.force_rms"),
         ("[expect.tdc]\ndiverged = \"== 0\"\n", "expect.tdc"),

@@ -21,12 +21,12 @@ fn press_and_hold() -> Scenario {
 fn first_physical_sample_is_the_static_load() {
     let mut sc = press_and_hold();
     sc.raw.sensor.preset = implab::scenario::SensorPreset::Ideal;
-    sc.raw.trajectory.approach_s = 0.5;
-    sc.raw.trajectory.descend_s = 0.5;
-    sc.raw.trajectory.press_s = 0.0;
-    sc.raw.trajectory.wipe_s = 0.1;
-    sc.raw.trajectory.hold_s = 0.0;
-    sc.raw.trajectory.retract_s = 0.1;
+    sc.raw.trajectory.as_mut().unwrap().approach_s = 0.5;
+    sc.raw.trajectory.as_mut().unwrap().descend_s = 0.5;
+    sc.raw.trajectory.as_mut().unwrap().press_s = 0.0;
+    sc.raw.trajectory.as_mut().unwrap().wipe_s = 0.1;
+    sc.raw.trajectory.as_mut().unwrap().hold_s = 0.0;
+    sc.raw.trajectory.as_mut().unwrap().retract_s = 0.1;
     let r = implab::run::run(&sc).unwrap();
     let fz = |k: usize| r.trace.ft_meas[k][2];
     // the tool's weight along the sensor axis, m·g = 0.4354 kg · 9.81 m/s² = 4.27 N
@@ -48,7 +48,7 @@ fn fuzzy_impedance_keeps_the_target_steady_force() {
     sc.raw.controller.fuzzy_impedance = true;
     let r = implab::run::run(&sc).unwrap();
     assert!(r.divergence.is_none(), "{:?}", r.divergence);
-    let t = &sc.raw.trajectory;
+    let t = sc.raw.trajectory.as_ref().unwrap();
     let end = t.approach_s + t.descend_s + t.press_s;
     let f: Vec<f64> = r
         .trace
@@ -87,7 +87,7 @@ fn fuzzy_impedance_keeps_the_target_steady_force() {
     )
     .unwrap();
     let k_d = reg.adjust(&Vector6::zeros()).k_d[2];
-    let k_e = sc.raw.table.stiffness_n_m;
+    let k_e = sc.raw.table.as_ref().unwrap().stiffness_n_m;
     let oracle = k_d * k_e / (k_d + k_e) * t.press_depth_m;
     eprintln!("K_ss = {k_d:.1} N/m (K_0 = {} N/m)", imp.stiffness_n_m[2]);
     eprintln!("fuzzy impedance: steady force {mean:.3} N, oracle {oracle:.3} N");

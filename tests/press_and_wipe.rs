@@ -19,11 +19,11 @@ fn press_hold_force_matches_the_impedance_oracle() {
 
     let r = &sc.raw;
     let k_d = r.impedance.stiffness_n_m[2];
-    let k_e = r.table.stiffness_n_m;
-    let depth = r.trajectory.press_depth_m;
+    let k_e = r.table.as_ref().unwrap().stiffness_n_m;
+    let depth = r.trajectory.as_ref().unwrap().press_depth_m;
     let oracle = k_d * k_e / (k_d + k_e) * depth;
     // the last half of the press hold, before the wipe starts
-    let tr = &r.trajectory;
+    let tr = r.trajectory.as_ref().unwrap();
     let hold_end = tr.approach_s + tr.descend_s + tr.press_s;
     let window = (hold_end - 0.5 * tr.press_s)..hold_end;
     let forces: Vec<f64> = result
@@ -71,13 +71,12 @@ fn every_scenario_file_and_every_run_of_its_sweep_parses() {
     for f in std::fs::read_dir(dir).unwrap() {
         let f = f.unwrap().path();
         if f.extension().is_some_and(|e| e == "toml") {
-            let text = std::fs::read_to_string(&f).unwrap();
-            if implab::scara::is_scara_scenario(&text) {
-                implab::scara::ScaraScenario::load(&f).unwrap_or_else(|e| panic!("{e}"));
-            } else {
-                let sc = Scenario::load(&f).unwrap_or_else(|e| panic!("{e}"));
-                // every run of its sweep is a valid scenario too
-                let runs = implab::sweep::expand(&sc).unwrap_or_else(|e| panic!("{e}"));
+            let sc = Scenario::load(&f).unwrap_or_else(|e| panic!("{e}"));
+            // every case, and every run of its sweep, is a valid scenario too
+            let mut all = vec![sc.clone()];
+            all.extend(sc.cases().unwrap().into_iter().map(|c| c.1));
+            for sc in &all {
+                let runs = implab::sweep::expand(sc).unwrap_or_else(|e| panic!("{e}"));
                 assert!(!runs.is_empty(), "{}", f.display());
             }
             n += 1;

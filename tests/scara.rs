@@ -1,16 +1,21 @@
-//! Paper 001's SCARA experiment: the assets, the scenario, and both controllers.
+//! Paper 001's SCARA experiment through the common loop: the assets, the
+//! scenario (a ring, a circle with a force step, two cases), and both
+//! controllers.
 //!
 //! - the URDF chain (controller) and the MJCF (simulator) agree on the tool
 //!   point's pose, Jacobian and mass matrix at random configurations;
 //! - the SCARA models compile and step without a MuJoCo warning;
 //! - the scenario parses, strict errors name file, line and key;
-//! - both controllers run the scenario without divergence, and under plain PD
-//!   the steady force over the last 2 s is within 10 % of 4 N.
+//! - both cases run the scenario without divergence, and under plain PD the
+//!   steady force over the last 2 s is within 10 % of 4 N;
+//! - `implab run` writes each case's outputs and the comparison.
 
 use std::path::{Path, PathBuf};
+use std::process::Command;
 use std::sync::{Arc, OnceLock};
 
-use implab::scara::{self, ScaraComparison, ScaraScenario};
+use implab::run::RunResult;
+use implab::scenario::Scenario;
 use implab_control::{Chain, NominalModel};
 use implab_mujoco::{handlers, total_warnings, Data, Model};
 use nalgebra::{Matrix3, SVector, Vector3};
@@ -130,17 +135,21 @@ fn scara_models_compile_and_step_without_warning() {
 
 #[test]
 fn scenario_parses_and_errors_name_file_line_and_key() {
-    let sc = ScaraScenario::load(&scenario_path()).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(sc.raw.kind, implab::kinds::ScenarioKind::Scara);
-    assert_eq!(sc.raw.force.desired_n, 4.0);
-    assert_eq!(sc.raw.force.step_time_s, 1.5);
+    let sc = Scenario::load(&scenario_path()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(sc.raw.environment, implab::scenario::EnvironmentKind::Ring);
+    assert_eq!(sc.raw.task, implab::scenario::TaskKind::Circle);
+    assert_eq!(sc.raw.controller.f_des_n, 4.0);
+    assert_eq!(sc.raw.circle.as_ref().unwrap().contact_from_s, 1.5);
+    let labels: Vec<String> = sc.cases().unwrap().into_iter().map(|c| c.0).collect();
+    assert_eq!(labels, ["fuzzy", "pd"]);
     let text = std::fs::read_to_string(scenario_path()).unwrap();
+    let parse = |t: &str| Scenario::parse(&scenario_path(), t).unwrap_err();
+    let line_of = |t: &str, start: &str| t.lines().position(|l| l.starts_with(start)).unwrap() + 1;
 
     // an unknown key
-    let bad = text.replace("[surface]\n", "[surface]\nstifness = 3\n");
-    let err = ScaraScenario::parse(&scenario_path(), &bad).unwrap_err();
-    let line = bad.lines().position(|l| l.starts_with("stifness")).unwrap() + 1;
-    assert_eq!(err.line, Some(line), "{err}");
+    let bad = text.replace("[ring]\n", "[ring]\nstifness = 3\n");
+    let err = parse(&bad);
+    assert_eq!(err.line, Some(line_of(&bad, "stifness")), "{err}");
     let msg = err.to_string();
     assert!(
         msg.contains("scara_fuzzy_vs_pd.toml") && msg.contains("stifness"),
@@ -149,47 +158,48 @@ fn scenario_parses_and_errors_name_file_line_and_key() {
 
     // a bad value
     let bad = text.replace("stiffness_n_m = 5000.0", "stiffness_n_m = -5.0");
-    let err = ScaraScenario::parse(&scenario_path(), &bad).unwrap_err();
-    let line = bad
-        .lines()
-        .position(|l| l.starts_with("stiffness_n_m"))
-        .unwrap()
-        + 1;
-    assert_eq!(err.line, Some(line), "{err}");
-    assert!(err.to_string().contains("surface.stiffness_n_m"), "{err}");
+    let err = parse(&bad);
+    assert_eq!(err.line, Some(line_of(&bad, "stiffness_n_m = -5.0")), "{err}");
+    assert!(err.to_string().contains("ring.stiffness_n_m"), "{err}");
 
-    // the kind must be scara
-    let bad = text.replace("kind = \"scara\"", "kind = \"m1013\"");
-    let err = ScaraScenario::parse(&scenario_path(), &bad).unwrap_err();
-    assert!(err.to_string().contains("`kind`"), "{err}");
-    let bad = text.replace("kind = \"scara\"\n", "");
-    let err = ScaraScenario::parse(&scenario_path(), &bad).unwrap_err();
-    assert!(err.to_string().contains("kind"), "{err}");
+    // the environment needs its section, and another's is refused
+    let bad = text.replace("environment = \"ring\"", "environment = \"free_space\"");
+    assert!(parse(&bad).to_string().contains("`ring`"), "{}", parse(&bad));
+    let bad = text.replace("task = \"circle\"", "task = \"press_and_wipe\"");
+    assert!(parse(&bad).to_string().contains("`circle`"), "{}", parse(&bad));
+
+    // a case that sets a key no scenario has, and a bound on no case
+    let bad = text.replace(
+        "\"controller.inner\" = \"fuzzy_pd\"",
+        "\"controller.inner\" = \"fuzzy_pd\"\n\"controller.gain\" = 3",
+    );
+    let err = parse(&bad);
+    assert!(err.to_string().contains("cases.fuzzy"), "{err}");
+    assert_eq!(err.line, Some(line_of(&bad, "[cases.fuzzy]")), "{err}");
+    let bad = text.replace("[expect.fuzzy]", "[expect.tdc]");
+    assert!(parse(&bad).to_string().contains("expect.tdc"), "{}", parse(&bad));
 }
 
-/// Both runs of the shipped scenario, computed once for the tests below.
-fn comparison() -> &'static ScaraComparison {
-    static CMP: OnceLock<ScaraComparison> = OnceLock::new();
+/// Both cases of the shipped scenario, run once for the tests below.
+fn comparison() -> &'static Vec<(String, RunResult)> {
+    static CMP: OnceLock<Vec<(String, RunResult)>> = OnceLock::new();
     CMP.get_or_init(|| {
-        let sc = ScaraScenario::load(&scenario_path()).unwrap();
-        let cmp = scara::run(&sc).unwrap();
-        for line in cmp.summary_lines() {
-            println!("{line}");
-        }
-        cmp
+        let sc = Scenario::load(&scenario_path()).unwrap();
+        sc.cases()
+            .unwrap()
+            .into_iter()
+            .map(|(label, case)| {
+                let result = implab::run::run(&case).unwrap();
+                (label, result)
+            })
+            .collect()
     })
 }
 
 #[test]
 fn both_controllers_run_without_divergence() {
-    let cmp = comparison();
-    for run in [&cmp.pd, &cmp.fuzzy] {
-        assert!(
-            run.divergence.is_none(),
-            "{}: {:?}",
-            run.controller.name(),
-            run.divergence
-        );
+    for (label, run) in comparison() {
+        assert!(run.divergence.is_none(), "{label}: {:?}", run.divergence);
         assert!(!run.metrics.diverged);
         let n = run.trace.len();
         assert_eq!(n, 10_001, "10 s at 1 kHz");
@@ -203,14 +213,16 @@ fn both_controllers_run_without_divergence() {
             .filter(|&i| run.trace.t_s[i] > 3.0)
             .map(|i| (run.trace.p_m[i] - run.trace.p_d_m[i]).norm())
             .fold(0.0, f64::max);
-        assert!(late_max < 0.01, "{}: {late_max} m", run.controller.name());
+        assert!(late_max < 0.01, "{label}: {late_max} m");
+        // the figures that need a fixed task frame say why they are not given
+        assert!(run.metrics.imp_resid_rms_n.value.is_nan());
+        assert!(run.metrics.imp_resid_rms_n.reason.as_deref().unwrap().contains("turns"));
     }
 }
 
 #[test]
 fn pd_holds_4_n_within_10_percent_over_the_last_2_s() {
-    let cmp = comparison();
-    for run in [&cmp.pd, &cmp.fuzzy] {
+    for (label, run) in comparison() {
         let t = &run.trace;
         let t_end = *t.t_s.last().unwrap();
         let late: Vec<f64> = (0..t.len())
@@ -219,11 +231,11 @@ fn pd_holds_4_n_within_10_percent_over_the_last_2_s() {
             .collect();
         let mean = late.iter().sum::<f64>() / late.len() as f64;
         let worst = late.iter().map(|f| (f - 4.0).abs()).fold(0.0, f64::max);
-        println!(
-            "{}: mean force over the last 2 s {mean:.4} N, worst deviation {worst:.4} N",
-            run.controller.name()
-        );
-        if run.controller == scara::ScaraController::Pd {
+        println!("{label}: mean force over the last 2 s {mean:.4} N, worst deviation {worst:.4} N");
+        // the final window's figure is this same mean
+        let fig = run.metrics.late.as_ref().unwrap().force_mean_late_n.value;
+        assert!((fig - mean).abs() < 1e-9, "{fig} vs {mean}");
+        if label == "pd" {
             assert!((mean - 4.0).abs() < 0.4, "PD mean force {mean} N");
             assert!(worst < 0.4, "PD force leaves 4 N ± 10 %: {worst} N");
         }
@@ -232,22 +244,21 @@ fn pd_holds_4_n_within_10_percent_over_the_last_2_s() {
 
 #[test]
 fn outputs_are_written() {
-    let cmp = comparison();
-    let sc = ScaraScenario::load(&scenario_path()).unwrap();
     let dir = std::env::temp_dir().join(format!("implab-scara-{}", std::process::id()));
-    scara::write_outputs(&sc, cmp, &dir).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_implab"))
+        .arg("run")
+        .arg(scenario_path())
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     for f in [
         "comparison.csv",
-        "xy_t.png",
-        "force.png",
-        "path_pd.png",
-        "path_fuzzy.png",
-        "errors.png",
-        "gains.png",
-        "scenario.toml",
+        "comparison.png",
         "pd/trace.csv",
-        "pd/scara.csv",
         "pd/metrics.csv",
+        "pd/force.png",
         "fuzzy/trace.csv",
         "fuzzy/metrics.json",
     ] {
@@ -259,8 +270,15 @@ fn outputs_are_written() {
         );
     }
     let table = std::fs::read_to_string(dir.join("comparison.csv")).unwrap();
-    assert!(table.starts_with("metric,pd,fuzzy\n"), "{table}");
-    assert!(table.contains("\npos_converge_s,") && table.contains("\nforce_converge_s,"));
+    assert!(table.starts_with("figure,fuzzy,pd\n"), "{table}");
+    for f in ["pos_converge_s", "force_converge_s", "pos_err_rms_late_m", "tau_max_nm"] {
+        assert!(table.contains(&format!("\n{f},")), "{f}: {table}");
+    }
+    // the comparison holds what the in-memory runs measured
+    let (_, pd) = comparison().iter().find(|c| c.0 == "pd").unwrap();
+    let row = table.lines().find(|l| l.starts_with("force_mean_late_n,")).unwrap();
+    let written: f64 = row.split(',').nth(2).unwrap().parse().unwrap();
+    assert_eq!(written, pd.metrics.late.as_ref().unwrap().force_mean_late_n.value);
     if std::env::var_os("IMPLAB_KEEP_SCARA_OUT").is_none() {
         std::fs::remove_dir_all(&dir).ok();
     } else {
@@ -269,14 +287,11 @@ fn outputs_are_written() {
 }
 
 #[test]
-fn runs_are_deterministic_and_kind_is_recognised() {
-    let sc = ScaraScenario::load(&scenario_path()).unwrap();
-    assert!(scara::is_scara_scenario(&sc.text));
-    let m1013 = std::fs::read_to_string(root().join("scenarios/press_and_wipe.toml")).unwrap();
-    assert!(!scara::is_scara_scenario(&m1013));
-    let model = scara::load_model(&sc).unwrap();
-    let again = scara::run_controller(&sc, model, scara::ScaraController::Fuzzy).unwrap();
-    let first = &comparison().fuzzy;
+fn runs_are_deterministic() {
+    let sc = Scenario::load(&scenario_path()).unwrap();
+    let (_, fuzzy) = sc.cases().unwrap().into_iter().find(|c| c.0 == "fuzzy").unwrap();
+    let again = implab::run::run(&fuzzy).unwrap();
+    let (_, first) = comparison().iter().find(|c| c.0 == "fuzzy").unwrap();
     assert_eq!(again.trace.len(), first.trace.len());
     assert!(
         again.trace.p_m == first.trace.p_m,
@@ -286,155 +301,18 @@ fn runs_are_deterministic_and_kind_is_recognised() {
     assert!(again.trace.tau_nm == first.trace.tau_nm);
 }
 
-/// The sensitivity of the comparison to the bands, the sensor, the start, the
-/// gains and the wall position (prints a table; `cargo test --release --test
-/// scara -- --ignored --nocapture`).
 #[test]
-#[ignore]
-fn sensitivity_of_the_comparison() {
-    let base = std::fs::read_to_string(scenario_path()).unwrap();
-    let variants: Vec<(&str, Vec<(&str, &str)>)> = vec![
-        ("shipped", vec![]),
-        (
-            "force band 0.2 N",
-            vec![("force_band_n = 0.5", "force_band_n = 0.2")],
-        ),
-        (
-            "pos band 1 mm",
-            vec![("pos_band_m = 0.002", "pos_band_m = 0.001")],
-        ),
-        (
-            "bands 5 mm / 1 N",
-            vec![
-                ("pos_band_m = 0.002", "pos_band_m = 0.005"),
-                ("force_band_n = 0.5", "force_band_n = 1.0"),
-            ],
-        ),
-        (
-            "ideal sensor",
-            vec![("preset = \"measured\"", "preset = \"ideal\"")],
-        ),
-        (
-            "ideal sensor, force band 0.2 N",
-            vec![
-                ("preset = \"measured\"", "preset = \"ideal\""),
-                ("force_band_n = 0.5", "force_band_n = 0.2"),
-            ],
-        ),
-        (
-            "start on the circle",
-            vec![(
-                "start_offset_m = [0.0, -0.02]",
-                "start_offset_m = [0.0, 0.0]",
-            )],
-        ),
-        (
-            "start at the centre",
-            vec![(
-                "start_offset_m = [0.0, -0.02]",
-                "start_offset_m = [0.0, -0.3]",
-            )],
-        ),
-        (
-            "PD at the fuzzy's steady gains",
-            vec![
-                ("kp_nm_rad = [4000.0, 600.0]", "kp_nm_rad = [5200.0, 780.0]"),
-                ("kd_nm_s_rad = [200.0, 30.0]", "kd_nm_s_rad = [266.7, 40.0]"),
-                (
-                    "damping_n_s_m = [150.0, 120.0]",
-                    "damping_n_s_m = [136.5, 108.0]",
-                ),
-                (
-                    "stiffness_tangential_n_m = 3000.0",
-                    "stiffness_tangential_n_m = 2250.0",
-                ),
-            ],
-        ),
-        (
-            "soft joint PD (Kp/10, Kd/sqrt 10)",
-            vec![
-                ("kp_nm_rad = [4000.0, 600.0]", "kp_nm_rad = [400.0, 60.0]"),
-                ("kd_nm_s_rad = [200.0, 30.0]", "kd_nm_s_rad = [63.2, 9.5]"),
-            ],
-        ),
-        (
-            "normal B x5",
-            vec![(
-                "damping_n_s_m = [150.0, 120.0]",
-                "damping_n_s_m = [750.0, 120.0]",
-            )],
-        ),
-        (
-            "normal B x30",
-            vec![(
-                "damping_n_s_m = [150.0, 120.0]",
-                "damping_n_s_m = [4500.0, 120.0]",
-            )],
-        ),
-        (
-            "wall 3 mm beyond the plan",
-            vec![(
-                "half_height_m = 0.03",
-                "half_height_m = 0.03\nradius_m = 0.303",
-            )],
-        ),
-    ];
-    let figs = [
-        "pos_converge_s",
-        "force_converge_s",
-        "force_settle_s",
-        "force_overshoot_pct",
-        "impact_peak_n",
-        "force_err_rms_n",
-        "pos_err_rms_late_m",
-    ];
-    for (name, subs) in variants {
-        let mut text = base.clone();
-        for (a, b) in &subs {
-            assert!(text.contains(a), "{a}");
-            text = text.replace(a, b);
-        }
-        let sc = ScaraScenario::parse(&scenario_path(), &text).unwrap();
-        let cmp = scara::run(&sc).unwrap();
-        let get = |run: &scara::ScaraRun, f: &str| {
-            run.rows()
-                .into_iter()
-                .find(|r| r.0 == f)
-                .map_or(f64::NAN, |r| r.1)
-        };
-        let mut line = format!("{name:<36}");
-        for f in figs {
-            line += &format!(" {f}: {:.4e}/{:.4e}", get(&cmp.pd, f), get(&cmp.fuzzy, f));
-        }
-        if cmp.diverged() {
-            line += " DIVERGED";
-        }
-        println!("{line}");
-    }
-}
-
-#[test]
-fn a_start_out_of_reach_is_a_typed_error_at_its_key() {
+fn a_start_out_of_reach_is_an_error_at_its_key() {
     let text = std::fs::read_to_string(scenario_path()).unwrap();
     let bad = text.replace(
-        "start_offset_m = [0.0, -0.02]",
-        "start_offset_m = [3.0, 0.0]",
+        "start_offset_m = [0.0, -0.02, 0.0]",
+        "start_offset_m = [3.0, 0.0, 0.0]",
     );
     assert_ne!(bad, text);
-    let sc = ScaraScenario::parse(&scenario_path(), &bad).unwrap();
-    let model = scara::load_model(&sc).unwrap();
-    let err = scara::run_controller(&sc, model, scara::ScaraController::Pd).unwrap_err();
-    let scara::ScaraError::Scenario(e) = &err else {
-        panic!("not a scenario error: {err}")
-    };
-    let line = bad
-        .lines()
-        .position(|l| l.starts_with("start_offset_m"))
-        .unwrap()
-        + 1;
-    assert_eq!(e.line, Some(line), "{err}");
+    let sc = Scenario::parse(&scenario_path(), &bad).unwrap();
+    let err = implab::run::run(&sc).unwrap_err().to_string();
     assert!(
-        e.message.contains("path.start_offset_m") && e.message.contains("reach"),
+        err.contains("circle.start_offset_m") && err.contains("reach"),
         "{err}"
     );
 }
@@ -446,10 +324,10 @@ fn the_robot_description_fits_the_generic_path() {
     let robot: implab::scenario::RobotSection = doc["robot"].clone().try_into().unwrap();
     let joint: implab::scenario::JointSection = doc["joint"].clone().try_into().unwrap();
     let nominal: implab::scenario::NominalSection = doc["nominal"].clone().try_into().unwrap();
-    // the joint gains are the scenario's PD gains; the MJCF has no armature
-    let sc = ScaraScenario::load(&scenario_path()).unwrap();
-    assert_eq!(joint.kp_nm_rad, sc.raw.pd.kp_nm_rad.to_vec());
-    assert_eq!(joint.kd_nm_s_rad, sc.raw.pd.kd_nm_s_rad.to_vec());
+    // the scenario's joint gains are the description's; the MJCF has no armature
+    let sc = Scenario::load(&scenario_path()).unwrap();
+    assert_eq!(joint.kp_nm_rad, sc.raw.joint.kp_nm_rad);
+    assert_eq!(joint.kd_nm_s_rad, sc.raw.joint.kd_nm_s_rad);
     let model = Model::from_xml(assets().join(&robot.mjcf)).unwrap();
     let armature: Vec<f64> = (0..model.nv()).map(|i| model.dof_armature()[i]).collect();
     assert_eq!(nominal.armature_kg_m2, armature);

@@ -91,8 +91,8 @@ fn sleeping_runs_are_deterministic() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/wipe_past_plate_rim.toml");
     let mut sc = Scenario::load(&path).unwrap();
     // a short run through the wake-up is enough
-    sc.raw.trajectory.hold_s = 0.0;
-    sc.raw.trajectory.retract_s = 0.1;
+    sc.raw.trajectory.as_mut().unwrap().hold_s = 0.0;
+    sc.raw.trajectory.as_mut().unwrap().retract_s = 0.1;
     let go = || run::run_in(&sc, World::load(&sc).unwrap()).unwrap();
     let (a, b) = (go(), go());
     assert_eq!(a.trace.p_m, b.trace.p_m);
@@ -107,8 +107,8 @@ fn sleeping_runs_are_deterministic() {
 fn skipping_the_sleep_test_wakes_a_dish_on_the_same_tick() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/wipe_past_plate_rim.toml");
     let mut sc = Scenario::load(&path).unwrap();
-    sc.raw.trajectory.hold_s = 0.0;
-    sc.raw.trajectory.retract_s = 0.1;
+    sc.raw.trajectory.as_mut().unwrap().hold_s = 0.0;
+    sc.raw.trajectory.as_mut().unwrap().retract_s = 0.1;
     let go = |every: bool| {
         let opts = run::RunOptions {
             sleep: implab_sim::SleepParams {

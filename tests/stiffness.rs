@@ -115,7 +115,7 @@ fn pure_impedance_steady_force_follows_the_series_stiffness_oracle() {
     let base = Scenario::load(&path).unwrap();
     for k_e in STIFFNESSES_N_M {
         let mut sc = base.clone();
-        sc.raw.table.stiffness_n_m = k_e;
+        sc.raw.table.as_mut().unwrap().stiffness_n_m = k_e;
         // damp the contact mode of the target impedance (M_d with K_d + k_e) at ζ = 0.7
         let k_d = sc.raw.impedance.stiffness_n_m[2];
         sc.raw.impedance.damping_n_s_m = None;
@@ -127,7 +127,7 @@ fn pure_impedance_steady_force_follows_the_series_stiffness_oracle() {
             "k_e = {k_e:e}: {:?}",
             result.divergence
         );
-        let t = &sc.raw.trajectory;
+        let t = sc.raw.trajectory.as_ref().unwrap();
         let end = t.approach_s + t.descend_s + t.press_s;
         let window = (end - 1.0)..end;
         let f: Vec<f64> = result

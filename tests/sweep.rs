@@ -57,9 +57,9 @@ high = 20.0
         let mut rng = implab_sim::rng::Rng::new(sweep::run_seed(sc.raw.seed ^ 0x5EED, i));
         let (z, u) = (rng.normal(), rng.unit());
         let raw = run.scenario().unwrap().raw;
-        assert_eq!(raw.table.friction, 0.3 + 0.01 * z, "run {i}");
-        assert_eq!(raw.table.damping_n_s_m, 10.0 + 10.0 * u, "run {i}");
-        assert!((10.0..20.0).contains(&raw.table.damping_n_s_m));
+        assert_eq!(raw.table.as_ref().unwrap().friction, 0.3 + 0.01 * z, "run {i}");
+        assert_eq!(raw.table.as_ref().unwrap().damping_n_s_m, 10.0 + 10.0 * u, "run {i}");
+        assert!((10.0..20.0).contains(&raw.table.as_ref().unwrap().damping_n_s_m));
         sum += z;
         sum2 += z * z;
     }
@@ -94,7 +94,7 @@ fn expansion_is_a_stable_product_with_derived_seeds() {
         raw(7).controller.inner,
         implab::scenario::InnerLoopKind::TdcPid
     );
-    assert!((raw(2).table.stiffness_n_m - 1e5).abs() < 1e-6);
+    assert!((raw(2).table.as_ref().unwrap().stiffness_n_m - 1e5).abs() < 1e-6);
     assert_eq!(raw(1).seed, runs[1].seed);
     assert_ne!(runs[0].seed, runs[1].seed);
     // generated lazily, in any order, run i is the same run

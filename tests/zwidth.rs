@@ -12,7 +12,7 @@ use implab::zwidth::Class;
 fn run_point(k_e: f64, k_d: f64, b_d: f64) -> (Class, implab::metrics::Metrics) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/zwidth.toml");
     let mut sc = Scenario::load(&path).unwrap();
-    sc.raw.table.stiffness_n_m = k_e;
+    sc.raw.table.as_mut().unwrap().stiffness_n_m = k_e;
     sc.raw.impedance.stiffness_n_m[2] = k_d;
     sc.raw
         .impedance

@@ -27,7 +27,7 @@ use super::{
 };
 
 /// One control tick of a run, as the metrics need it (fields as in
-/// [`crate::trace::Trace`], base frame, SI units).
+/// [`crate::record::Trace`], base frame, SI units).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Sample {
     /// Simulation time, s.
@@ -371,7 +371,7 @@ impl Stream {
         Ok(Self {
             cfg: cfg.clone(),
             to_task: cfg.task_rot.inverse(),
-            mask: super::active_mask(cfg),
+            mask: super::compute::active_mask(cfg),
             spill: Spill::create()?,
             io_err: None,
             n: 0,
@@ -603,7 +603,7 @@ impl Stream {
     }
 
     /// The figures of the samples pushed (the tick-time and identification
-    /// figures are NaN here: [`TickStats`] and [`crate::frf`] fill them).
+    /// figures are NaN here: [`TickStats`] and [`crate::frequency::frf`] fill them).
     #[must_use]
     pub fn finish(mut self, divergence: Option<(f64, String)>) -> Metrics {
         let n = self.n;
@@ -915,7 +915,7 @@ impl TickStats {
 /// tests that hold it to [`super::compute`]).
 #[cfg(test)]
 pub(crate) fn compute_streaming(
-    trace: &crate::trace::Trace,
+    trace: &crate::record::Trace,
     cfg: &MetricsConfig,
     ticks: &[f64],
     divergence: Option<(f64, String)>,
@@ -942,7 +942,7 @@ pub(crate) fn compute_streaming(
         });
     }
     let mut m = st.finish(divergence);
-    (m.ctrl_tick_p50_us, m.ctrl_tick_p99_us) = super::tick_percentiles(ticks);
+    (m.ctrl_tick_p50_us, m.ctrl_tick_p99_us) = super::compute::tick_percentiles(ticks);
     m
 }
 
@@ -971,7 +971,7 @@ mod tests {
             us.push(d.as_secs_f64() * 1e6);
         }
         let (p50, p99) = st.percentiles();
-        let (r50, r99) = super::super::tick_percentiles(&us);
+        let (r50, r99) = super::super::compute::tick_percentiles(&us);
         assert_eq!(p50.value.to_bits(), r50.value.to_bits());
         assert_eq!(p99.value.to_bits(), r99.value.to_bits());
         assert!(TickStats::default().percentiles().0.value.is_nan());

@@ -1,401 +1,16 @@
-//! Per-run figures of impedance and force accuracy, computed from a [`Trace`].
-//!
-//! The names, units and definitions are the project's metrics contract
-//! (the metrics contract of the project); this module is its reference implementation.
-//! A figure that cannot be computed for a run (no contact phase, no desired force,
-//! an ill-conditioned fit, a field the loop did not record) is a [`Metric`] whose
-//! value is NaN and whose `reason` says why: never 0.
-//!
-//! # Phases
-//! - *Contact phase*: samples whose true normal contact force
-//!   [`Trace::contact_normal_n`] exceeds [`MetricsConfig::contact_threshold_n`].
-//! - *Contact run*: a maximal run of consecutive contact samples; its first sample is a
-//!   *contact onset*.
-//! - *Steady window*: the contact phase minus the samples less than
-//!   [`MetricsConfig::steady_skip_s`] after the onset of their contact run.
-//! - *Free phase*: the samples before the first contact onset (the whole run when it
-//!   never touches).
-//! - *Hold*: a maximal run of consecutive contact samples with the same finite
-//!   [`Trace::f_des_n`].
-//!
-//! Averages (RMS, mean) are over samples: the control loop ticks at a fixed rate.
-//! Force figures use the magnitude convention of the trace: `F_n` =
-//! [`Trace::contact_normal_n`] (≥ 0) against `F_des` = [`Trace::f_des_n`], a pressing
-//! force of the same sign.
+//! The reference implementation of the figures: [`compute`] reads a whole [`Trace`]
+//! and returns every figure of the contract; the phases ([`Phases`]) and one function
+//! per figure (or pair of figures) follow the definitions of [`super`].
 
 use std::ops::Range;
-use std::path::Path;
 
-use nalgebra::{Rotation3, Vector3};
+use nalgebra::Vector3;
 
-use crate::trace::Trace;
-
-mod json;
-pub mod late;
-pub mod stability;
-pub mod streaming;
-
-/// Default contact threshold on the true normal force, N (the contract's 0.5 N).
-pub const DEFAULT_CONTACT_THRESHOLD_N: f64 = 0.5;
-/// Default time skipped after each contact onset to form the steady window, s.
-pub const DEFAULT_STEADY_SKIP_S: f64 = 0.2;
-/// Default length of the impact window after each contact onset, s.
-pub const DEFAULT_IMPACT_WINDOW_S: f64 = 0.1;
-/// Default band of `pos_converge_s` on ‖p − p_d‖, m.
-pub const DEFAULT_POS_BAND_M: f64 = 1e-3;
-/// Default band of `force_converge_s` on |F_n − F_des|, N.
-pub const DEFAULT_FORCE_BAND_N: f64 = 0.5;
-/// Settling band of `force_settle_s`: fraction of |F_des| (the band is the larger of
-/// this and [`SETTLE_BAND_MIN_N`]).
-pub const SETTLE_BAND_FRAC: f64 = 0.05;
-/// Smallest settling band of `force_settle_s`, N.
-pub const SETTLE_BAND_MIN_N: f64 = 0.5;
-
-/// Why the identification figures are NaN in a run without `[excitation]`.
-pub const NOT_IDENTIFIABLE: &str = "not identifiable without excitation";
-/// Why the frequency-response figures are NaN in a run without `[excitation]`.
-pub const NO_EXCITATION: &str = "no excitation: the run has no [excitation] section";
-/// Why `tdc_stability_margin_min` is NaN for a loop that is not TDC.
-pub const NOT_TDC: &str = "not a TDC inner loop (tdc, tdc_pid)";
-
-/// Tolerance on time comparisons against window edges, s (absorbs the rounding of
-/// `t = k·dt`).
-const TIME_EPS_S: f64 = 1e-9;
-
-/// What the metrics need to know beyond the trace: the target impedance and the
-/// thresholds of the phases.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MetricsConfig {
-    /// Desired translational inertia `M_d`, diagonal in the task frame, kg.
-    pub m_d: Vector3<f64>,
-    /// Desired translational damping `B_d`, diagonal in the task frame, N·s/m.
-    pub b_d: Vector3<f64>,
-    /// Desired translational stiffness `K_d`, diagonal in the task frame, N/m.
-    pub k_d: Vector3<f64>,
-    /// Which task-frame axes (x, y, z) are impedance-controlled. The impedance residual
-    /// (`imp_resid_*`) is computed on these axes only: an inactive axis is treated as
-    /// infinitely stiff (the controller tracks `x_d` there), so it has no target
-    /// impedance to check. The identification (`k_id_*`, `b_id_*`) needs the task z
-    /// axis active.
-    pub active: [bool; 3],
-    /// Orientation of the task frame in the base frame (columns: task axes in base
-    /// coordinates); its z axis is the planned contact normal.
-    pub task_rot: Rotation3<f64>,
-    /// Contact threshold on the true normal force, N.
-    pub contact_threshold_n: f64,
-    /// Time skipped after each contact onset to form the steady window, s.
-    pub steady_skip_s: f64,
-    /// Length of the impact window after each contact onset (`impact_peak_n`), s.
-    pub impact_window_s: f64,
-    /// Band on ‖p − p_d‖ for `pos_converge_s`, m.
-    pub pos_band_m: f64,
-    /// Band on |F_n − F_des| for `force_converge_s`, N.
-    pub force_band_n: f64,
-}
-
-impl MetricsConfig {
-    /// A configuration with the given target impedance (task frame: kg, N·s/m, N/m), all
-    /// three axes active, the task frame equal to the base frame (normal = base z) and
-    /// the default thresholds (`DEFAULT_*` constants of this module).
-    #[must_use]
-    pub fn new(m_d: Vector3<f64>, b_d: Vector3<f64>, k_d: Vector3<f64>) -> Self {
-        Self {
-            m_d,
-            b_d,
-            k_d,
-            active: [true; 3],
-            task_rot: Rotation3::identity(),
-            contact_threshold_n: DEFAULT_CONTACT_THRESHOLD_N,
-            steady_skip_s: DEFAULT_STEADY_SKIP_S,
-            impact_window_s: DEFAULT_IMPACT_WINDOW_S,
-            pos_band_m: DEFAULT_POS_BAND_M,
-            force_band_n: DEFAULT_FORCE_BAND_N,
-        }
-    }
-}
-
-/// One figure: its value in the unit its name gives, or NaN with the reason it could
-/// not be computed.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Metric {
-    /// The value, in the unit of the figure's name; NaN when it cannot be computed.
-    pub value: f64,
-    /// Why the value is NaN (`None` when it is finite).
-    pub reason: Option<String>,
-}
-
-impl Metric {
-    /// A computed value. A non-finite value (from non-finite samples in the trace) gets
-    /// a reason saying so and is stored as NaN.
-    #[must_use]
-    pub fn new(value: f64) -> Self {
-        if value.is_finite() {
-            Self {
-                value,
-                reason: None,
-            }
-        } else {
-            Self::nan("non-finite samples in the trace")
-        }
-    }
-
-    /// A figure that cannot be computed: NaN with `reason`.
-    #[must_use]
-    pub fn nan(reason: impl Into<String>) -> Self {
-        Self {
-            value: f64::NAN,
-            reason: Some(reason.into()),
-        }
-    }
-
-    /// Whether the value is finite (the figure was computed).
-    #[must_use]
-    pub fn is_finite(&self) -> bool {
-        self.value.is_finite()
-    }
-}
-
-impl From<Result<f64, String>> for Metric {
-    fn from(r: Result<f64, String>) -> Self {
-        match r {
-            Ok(v) => Self::new(v),
-            Err(reason) => Self::nan(reason),
-        }
-    }
-}
-
-/// Every per-run figure of the metrics contract, under the contract's names.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Metrics {
-    /// RMS of ‖p − p_d‖ over the free phase, m.
-    pub free_track_rms_m: Metric,
-    /// RMS of ‖p − p_r‖ over the contact phase, m.
-    pub imp_track_rms_m: Metric,
-    /// Max of ‖p − p_r‖ over the contact phase, m.
-    pub imp_track_max_m: Metric,
-    /// RMS over the contact phase of the translational impedance residual
-    /// ‖M_d(ẍ_d − ẍ) + B_d(ẋ_d − ẋ) + K_d(x_d − x) − F_int‖ on the active task axes,
-    /// with ground truth, N.
-    pub imp_resid_rms_n: Metric,
-    /// `imp_resid_rms_n` over the RMS of ‖F_int‖ (active task axes) in the contact
-    /// phase, dimensionless (0 = perfect target impedance).
-    pub imp_resid_rel: Metric,
-    /// The residual of `imp_resid_rms_n` over the steady window only, relative to the
-    /// RMS of ‖F_int‖ there, dimensionless (the rendered impedance, not the impact).
-    pub imp_resid_rel_steady: Metric,
-    /// RMS of the residual over the contact samples less than `steady_skip_s` after
-    /// their contact onset (the impacts), N.
-    pub imp_resid_impact_rms_n: Metric,
-    /// Worst time over the contact runs from the onset until the normal force stays
-    /// within max(5 % of its steady-window mean, 0.5 N) of that mean to the end of the
-    /// run, s.
-    pub impact_settle_s: Metric,
-    /// Relative error (K̂ − K_d)/K_d of the stiffness identified from excitation
-    /// ([`crate::frf`]), dimensionless; NaN without excitation.
-    pub k_id_rel_err: Metric,
-    /// Relative error (B̂ − B_d)/B_d of the identified damping, dimensionless.
-    pub b_id_rel_err: Metric,
-    /// Relative error (M̂ − M_d)/M_d of the identified inertia, dimensionless.
-    pub m_id_rel_err: Metric,
-    /// Max over the coherent bins of the band of |20 log10 |Z/Z_d||, dB.
-    pub z_mag_err_db_max: Metric,
-    /// Max over the coherent bins of |∠Z − ∠Z_d|, degrees.
-    pub z_phase_err_deg_max: Metric,
-    /// Highest frequency up to which the magnitude error stays within 1 dB and the
-    /// phase error within 10°, Hz.
-    pub z_band_hz: Metric,
-    /// Lowest magnitude-squared coherence over the band, dimensionless.
-    pub z_coherence_min: Metric,
-    /// TDC loops: min over the run of 1 − ‖I − M(q)⁻¹M̄‖₂ with the true joint-space
-    /// inertia, dimensionless (positive: the sufficient condition holds).
-    pub tdc_stability_margin_min: Metric,
-    /// RMS of (F_n − F_des) over the steady window where F_des is finite, N.
-    pub force_err_rms_n: Metric,
-    /// Mean of (F_n − F_des) over the last 20 % of the samples of every hold, N.
-    pub force_ss_err_n: Metric,
-    /// Peak of (F_n − F_des)/F_des over the contact phase, % (negative when F_n never
-    /// reaches F_des).
-    pub force_overshoot_pct: Metric,
-    /// Time from contact onset until F_n stays within max(5 % |F_des|, 0.5 N) of F_des,
-    /// s: judged on the contact samples with a finite F_des of each run of planned
-    /// contact (the whole run when none is planned), from its first contact sample;
-    /// the worst segment.
-    pub force_settle_s: Metric,
-    /// Max normal force within `impact_window_s` after any contact onset, N.
-    pub impact_peak_n: Metric,
-    /// Fraction of the planned-contact samples without contact, dimensionless.
-    pub contact_loss_frac: Metric,
-    /// Standard deviation over mean of the normal force over the steady window,
-    /// dimensionless (0: a quiet contact; ≳ 0.3: chatter).
-    pub contact_chatter: Metric,
-    /// Minimum over the run of the energy delivered to the robot through the contact
-    /// port (velocity relative to the desired motion) minus the energy the target
-    /// impedance would store on the tool's motion, J; below −1e-3 J the loop generated energy
-    /// (see [`stability`]).
-    pub port_energy_min_j: Metric,
-    /// Max contact force between the robot/tool and any dinnerware, N.
-    pub dish_peak_force_n: Metric,
-    /// Max displacement of any dinnerware body from its initial position, m.
-    pub dish_disp_max_m: Metric,
-    /// Time from the first sample after which ‖p − p_d‖ stays within `pos_band_m`, s.
-    pub pos_converge_s: Metric,
-    /// Time from the first sample after which |F_n − F_des| stays within
-    /// `force_band_n`, s, judged on the samples with a finite F_des and planned contact
-    /// (all samples with a finite F_des when no contact is planned).
-    pub force_converge_s: Metric,
-    /// Median wall time of one controller update, µs.
-    pub ctrl_tick_p50_us: Metric,
-    /// 99th percentile of the wall time of one controller update, µs.
-    pub ctrl_tick_p99_us: Metric,
-    /// Whether the run diverged (NaN/Inf, a simulator warning, left the workspace);
-    /// the other figures are then not trusted.
-    pub diverged: bool,
-    /// Simulation time at which the run diverged, s (NaN when it did not).
-    pub diverge_t_s: f64,
-    /// Why the run diverged (empty when it did not).
-    pub diverge_reason: String,
-    /// The final window's tracking figures (`[metrics] late_window_s`; none
-    /// without it), after the contract's in [`Metrics::to_rows`].
-    pub late: Option<late::LateFigures>,
-}
-
-/// Names of the figures of [`Metrics::to_rows`], in that order.
-pub const NAMES: [&str; 32] = [
-    "free_track_rms_m",
-    "imp_track_rms_m",
-    "imp_track_max_m",
-    "imp_resid_rms_n",
-    "imp_resid_rel",
-    "imp_resid_rel_steady",
-    "imp_resid_impact_rms_n",
-    "impact_settle_s",
-    "k_id_rel_err",
-    "b_id_rel_err",
-    "m_id_rel_err",
-    "z_mag_err_db_max",
-    "z_phase_err_deg_max",
-    "z_band_hz",
-    "z_coherence_min",
-    "tdc_stability_margin_min",
-    "force_err_rms_n",
-    "force_ss_err_n",
-    "force_overshoot_pct",
-    "force_settle_s",
-    "impact_peak_n",
-    "contact_loss_frac",
-    "contact_chatter",
-    "port_energy_min_j",
-    "dish_peak_force_n",
-    "dish_disp_max_m",
-    "pos_converge_s",
-    "force_converge_s",
-    "ctrl_tick_p50_us",
-    "ctrl_tick_p99_us",
-    "diverged",
-    "diverge_reason",
-];
-
-/// The figures measured with the wall clock (not reproducible run to run).
-pub const TIMING_NAMES: [&str; 2] = ["ctrl_tick_p50_us", "ctrl_tick_p99_us"];
-
-impl Metrics {
-    /// The figures in contract order as `(name, value, note)`.
-    ///
-    /// `diverged` has value 1 or 0. `diverge_reason` carries the divergence time in s
-    /// as its value (NaN when the run did not diverge) and the reason as its note.
-    #[must_use]
-    pub fn to_rows(&self) -> Vec<(&'static str, f64, Option<String>)> {
-        let m = |name: &'static str, x: &Metric| (name, x.value, x.reason.clone());
-        let mut rows = vec![
-            m("free_track_rms_m", &self.free_track_rms_m),
-            m("imp_track_rms_m", &self.imp_track_rms_m),
-            m("imp_track_max_m", &self.imp_track_max_m),
-            m("imp_resid_rms_n", &self.imp_resid_rms_n),
-            m("imp_resid_rel", &self.imp_resid_rel),
-            m("imp_resid_rel_steady", &self.imp_resid_rel_steady),
-            m("imp_resid_impact_rms_n", &self.imp_resid_impact_rms_n),
-            m("impact_settle_s", &self.impact_settle_s),
-            m("k_id_rel_err", &self.k_id_rel_err),
-            m("b_id_rel_err", &self.b_id_rel_err),
-            m("m_id_rel_err", &self.m_id_rel_err),
-            m("z_mag_err_db_max", &self.z_mag_err_db_max),
-            m("z_phase_err_deg_max", &self.z_phase_err_deg_max),
-            m("z_band_hz", &self.z_band_hz),
-            m("z_coherence_min", &self.z_coherence_min),
-            m("tdc_stability_margin_min", &self.tdc_stability_margin_min),
-            m("force_err_rms_n", &self.force_err_rms_n),
-            m("force_ss_err_n", &self.force_ss_err_n),
-            m("force_overshoot_pct", &self.force_overshoot_pct),
-            m("force_settle_s", &self.force_settle_s),
-            m("impact_peak_n", &self.impact_peak_n),
-            m("contact_loss_frac", &self.contact_loss_frac),
-            m("contact_chatter", &self.contact_chatter),
-            m("port_energy_min_j", &self.port_energy_min_j),
-            m("dish_peak_force_n", &self.dish_peak_force_n),
-            m("dish_disp_max_m", &self.dish_disp_max_m),
-            m("pos_converge_s", &self.pos_converge_s),
-            m("force_converge_s", &self.force_converge_s),
-            m("ctrl_tick_p50_us", &self.ctrl_tick_p50_us),
-            m("ctrl_tick_p99_us", &self.ctrl_tick_p99_us),
-            ("diverged", if self.diverged { 1.0 } else { 0.0 }, None),
-            (
-                "diverge_reason",
-                self.diverge_t_s,
-                Some(if self.diverged {
-                    self.diverge_reason.clone()
-                } else {
-                    "not diverged".to_owned()
-                }),
-            ),
-        ];
-        if let Some(l) = &self.late {
-            rows.extend(l.to_rows());
-        }
-        rows
-    }
-
-    /// The figures as CSV text: header `metric,value,note`, one row per figure of
-    /// [`Metrics::to_rows`]; NaN is written `NaN`, an absent note as an empty field,
-    /// notes quoted as RFC 4180 requires.
-    #[must_use]
-    pub fn to_csv_string(&self) -> String {
-        let rows = self.to_rows().into_iter().map(|(name, value, note)| {
-            [name.to_owned(), fmt_value(value), note.unwrap_or_default()]
-        });
-        crate::record::csv_text(
-            std::iter::once(["metric", "value", "note"].map(String::from)).chain(rows),
-        )
-    }
-
-    /// Writes [`Metrics::to_csv_string`] to `path`.
-    ///
-    /// # Errors
-    /// Any I/O error creating or writing the file.
-    pub fn write_csv(&self, path: &Path) -> std::io::Result<()> {
-        std::fs::write(path, self.to_csv_string())
-    }
-
-    /// The figures as a JSON object `{ "name": { "value": number|null, "note":
-    /// string|null }, … }` in contract order; NaN (not representable in JSON) is
-    /// `null`, with its reason as the note.
-    #[must_use]
-    pub fn to_json_string(&self) -> String {
-        json::to_string(&self.to_rows())
-    }
-
-    /// Writes [`Metrics::to_json_string`] to `path`.
-    ///
-    /// # Errors
-    /// Any I/O error creating or writing the file.
-    pub fn write_json(&self, path: &Path) -> std::io::Result<()> {
-        std::fs::write(path, self.to_json_string())
-    }
-}
-
-/// A value as CSV/JSON text: shortest round-trip form (`15.0`, `1e-7`), `NaN`, `inf`.
-pub(crate) fn fmt_value(v: f64) -> String {
-    format!("{v:?}")
-}
+use super::{
+    all_nan, stability, Metric, Metrics, MetricsConfig, NOT_IDENTIFIABLE, NOT_TDC, NO_EXCITATION,
+    SETTLE_BAND_FRAC, SETTLE_BAND_MIN_N, TIME_EPS_S,
+};
+use crate::record::Trace;
 
 /// Computes every figure of one run.
 ///
@@ -470,71 +85,7 @@ pub fn compute(
     }
 }
 
-/// Every figure NaN with the same reason, but the tick times and the divergence.
-pub(crate) fn all_nan(
-    nan: Metric,
-    (ctrl_tick_p50_us, ctrl_tick_p99_us): (Metric, Metric),
-    (diverged, diverge_t_s, diverge_reason): (bool, f64, String),
-) -> Metrics {
-    Metrics {
-        free_track_rms_m: nan.clone(),
-        imp_track_rms_m: nan.clone(),
-        imp_track_max_m: nan.clone(),
-        imp_resid_rms_n: nan.clone(),
-        imp_resid_rel: nan.clone(),
-        imp_resid_rel_steady: nan.clone(),
-        imp_resid_impact_rms_n: nan.clone(),
-        impact_settle_s: nan.clone(),
-        k_id_rel_err: nan.clone(),
-        b_id_rel_err: nan.clone(),
-        m_id_rel_err: nan.clone(),
-        z_mag_err_db_max: nan.clone(),
-        z_phase_err_deg_max: nan.clone(),
-        z_band_hz: nan.clone(),
-        z_coherence_min: nan.clone(),
-        tdc_stability_margin_min: nan.clone(),
-        force_err_rms_n: nan.clone(),
-        force_ss_err_n: nan.clone(),
-        force_overshoot_pct: nan.clone(),
-        force_settle_s: nan.clone(),
-        impact_peak_n: nan.clone(),
-        contact_loss_frac: nan.clone(),
-        contact_chatter: nan.clone(),
-        port_energy_min_j: nan.clone(),
-        dish_peak_force_n: nan.clone(),
-        dish_disp_max_m: nan.clone(),
-        pos_converge_s: nan.clone(),
-        force_converge_s: nan,
-        ctrl_tick_p50_us,
-        ctrl_tick_p99_us,
-        diverged,
-        diverge_t_s,
-        diverge_reason,
-        late: None,
-    }
-}
-
-/// The figures of `a` and `b` that differ (value bits, or NaN against a number, or the
-/// note), leaving out those named in `skip`: one line each, empty when they agree.
-#[must_use]
-pub fn differences(a: &Metrics, b: &Metrics, skip: &[&str]) -> Vec<String> {
-    a.to_rows()
-        .into_iter()
-        .zip(b.to_rows())
-        .filter(|(x, _)| !skip.contains(&x.0))
-        .filter(|(x, y)| {
-            !(x.1.to_bits() == y.1.to_bits() || (x.1.is_nan() && y.1.is_nan())) || x.2 != y.2
-        })
-        .map(|(x, y)| {
-            format!(
-                "{}: {:?} ({:?}) against {:?} ({:?})",
-                x.0, x.1, x.2, y.1, y.2
-            )
-        })
-        .collect()
-}
-
-fn split(r: Result<(f64, f64), String>) -> (Metric, Metric) {
+pub(super) fn split(r: Result<(f64, f64), String>) -> (Metric, Metric) {
     match r {
         Ok((a, b)) => (Metric::new(a), Metric::new(b)),
         Err(e) => (Metric::nan(e.clone()), Metric::nan(e)),
@@ -542,7 +93,7 @@ fn split(r: Result<(f64, f64), String>) -> (Metric, Metric) {
 }
 
 /// A trace field checked to hold one entry per sample.
-fn field<'a, T>(name: &str, v: &'a [T], n: usize) -> Result<&'a [T], String> {
+pub(super) fn field<'a, T>(name: &str, v: &'a [T], n: usize) -> Result<&'a [T], String> {
     if v.len() == n {
         Ok(v)
     } else {
@@ -554,16 +105,16 @@ fn field<'a, T>(name: &str, v: &'a [T], n: usize) -> Result<&'a [T], String> {
 }
 
 /// The phases of a run (see the module docs).
-struct Phases<'a> {
-    n: usize,
-    t: &'a [f64],
-    f_n: &'a [f64],
-    contact: Vec<bool>,
+pub(super) struct Phases<'a> {
+    pub(super) n: usize,
+    pub(super) t: &'a [f64],
+    pub(super) f_n: &'a [f64],
+    pub(super) contact: Vec<bool>,
     /// Contact runs; each `start` is a contact onset.
-    runs: Vec<Range<usize>>,
-    steady: Vec<bool>,
+    pub(super) runs: Vec<Range<usize>>,
+    pub(super) steady: Vec<bool>,
     /// End (exclusive) of the free phase.
-    free_end: usize,
+    pub(super) free_end: usize,
 }
 
 impl<'a> Phases<'a> {
@@ -621,21 +172,21 @@ impl<'a> Phases<'a> {
 }
 
 /// RMS of the values; `None` when there is none.
-fn rms(values: impl IntoIterator<Item = f64>) -> Option<f64> {
+pub(super) fn rms(values: impl IntoIterator<Item = f64>) -> Option<f64> {
     let (sum, count) = values
         .into_iter()
         .fold((0.0, 0usize), |(s, c), v| (s + v * v, c + 1));
     (count > 0).then(|| (sum / count as f64).sqrt())
 }
 
-fn free_track(trace: &Trace, ph: &Phases) -> Result<f64, String> {
+pub(super) fn free_track(trace: &Trace, ph: &Phases) -> Result<f64, String> {
     let p = field("p_m", &trace.p_m, ph.n)?;
     let p_d = field("p_d_m", &trace.p_d_m, ph.n)?;
     rms((0..ph.free_end).map(|i| (p[i] - p_d[i]).norm()))
         .ok_or_else(|| "no free phase: in contact from the first sample".to_owned())
 }
 
-fn imp_track(trace: &Trace, ph: &Phases) -> Result<(f64, f64), String> {
+pub(super) fn imp_track(trace: &Trace, ph: &Phases) -> Result<(f64, f64), String> {
     ph.require_contact()?;
     let p = field("p_m", &trace.p_m, ph.n)?;
     let p_r = field("p_r_m", &trace.p_r_m, ph.n)?;
@@ -650,7 +201,7 @@ fn imp_track(trace: &Trace, ph: &Phases) -> Result<(f64, f64), String> {
 
 /// Task-frame errors `x_d − x`, `ẋ_d − ẋ`, `ẍ_d − ẍ` and force `F_int` (translation) of
 /// every sample, from ground truth.
-struct TaskErrors {
+pub(super) struct TaskErrors {
     dx: Vec<Vector3<f64>>,
     dv: Vec<Vector3<f64>>,
     da: Vec<Vector3<f64>>,
@@ -681,7 +232,7 @@ impl TaskErrors {
 }
 
 /// 1 on the active task axes, 0 elsewhere.
-fn active_mask(cfg: &MetricsConfig) -> Vector3<f64> {
+pub(super) fn active_mask(cfg: &MetricsConfig) -> Vector3<f64> {
     Vector3::from_fn(|k, _| if cfg.active[k] { 1.0 } else { 0.0 })
 }
 
@@ -697,7 +248,7 @@ impl TaskErrors {
     }
 }
 
-fn imp_resid(trace: &Trace, cfg: &MetricsConfig, ph: &Phases) -> (Metric, Metric) {
+pub(super) fn imp_resid(trace: &Trace, cfg: &MetricsConfig, ph: &Phases) -> (Metric, Metric) {
     let r = (|| {
         ph.require_contact()?;
         if !cfg.active.iter().any(|&a| a) {
@@ -726,7 +277,7 @@ fn imp_resid(trace: &Trace, cfg: &MetricsConfig, ph: &Phases) -> (Metric, Metric
 
 /// The residual and the force split over the steady window and the impact windows:
 /// (`imp_resid_rel_steady`, `imp_resid_impact_rms_n`).
-fn imp_resid_split(trace: &Trace, cfg: &MetricsConfig, ph: &Phases) -> (Metric, Metric) {
+pub(super) fn imp_resid_split(trace: &Trace, cfg: &MetricsConfig, ph: &Phases) -> (Metric, Metric) {
     let r = (|| {
         ph.require_contact()?;
         if !cfg.active.iter().any(|&a| a) {
@@ -759,7 +310,7 @@ fn imp_resid_split(trace: &Trace, cfg: &MetricsConfig, ph: &Phases) -> (Metric, 
 /// `impact_settle_s`: per contact run with a steady window, the time from its onset to
 /// the first sample after which F_n stays within max(5 % of the run's steady-window
 /// mean, 0.5 N) of that mean up to the end of the run; the worst run.
-fn impact_settle(ph: &Phases) -> Result<f64, String> {
+pub(super) fn impact_settle(ph: &Phases) -> Result<f64, String> {
     ph.require_contact()?;
     let mut worst: Option<f64> = None;
     for r in &ph.runs {
@@ -782,7 +333,7 @@ fn impact_settle(ph: &Phases) -> Result<f64, String> {
     worst.ok_or_else(|| "no contact run lasts beyond steady_skip_s".to_owned())
 }
 
-fn f_des<'a>(trace: &'a Trace, ph: &Phases) -> Result<&'a [f64], String> {
+pub(super) fn f_des<'a>(trace: &'a Trace, ph: &Phases) -> Result<&'a [f64], String> {
     let f = field("f_des_n", &trace.f_des_n, ph.n)?;
     if f.iter().any(|v| v.is_finite()) {
         Ok(f)
@@ -791,7 +342,7 @@ fn f_des<'a>(trace: &'a Trace, ph: &Phases) -> Result<&'a [f64], String> {
     }
 }
 
-fn force_err_rms(trace: &Trace, ph: &Phases) -> Result<f64, String> {
+pub(super) fn force_err_rms(trace: &Trace, ph: &Phases) -> Result<f64, String> {
     let fd = f_des(trace, ph)?;
     ph.require_contact()?;
     rms((0..ph.n)
@@ -800,7 +351,7 @@ fn force_err_rms(trace: &Trace, ph: &Phases) -> Result<f64, String> {
     .ok_or_else(|| "no steady contact sample with a desired force".to_owned())
 }
 
-fn force_ss_err(trace: &Trace, ph: &Phases) -> Result<f64, String> {
+pub(super) fn force_ss_err(trace: &Trace, ph: &Phases) -> Result<f64, String> {
     let fd = f_des(trace, ph)?;
     ph.require_contact()?;
     let (mut sum, mut count) = (0.0, 0usize);
@@ -826,7 +377,7 @@ fn force_ss_err(trace: &Trace, ph: &Phases) -> Result<f64, String> {
     }
 }
 
-fn force_overshoot(trace: &Trace, ph: &Phases) -> Result<f64, String> {
+pub(super) fn force_overshoot(trace: &Trace, ph: &Phases) -> Result<f64, String> {
     let fd = f_des(trace, ph)?;
     ph.require_contact()?;
     let peak = ph
@@ -838,7 +389,7 @@ fn force_overshoot(trace: &Trace, ph: &Phases) -> Result<f64, String> {
 }
 
 /// The planned-contact flags when the trace records some planned contact.
-fn planned<'a>(trace: &'a Trace, ph: &Phases) -> Option<&'a [bool]> {
+pub(super) fn planned<'a>(trace: &'a Trace, ph: &Phases) -> Option<&'a [bool]> {
     field("planned_contact", &trace.planned_contact, ph.n)
         .ok()
         .filter(|pc| pc.iter().any(|&p| p))
@@ -846,7 +397,7 @@ fn planned<'a>(trace: &'a Trace, ph: &Phases) -> Option<&'a [bool]> {
 
 /// Segments over which the settling is judged: the runs of planned contact when the
 /// trace records some, else the whole run.
-fn planned_segments(trace: &Trace, ph: &Phases) -> Vec<Range<usize>> {
+pub(super) fn planned_segments(trace: &Trace, ph: &Phases) -> Vec<Range<usize>> {
     let Some(pc) = planned(trace, ph) else {
         return std::iter::once(0..ph.n).collect();
     };
@@ -868,7 +419,7 @@ fn planned_segments(trace: &Trace, ph: &Phases) -> Vec<Range<usize>> {
 
 /// Index of the first sample of the final in-band stretch of the samples `idx`, or
 /// `None` when the last one is out of band (never settles). `idx` must be non-empty.
-fn final_in_band(idx: &[usize], in_band: impl Fn(usize) -> bool) -> Option<usize> {
+pub(super) fn final_in_band(idx: &[usize], in_band: impl Fn(usize) -> bool) -> Option<usize> {
     match idx.iter().rposition(|&i| !in_band(i)) {
         None => Some(idx[0]),
         Some(k) if k + 1 < idx.len() => Some(idx[k + 1]),
@@ -876,7 +427,7 @@ fn final_in_band(idx: &[usize], in_band: impl Fn(usize) -> bool) -> Option<usize
     }
 }
 
-fn force_settle(trace: &Trace, ph: &Phases) -> Result<f64, String> {
+pub(super) fn force_settle(trace: &Trace, ph: &Phases) -> Result<f64, String> {
     let fd = f_des(trace, ph)?;
     ph.require_contact()?;
     let band = |i: usize| (fd[i].abs() * SETTLE_BAND_FRAC).max(SETTLE_BAND_MIN_N);
@@ -904,7 +455,7 @@ fn force_settle(trace: &Trace, ph: &Phases) -> Result<f64, String> {
     worst.ok_or_else(|| "no planned contact with contact and a desired force".to_owned())
 }
 
-fn impact_peak(cfg: &MetricsConfig, ph: &Phases) -> Result<f64, String> {
+pub(super) fn impact_peak(cfg: &MetricsConfig, ph: &Phases) -> Result<f64, String> {
     ph.require_contact()?;
     let mut peak = f64::NEG_INFINITY;
     for r in &ph.runs {
@@ -919,7 +470,7 @@ fn impact_peak(cfg: &MetricsConfig, ph: &Phases) -> Result<f64, String> {
     Ok(peak)
 }
 
-fn contact_loss(trace: &Trace, ph: &Phases) -> Result<f64, String> {
+pub(super) fn contact_loss(trace: &Trace, ph: &Phases) -> Result<f64, String> {
     let pc = field("planned_contact", &trace.planned_contact, ph.n)?;
     let planned = pc.iter().filter(|&&p| p).count();
     if planned == 0 {
@@ -929,7 +480,7 @@ fn contact_loss(trace: &Trace, ph: &Phases) -> Result<f64, String> {
     Ok(lost as f64 / planned as f64)
 }
 
-fn max_finite(name: &str, v: &[f64], n: usize) -> Result<f64, String> {
+pub(super) fn max_finite(name: &str, v: &[f64], n: usize) -> Result<f64, String> {
     if v.is_empty() {
         return Err(format!("trace field {name} not recorded (no dinnerware?)"));
     }
@@ -941,7 +492,7 @@ fn max_finite(name: &str, v: &[f64], n: usize) -> Result<f64, String> {
         .ok_or_else(|| format!("trace field {name} has no finite sample"))
 }
 
-fn pos_converge(trace: &Trace, cfg: &MetricsConfig, ph: &Phases) -> Result<f64, String> {
+pub(super) fn pos_converge(trace: &Trace, cfg: &MetricsConfig, ph: &Phases) -> Result<f64, String> {
     let p = field("p_m", &trace.p_m, ph.n)?;
     let p_d = field("p_d_m", &trace.p_d_m, ph.n)?;
     let idx: Vec<usize> = (0..ph.n).collect();
@@ -954,7 +505,11 @@ fn pos_converge(trace: &Trace, cfg: &MetricsConfig, ph: &Phases) -> Result<f64, 
     Ok(ph.t[k] - ph.t[0])
 }
 
-fn force_converge(trace: &Trace, cfg: &MetricsConfig, ph: &Phases) -> Result<f64, String> {
+pub(super) fn force_converge(
+    trace: &Trace,
+    cfg: &MetricsConfig,
+    ph: &Phases,
+) -> Result<f64, String> {
     let fd = f_des(trace, ph)?;
     let pc = planned(trace, ph);
     let idx: Vec<usize> = (0..ph.n)
@@ -975,7 +530,7 @@ fn force_converge(trace: &Trace, cfg: &MetricsConfig, ph: &Phases) -> Result<f64
 }
 
 /// Linear-interpolation percentile (`q` in 0..=1) of sorted values.
-fn percentile(sorted: &[f64], q: f64) -> f64 {
+pub(super) fn percentile(sorted: &[f64], q: f64) -> f64 {
     let pos = q * (sorted.len() - 1) as f64;
     let lo = pos.floor() as usize;
     let hi = pos.ceil() as usize;
@@ -996,8 +551,10 @@ pub(crate) fn tick_percentiles(ticks: &[f64]) -> (Metric, Metric) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
+    use crate::metrics::{differences, streaming};
+    use nalgebra::Rotation3;
     use nalgebra::{Vector3, Vector6};
 
     const DT: f64 = 1e-3;
@@ -1005,7 +562,7 @@ mod tests {
     /// [`super::compute`], checked against the streaming path bit for bit on
     /// every trace that records every field the figures read (so each test
     /// of this module tests both).
-    fn compute(
+    pub(crate) fn compute(
         tr: &Trace,
         cfg: &MetricsConfig,
         ticks: &[f64],
@@ -1072,7 +629,7 @@ mod tests {
         }
     }
 
-    fn cfg() -> MetricsConfig {
+    pub(crate) fn cfg() -> MetricsConfig {
         MetricsConfig::new(
             Vector3::new(2.0, 2.0, 2.0),
             Vector3::new(80.0, 80.0, 80.0),
@@ -1157,7 +714,7 @@ mod tests {
             "{:?}",
             m.imp_resid_impact_rms_n
         );
-        // identification needs a known excitation (crate::frf), whatever the trace
+        // identification needs a known excitation (crate::frequency::frf), whatever the trace
         for x in [&m.k_id_rel_err, &m.b_id_rel_err, &m.m_id_rel_err] {
             is_nan_with(x, "not identifiable without excitation");
         }
@@ -1236,7 +793,7 @@ mod tests {
     /// Approach (free) for 1 s with a 2 mm tracking error, then a square contact pulse
     /// from 1.0 s to 2.0 s: 15 N for 50 ms, then 10.2 N against F_des = 10 N; planned
     /// contact from 0.9 s to 2.0 s.
-    fn pulse_trace() -> Trace {
+    pub(crate) fn pulse_trace() -> Trace {
         let n = 3000;
         let mut tr = blank(n);
         for i in 0..n {
@@ -1440,54 +997,5 @@ mod tests {
         // No planned contact recorded as true: the whole run is one settling segment,
         // judged from the first onset (0.2 s) to the final in-band stretch (1.4 s).
         close(&m.force_settle_s, 1.2, 1e-9);
-    }
-
-    #[test]
-    fn csv_and_json_output() {
-        let mut m = compute(&pulse_trace(), &cfg(), &[], None);
-        m.force_settle_s = Metric::nan("a \"quoted\", reason");
-        let csv = m.to_csv_string();
-        let lines: Vec<&str> = csv.lines().collect();
-        assert_eq!(lines[0], "metric,value,note");
-        assert_eq!(lines.len(), 1 + m.to_rows().len());
-        assert!(lines.contains(&"impact_peak_n,15.0,"));
-        assert!(lines.contains(&"ctrl_tick_p50_us,NaN,no controller tick timings"));
-        assert!(lines.contains(&"force_settle_s,NaN,\"a \"\"quoted\"\", reason\""));
-        assert!(lines.contains(&"diverged,0.0,"));
-        assert!(lines.contains(&"diverge_reason,NaN,not diverged"));
-
-        let json = m.to_json_string();
-        assert!(json.contains("\"impact_peak_n\": {\"value\": 15.0, \"note\": null},"));
-        assert!(json.contains(
-            "\"force_settle_s\": {\"value\": null, \"note\": \"a \\\"quoted\\\", reason\"}"
-        ));
-        assert!(json.trim_end().ends_with('}'));
-
-        let dir = std::env::temp_dir();
-        let id = std::process::id();
-        let csv_path = dir.join(format!("implab-metrics-{id}.csv"));
-        let json_path = dir.join(format!("implab-metrics-{id}.json"));
-        m.write_csv(&csv_path).unwrap();
-        m.write_json(&json_path).unwrap();
-        assert_eq!(std::fs::read_to_string(&csv_path).unwrap(), csv);
-        assert_eq!(std::fs::read_to_string(&json_path).unwrap(), json);
-        std::fs::remove_file(csv_path).unwrap();
-        std::fs::remove_file(json_path).unwrap();
-    }
-
-    #[test]
-    fn names_match_rows() {
-        let m = compute(
-            &Trace::default(),
-            &MetricsConfig::new(
-                Vector3::repeat(1.0),
-                Vector3::repeat(1.0),
-                Vector3::repeat(1.0),
-            ),
-            &[],
-            None,
-        );
-        let names: Vec<&str> = m.to_rows().iter().map(|r| r.0).collect();
-        assert_eq!(names, NAMES);
     }
 }
