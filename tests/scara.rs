@@ -226,7 +226,7 @@ fn pd_holds_4_n_within_10_percent_over_the_last_2_s() {
         let t = &run.trace;
         let t_end = *t.t_s.last().unwrap();
         let late: Vec<f64> = (0..t.len())
-            .filter(|&i| t.t_s[i] >= t_end - 2.0)
+            .filter(|&i| t.t_s[i] >= t_end - 2.0 - 1e-9)
             .map(|i| t.contact_normal_n[i])
             .collect();
         let mean = late.iter().sum::<f64>() / late.len() as f64;
@@ -351,4 +351,39 @@ fn the_robot_description_fits_the_generic_path() {
         assert!((x.translation.vector - p).norm() < 1e-9);
         assert!((x.rotation.to_rotation_matrix().into_inner() - r).norm() < 1e-9);
     }
+}
+
+#[test]
+fn a_case_is_swept_and_the_sweep_asks_which() {
+    let text = std::fs::read_to_string(scenario_path())
+        .unwrap()
+        .replace("../assets/", &format!("{}/assets/", root().display()))
+        .replace("duration_s = 10.0", "duration_s = 2.5");
+    let dir = std::env::temp_dir().join(format!("implab-scara-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("scara.toml");
+    std::fs::write(&file, text).unwrap();
+    let sweep = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_implab"))
+            .arg("sweep")
+            .arg(&file)
+            .args(["--out", dir.join("out").to_str().unwrap(), "--no-plots"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let out = sweep(&[]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && stderr.contains("--case"), "{stderr}");
+    let out = sweep(&["--case", "tdc"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && stderr.contains("fuzzy, pd"), "{stderr}");
+    let out = sweep(&["--case", "fuzzy"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary = std::fs::read_to_string(dir.join("out/summary.csv")).unwrap();
+    let rows: Vec<&str> = summary.lines().collect();
+    assert_eq!(rows.len(), 4, "{summary}");
+    assert!(rows[0].contains("ring.radius_m"), "{}", rows[0]);
+    assert!(rows[1..].iter().all(|r| r.contains(",ok,")), "{summary}");
+    std::fs::remove_dir_all(&dir).ok();
 }
