@@ -55,10 +55,7 @@ pub fn comparison_csv(cases: &[CaseResult]) -> String {
 pub fn write_comparison(dir: &Path, title: &str, cases: &[CaseResult]) -> Result<(), OutputError> {
     std::fs::create_dir_all(dir).map_err(OutputError::io("creating", dir))?;
     crate::output::write_bytes(&dir.join(COMPARISON_FILES[0]), comparison_csv(cases))?;
-    let traces: Vec<(&str, &Trace)> = cases
-        .iter()
-        .map(|c| (c.label.as_str(), &c.trace))
-        .collect();
+    let traces: Vec<(&str, &Trace)> = cases.iter().map(|c| (c.label.as_str(), &c.trace)).collect();
     crate::plot::plot_cases(&traces, &dir.join(COMPARISON_FILES[1]), title)?;
     Ok(())
 }

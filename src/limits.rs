@@ -301,7 +301,9 @@ fn values(r: &RawScenario, key: &str) -> Vec<f64> {
 pub fn segments(r: &RawScenario) -> Vec<(String, f64)> {
     use crate::scenario::TaskSpec;
     let keyed = |section: &str, v: &[(&str, f64)]| -> Vec<(String, f64)> {
-        v.iter().map(|&(k, d)| (format!("{section}.{k}"), d)).collect()
+        v.iter()
+            .map(|&(k, d)| (format!("{section}.{k}"), d))
+            .collect()
     };
     match r.task_spec() {
         Ok(TaskSpec::PressAndWipe(t)) => keyed(

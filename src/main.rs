@@ -787,7 +787,9 @@ fn check(paths: &[PathBuf], yes: bool) -> anyhow::Result<ExitCode> {
             let cost = implab::limits::cost(&sc.raw)
                 .map_err(|(k, m)| implab::scenario::key_error(f, &text, &k, m))?;
             within_budget(f, cost, yes)?;
-            let at = label.as_ref().map_or(String::new(), |l| format!("expect.{l}."));
+            let at = label
+                .as_ref()
+                .map_or(String::new(), |l| format!("expect.{l}."));
             let bounds = implab::check::parse(e)
                 .map_err(|(k, m)| anyhow::anyhow!("{}: `{at}{k}`: {m}", f.display()))?;
             scenarios.push((label, sc, bounds));

@@ -18,8 +18,9 @@ use implab_control::{
 };
 use implab_mujoco::Model;
 use implab_sim::{
-    f_int_at_point, EnvKind, RingSurface, EnvSpec, JointElasticity, Plant, RobotTruth, Scene, SimError,
-    SleepParams, SleepStats, StepProfile, SurfaceParams, TablePose, TableSpec, WrenchSource,
+    f_int_at_point, EnvKind, EnvSpec, JointElasticity, Plant, RingSurface, RobotTruth, Scene,
+    SimError, SleepParams, SleepStats, StepProfile, SurfaceParams, TablePose, TableSpec,
+    WrenchSource,
 };
 use nalgebra::{Isometry3, Rotation3, SVector, UnitQuaternion, Vector3, Vector6};
 
@@ -27,8 +28,8 @@ use crate::metrics::{self, Metric, Metrics, MetricsConfig};
 use crate::output::OutputError;
 use crate::record::Trace;
 use crate::scenario::{
-    CircleContact, EnvironmentSpec, TaskSpec, WaypointFrame,
-    InnerLoopKind, InnerLoopSpec, OuterLoopKind, Scenario, ScenarioError, SensorMode,
+    CircleContact, EnvironmentSpec, InnerLoopKind, InnerLoopSpec, OuterLoopKind, Scenario,
+    ScenarioError, SensorMode, TaskSpec, WaypointFrame,
 };
 use crate::task::{Circle, Plan, PressAndWipe, Trajectory};
 
@@ -342,9 +343,8 @@ fn planned_table(sc: &Scenario) -> Option<TablePose> {
 /// encoders say), on the planned table where the task needs one.
 fn plan_of(sc: &Scenario, start: Isometry3<f64>) -> Result<Plan, RunError> {
     let table = planned_table(sc);
-    let on_table = || {
-        table.ok_or_else(|| invalid(sc, "`task`: the task is planned on a table".into()))
-    };
+    let on_table =
+        || table.ok_or_else(|| invalid(sc, "`task`: the task is planned on a table".into()));
     let rpy = |a: [f64; 3]| UnitQuaternion::from_euler_angles(a[0], a[1], a[2]);
     Ok(match sc.raw.task_spec().map_err(invalid_key(sc))? {
         TaskSpec::PressAndWipe(tr) => Plan::Moves(Trajectory::press_and_wipe(
@@ -383,10 +383,7 @@ fn plan_of(sc: &Scenario, start: Isometry3<f64>) -> Result<Plan, RunError> {
                 radius_m: c.radius_m,
                 omega_rad_s: c.omega_rad_s,
                 duration_s: c.duration_s,
-                rot: c
-                    .rpy_rad
-                    .map_or(start.rotation, rpy)
-                    .to_rotation_matrix(),
+                rot: c.rpy_rad.map_or(start.rotation, rpy).to_rotation_matrix(),
                 radial: c.contact == CircleContact::Radial,
                 contact_from_s: c.contact_from_s,
             },
@@ -1291,7 +1288,8 @@ fn run_joints<const N: usize>(
         }
     }
     let analysed = if opts.bounded { &window } else { &trace };
-    let frf = excitation.map(|ex| crate::frequency::frf::apply(analysed, &ex, &cfg, period, &mut metrics));
+    let frf = excitation
+        .map(|ex| crate::frequency::frf::apply(analysed, &ex, &cfg, period, &mut metrics));
     Ok(RunResult {
         trace,
         metrics,

@@ -854,8 +854,16 @@ impl RawScenario {
     /// of another task's section when one is given.
     pub fn task_spec(&self) -> Result<TaskSpec<'_>, Invalid> {
         let given = [
-            (TaskKind::PressAndWipe, "trajectory", self.trajectory.is_some()),
-            (TaskKind::PressAndHold, "press_and_hold", self.press_and_hold.is_some()),
+            (
+                TaskKind::PressAndWipe,
+                "trajectory",
+                self.trajectory.is_some(),
+            ),
+            (
+                TaskKind::PressAndHold,
+                "press_and_hold",
+                self.press_and_hold.is_some(),
+            ),
             (TaskKind::Circle, "circle", self.circle.is_some()),
             (TaskKind::Waypoints, "waypoints", self.waypoints.is_some()),
         ];
@@ -878,9 +886,11 @@ impl RawScenario {
             )
         };
         Ok(match self.task {
-            TaskKind::PressAndWipe => {
-                TaskSpec::PressAndWipe(self.trajectory.as_ref().ok_or_else(|| missing("trajectory"))?)
-            }
+            TaskKind::PressAndWipe => TaskSpec::PressAndWipe(
+                self.trajectory
+                    .as_ref()
+                    .ok_or_else(|| missing("trajectory"))?,
+            ),
             TaskKind::PressAndHold => TaskSpec::PressAndHold(
                 self.press_and_hold
                     .as_ref()
@@ -889,9 +899,11 @@ impl RawScenario {
             TaskKind::Circle => {
                 TaskSpec::Circle(self.circle.as_ref().ok_or_else(|| missing("circle"))?)
             }
-            TaskKind::Waypoints => {
-                TaskSpec::Waypoints(self.waypoints.as_ref().ok_or_else(|| missing("waypoints"))?)
-            }
+            TaskKind::Waypoints => TaskSpec::Waypoints(
+                self.waypoints
+                    .as_ref()
+                    .ok_or_else(|| missing("waypoints"))?,
+            ),
         })
     }
 
@@ -1292,7 +1304,10 @@ impl Scenario {
             doc.remove("expect");
             for (key, value) in keys {
                 if key == "cases" || key.starts_with("cases.") || key.starts_with("expect") {
-                    return Err(err(&here, format!("`{key}`: a case cannot set cases or bounds")));
+                    return Err(err(
+                        &here,
+                        format!("`{key}`: a case cannot set cases or bounds"),
+                    ));
                 }
                 crate::sweep::set_key(&mut doc, key, value.clone())
                     .map_err(|m| err(&here, format!("`{key}`: {m}")))?;
@@ -1313,9 +1328,8 @@ impl Scenario {
                 .map_err(|(key, msg)| err(&key, msg))?;
                 doc.insert("expect".into(), b.clone());
             }
-            let raw = check_doc(&doc).map_err(|(key, msg)| {
-                err(&here, format!("case `{label}`: `{key}`: {msg}"))
-            })?;
+            let raw = check_doc(&doc)
+                .map_err(|(key, msg)| err(&here, format!("case `{label}`: `{key}`: {msg}")))?;
             let (scene_path, urdf_path) =
                 model_files(&self.path, &self.text, &raw.robot.mjcf, &raw.robot.urdf)?;
             out.push((
@@ -1900,9 +1914,7 @@ fn validate_task(r: &RawScenario) -> Result<(), Invalid> {
                         .into(),
                 ));
             }
-            if c.contact == CircleContact::Radial
-                && r.impedance.rot_active.iter().any(|&a| a)
-            {
+            if c.contact == CircleContact::Radial && r.impedance.rot_active.iter().any(|&a| a) {
                 return Err((
                     "impedance.rot_active".into(),
                     "a radial circle's task frame turns with the path; compliant rotations \

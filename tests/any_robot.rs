@@ -265,7 +265,10 @@ fn holds_the_oracle_force(
     assert!(result.divergence.is_none(), "{:?}", result.divergence);
     assert!(result.trace.q_rad.iter().all(|q| q.len() == joints));
     let r = &sc.raw;
-    let (k_d, k_e) = (r.impedance.stiffness_n_m[2], r.table.as_ref().unwrap().stiffness_n_m);
+    let (k_d, k_e) = (
+        r.impedance.stiffness_n_m[2],
+        r.table.as_ref().unwrap().stiffness_n_m,
+    );
     let oracle = k_d * k_e / (k_d + k_e) * r.trajectory.as_ref().unwrap().press_depth_m;
     let (mean, held) = press_force(&sc, &result);
     assert!(held, "contact held through the press");

@@ -159,14 +159,26 @@ fn scenario_parses_and_errors_name_file_line_and_key() {
     // a bad value
     let bad = text.replace("stiffness_n_m = 5000.0", "stiffness_n_m = -5.0");
     let err = parse(&bad);
-    assert_eq!(err.line, Some(line_of(&bad, "stiffness_n_m = -5.0")), "{err}");
+    assert_eq!(
+        err.line,
+        Some(line_of(&bad, "stiffness_n_m = -5.0")),
+        "{err}"
+    );
     assert!(err.to_string().contains("ring.stiffness_n_m"), "{err}");
 
     // the environment needs its section, and another's is refused
     let bad = text.replace("environment = \"ring\"", "environment = \"free_space\"");
-    assert!(parse(&bad).to_string().contains("`ring`"), "{}", parse(&bad));
+    assert!(
+        parse(&bad).to_string().contains("`ring`"),
+        "{}",
+        parse(&bad)
+    );
     let bad = text.replace("task = \"circle\"", "task = \"press_and_wipe\"");
-    assert!(parse(&bad).to_string().contains("`circle`"), "{}", parse(&bad));
+    assert!(
+        parse(&bad).to_string().contains("`circle`"),
+        "{}",
+        parse(&bad)
+    );
 
     // a case that sets a key no scenario has, and a bound on no case
     let bad = text.replace(
@@ -177,7 +189,11 @@ fn scenario_parses_and_errors_name_file_line_and_key() {
     assert!(err.to_string().contains("cases.fuzzy"), "{err}");
     assert_eq!(err.line, Some(line_of(&bad, "[cases.fuzzy]")), "{err}");
     let bad = text.replace("[expect.fuzzy]", "[expect.tdc]");
-    assert!(parse(&bad).to_string().contains("expect.tdc"), "{}", parse(&bad));
+    assert!(
+        parse(&bad).to_string().contains("expect.tdc"),
+        "{}",
+        parse(&bad)
+    );
 }
 
 /// Both cases of the shipped scenario, run once for the tests below.
@@ -216,7 +232,13 @@ fn both_controllers_run_without_divergence() {
         assert!(late_max < 0.01, "{label}: {late_max} m");
         // the figures that need a fixed task frame say why they are not given
         assert!(run.metrics.imp_resid_rms_n.value.is_nan());
-        assert!(run.metrics.imp_resid_rms_n.reason.as_deref().unwrap().contains("turns"));
+        assert!(run
+            .metrics
+            .imp_resid_rms_n
+            .reason
+            .as_deref()
+            .unwrap()
+            .contains("turns"));
     }
 }
 
@@ -252,7 +274,11 @@ fn outputs_are_written() {
         .arg(&dir)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for f in [
         "comparison.csv",
         "comparison.png",
@@ -271,14 +297,25 @@ fn outputs_are_written() {
     }
     let table = std::fs::read_to_string(dir.join("comparison.csv")).unwrap();
     assert!(table.starts_with("figure,fuzzy,pd\n"), "{table}");
-    for f in ["pos_converge_s", "force_converge_s", "pos_err_rms_late_m", "tau_max_nm"] {
+    for f in [
+        "pos_converge_s",
+        "force_converge_s",
+        "pos_err_rms_late_m",
+        "tau_max_nm",
+    ] {
         assert!(table.contains(&format!("\n{f},")), "{f}: {table}");
     }
     // the comparison holds what the in-memory runs measured
     let (_, pd) = comparison().iter().find(|c| c.0 == "pd").unwrap();
-    let row = table.lines().find(|l| l.starts_with("force_mean_late_n,")).unwrap();
+    let row = table
+        .lines()
+        .find(|l| l.starts_with("force_mean_late_n,"))
+        .unwrap();
     let written: f64 = row.split(',').nth(2).unwrap().parse().unwrap();
-    assert_eq!(written, pd.metrics.late.as_ref().unwrap().force_mean_late_n.value);
+    assert_eq!(
+        written,
+        pd.metrics.late.as_ref().unwrap().force_mean_late_n.value
+    );
     if std::env::var_os("IMPLAB_KEEP_SCARA_OUT").is_none() {
         std::fs::remove_dir_all(&dir).ok();
     } else {
@@ -289,7 +326,12 @@ fn outputs_are_written() {
 #[test]
 fn runs_are_deterministic() {
     let sc = Scenario::load(&scenario_path()).unwrap();
-    let (_, fuzzy) = sc.cases().unwrap().into_iter().find(|c| c.0 == "fuzzy").unwrap();
+    let (_, fuzzy) = sc
+        .cases()
+        .unwrap()
+        .into_iter()
+        .find(|c| c.0 == "fuzzy")
+        .unwrap();
     let again = implab::run::run(&fuzzy).unwrap();
     let (_, first) = comparison().iter().find(|c| c.0 == "fuzzy").unwrap();
     assert_eq!(again.trace.len(), first.trace.len());
@@ -374,12 +416,22 @@ fn a_case_is_swept_and_the_sweep_asks_which() {
     };
     let out = sweep(&[]);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && stderr.contains("--case"), "{stderr}");
+    assert!(
+        !out.status.success() && stderr.contains("--case"),
+        "{stderr}"
+    );
     let out = sweep(&["--case", "tdc"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && stderr.contains("fuzzy, pd"), "{stderr}");
+    assert!(
+        !out.status.success() && stderr.contains("fuzzy, pd"),
+        "{stderr}"
+    );
     let out = sweep(&["--case", "fuzzy"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let summary = std::fs::read_to_string(dir.join("out/summary.csv")).unwrap();
     let rows: Vec<&str> = summary.lines().collect();
     assert_eq!(rows.len(), 4, "{summary}");

@@ -57,8 +57,16 @@ high = 20.0
         let mut rng = implab_sim::rng::Rng::new(sweep::run_seed(sc.raw.seed ^ 0x5EED, i));
         let (z, u) = (rng.normal(), rng.unit());
         let raw = run.scenario().unwrap().raw;
-        assert_eq!(raw.table.as_ref().unwrap().friction, 0.3 + 0.01 * z, "run {i}");
-        assert_eq!(raw.table.as_ref().unwrap().damping_n_s_m, 10.0 + 10.0 * u, "run {i}");
+        assert_eq!(
+            raw.table.as_ref().unwrap().friction,
+            0.3 + 0.01 * z,
+            "run {i}"
+        );
+        assert_eq!(
+            raw.table.as_ref().unwrap().damping_n_s_m,
+            10.0 + 10.0 * u,
+            "run {i}"
+        );
         assert!((10.0..20.0).contains(&raw.table.as_ref().unwrap().damping_n_s_m));
         sum += z;
         sum2 += z * z;

@@ -24,6 +24,22 @@ fn scenario(edit: impl Fn(String) -> String) -> Result<Scenario, implab::scenari
     Scenario::parse(&path, &text)
 }
 
+/// [`scenario`] for another task: its bounds (on the shipped task) dropped.
+fn task(edit: impl Fn(String) -> String) -> Scenario {
+    scenario(|t| {
+        let edited = edit(t);
+        edited.split("[expect]").next().unwrap().to_string()
+    })
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The run of a scenario, which must not diverge.
+fn run_ok(sc: &Scenario) -> implab::run::RunResult {
+    let r = implab::run::run(sc).unwrap();
+    assert!(r.divergence.is_none(), "{:?}", r.divergence);
+    r
+}
+
 /// The `[trajectory]` section of the shipped press-and-hold, and the rest.
 fn without_trajectory(text: &str) -> (String, String) {
     let start = text.find("[trajectory]\n").unwrap();
@@ -53,7 +69,10 @@ fn press_and_hold_is_press_and_wipe_on_a_line_of_no_length() {
         .replacen("seed = 1\n", "seed = 1\ntask = \"press_and_hold\"\n", 1)
     })
     .unwrap();
-    assert_eq!(implab::run::duration_s(&wipe), implab::run::duration_s(&hold));
+    assert_eq!(
+        implab::run::duration_s(&wipe),
+        implab::run::duration_s(&hold)
+    );
     let (a, b) = (
         implab::run::run(&wipe).unwrap(),
         implab::run::run(&hold).unwrap(),
@@ -67,7 +86,7 @@ fn press_and_hold_is_press_and_wipe_on_a_line_of_no_length() {
 
 #[test]
 fn waypoints_in_free_space_are_reached_and_nothing_touches_the_tool() {
-    let sc = scenario(|t| {
+    let sc = task(|t| {
         let (_, rest) = without_trajectory(&t);
         let table = rest.find("[table]\n").unwrap();
         let table_end = table + rest[table..].find("\n\n").unwrap() + 2;
@@ -87,27 +106,19 @@ fn waypoints_in_free_space_are_reached_and_nothing_touches_the_tool() {
             "seed = 1\ntask = \"waypoints\"\nenvironment = \"free_space\"\n",
             1,
         )
-        .replace("[expect]", "[expect_unused]")
-        .split("[expect_unused]")
-        .next()
-        .unwrap()
-        .to_string()
-    })
-    .unwrap_or_else(|e| panic!("{e}"));
-    let r = implab::run::run(&sc).unwrap();
-    assert!(r.divergence.is_none(), "{:?}", r.divergence);
+    });
+    let r = run_ok(&sc);
     let at = |t: f64| {
-        let k = r
-            .trace
-            .t_s
-            .iter()
-            .position(|&s| s >= t - 1e-9)
-            .unwrap();
+        let k = r.trace.t_s.iter().position(|&s| s >= t - 1e-9).unwrap();
         (r.trace.p_m[k], r.trace.p_d_m[k])
     };
     let (p, d) = at(1.5);
     assert!((d - nalgebra::Vector3::new(0.60, 0.10, 0.40)).norm() < 1e-9);
-    assert!((p - d).norm() < 5e-3, "first pose: {} m off", (p - d).norm());
+    assert!(
+        (p - d).norm() < 5e-3,
+        "first pose: {} m off",
+        (p - d).norm()
+    );
     let (p, d) = at(3.4);
     assert!((d - nalgebra::Vector3::new(0.70, -0.10, 0.30)).norm() < 1e-9);
     assert!((p - d).norm() < 1e-3, "held pose: {} m off", (p - d).norm());
@@ -116,14 +127,18 @@ fn waypoints_in_free_space_are_reached_and_nothing_touches_the_tool() {
     assert!(down < 1e-2, "orientation error {down} rad");
     // free space: no force on the tool, no contact ever
     assert!(r.trace.contact_normal_n.iter().all(|&f| f == 0.0));
-    assert!(r.trace.f_int_true.iter().all(|w| w.iter().all(|&v| v == 0.0)));
+    assert!(r
+        .trace
+        .f_int_true
+        .iter()
+        .all(|w| w.iter().all(|&v| v == 0.0)));
     assert!(r.metrics.free_track_rms_m.is_finite());
     assert!(r.metrics.imp_track_rms_m.value.is_nan());
 }
 
 #[test]
 fn a_circle_pressed_on_the_table_holds_its_force_step() {
-    let sc = scenario(|t| {
+    let sc = task(|t| {
         let (_, rest) = without_trajectory(&t);
         // a 5 cm circle 1 cm below the table top (z = 0.10 m) under force
         // tracking: the tool moves onto it in 2.5 s, presses from 3 s on
@@ -136,15 +151,12 @@ fn a_circle_pressed_on_the_table_holds_its_force_step() {
             1,
         )
         .replacen("seed = 1\n", "seed = 1\ntask = \"circle\"\n", 1)
-        .replace("stiffness_n_m = [1000.0, 1000.0, 1000.0]", "stiffness_n_m = [1000.0, 1000.0, 0.0]")
-        .split("[expect]")
-        .next()
-        .unwrap()
-        .to_string()
-    })
-    .unwrap_or_else(|e| panic!("{e}"));
-    let r = implab::run::run(&sc).unwrap();
-    assert!(r.divergence.is_none(), "{:?}", r.divergence);
+        .replace(
+            "stiffness_n_m = [1000.0, 1000.0, 1000.0]",
+            "stiffness_n_m = [1000.0, 1000.0, 0.0]",
+        )
+    });
+    let r = run_ok(&sc);
     let late = r.metrics.late.as_ref().unwrap();
     println!(
         "force held {:.3} N, RMS error {:.3} N, tangential error {:.2e} m",
@@ -157,7 +169,11 @@ fn a_circle_pressed_on_the_table_holds_its_force_step() {
         "{:?}",
         late.force_mean_late_n
     );
-    assert!(late.tang_err_rms_late_m.value < 1e-4, "{:?}", late.tang_err_rms_late_m);
+    assert!(
+        late.tang_err_rms_late_m.value < 1e-4,
+        "{:?}",
+        late.tang_err_rms_late_m
+    );
     // a fixed task frame: the contract's residual is defined here
     assert!(r.metrics.imp_resid_rms_n.is_finite());
 }
@@ -167,7 +183,10 @@ fn a_task_without_its_section_or_with_another_is_refused_by_name() {
     let err = scenario(|t| t.replacen("seed = 1\n", "seed = 1\ntask = \"circle\"\n", 1))
         .unwrap_err()
         .to_string();
-    assert!(err.contains("[trajectory]") && err.contains("circle"), "{err}");
+    assert!(
+        err.contains("[trajectory]") && err.contains("circle"),
+        "{err}"
+    );
     let err = scenario(|t| {
         let (_, rest) = without_trajectory(&t);
         rest.replacen("seed = 1\n", "seed = 1\ntask = \"circle\"\n", 1)

@@ -667,7 +667,11 @@ mod tests {
         // frame reference p_r(t) = p_d − R(t)·e must have v_r, a_r equal to the
         // numerical derivatives of p_r
         let mut filt = ImpedanceFilter::new(
-            ImpedanceParams::new(Vector6::repeat(1.0), Vector6::repeat(10.0), Vector6::zeros()),
+            ImpedanceParams::new(
+                Vector6::repeat(1.0),
+                Vector6::repeat(10.0),
+                Vector6::zeros(),
+            ),
             1e-3,
         )
         .unwrap();
