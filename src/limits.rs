@@ -89,8 +89,6 @@ pub const RANGES: &[Range] = &[
     ("circle.omega_rad_s", -1e3, 1e3, "rad/s"),
     ("circle.start_offset_m", -3.0, 3.0, "m"),
     ("circle.rpy_rad", -7.0, 7.0, "rad"),
-    ("waypoints.p_m", -3.0, 3.0, "m"),
-    ("waypoints.rpy_rad", -7.0, 7.0, "rad"),
     ("metrics.pos_band_m", 0.0, 10.0, "m"),
     ("metrics.force_band_n", 0.0, 1e4, "N"),
     ("impedance.mass_kg", 0.0, 1e4, "kg"),
@@ -209,12 +207,6 @@ fn values(r: &RawScenario, key: &str) -> Vec<f64> {
     let circle = |f: fn(&crate::scenario::CircleSection) -> Vec<f64>| {
         r.circle.as_ref().map(f).unwrap_or_default()
     };
-    let points = |f: fn(&crate::scenario::WaypointSection) -> Vec<f64>| {
-        r.waypoints
-            .iter()
-            .flat_map(|w| w.point.iter().flat_map(f))
-            .collect()
-    };
     match key {
         "robot.start_q_rad" => r.robot.start_q_rad.clone().unwrap_or_default(),
         "robot.posture_q_rad" => r.robot.posture_q_rad.clone().unwrap_or_default(),
@@ -245,8 +237,6 @@ fn values(r: &RawScenario, key: &str) -> Vec<f64> {
         "circle.omega_rad_s" => circle(|c| vec![c.omega_rad_s]),
         "circle.start_offset_m" => circle(|c| c.start_offset_m.map(Vec::from).unwrap_or_default()),
         "circle.rpy_rad" => circle(|c| c.rpy_rad.map(Vec::from).unwrap_or_default()),
-        "waypoints.p_m" => points(|p| p.p_m.to_vec()),
-        "waypoints.rpy_rad" => points(|p| p.rpy_rad.map(Vec::from).unwrap_or_default()),
         "metrics.pos_band_m" => vec![r.metrics.pos_band_m],
         "metrics.force_band_n" => vec![r.metrics.force_band_n],
         "impedance.mass_kg" => i.mass_kg.to_vec(),
@@ -591,9 +581,25 @@ mod tests {
 
     #[test]
     fn every_range_names_a_field() {
-        let path =
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/press_and_wipe.toml");
-        let raw = crate::scenario::Scenario::load(&path).unwrap().raw;
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        let load = |f: &str| crate::scenario::Scenario::load(&dir.join(f)).unwrap().raw;
+        let raw = load("press_and_wipe.toml");
+        // the ring and the circle of the SCARA's; a press-and-hold of its own
+        let scara = load("scara_fuzzy_vs_pd.toml");
+        let text = std::fs::read_to_string(dir.join("press_and_wipe.toml")).unwrap();
+        let (head, rest) = text.split_once("[trajectory]\n").unwrap();
+        let (_, tail) = rest.split_once("\n\n").unwrap();
+        let hold_text = format!(
+            "task = \"press_and_hold\"\n{head}[press_and_hold]\napproach_height_m = 0.05\n\
+             press_depth_m = 0.01\npoint_m = [0.0, 0.0]\napproach_s = 1.0\ndescend_s = 1.0\n\
+             press_s = 1.0\nretract_s = 1.0\n\n{tail}"
+        );
+        let hold = crate::scenario::Scenario::parse(&dir.join("press_and_wipe.toml"), &hold_text)
+            .unwrap()
+            .raw;
+        for sc in [&scara, &hold] {
+            check(sc).unwrap();
+        }
         for &(key, lo, hi, _) in RANGES {
             assert!(lo < hi, "{key}");
             // optional fields may be absent; every other field has values
@@ -612,11 +618,12 @@ mod tests {
                 "sensor.lowpass_cutoff_hz",
                 "controller.tool_mass_kg",
                 "controller.tool_com_m",
+                "circle.rpy_rad",
             ];
-            assert!(
-                optional.contains(&key) || !values(&raw, key).is_empty(),
-                "{key} reads no value"
-            );
+            let read = [&raw, &scara, &hold]
+                .iter()
+                .any(|r| !values(r, key).is_empty());
+            assert!(optional.contains(&key) || read, "{key} reads no value");
         }
         check(&raw).unwrap();
     }

@@ -1934,9 +1934,12 @@ fn validate_task(r: &RawScenario) -> Result<(), Invalid> {
                 ));
             }
             for (i, p) in w.point.iter().enumerate() {
-                finite(&format!("waypoints.point[{i}].p_m"), &p.p_m)?;
-                if let Some(a) = &p.rpy_rad {
-                    finite(&format!("waypoints.point[{i}].rpy_rad"), a)?;
+                let at = |k: &str, j: usize| format!("waypoints.point[{i}].{k}[{j}]");
+                for (j, &x) in p.p_m.iter().enumerate() {
+                    crate::limits::within(&at("p_m", j), x, -3.0, 3.0, "m")?;
+                }
+                for (j, &x) in p.rpy_rad.iter().flatten().enumerate() {
+                    crate::limits::within(&at("rpy_rad", j), x, -7.0, 7.0, "rad")?;
                 }
                 positive(&format!("waypoints.point[{i}].duration_s"), p.duration_s)?;
             }
