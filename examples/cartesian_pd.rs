@@ -55,6 +55,7 @@ impl<const N: usize> CartesianPd<N> {
 }
 
 /// The factory implab calls once per run, for the scenario's joint count.
+#[derive(Debug, Clone, Copy)]
 pub struct Factory;
 
 impl InnerLoopFactory for Factory {

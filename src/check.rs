@@ -177,6 +177,26 @@ impl std::fmt::Display for Regression {
     }
 }
 
+/// The bounds of `sc`'s `[expect]` that a run of it with the user's inner
+/// loop from `make` misses (see [`crate::run::run_with_inner_loop`]): the
+/// CI regression of a controller of one's own.
+///
+/// # Errors
+/// A malformed `[expect]` (naming the key) or the run's error.
+pub fn check_with_inner_loop<F: crate::run::InnerLoopFactory>(
+    sc: &crate::scenario::Scenario,
+    make: &mut F,
+) -> Result<Vec<Regression>, crate::run::RunError> {
+    let bounds = match &sc.raw.expect {
+        Some(e) => parse(e).map_err(|(key, msg)| {
+            crate::run::RunError::from(crate::scenario::key_error(&sc.path, &sc.text, &key, msg))
+        })?,
+        None => Vec::new(),
+    };
+    let result = crate::run::run_with_inner_loop(sc, make)?;
+    Ok(evaluate(&bounds, &result.metrics))
+}
+
 /// The bounds a run's metrics miss.
 #[must_use]
 pub fn evaluate(bounds: &[Bound], metrics: &Metrics) -> Vec<Regression> {

@@ -799,8 +799,10 @@ pub trait InnerLoopFactory {
     ) -> Result<Box<dyn InnerLoop<N>>, RunError>;
 }
 
-/// The inner loop `controller.inner` names.
-struct Builtin;
+/// The inner loop `controller.inner` names (what `run`, `sweep` and `check`
+/// build when no user loop is given).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Builtin;
 
 impl InnerLoopFactory for Builtin {
     fn build<const N: usize>(
@@ -833,6 +835,22 @@ pub fn run_with_inner_loop<F: InnerLoopFactory>(
         make,
         false,
     )
+}
+
+/// [`run_in_with`] with the user's inner loop from `make` in place of the one
+/// `controller.inner` names (see [`run_with_inner_loop`]): what a sweep runs
+/// for a user's controller.
+///
+/// # Errors
+/// As [`run_in_with`], or the factory's error.
+pub fn run_in_with_loop<F: InnerLoopFactory>(
+    sc: &Scenario,
+    world: World,
+    opts: &RunOptions,
+    observer: Option<&mut dyn TickObserver>,
+    make: &mut F,
+) -> Result<RunResult, RunError> {
+    run_in_custom(sc, world, opts, observer, make, false)
 }
 
 /// [`run_in_with`] with the inner loop from `make` (`builtin`: the one the

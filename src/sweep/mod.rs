@@ -641,6 +641,20 @@ type Finished = (Status, Vec<String>, [f64; 2]);
 /// A folder locked by another writer, resuming into a folder (or running a
 /// shard next to shards) of a different sweep, writing the outputs.
 pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepOutcome, SweepError> {
+    run_sweep_with(sweep, opts, None::<&run::Builtin>)
+}
+
+/// [`run_sweep`] with a user's inner loop in every run in place of the one
+/// `controller.inner` names (`None`: the scenario's): each run builds its
+/// loop from its own copy of `make` ([`run::run_with_inner_loop`]).
+///
+/// # Errors
+/// As [`run_sweep`].
+pub fn run_sweep_with<F: run::InnerLoopFactory + Clone + Sync>(
+    sweep: &Sweep,
+    opts: &SweepOptions,
+    make: Option<&F>,
+) -> Result<SweepOutcome, SweepError> {
     let dir = match opts.shard {
         Some(s) => opts.out_dir.join(s.dir_name()),
         None => opts.out_dir.clone(),
@@ -742,7 +756,7 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepOutcome, Swe
                 }
                 let finished = match sweep.generate(i) {
                     Ok((r, scenario)) => match base_of(&r.scene_path) {
-                        Ok(base) => one_run(&r, scenario, &base, opts, &dir),
+                        Ok(base) => one_run(&r, scenario, &base, opts, &dir, make),
                         Err(why) => failed_spec(&r, &why),
                     },
                     Err(e) => {
@@ -1088,12 +1102,27 @@ pub fn header(params: &[String]) -> Vec<String> {
     h
 }
 
-fn one_run(
+/// One run with the user's loop from a copy of `make`, or the scenario's.
+fn run_one_loop<F: run::InnerLoopFactory + Clone>(
+    make: Option<&F>,
+    sc: &Scenario,
+    world: World,
+    opts: &run::RunOptions,
+    observer: Option<&mut dyn run::TickObserver>,
+) -> Result<run::RunResult, run::RunError> {
+    match make {
+        Some(f) => run::run_in_with_loop(sc, world, opts, observer, &mut f.clone()),
+        None => run::run_in_with(sc, world, opts, observer),
+    }
+}
+
+fn one_run<F: run::InnerLoopFactory + Clone>(
     r: &RunSpec,
     scenario: Scenario,
     base: &Model,
     opts: &SweepOptions,
     dir: &Path,
+    make: Option<&F>,
 ) -> (Status, Vec<String>, [f64; 2]) {
     let mut row = vec![r.id.clone(), r.seed.to_string()];
     let params: Vec<String> = r.params.iter().map(|(_, v)| value_text(v)).collect();
@@ -1108,11 +1137,11 @@ fn one_run(
         };
         let result = if opts.video_runs.contains(&r.index) {
             let mut rec = crate::video::Recorder::new(&scenario, &world, &dir.join(&r.id))?;
-            let result = run::run_in_with(&scenario, world, &run_opts, Some(&mut rec))?;
+            let result = run_one_loop(make, &scenario, world, &run_opts, Some(&mut rec))?;
             eprintln!("implab: {}: {}", r.id, rec.finish()?.message());
             result
         } else {
-            run::run_in_with(&scenario, world, &run_opts, None)?
+            run_one_loop(make, &scenario, world, &run_opts, None)?
         };
         if opts.trace {
             run::write_outputs(&scenario, &result, &dir.join(&r.id))?;
