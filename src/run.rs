@@ -376,19 +376,7 @@ fn plan_of(sc: &Scenario, start: Isometry3<f64>) -> Result<Plan, RunError> {
                 durations_s: [h.approach_s, h.descend_s, h.press_s, 0.0, 0.0, h.retract_s],
             },
         )),
-        TaskSpec::Circle(c) => Plan::circle(
-            start,
-            Circle {
-                centre_m: Vector3::from(c.centre_m),
-                radius_m: c.radius_m,
-                omega_rad_s: c.omega_rad_s,
-                duration_s: c.duration_s,
-                rot: c.rpy_rad.map_or(start.rotation, rpy).to_rotation_matrix(),
-                radial: c.contact == CircleContact::Radial,
-                contact_from_s: c.contact_from_s,
-            },
-            c.lead_in_s,
-        ),
+        TaskSpec::Circle(c) => Plan::circle(start, circle_of(c, &start), c.lead_in_s),
         TaskSpec::Waypoints(w) => {
             let frame = match w.frame {
                 WaypointFrame::Base => Isometry3::identity(),
@@ -415,6 +403,23 @@ fn plan_of(sc: &Scenario, start: Isometry3<f64>) -> Result<Plan, RunError> {
     })
 }
 
+/// The circle of a `[circle]` section, the tool held at the start pose's
+/// orientation unless `rpy_rad` says otherwise.
+fn circle_of(c: &crate::scenario::CircleSection, start: &Isometry3<f64>) -> Circle {
+    let rot = c.rpy_rad.map_or(start.rotation, |a| {
+        UnitQuaternion::from_euler_angles(a[0], a[1], a[2])
+    });
+    Circle {
+        centre_m: Vector3::from(c.centre_m),
+        radius_m: c.radius_m,
+        omega_rad_s: c.omega_rad_s,
+        duration_s: c.duration_s,
+        rot: rot.to_rotation_matrix(),
+        radial: c.contact == CircleContact::Radial,
+        contact_from_s: c.contact_from_s,
+    }
+}
+
 /// For a circle that starts beside its first point: the joint positions
 /// that put the tool there, by inverse kinematics on the controller's chain
 /// from `q_seed` (none for the other tasks).
@@ -433,13 +438,12 @@ fn circle_start<const N: usize>(
     let Some(offset) = c.start_offset_m else {
         return Ok(None);
     };
-    let start = chain.fk(q_seed);
-    let plan = plan_of(sc, start)?;
-    let mut goal = plan.at(0.0);
-    goal.p_m += Vector3::from(offset);
+    // beside the circle's first point, whatever lead-in follows
+    let circle = circle_of(c, &chain.fk(q_seed));
+    let goal = circle.start_m() + Vector3::from(offset);
     let target = Isometry3::from_parts(
-        goal.p_m.into(),
-        UnitQuaternion::from_rotation_matrix(&goal.rot),
+        goal.into(),
+        UnitQuaternion::from_rotation_matrix(&circle.rot),
     );
     let ik = DlsIk::new(
         IkParams {
@@ -456,7 +460,7 @@ fn circle_start<const N: usize>(
             format!(
                 "`circle.start_offset_m`: the start point ({:.4}, {:.4}, {:.4}) m is out of the \
                  arm's reach from its start configuration (IK residual {residual:.3e})",
-                goal.p_m.x, goal.p_m.y, goal.p_m.z
+                goal.x, goal.y, goal.z
             ),
         )
         .into());

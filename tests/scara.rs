@@ -439,3 +439,29 @@ fn a_case_is_swept_and_the_sweep_asks_which() {
     assert!(rows[1..].iter().all(|r| r.contains(",ok,")), "{summary}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_start_offset_is_from_the_circle_whatever_lead_in_follows() {
+    // the start beside the circle's first point (0.80, 0.30) m, then a lead-in
+    // onto it: the robot starts at (0.80, 0.28) m, not beside its own pose
+    let text = std::fs::read_to_string(scenario_path())
+        .unwrap()
+        .replace("duration_s = 10.0", "duration_s = 0.5\nlead_in_s = 0.5");
+    let sc = Scenario::parse(&scenario_path(), &text).unwrap();
+    let (_, pd) = sc
+        .cases()
+        .unwrap()
+        .into_iter()
+        .find(|c| c.0 == "pd")
+        .unwrap();
+    let r = implab::run::run(&pd).unwrap();
+    let p0 = r.trace.p_m[0];
+    assert!(
+        (p0.x - 0.80).abs() < 1e-9 && (p0.y - 0.28).abs() < 1e-9,
+        "start {p0:?}"
+    );
+    // the lead-in starts there and ends on the circle
+    assert!((r.trace.p_d_m[0] - p0).xy().norm() < 1e-9);
+    let end = r.trace.t_s.iter().position(|&t| t >= 0.5 - 1e-9).unwrap();
+    assert!((r.trace.p_d_m[end] - Vector3::new(0.80, 0.30, 0.09)).norm() < 1e-9);
+}
