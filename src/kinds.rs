@@ -154,6 +154,19 @@ setting! {
     }
 }
 
+impl TaskKind {
+    /// The section that holds the task's geometry and timing.
+    #[must_use]
+    pub const fn section(self) -> &'static str {
+        match self {
+            TaskKind::PressAndWipe => "trajectory",
+            TaskKind::PressAndHold => "press_and_hold",
+            TaskKind::Circle => "circle",
+            TaskKind::Waypoints => "waypoints",
+        }
+    }
+}
+
 setting! {
     /// `environment`: what the tool can touch besides MuJoCo's own contacts.
     pub enum EnvironmentKind {

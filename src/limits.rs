@@ -188,55 +188,47 @@ fn all_within(key: &str, v: &[f64], lo: f64, hi: f64, unit: &str) -> Result<(), 
     Ok(())
 }
 
+/// The values `f` reads of an optional section (none without it).
+fn of<T>(section: &Option<T>, f: impl FnOnce(&T) -> Vec<f64>) -> Vec<f64> {
+    section.as_ref().map(f).unwrap_or_default()
+}
+
 /// The values of a numeric field of a parsed scenario, by its dotted key.
 fn values(r: &RawScenario, key: &str) -> Vec<f64> {
     let (i, c, j, n, w) = (&r.impedance, &r.controller, &r.joint, &r.nominal, &r.world);
     let opt = |v: Option<f64>| v.into_iter().collect::<Vec<_>>();
-    let table = |f: fn(&crate::scenario::TableSection) -> Vec<f64>| {
-        r.table.as_ref().map(f).unwrap_or_default()
-    };
-    let ring = |f: fn(&crate::scenario::RingSection) -> Vec<f64>| {
-        r.ring.as_ref().map(f).unwrap_or_default()
-    };
-    let traj = |f: fn(&crate::scenario::TrajectorySection) -> Vec<f64>| {
-        r.trajectory.as_ref().map(f).unwrap_or_default()
-    };
-    let hold = |f: fn(&crate::scenario::PressAndHoldSection) -> Vec<f64>| {
-        r.press_and_hold.as_ref().map(f).unwrap_or_default()
-    };
-    let circle = |f: fn(&crate::scenario::CircleSection) -> Vec<f64>| {
-        r.circle.as_ref().map(f).unwrap_or_default()
-    };
     match key {
         "robot.start_q_rad" => r.robot.start_q_rad.clone().unwrap_or_default(),
         "robot.posture_q_rad" => r.robot.posture_q_rad.clone().unwrap_or_default(),
-        "table.position_m" => table(|t| t.position_m.to_vec()),
-        "table.rpy_rad" => table(|t| t.rpy_rad.to_vec()),
-        "table.stiffness_n_m" => table(|t| vec![t.stiffness_n_m]),
-        "table.damping_n_s_m" => table(|t| vec![t.damping_n_s_m]),
-        "table.friction" => table(|t| vec![t.friction]),
-        "table.slip_speed_m_s" => table(|t| vec![t.slip_speed_m_s]),
+        "table.position_m" => of(&r.table, |t| t.position_m.to_vec()),
+        "table.rpy_rad" => of(&r.table, |t| t.rpy_rad.to_vec()),
+        "table.stiffness_n_m" => of(&r.table, |t| vec![t.stiffness_n_m]),
+        "table.damping_n_s_m" => of(&r.table, |t| vec![t.damping_n_s_m]),
+        "table.friction" => of(&r.table, |t| vec![t.friction]),
+        "table.slip_speed_m_s" => of(&r.table, |t| vec![t.slip_speed_m_s]),
         "plan.table_position_m" => r.plan.table_position_m.map(Vec::from).unwrap_or_default(),
         "plan.table_rpy_rad" => r.plan.table_rpy_rad.map(Vec::from).unwrap_or_default(),
-        "trajectory.approach_height_m" => traj(|t| vec![t.approach_height_m]),
-        "trajectory.press_depth_m" => traj(|t| vec![t.press_depth_m]),
-        "trajectory.wipe_start_m" => traj(|t| t.wipe_start_m.to_vec()),
-        "trajectory.wipe_end_m" => traj(|t| t.wipe_end_m.to_vec()),
-        "press_and_hold.approach_height_m" => hold(|t| vec![t.approach_height_m]),
-        "press_and_hold.press_depth_m" => hold(|t| vec![t.press_depth_m]),
-        "press_and_hold.point_m" => hold(|t| t.point_m.to_vec()),
-        "ring.centre_m" => ring(|g| g.centre_m.to_vec()),
-        "ring.radius_m" => ring(|g| vec![g.radius_m]),
-        "ring.half_height_m" => ring(|g| vec![g.half_height_m]),
-        "ring.stiffness_n_m" => ring(|g| vec![g.stiffness_n_m]),
-        "ring.damping_n_s_m" => ring(|g| vec![g.damping_n_s_m]),
-        "ring.friction" => ring(|g| vec![g.friction]),
-        "ring.slip_speed_m_s" => ring(|g| vec![g.slip_speed_m_s]),
-        "circle.centre_m" => circle(|c| c.centre_m.to_vec()),
-        "circle.radius_m" => circle(|c| vec![c.radius_m]),
-        "circle.omega_rad_s" => circle(|c| vec![c.omega_rad_s]),
-        "circle.start_offset_m" => circle(|c| c.start_offset_m.map(Vec::from).unwrap_or_default()),
-        "circle.rpy_rad" => circle(|c| c.rpy_rad.map(Vec::from).unwrap_or_default()),
+        "trajectory.approach_height_m" => of(&r.trajectory, |t| vec![t.approach_height_m]),
+        "trajectory.press_depth_m" => of(&r.trajectory, |t| vec![t.press_depth_m]),
+        "trajectory.wipe_start_m" => of(&r.trajectory, |t| t.wipe_start_m.to_vec()),
+        "trajectory.wipe_end_m" => of(&r.trajectory, |t| t.wipe_end_m.to_vec()),
+        "press_and_hold.approach_height_m" => of(&r.press_and_hold, |t| vec![t.approach_height_m]),
+        "press_and_hold.press_depth_m" => of(&r.press_and_hold, |t| vec![t.press_depth_m]),
+        "press_and_hold.point_m" => of(&r.press_and_hold, |t| t.point_m.to_vec()),
+        "ring.centre_m" => of(&r.ring, |g| g.centre_m.to_vec()),
+        "ring.radius_m" => of(&r.ring, |g| vec![g.radius_m]),
+        "ring.half_height_m" => of(&r.ring, |g| vec![g.half_height_m]),
+        "ring.stiffness_n_m" => of(&r.ring, |g| vec![g.stiffness_n_m]),
+        "ring.damping_n_s_m" => of(&r.ring, |g| vec![g.damping_n_s_m]),
+        "ring.friction" => of(&r.ring, |g| vec![g.friction]),
+        "ring.slip_speed_m_s" => of(&r.ring, |g| vec![g.slip_speed_m_s]),
+        "circle.centre_m" => of(&r.circle, |c| c.centre_m.to_vec()),
+        "circle.radius_m" => of(&r.circle, |c| vec![c.radius_m]),
+        "circle.omega_rad_s" => of(&r.circle, |c| vec![c.omega_rad_s]),
+        "circle.start_offset_m" => of(&r.circle, |c| {
+            c.start_offset_m.map(Vec::from).unwrap_or_default()
+        }),
+        "circle.rpy_rad" => of(&r.circle, |c| c.rpy_rad.map(Vec::from).unwrap_or_default()),
         "metrics.pos_band_m" => vec![r.metrics.pos_band_m],
         "metrics.force_band_n" => vec![r.metrics.force_band_n],
         "impedance.mass_kg" => i.mass_kg.to_vec(),
@@ -247,21 +239,13 @@ fn values(r: &RawScenario, key: &str) -> Vec<f64> {
         "impedance.rot_inertia_kg_m2" => i.rot_inertia_kg_m2.to_vec(),
         "impedance.rot_damping_nm_s_rad" => i.rot_damping_nm_s_rad.to_vec(),
         "impedance.rot_stiffness_nm_rad" => i.rot_stiffness_nm_rad.to_vec(),
-        "tdc.m_bar" => r.tdc.as_ref().map(|t| t.m_bar.to_vec()).unwrap_or_default(),
-        "tdc.k1" => r.tdc.as_ref().map(|t| t.k1.to_vec()).unwrap_or_default(),
-        "tdc.k2" => r.tdc.as_ref().map(|t| t.k2.to_vec()).unwrap_or_default(),
+        "tdc.m_bar" => of(&r.tdc, |t| t.m_bar.clone()),
+        "tdc.k1" => of(&r.tdc, |t| t.k1.to_vec()),
+        "tdc.k2" => of(&r.tdc, |t| t.k2.to_vec()),
         "dbic.k1" => r.dbic.k1.to_vec(),
         "dbic.k2" => r.dbic.k2.to_vec(),
-        "tdc.posture_k1" => r
-            .tdc
-            .as_ref()
-            .map(|t| vec![t.posture_k1])
-            .unwrap_or_default(),
-        "tdc.posture_k2" => r
-            .tdc
-            .as_ref()
-            .map(|t| vec![t.posture_k2])
-            .unwrap_or_default(),
+        "tdc.posture_k1" => of(&r.tdc, |t| vec![t.posture_k1]),
+        "tdc.posture_k2" => of(&r.tdc, |t| vec![t.posture_k2]),
         "dbic.posture_k1" => vec![r.dbic.posture_k1],
         "dbic.posture_k2" => vec![r.dbic.posture_k2],
         "controller.f_des_n" => vec![c.f_des_n],
@@ -290,41 +274,35 @@ fn values(r: &RawScenario, key: &str) -> Vec<f64> {
 #[must_use]
 pub fn segments(r: &RawScenario) -> Vec<(String, f64)> {
     use crate::scenario::TaskSpec;
-    let keyed = |section: &str, v: &[(&str, f64)]| -> Vec<(String, f64)> {
+    let section = r.task.section();
+    let keyed = |v: &[(&str, f64)]| -> Vec<(String, f64)> {
         v.iter()
             .map(|&(k, d)| (format!("{section}.{k}"), d))
             .collect()
     };
     match r.task_spec() {
-        Ok(TaskSpec::PressAndWipe(t)) => keyed(
-            "trajectory",
-            &[
-                ("approach_s", t.approach_s),
-                ("descend_s", t.descend_s),
-                ("press_s", t.press_s),
-                ("wipe_s", t.wipe_s),
-                ("hold_s", t.hold_s),
-                ("retract_s", t.retract_s),
-            ],
-        ),
-        Ok(TaskSpec::PressAndHold(t)) => keyed(
-            "press_and_hold",
-            &[
-                ("approach_s", t.approach_s),
-                ("descend_s", t.descend_s),
-                ("press_s", t.press_s),
-                ("retract_s", t.retract_s),
-            ],
-        ),
-        Ok(TaskSpec::Circle(c)) => keyed(
-            "circle",
-            &[("lead_in_s", c.lead_in_s), ("duration_s", c.duration_s)],
-        ),
+        Ok(TaskSpec::PressAndWipe(t)) => keyed(&[
+            ("approach_s", t.approach_s),
+            ("descend_s", t.descend_s),
+            ("press_s", t.press_s),
+            ("wipe_s", t.wipe_s),
+            ("hold_s", t.hold_s),
+            ("retract_s", t.retract_s),
+        ]),
+        Ok(TaskSpec::PressAndHold(t)) => keyed(&[
+            ("approach_s", t.approach_s),
+            ("descend_s", t.descend_s),
+            ("press_s", t.press_s),
+            ("retract_s", t.retract_s),
+        ]),
+        Ok(TaskSpec::Circle(c)) => {
+            keyed(&[("lead_in_s", c.lead_in_s), ("duration_s", c.duration_s)])
+        }
         Ok(TaskSpec::Waypoints(w)) => w
             .point
             .iter()
             .enumerate()
-            .map(|(i, p)| (format!("waypoints.point[{i}].duration_s"), p.duration_s))
+            .map(|(i, p)| (format!("{section}.point[{i}].duration_s"), p.duration_s))
             .collect(),
         Err(_) => Vec::new(),
     }

@@ -18,9 +18,8 @@ use implab_control::{
 };
 use implab_mujoco::Model;
 use implab_sim::{
-    f_int_at_point, EnvKind, EnvSpec, JointElasticity, Plant, RingSurface, RobotTruth, Scene,
-    SimError, SleepParams, SleepStats, StepProfile, SurfaceParams, TablePose, TableSpec,
-    WrenchSource,
+    f_int_at_point, EnvSpec, JointElasticity, Plant, RingSurface, RobotTruth, Scene, SimError,
+    SleepParams, SleepStats, StepProfile, SurfaceParams, TablePose, TableSpec, WrenchSource,
 };
 use nalgebra::{Isometry3, Rotation3, SVector, UnitQuaternion, Vector3, Vector6};
 
@@ -231,13 +230,6 @@ impl World {
     /// Scene errors.
     pub fn build(sc: &Scenario, base: &Model) -> Result<Self, RunError> {
         let env = sc.raw.environment_spec().map_err(invalid_key(sc))?;
-        let kind = match env {
-            EnvironmentSpec::Table(_) => EnvKind::Table,
-            EnvironmentSpec::Ring(_) => EnvKind::Ring,
-            EnvironmentSpec::FreeSpace => EnvKind::FreeSpace,
-        };
-        let mut scene = Scene::resolve(base, &sc.raw.robot.names(), kind)
-            .map_err(|e| invalid(sc, format!("`robot.mjcf` {}: {e}", sc.scene_path.display())))?;
         let spec = match env {
             EnvironmentSpec::Table(t) => EnvSpec::Table(TableSpec {
                 table: TablePose {
@@ -264,6 +256,8 @@ impl World {
             }),
             EnvironmentSpec::FreeSpace => EnvSpec::FreeSpace,
         };
+        let mut scene = Scene::resolve(base, &sc.raw.robot.names(), spec.kind())
+            .map_err(|e| invalid(sc, format!("`robot.mjcf` {}: {e}", sc.scene_path.display())))?;
         let w = &sc.raw.world;
         for (name, xy) in &w.dish_xy_m {
             let half = scene.table().map_or([0.0; 2], |t| t.half_extent_m);
@@ -532,7 +526,7 @@ fn check_reach<const N: usize>(
                     ),
                 )
             } else {
-                (name.clone(), format!("`[{}]`", task_section(sc)))
+                (name.clone(), format!("`[{}]`", sc.raw.task.section()))
             };
             return Err(invalid(
                 sc,
@@ -552,14 +546,6 @@ fn check_reach<const N: usize>(
         q = sol;
     }
     Ok(())
-}
-
-/// The section of a scenario's task.
-fn task_section(sc: &Scenario) -> &'static str {
-    match sc.raw.task {
-        crate::scenario::TaskKind::PressAndWipe => "trajectory",
-        other => other.key(),
-    }
 }
 
 /// Duration of a scenario's trajectory, s.
@@ -1023,7 +1009,7 @@ fn run_joints<const N: usize>(
     // checked: 1e308 s must not wrap to 0 ticks; nothing is reserved up
     // front: a long scenario grows its buffers as it goes
     let n_ticks = crate::limits::ticks(plan.duration_s(), period)
-        .map_err(|m| invalid(sc, format!("`{}`: {m}", task_section(sc))))?;
+        .map_err(|m| invalid(sc, format!("`{}`: {m}", sc.raw.task.section())))?;
     let mut trace = Trace::default();
     let mut tick_times_us = Vec::new();
     // the final window's figures, over the window before the planned last tick

@@ -854,21 +854,14 @@ impl RawScenario {
     /// of another task's section when one is given.
     pub fn task_spec(&self) -> Result<TaskSpec<'_>, Invalid> {
         let given = [
-            (
-                TaskKind::PressAndWipe,
-                "trajectory",
-                self.trajectory.is_some(),
-            ),
-            (
-                TaskKind::PressAndHold,
-                "press_and_hold",
-                self.press_and_hold.is_some(),
-            ),
-            (TaskKind::Circle, "circle", self.circle.is_some()),
-            (TaskKind::Waypoints, "waypoints", self.waypoints.is_some()),
+            (TaskKind::PressAndWipe, self.trajectory.is_some()),
+            (TaskKind::PressAndHold, self.press_and_hold.is_some()),
+            (TaskKind::Circle, self.circle.is_some()),
+            (TaskKind::Waypoints, self.waypoints.is_some()),
         ];
-        for (kind, section, present) in given {
+        for (kind, present) in given {
             if present && kind != self.task {
+                let section = kind.section();
                 return Err((
                     section.to_string(),
                     format!(
@@ -879,31 +872,27 @@ impl RawScenario {
                 ));
             }
         }
-        let missing = |section: &str| {
+        let missing = || {
             (
                 "task".to_string(),
-                format!("`{}` needs a [{section}] section", self.task.key()),
+                format!(
+                    "`{}` needs a [{}] section",
+                    self.task.key(),
+                    self.task.section()
+                ),
             )
         };
         Ok(match self.task {
-            TaskKind::PressAndWipe => TaskSpec::PressAndWipe(
-                self.trajectory
-                    .as_ref()
-                    .ok_or_else(|| missing("trajectory"))?,
-            ),
-            TaskKind::PressAndHold => TaskSpec::PressAndHold(
-                self.press_and_hold
-                    .as_ref()
-                    .ok_or_else(|| missing("press_and_hold"))?,
-            ),
-            TaskKind::Circle => {
-                TaskSpec::Circle(self.circle.as_ref().ok_or_else(|| missing("circle"))?)
+            TaskKind::PressAndWipe => {
+                TaskSpec::PressAndWipe(self.trajectory.as_ref().ok_or_else(missing)?)
             }
-            TaskKind::Waypoints => TaskSpec::Waypoints(
-                self.waypoints
-                    .as_ref()
-                    .ok_or_else(|| missing("waypoints"))?,
-            ),
+            TaskKind::PressAndHold => {
+                TaskSpec::PressAndHold(self.press_and_hold.as_ref().ok_or_else(missing)?)
+            }
+            TaskKind::Circle => TaskSpec::Circle(self.circle.as_ref().ok_or_else(missing)?),
+            TaskKind::Waypoints => {
+                TaskSpec::Waypoints(self.waypoints.as_ref().ok_or_else(missing)?)
+            }
         })
     }
 

@@ -285,8 +285,9 @@ impl Plan {
             circle.start_m().into(),
             UnitQuaternion::from_rotation_matrix(&circle.rot),
         );
+        // the lead-in's planned contact is the circle's, by time ([`Plan::at`])
         let moves = if lead_in_s > 0.0 {
-            vec![(first, lead_in_s, circle.contact_from_s <= 0.0)]
+            vec![(first, lead_in_s, false)]
         } else {
             Vec::new()
         };
