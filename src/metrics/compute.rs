@@ -237,6 +237,20 @@ pub(super) fn active_mask(cfg: &MetricsConfig) -> Vector3<f64> {
 }
 
 impl TaskErrors {
+    /// The errors of a run with contact and an active impedance axis, and the
+    /// mask of those axes (the residual figures' common start).
+    fn on_active_axes(
+        trace: &Trace,
+        cfg: &MetricsConfig,
+        ph: &Phases,
+    ) -> Result<(Self, Vector3<f64>), String> {
+        ph.require_contact()?;
+        if !cfg.active.iter().any(|&a| a) {
+            return Err("no active impedance axis".to_owned());
+        }
+        Ok((Self::new(trace, cfg, ph)?, active_mask(cfg)))
+    }
+
     /// ‖M_d Δẍ + B_d Δẋ + K_d Δx − F_int‖ on the axes of `mask`, at sample `i`, N.
     fn residual(&self, cfg: &MetricsConfig, mask: &Vector3<f64>, i: usize) -> f64 {
         (cfg.m_d.component_mul(&self.da[i])
@@ -249,13 +263,8 @@ impl TaskErrors {
 }
 
 pub(super) fn imp_resid(trace: &Trace, cfg: &MetricsConfig, ph: &Phases) -> (Metric, Metric) {
-    let r = (|| {
-        ph.require_contact()?;
-        if !cfg.active.iter().any(|&a| a) {
-            return Err("no active impedance axis".to_owned());
-        }
-        let e = TaskErrors::new(trace, cfg, ph)?;
-        let mask = active_mask(cfg);
+    let r = (|| -> Result<(f64, f64), String> {
+        let (e, mask) = TaskErrors::on_active_axes(trace, cfg, ph)?;
         let resid = ph.contact_idx().map(|i| e.residual(cfg, &mask, i));
         let resid_rms = rms(resid).unwrap_or(f64::NAN);
         let f_rms =
@@ -279,12 +288,7 @@ pub(super) fn imp_resid(trace: &Trace, cfg: &MetricsConfig, ph: &Phases) -> (Met
 /// (`imp_resid_rel_steady`, `imp_resid_impact_rms_n`).
 pub(super) fn imp_resid_split(trace: &Trace, cfg: &MetricsConfig, ph: &Phases) -> (Metric, Metric) {
     let r = (|| {
-        ph.require_contact()?;
-        if !cfg.active.iter().any(|&a| a) {
-            return Err("no active impedance axis".to_owned());
-        }
-        let e = TaskErrors::new(trace, cfg, ph)?;
-        let mask = active_mask(cfg);
+        let (e, mask) = TaskErrors::on_active_axes(trace, cfg, ph)?;
         let resid = |i: usize| e.residual(cfg, &mask, i);
         let steady: Vec<usize> = ph.contact_idx().filter(|&i| ph.steady[i]).collect();
         let impact: Vec<usize> = ph.contact_idx().filter(|&i| !ph.steady[i]).collect();
