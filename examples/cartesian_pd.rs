@@ -1,14 +1,21 @@
 //! Your controller, run by implab without forking it: a Cartesian PD with the
-//! URDF's gravity torque as the inner loop of the default scenario.
+//! URDF's gravity torque as the inner loop, under the scenario's outer loop.
 //!
 //! ```text
-//! cargo run --release --example cartesian_pd [scenario.toml] [out_dir]
+//! cargo run --release --example cartesian_pd -- run scenarios/press_and_wipe.toml [--out DIR]
+//! cargo run --release --example cartesian_pd -- sweep scenarios/study_table_uncertainty.toml --jobs 2
+//! cargo run --release --example cartesian_pd -- check scenarios/press_and_wipe.toml
 //! ```
 //!
 //! implab builds the world, the plan, the sensor and the outer impedance loop
 //! from the scenario; this file brings only the inner loop: an
 //! [`implab::InnerLoop`] that turns the reference x_r, the encoders and the
 //! measured interaction wrench into joint torques.
+
+// the command line (a test includes this file for the controller alone)
+#[cfg(not(test))]
+#[path = "user_cli/mod.rs"]
+mod user_cli;
 
 use implab::run::{ControllerContext, InnerLoopFactory};
 use implab::{Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel, TaskRows, TaskTarget};
@@ -95,24 +102,8 @@ impl<const N: usize> InnerLoop<N> for CartesianPd<N> {
     }
 }
 
-/// Runs a scenario (default: `scenarios/press_and_wipe.toml`) with this loop and
-/// writes its outputs (default: `out/cartesian_pd`).
-#[allow(dead_code)] // the test includes this file for the controller alone
-fn main() -> anyhow::Result<()> {
-    let mut args = std::env::args().skip(1);
-    let path = args
-        .next()
-        .unwrap_or_else(|| "scenarios/press_and_wipe.toml".into());
-    let out = args.next().unwrap_or_else(|| "out/cartesian_pd".into());
-    let sc = implab::scenario::Scenario::load(path.as_ref())?;
-    let result = implab::run::run_with_inner_loop(&sc, &mut Factory)?;
-    implab::run::write_outputs(&sc, &result, out.as_ref())?;
-    if let Some((t, why)) = &result.divergence {
-        anyhow::bail!("diverged at t = {t:.3} s: {why}");
-    }
-    println!(
-        "imp_track_rms_m = {:.3e}, outputs in {out}",
-        result.metrics.imp_track_rms_m.value
-    );
-    Ok(())
+/// `run`, `sweep` and `check` with this inner loop under the scenario's outer one.
+#[cfg(not(test))]
+fn main() -> std::process::ExitCode {
+    user_cli::main(Factory, implab::run::Builtin)
 }

@@ -177,6 +177,39 @@ impl std::fmt::Display for Regression {
     }
 }
 
+/// The scenario files under `paths`: a file as given, a folder's `*.toml`
+/// files (one level deep, sorted); what `implab check` runs.
+///
+/// # Errors
+/// A path that is not there, or a folder that cannot be read (naming it).
+pub fn scenario_files(
+    paths: &[std::path::PathBuf],
+) -> Result<Vec<std::path::PathBuf>, crate::output::OutputError> {
+    use crate::output::OutputError;
+    let mut files = Vec::new();
+    for p in paths {
+        if p.is_dir() {
+            let mut found: Vec<_> = std::fs::read_dir(p)
+                .map_err(OutputError::io("reading", p))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| f.extension().is_some_and(|e| e == "toml"))
+                .collect();
+            found.sort();
+            files.extend(found);
+        } else if p.exists() {
+            // read_text says what is wrong with anything that is not a file
+            files.push(p.clone());
+        } else {
+            return Err(OutputError::Io {
+                action: "finding",
+                path: p.clone(),
+                source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file or folder"),
+            });
+        }
+    }
+    Ok(files)
+}
+
 /// The bounds of `sc`'s `[expect]` that a run of it with the user's inner
 /// loop from `make` misses (see [`crate::run::run_with_inner_loop`]): the
 /// CI regression of a controller of one's own.
@@ -187,13 +220,38 @@ pub fn check_with_inner_loop<F: crate::run::InnerLoopFactory>(
     sc: &crate::scenario::Scenario,
     make: &mut F,
 ) -> Result<Vec<Regression>, crate::run::RunError> {
+    check_with_loops(sc, make, &mut crate::run::Builtin)
+}
+
+/// [`check_with_inner_loop`] for a user's outer loop (see
+/// [`crate::run::run_with_outer_loop`]).
+///
+/// # Errors
+/// As [`check_with_inner_loop`].
+pub fn check_with_outer_loop<F: crate::run::OuterLoopFactory>(
+    sc: &crate::scenario::Scenario,
+    make: &mut F,
+) -> Result<Vec<Regression>, crate::run::RunError> {
+    check_with_loops(sc, &mut crate::run::Builtin, make)
+}
+
+/// [`check_with_inner_loop`] with the loops from `inner` and `outer`
+/// ([`crate::run::Builtin`] for either; see [`crate::run::run_with_loops`]).
+///
+/// # Errors
+/// As [`check_with_inner_loop`].
+pub fn check_with_loops<I: crate::run::InnerLoopFactory, O: crate::run::OuterLoopFactory>(
+    sc: &crate::scenario::Scenario,
+    inner: &mut I,
+    outer: &mut O,
+) -> Result<Vec<Regression>, crate::run::RunError> {
     let bounds = match &sc.raw.expect {
         Some(e) => parse(e).map_err(|(key, msg)| {
             crate::run::RunError::from(crate::scenario::key_error(&sc.path, &sc.text, &key, msg))
         })?,
         None => Vec::new(),
     };
-    let result = crate::run::run_with_inner_loop(sc, make)?;
+    let result = crate::run::run_with_loops(sc, inner, outer)?;
     Ok(evaluate(&bounds, &result.metrics))
 }
 

@@ -41,11 +41,12 @@ pub mod video;
 pub mod zwidth;
 
 /// Any error, boxed: what a writer of [`output::write_with`], a user's
-/// [`run::TickObserver`] or inner-loop factory may fail with, kept as the cause.
+/// [`run::TickObserver`] or loop factory may fail with, kept as the cause.
 pub type BoxError = Box<dyn std::error::Error + Send + Sync>;
 
-/// What a user's own inner loop implements and works with ([`run::run_with_inner_loop`]).
+/// What a user's own inner loop ([`run::run_with_inner_loop`]) or outer loop
+/// ([`run::run_with_outer_loop`]) implements and works with.
 pub use implab_control::{
-    pose_err, Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel, TaskRow, TaskRows,
-    TaskTarget,
+    pose_err, CartesianState, Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel,
+    OuterInput, OuterLoop, TaskRow, TaskRows, TaskTarget,
 };

@@ -746,30 +746,8 @@ fn run_sweep(
     })
 }
 
-/// Scenario files under the given paths (folders are searched one level deep).
-fn scenario_files(paths: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
-    let mut files = Vec::new();
-    for p in paths {
-        if p.is_dir() {
-            let mut found: Vec<PathBuf> = std::fs::read_dir(p)
-                .with_context(|| format!("reading {}", p.display()))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|f| f.extension().is_some_and(|e| e == "toml"))
-                .collect();
-            found.sort();
-            files.extend(found);
-        } else if p.exists() {
-            // read_text says what is wrong with anything that is not a file
-            files.push(p.clone());
-        } else {
-            bail!("{}: no such file or folder", p.display());
-        }
-    }
-    Ok(files)
-}
-
 fn check(paths: &[PathBuf], yes: bool) -> anyhow::Result<ExitCode> {
-    let files = scenario_files(paths)?;
+    let files = implab::check::scenario_files(paths)?;
     let mut scenarios = Vec::new();
     for f in &files {
         let text = implab::scenario::read_text(f)?;

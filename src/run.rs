@@ -11,9 +11,9 @@ use std::time::Instant;
 
 use implab_control::joint::{DlsIk, IkParams};
 use implab_control::{
-    AxisMode, CartesianState, Chain, DbIc, DbIcParams, FuzzyImpedanceParams,
-    FuzzyImpedanceRegulator, FuzzyPd, FuzzyPdParams, ImpedanceFilter, ImpedanceParams, InnerLoop,
-    JointMeasurement, JointPd, JointPid, JointPidParams, NominalModel, Payload, TaskRows,
+    CartesianState, Chain, DbIc, DbIcParams, FuzzyImpedanceParams, FuzzyImpedanceRegulator,
+    FuzzyPd, FuzzyPdParams, ImpedanceOuterLoop, ImpedanceParams, InnerLoop, JointMeasurement,
+    JointPd, JointPid, JointPidParams, NominalModel, OuterInput, OuterLoop, Payload, TaskRows,
     TaskTarget, Tdc, TdcParams, TdcPid, ToolCompensation,
 };
 use implab_mujoco::Model;
@@ -27,7 +27,7 @@ use crate::metrics::{self, Metric, Metrics, MetricsConfig};
 use crate::output::OutputError;
 use crate::record::Trace;
 use crate::scenario::{
-    CircleContact, EnvironmentSpec, InnerLoopKind, InnerLoopSpec, OuterLoopKind, Scenario,
+    CircleContact, EnvironmentSpec, InnerLoopKind, InnerLoopSpec, OuterLoopSpec, Scenario,
     ScenarioError, SensorMode, TaskSpec, WaypointFrame,
 };
 use crate::task::{Circle, Plan, PressAndWipe, Trajectory};
@@ -694,6 +694,39 @@ fn inner_loop<const N: usize>(
     })
 }
 
+/// The outer loop `controller.outer` names with `[impedance]` (and
+/// `controller.fuzzy_impedance`), at rest.
+fn outer_loop<const N: usize>(
+    ctx: &ControllerContext<'_, N>,
+) -> Result<Box<dyn OuterLoop>, RunError> {
+    let sc = ctx.scenario;
+    let spec = sc.raw.outer_loop().map_err(invalid_key(sc))?;
+    let imp = &sc.raw.impedance;
+    let mut params = ImpedanceParams::new(
+        stack(&imp.mass_kg.into(), &imp.rot_inertia_kg_m2.into()),
+        stack(&imp.damping().into(), &imp.rot_damping_nm_s_rad.into()),
+        stack(&imp.stiffness_n_m.into(), &imp.rot_stiffness_nm_rad.into()),
+    );
+    let (a, ra) = (imp.active, imp.rot_active);
+    params.active = [a[0], a[1], a[2], ra[0], ra[1], ra[2]];
+    let mut outer = ImpedanceOuterLoop::new(params, ctx.period_s)?;
+    if let OuterLoopSpec::ForceTracking { .. } = spec {
+        // the desired force acts along the planned normal, the task frame's z
+        outer = outer.with_force_tracking();
+    }
+    if spec.fuzzy() {
+        outer = outer.with_regulator(FuzzyImpedanceRegulator::new(
+            FuzzyImpedanceParams::new(
+                params,
+                Vector6::repeat(FUZZY_E_RANGE_M),
+                Vector6::repeat(FUZZY_ED_RANGE_M_S),
+            ),
+            ctx.period_s,
+        )?);
+    }
+    Ok(Box::new(outer))
+}
+
 /// Something that watches a run tick by tick without changing it: a video
 /// recorder or a still camera ([`crate::video`]).
 pub trait TickObserver {
@@ -749,11 +782,11 @@ pub fn run_in_with(
     opts: &RunOptions,
     observer: Option<&mut dyn TickObserver>,
 ) -> Result<RunResult, RunError> {
-    run_in_custom(sc, world, opts, observer, &mut Builtin, true)
+    run_in_custom(sc, world, opts, observer, &mut Builtin, &mut Builtin)
 }
 
-/// What a user's inner loop is built from, once per run, before the first
-/// tick, for a robot of `N` joints.
+/// What a user's inner or outer loop is built from, once per run, before
+/// the first tick, for a robot of `N` joints.
 #[derive(Debug, Clone, Copy)]
 pub struct ControllerContext<'a, const N: usize> {
     /// The scenario being run (its `[controller]`, `[joint]`, … sections are
@@ -787,10 +820,38 @@ pub trait InnerLoopFactory {
         &mut self,
         ctx: &ControllerContext<'_, N>,
     ) -> Result<Box<dyn InnerLoop<N>>, RunError>;
+
+    /// Whether this factory builds the loop `controller.inner` names
+    /// (only [`Builtin`] says so; keep the default `false`): only for that
+    /// loop does the run sample the TDC stability margin and give DB-IC x_d
+    /// as its target.
+    fn is_builtin(&self) -> bool {
+        false
+    }
 }
 
-/// The inner loop `controller.inner` names (what `run`, `sweep` and `check`
-/// build when no user loop is given).
+/// Builds a user's outer loop for one run (see [`run_with_outer_loop`]),
+/// for whatever joint count the scenario's robot has.
+pub trait OuterLoopFactory {
+    /// The outer loop of one run.
+    ///
+    /// # Errors
+    /// As [`InnerLoopFactory::build`].
+    fn build<const N: usize>(
+        &mut self,
+        ctx: &ControllerContext<'_, N>,
+    ) -> Result<Box<dyn OuterLoop>, RunError>;
+
+    /// Whether this factory builds the loop `controller.outer` names (only
+    /// [`Builtin`] says so; keep the default `false`): a user's outer loop
+    /// cannot run over `dbic`, which takes x_d and no outer loop.
+    fn is_builtin(&self) -> bool {
+        false
+    }
+}
+
+/// The inner loop `controller.inner` and the outer loop `controller.outer`
+/// name (what `run`, `sweep` and `check` build when no user loop is given).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Builtin;
 
@@ -800,6 +861,23 @@ impl InnerLoopFactory for Builtin {
         ctx: &ControllerContext<'_, N>,
     ) -> Result<Box<dyn InnerLoop<N>>, RunError> {
         inner_loop(ctx)
+    }
+
+    fn is_builtin(&self) -> bool {
+        true
+    }
+}
+
+impl OuterLoopFactory for Builtin {
+    fn build<const N: usize>(
+        &mut self,
+        ctx: &ControllerContext<'_, N>,
+    ) -> Result<Box<dyn OuterLoop>, RunError> {
+        outer_loop(ctx)
+    }
+
+    fn is_builtin(&self) -> bool {
+        true
     }
 }
 
@@ -817,45 +895,80 @@ pub fn run_with_inner_loop<F: InnerLoopFactory>(
     sc: &Scenario,
     make: &mut F,
 ) -> Result<RunResult, RunError> {
-    run_in_custom(
+    run_with_loops(sc, make, &mut Builtin)
+}
+
+/// Runs a scenario with the user's own outer loop in place of the one
+/// `controller.outer` names: the same world, plan, sensor, inner loop and
+/// metrics (which judge the run against `[impedance]`, the target it
+/// names). The loop receives, every tick, the desired motion x_d, the task
+/// frame (with its angular velocity while it turns), the measured tool pose
+/// and interaction wrench, and the desired normal force (`controller.f_des_n`
+/// with `outer = "force_tracking"` where the plan expects contact, else 0),
+/// and returns the reference x_r the inner loop tracks
+/// ([`implab_control::OuterInput`]).
+///
+/// # Errors
+/// Bad models or parameters (before the loop starts), the factory's error,
+/// or `controller.inner = "dbic"` (it takes x_d, no outer loop).
+pub fn run_with_outer_loop<F: OuterLoopFactory>(
+    sc: &Scenario,
+    make: &mut F,
+) -> Result<RunResult, RunError> {
+    run_with_loops(sc, &mut Builtin, make)
+}
+
+/// Runs a scenario with the inner loop from `inner` and the outer loop from
+/// `outer` ([`Builtin`] for either: the one the scenario names); see
+/// [`run_with_inner_loop`] and [`run_with_outer_loop`].
+///
+/// # Errors
+/// As those two.
+pub fn run_with_loops<I: InnerLoopFactory, O: OuterLoopFactory>(
+    sc: &Scenario,
+    inner: &mut I,
+    outer: &mut O,
+) -> Result<RunResult, RunError> {
+    run_in_with_loops(
         sc,
         World::load(sc)?,
         &RunOptions::default(),
         None,
-        make,
-        false,
+        inner,
+        outer,
     )
 }
 
-/// [`run_in_with`] with the user's inner loop from `make` in place of the one
-/// `controller.inner` names (see [`run_with_inner_loop`]): what a sweep runs
-/// for a user's controller.
+/// [`run_in_with`] with the loops from `inner` and `outer` ([`Builtin`] for
+/// either: the one the scenario names; see [`run_with_loops`]): what a sweep
+/// runs.
 ///
 /// # Errors
-/// As [`run_in_with`], or the factory's error.
-pub fn run_in_with_loop<F: InnerLoopFactory>(
+/// As [`run_in_with`], or a factory's error.
+pub fn run_in_with_loops<I: InnerLoopFactory, O: OuterLoopFactory>(
     sc: &Scenario,
     world: World,
     opts: &RunOptions,
     observer: Option<&mut dyn TickObserver>,
-    make: &mut F,
+    inner: &mut I,
+    outer: &mut O,
 ) -> Result<RunResult, RunError> {
-    run_in_custom(sc, world, opts, observer, make, false)
+    run_in_custom(sc, world, opts, observer, inner, outer)
 }
 
-/// [`run_in_with`] with the inner loop from `make` (`builtin`: the one the
-/// scenario names), for the robot's joint count.
-fn run_in_custom<F: InnerLoopFactory>(
+/// [`run_in_with`] with the loops from `inner` and `outer`, for the robot's
+/// joint count.
+fn run_in_custom<I: InnerLoopFactory, O: OuterLoopFactory>(
     sc: &Scenario,
     world: World,
     opts: &RunOptions,
     observer: Option<&mut dyn TickObserver>,
-    make: &mut F,
-    builtin: bool,
+    inner: &mut I,
+    outer: &mut O,
 ) -> Result<RunResult, RunError> {
     with_joints!(
         world.scene.joints.len(),
-        run_joints(sc, world, opts, observer, make, builtin)
+        run_joints(sc, world, opts, observer, inner, outer)
     )
 }
 
@@ -865,8 +978,8 @@ fn run_joints<const N: usize>(
     world: World,
     opts: &RunOptions,
     mut observer: Option<&mut dyn TickObserver>,
-    make: &mut impl InnerLoopFactory,
-    builtin: bool,
+    make_inner: &mut impl InnerLoopFactory,
+    make_outer: &mut impl OuterLoopFactory,
 ) -> Result<RunResult, RunError> {
     let r = &sc.raw;
     let period = r.sim.control_period_s;
@@ -963,48 +1076,39 @@ fn run_joints<const N: usize>(
     }
     let mut tdc_margin = crate::metrics::tdc_margin::Tracker::new(sc, &plant)?;
 
-    let imp = &r.impedance;
-    let mut imp_params = ImpedanceParams::new(
-        stack(&imp.mass_kg.into(), &imp.rot_inertia_kg_m2.into()),
-        stack(&imp.damping().into(), &imp.rot_damping_nm_s_rad.into()),
-        stack(&imp.stiffness_n_m.into(), &imp.rot_stiffness_nm_rad.into()),
-    );
-    let (a, ra) = (imp.active, imp.rot_active);
-    imp_params.active = [a[0], a[1], a[2], ra[0], ra[1], ra[2]];
-    let mut filter = ImpedanceFilter::new(imp_params, period)?;
-    filter.set_task_frame(frame0);
     let ctl = &r.controller;
-    let force_tracking = ctl.outer == OuterLoopKind::ForceTracking;
-    if force_tracking {
-        // the desired force acts along the planned normal, the task frame's z
-        let mut modes = [AxisMode::Impedance; 6];
-        modes[2] = AxisMode::ForceTracking;
-        filter.set_axis_modes(modes);
-    }
-    let mut regulator = if ctl.fuzzy_impedance {
-        Some(FuzzyImpedanceRegulator::new(
-            FuzzyImpedanceParams::new(
-                imp_params,
-                Vector6::repeat(FUZZY_E_RANGE_M),
-                Vector6::repeat(FUZZY_ED_RANGE_M_S),
-            ),
-            period,
-        )?)
-    } else {
-        None
-    };
+    // the desired force of a force-tracking scenario (for a user's outer loop too)
+    let force_tracking = sc
+        .raw
+        .outer_loop()
+        .map_err(invalid_key(sc))?
+        .f_des_n()
+        .is_some();
     // DB-IC realises the impedance itself: its target is x_d, not x_r
-    let dbic = builtin && ctl.inner == InnerLoopKind::Dbic;
-    if !builtin {
+    let dbic = make_inner.is_builtin() && ctl.inner == InnerLoopKind::Dbic;
+    if dbic && !make_outer.is_builtin() {
+        return Err(invalid(
+            sc,
+            "`controller.inner`: dbic realises the [impedance] itself from x_d: \
+             it takes no outer loop of its own"
+                .into(),
+        )
+        .into());
+    }
+    if !make_inner.is_builtin() {
         tdc_margin.disable();
     }
-    let mut inner = make.build(&ControllerContext {
+    let ctx = ControllerContext {
         scenario: sc,
         chain: &chain,
         task_rows: rows,
         period_s: period,
         q0_rad: SVector::from(first.q_rad),
-    })?;
+    };
+    // for DB-IC the outer loop still runs, as the ideal impedance response to
+    // the measured force (the x_r its accuracy is judged against)
+    let mut outer = make_outer.build(&ctx)?;
+    let mut inner = make_inner.build(&ctx)?;
 
     // checked: 1e308 s must not wrap to 0 ticks; nothing is reserved up
     // front: a long scenario grows its buffers as it goes
@@ -1049,11 +1153,6 @@ fn run_joints<const N: usize>(
         plant.enable_profile();
     }
     let mut divergence = None;
-    let mut dev = filter.step_base(&Vector6::zeros());
-    filter.reset();
-    dev.e.fill(0.0);
-    dev.e_dot.fill(0.0);
-    dev.e_ddot.fill(0.0);
 
     let wall = Instant::now();
     let mut obs = first;
@@ -1084,9 +1183,6 @@ fn run_joints<const N: usize>(
             &tcp.translation.vector,
         );
         let d = plan.at(t);
-        if turning {
-            filter.set_task_frame(d.task_frame);
-        }
         let desired = CartesianState {
             pose: Isometry3::from_parts(
                 d.p_m.into(),
@@ -1095,13 +1191,20 @@ fn run_joints<const N: usize>(
             twist: stack(&d.v_m_s, &d.omega_rad_s),
             accel: stack(&d.a_m_s2, &d.alpha_rad_s2),
         };
-        // for DB-IC the filter still runs, as the ideal impedance response to the
-        // measured force (the x_r its accuracy is judged against)
-        let reference = if turning {
-            filter.reference_turning(&desired, &dev, &d.task_frame_omega_rad_s)
+        // the desired normal force acts only where the plan expects contact
+        let f_des = if force_tracking && d.planned_contact {
+            ctl.f_des_n
         } else {
-            filter.reference(&desired, &dev)
+            0.0
         };
+        let reference = outer.update(&OuterInput {
+            desired,
+            task_frame: d.task_frame,
+            task_frame_omega_rad_s: turning.then_some(d.task_frame_omega_rad_s),
+            pose: tcp,
+            f_int_base: f_int,
+            f_des_n: f_des,
+        });
         // an arm that does not regulate every rotation: those rotations are
         // the measured ones, not an error to correct
         let mut regulated = if dbic { desired } else { reference };
@@ -1109,30 +1212,6 @@ fn run_joints<const N: usize>(
             implab_control::align_free_rotations(&regulated.pose.rotation, &tcp.rotation, &rows);
         let target = TaskTarget::from_cartesian(&regulated, &rows);
         let out = inner.update(&chain, &meas, &target, &f_int);
-        // the desired normal force acts only where the plan expects contact
-        let f_des = if force_tracking && d.planned_contact {
-            ctl.f_des_n
-        } else {
-            0.0
-        };
-        if let Some(reg) = regulator.as_mut() {
-            // the error the regulator sees is zero at the designed steady state:
-            // e = R_taskᵀ(x_r − x) = R_taskᵀ(x_d − x) − e_filter (the deviation the
-            // impedance prescribes), not x_d − x, which in contact stays at the press
-            // depth (x_d is deliberately below the surface)
-            let e_base = reference.pose.translation.vector - tcp.translation.vector;
-            let e_task = stack(&(d.task_frame.transpose() * e_base), &Vector3::zeros());
-            reg.apply(&mut filter, &e_task)?;
-        }
-        dev = if force_tracking {
-            let mut f_des_base = Vector6::zeros();
-            f_des_base
-                .fixed_rows_mut::<3>(0)
-                .copy_from(&(-(d.task_frame * Vector3::z()) * f_des));
-            filter.step_base_with_desired(&f_int, &f_des_base)
-        } else {
-            filter.step_base(&f_int)
-        };
         let tick_d = tick.elapsed();
         let tick_us = tick_d.as_secs_f64() * 1e6;
         match stream.as_mut() {

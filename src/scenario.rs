@@ -144,7 +144,8 @@ pub struct ControllerSection {
     #[serde(default = "default_outer")]
     pub outer: OuterLoopKind,
     /// Desired normal force while contact is planned, N (pressing is
-    /// positive); used by `force_tracking`.
+    /// positive); used by `force_tracking` only (another outer loop refuses
+    /// a value other than 0).
     #[serde(default)]
     pub f_des_n: f64,
     /// Regulate B_d and K_d with the fuzzy impedance regulator (paper 001).
@@ -201,7 +202,131 @@ pub enum InnerLoopSpec<'a> {
     Dbic(&'a ImpedanceSection, &'a DbicSection),
 }
 
+/// The chosen outer loop with its own parameters: what a run builds its
+/// outer loop from, one arm per loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum OuterLoopSpec {
+    /// `impedance`: x_r from x_d and F_int through the target impedance (eq. 1).
+    Impedance {
+        /// B_d and K_d regulated by the fuzzy impedance regulator
+        /// (`controller.fuzzy_impedance`, paper 001).
+        fuzzy: bool,
+    },
+    /// `force_tracking`: the impedance driven by F_int − F_des along the task
+    /// frame's z (paper 001).
+    ForceTracking {
+        /// The desired normal force while contact is planned, N (pressing is
+        /// positive; `controller.f_des_n`).
+        f_des_n: f64,
+        /// B_d and K_d regulated by the fuzzy impedance regulator.
+        fuzzy: bool,
+    },
+}
+
+impl OuterLoopSpec {
+    /// The loop's `controller.outer` value.
+    #[must_use]
+    pub fn kind(&self) -> OuterLoopKind {
+        match self {
+            OuterLoopSpec::Impedance { .. } => OuterLoopKind::Impedance,
+            OuterLoopSpec::ForceTracking { .. } => OuterLoopKind::ForceTracking,
+        }
+    }
+
+    /// Whether the fuzzy impedance regulator sets B_d and K_d.
+    #[must_use]
+    pub fn fuzzy(&self) -> bool {
+        match *self {
+            OuterLoopSpec::Impedance { fuzzy } | OuterLoopSpec::ForceTracking { fuzzy, .. } => {
+                fuzzy
+            }
+        }
+    }
+
+    /// The desired normal force the loop holds where contact is planned, N
+    /// (`None`: the loop tracks no force).
+    #[must_use]
+    pub fn f_des_n(&self) -> Option<f64> {
+        match *self {
+            OuterLoopSpec::Impedance { .. } => None,
+            OuterLoopSpec::ForceTracking { f_des_n, .. } => Some(f_des_n),
+        }
+    }
+}
+
+/// The `[controller]` keys that only some outer loops use: each with the
+/// loops that use it. A case or sweep run that switches `controller.outer`
+/// to a loop that does not use one (and does not set it itself) drops it
+/// ([`drop_unused_outer_keys`]).
+const OUTER_LOOP_KEYS: [(&str, &[OuterLoopKind]); 1] =
+    [("f_des_n", &[OuterLoopKind::ForceTracking])];
+
+/// After a case or sweep run set the dotted keys `set` in `doc`: a run that
+/// switches `controller.outer` leaves the keys of the file's own loop
+/// (`controller.f_des_n` of a force-tracking file) unused, so they go,
+/// unless the run sets them itself (and the validation then refuses what
+/// its loop does not use).
+pub(crate) fn drop_unused_outer_keys(doc: &mut toml::Table, set: &[&str]) {
+    if !set.contains(&"controller.outer") {
+        return;
+    }
+    let Some(ctl) = doc.get_mut("controller").and_then(|c| c.as_table_mut()) else {
+        return;
+    };
+    let Some(outer) = ctl
+        .get("outer")
+        .and_then(|v| v.as_str())
+        .and_then(OuterLoopKind::from_key)
+    else {
+        return;
+    };
+    for (key, users) in OUTER_LOOP_KEYS {
+        let dotted = format!("controller.{key}");
+        if !users.contains(&outer) && !set.contains(&dotted.as_str()) {
+            ctl.remove(key);
+        }
+    }
+}
+
 impl RawScenario {
+    /// The chosen outer loop with its parameters.
+    ///
+    /// # Errors
+    /// `("controller.f_des_n", message)` for a desired force (≠ 0) that the
+    /// chosen loop does not use; `("controller.outer", message)` for an
+    /// outer loop (or a fuzzy regulator) under `dbic`, which realises the
+    /// impedance itself.
+    pub fn outer_loop(&self) -> Result<OuterLoopSpec, Invalid> {
+        let c = &self.controller;
+        let fuzzy = c.fuzzy_impedance;
+        let spec = match c.outer {
+            OuterLoopKind::Impedance if c.f_des_n != 0.0 => {
+                return Err((
+                    "controller.f_des_n".into(),
+                    format!(
+                        "{} N: a desired force needs `outer = \"force_tracking\"` \
+                         (the `impedance` outer loop tracks none); remove it or set it to 0",
+                        crate::limits::num(c.f_des_n)
+                    ),
+                ))
+            }
+            OuterLoopKind::Impedance => OuterLoopSpec::Impedance { fuzzy },
+            OuterLoopKind::ForceTracking => OuterLoopSpec::ForceTracking {
+                f_des_n: c.f_des_n,
+                fuzzy,
+            },
+        };
+        if c.inner == InnerLoopKind::Dbic && spec != (OuterLoopSpec::Impedance { fuzzy: false }) {
+            return Err((
+                "controller.outer".into(),
+                "dbic realises the [impedance] itself from x_d: it takes no outer loop \
+                 (outer = \"impedance\", fuzzy_impedance = false)"
+                    .into(),
+            ));
+        }
+        Ok(spec)
+    }
+
     /// The chosen inner loop with its gains.
     ///
     /// # Errors
@@ -1301,6 +1426,8 @@ impl Scenario {
                 crate::sweep::set_key(&mut doc, key, value.clone())
                     .map_err(|m| err(&here, format!("`{key}`: {m}")))?;
             }
+            let set: Vec<&str> = keys.keys().map(String::as_str).collect();
+            drop_unused_outer_keys(&mut doc, &set);
             let dir = self.raw.output_dir.join(label);
             doc.insert(
                 "output_dir".into(),
@@ -1710,16 +1837,7 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     non_negative("dbic.posture_k2", r.dbic.posture_k2)?;
     r.inner_loop()?;
     non_negative("controller.f_des_n", r.controller.f_des_n)?;
-    if r.controller.inner == InnerLoopKind::Dbic
-        && (r.controller.outer != OuterLoopKind::Impedance || r.controller.fuzzy_impedance)
-    {
-        return Err((
-            "controller.outer".into(),
-            "dbic realises the [impedance] itself from x_d: it takes no outer loop \
-             (outer = \"impedance\", fuzzy_impedance = false)"
-                .into(),
-        ));
-    }
+    r.outer_loop()?;
     let j = &r.joint;
     for (key, v) in [
         ("joint.kp_nm_rad", &j.kp_nm_rad),
@@ -2413,6 +2531,92 @@ k2 = [400.0, 400.0, 400.0, 400.0, 400.0, 400.0]
                 }
             }
         }
+    }
+
+    #[test]
+    fn only_the_chosen_outer_loop_takes_its_parameters() {
+        let with =
+            |ctl: &str| GOOD.replace("[sensor]\n", &format!("[controller]\n{ctl}\n[sensor]\n"));
+        // force tracking carries its desired force
+        let sc = parse(&with("outer = \"force_tracking\"\nf_des_n = 10.0")).unwrap();
+        assert_eq!(
+            sc.raw.outer_loop().unwrap(),
+            OuterLoopSpec::ForceTracking {
+                f_des_n: 10.0,
+                fuzzy: false
+            }
+        );
+        let sc = parse(&with("fuzzy_impedance = true")).unwrap();
+        assert_eq!(
+            sc.raw.outer_loop().unwrap(),
+            OuterLoopSpec::Impedance { fuzzy: true }
+        );
+        assert_eq!(sc.raw.outer_loop().unwrap().f_des_n(), None);
+        // a desired force the impedance loop would ignore: refused by line and key
+        let text = with("f_des_n = 10.0");
+        let err = parse(&text).unwrap_err();
+        let line = text.lines().position(|l| l.starts_with("f_des_n")).unwrap() + 1;
+        assert_eq!(err.line, Some(line), "{err}");
+        assert!(
+            err.message.contains("controller.f_des_n") && err.message.contains("force_tracking"),
+            "{err}"
+        );
+        parse(&with("f_des_n = 0.0")).unwrap();
+        // dbic takes no outer loop
+        let err = parse(&with("inner = \"dbic\"\nouter = \"force_tracking\"")).unwrap_err();
+        assert!(err.message.contains("controller.outer"), "{err}");
+    }
+
+    #[test]
+    fn a_case_or_run_that_switches_the_outer_loop_drops_its_desired_force() {
+        let ft = GOOD.replace(
+            "[sensor]\n",
+            "[controller]\nouter = \"force_tracking\"\nf_des_n = 10.0\n[sensor]\n",
+        );
+        let (head, _) = ft.split_once("[expect]").unwrap_or((&ft, ""));
+        // a case switching to impedance runs without the force; one that sets
+        // the force itself with impedance is refused
+        let cases = format!(
+            "{head}\n[cases.imp]\n\"controller.outer\" = \"impedance\"\n\
+             [cases.ft]\n\"controller.f_des_n\" = 5.0\n"
+        );
+        let sc = parse(&cases).unwrap();
+        let got: Vec<_> = sc
+            .cases()
+            .unwrap()
+            .into_iter()
+            .map(|(l, c)| (l, c.raw.outer_loop().unwrap()))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                (
+                    "ft".to_string(),
+                    OuterLoopSpec::ForceTracking {
+                        f_des_n: 5.0,
+                        fuzzy: false
+                    }
+                ),
+                ("imp".to_string(), OuterLoopSpec::Impedance { fuzzy: false }),
+            ]
+        );
+        let bad = format!(
+            "{head}\n[cases.imp]\n\"controller.outer\" = \"impedance\"\n\
+             \"controller.f_des_n\" = 5.0\n"
+        );
+        let err = parse(&bad).unwrap_err();
+        assert!(err.message.contains("controller.f_des_n"), "{err}");
+        // a sweep over the outer loop: the impedance runs drop the force
+        let sweep = format!(
+            "{head}\n[sweep]\n[[sweep.grid]]\nkey = \"controller.outer\"\n\
+             values = [\"impedance\", \"force_tracking\"]\n"
+        );
+        let runs = crate::sweep::Sweep::new(&parse(&sweep).unwrap()).unwrap();
+        let specs: Vec<_> = (0..2)
+            .map(|i| runs.generate(i).unwrap().1.raw.outer_loop().unwrap())
+            .collect();
+        assert_eq!(specs[0], OuterLoopSpec::Impedance { fuzzy: false });
+        assert_eq!(specs[1].f_des_n(), Some(10.0));
     }
 
     #[test]

@@ -1,12 +1,19 @@
-//! implab as a library: the example's own inner loop (`examples/cartesian_pd.rs`)
-//! runs the default scenario through [`implab::run::run_with_inner_loop`].
+//! implab as a library: the examples' own inner loop (`examples/cartesian_pd.rs`)
+//! and outer loop (`examples/normal_admittance.rs`) run scenarios, sweeps and
+//! checks through what their command lines call.
 
 mod common;
 
 #[path = "../examples/cartesian_pd.rs"]
 mod cartesian_pd;
+#[path = "../examples/normal_admittance.rs"]
+mod normal_admittance;
+/// The examples' command line (its `main` is theirs).
+#[allow(dead_code)]
+#[path = "../examples/user_cli/mod.rs"]
+mod user_cli;
 
-use implab::run::{ControllerContext, InnerLoopFactory};
+use implab::run::{Builtin, ControllerContext, InnerLoopFactory};
 use implab::scenario::Scenario;
 use implab::InnerLoop;
 
@@ -61,8 +68,7 @@ fn a_user_inner_loop_runs_a_sweep_and_a_check() {
             "../assets/",
             &format!("{}/assets/", common::root().display()),
         );
-    let dir = std::env::temp_dir().join(format!("implab-user-sweep-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("user-sweep");
     let (head, _) = text.split_once("[expect]").unwrap_or((&text, ""));
     let text = format!(
         "{head}\n[expect]\nimp_track_rms_m = \"> 1e-3 and < 5e-3\"\ncontact_loss_frac = \"== 0\"\n\n\
@@ -70,24 +76,82 @@ fn a_user_inner_loop_runs_a_sweep_and_a_check() {
     );
     let file = dir.join("user.toml");
     std::fs::write(&file, &text).unwrap();
-    let sc = Scenario::load(&file).unwrap();
+    let pd = cartesian_pd::Factory;
+    let cli = |f| user_cli::check(&[f], &pd, &Builtin);
 
     // check: the user's PD meets bounds that TDC (imp_track_rms_m ≈ 4e-5 m) would miss
-    let missed = implab::check::check_with_inner_loop(&sc, &mut cartesian_pd::Factory).unwrap();
-    assert!(missed.is_empty(), "{missed:?}");
+    let report = cli(file.clone()).unwrap();
+    assert_eq!(report.len(), 1);
+    assert!(report[0].1.is_empty(), "{report:?}");
+    // and a bound it misses is reported as missed
+    let strict = dir.join("strict.toml");
+    std::fs::write(&strict, text.replace("\"> 1e-3 and < 5e-3\"", "\"< 1e-4\"")).unwrap();
+    let report = cli(strict).unwrap();
+    assert_eq!(report[0].1.len(), 1, "{report:?}");
+    assert_eq!(report[0].1[0].bound.metric, "imp_track_rms_m");
 
     // sweep: every run builds the user's loop
-    let sweep = implab::sweep::Sweep::new(&sc).unwrap();
-    let opts = implab::sweep::SweepOptions::new(2, dir.join("out"));
-    let outcome =
-        implab::sweep::run_sweep_with(&sweep, &opts, Some(&cartesian_pd::Factory)).unwrap();
-    assert_eq!(outcome.count(implab::sweep::Status::Ok), 2);
-    let summary = std::fs::read_to_string(dir.join("out/summary.csv")).unwrap();
+    let out = dir.join("out");
+    let all_ok = user_cli::sweep(&file, Some(2), Some(out.clone()), None, &pd, &Builtin).unwrap();
+    assert!(all_ok);
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
     let header: Vec<&str> = summary.lines().next().unwrap().split(',').collect();
     let col = header.iter().position(|&h| h == "imp_track_rms_m").unwrap();
+    assert_eq!(summary.lines().count(), 3);
     for row in summary.lines().skip(1) {
         let track: f64 = row.split(',').nth(col).unwrap().parse().unwrap();
         assert!((1e-3..5e-3).contains(&track), "{row}");
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_user_outer_loop_holds_the_force_its_law_predicts() {
+    // press-and-hold, 4.8 s: x_d 10 mm below the surface from 1.5 s to 4.5 s; an
+    // ideal sensor (a biased one shifts the force held by its bias, not the law's)
+    let dir = common::temp_dir("user-outer");
+    let file = dir.join("hold.toml");
+    let text = common::short_scenario_text()
+        .replace("press_s = 0.5", "press_s = 2.0")
+        .replace("preset = \"measured\"", "preset = \"ideal\"");
+    assert!(text.contains("press_s = 2.0") && text.contains("preset = \"ideal\""));
+    std::fs::write(&file, &text).unwrap();
+    let law = normal_admittance::Factory::default();
+    let out = dir.join("out");
+    let results = user_cli::run(&file, Some(out.clone()), &Builtin, &law)
+        .unwrap()
+        .unwrap();
+    assert!(out.join("trace.csv").is_file() && out.join("metrics.csv").is_file());
+    let tr = &results[0].trace;
+    // the law's spring in series with the table's: |F| = K·k_e/(K + k_e)·depth
+    // (19.61 N; the scenario's own impedance, K_d = 1000 N/m, holds 9.90 N);
+    // measured 19.63 N over the last second of the hold
+    let (k, k_e, depth) = (law.k_n_m, 1.0e5, 0.01);
+    let expected = k * k_e / (k + k_e) * depth;
+    let held: Vec<f64> = (0..tr.len())
+        .filter(|&i| (3.5..4.5).contains(&tr.t_s[i]))
+        .map(|i| tr.contact_normal_n[i])
+        .collect();
+    let mean = held.iter().sum::<f64>() / held.len() as f64;
+    assert!(
+        (mean - expected).abs() < 0.01 * expected,
+        "held {mean} N, the law predicts {expected} N"
+    );
+    // the recorded x_r is the law's: above x_d by its offset |F|/K (0.98 mm, not
+    // the scenario impedance's 9.9 mm)
+    let i = tr.t_s.iter().position(|&t| t >= 4.49).unwrap();
+    let lift = tr.p_r_m[i].z - tr.p_d_m[i].z;
+    assert!(
+        (lift - mean / k).abs() < 0.02 * mean / k,
+        "x_r − x_d = {lift} m, |F|/K = {} m",
+        mean / k
+    );
+
+    // dbic takes x_d, no outer loop: a user's is refused
+    let dbic = dir.join("dbic.toml");
+    std::fs::write(&dbic, format!("{text}\n[controller]\ninner = \"dbic\"\n")).unwrap();
+    let sc = implab::scenario::Scenario::load(&dbic).unwrap();
+    let err = implab::run::run_with_outer_loop(&sc, &mut law.clone()).unwrap_err();
+    assert!(err.to_string().contains("dbic"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -463,6 +463,8 @@ fn with_params(
     for (key, value) in params {
         set_key(&mut doc, key, value.clone()).map_err(|m| fail(key, m))?;
     }
+    let set: Vec<&str> = params.iter().map(|(k, _)| k.as_str()).collect();
+    crate::scenario::drop_unused_outer_keys(&mut doc, &set);
     doc.insert("seed".into(), toml::Value::Integer(seed as i64));
     // the same path as a scenario file: types, lengths, values, limits
     let raw = crate::scenario::check_doc(&doc).map_err(|(key, m)| fail(&key, m))?;
@@ -641,20 +643,26 @@ type Finished = (Status, Vec<String>, [f64; 2]);
 /// A folder locked by another writer, resuming into a folder (or running a
 /// shard next to shards) of a different sweep, writing the outputs.
 pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepOutcome, SweepError> {
-    run_sweep_with(sweep, opts, None::<&run::Builtin>)
+    run_sweep_with(sweep, opts, &run::Builtin, &run::Builtin)
 }
 
-/// [`run_sweep`] with a user's inner loop in every run in place of the one
-/// `controller.inner` names (`None`: the scenario's): each run builds its
-/// loop from its own copy of `make` ([`run::run_with_inner_loop`]).
+/// [`run_sweep`] with a user's inner loop, outer loop or both in every run
+/// in place of those `controller.inner` and `controller.outer` name
+/// ([`run::Builtin`] for either: the scenario's): each run builds its loops
+/// from its own copies of `inner` and `outer` ([`run::run_with_loops`]).
 ///
 /// # Errors
 /// As [`run_sweep`].
-pub fn run_sweep_with<F: run::InnerLoopFactory + Clone + Sync>(
+pub fn run_sweep_with<I, O>(
     sweep: &Sweep,
     opts: &SweepOptions,
-    make: Option<&F>,
-) -> Result<SweepOutcome, SweepError> {
+    inner: &I,
+    outer: &O,
+) -> Result<SweepOutcome, SweepError>
+where
+    I: run::InnerLoopFactory + Clone + Sync,
+    O: run::OuterLoopFactory + Clone + Sync,
+{
     let dir = match opts.shard {
         Some(s) => opts.out_dir.join(s.dir_name()),
         None => opts.out_dir.clone(),
@@ -756,7 +764,7 @@ pub fn run_sweep_with<F: run::InnerLoopFactory + Clone + Sync>(
                 }
                 let finished = match sweep.generate(i) {
                     Ok((r, scenario)) => match base_of(&r.scene_path) {
-                        Ok(base) => one_run(&r, scenario, &base, opts, &dir, make),
+                        Ok(base) => one_run(&r, scenario, &base, opts, &dir, (inner, outer)),
                         Err(why) => failed_spec(&r, &why),
                     },
                     Err(e) => {
@@ -1102,27 +1110,25 @@ pub fn header(params: &[String]) -> Vec<String> {
     h
 }
 
-/// One run with the user's loop from a copy of `make`, or the scenario's.
-fn run_one_loop<F: run::InnerLoopFactory + Clone>(
-    make: Option<&F>,
+/// One run with the loops from copies of the factories `make`.
+fn run_one_loop<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
+    make: (&I, &O),
     sc: &Scenario,
     world: World,
     opts: &run::RunOptions,
     observer: Option<&mut dyn run::TickObserver>,
 ) -> Result<run::RunResult, run::RunError> {
-    match make {
-        Some(f) => run::run_in_with_loop(sc, world, opts, observer, &mut f.clone()),
-        None => run::run_in_with(sc, world, opts, observer),
-    }
+    let (mut inner, mut outer) = (make.0.clone(), make.1.clone());
+    run::run_in_with_loops(sc, world, opts, observer, &mut inner, &mut outer)
 }
 
-fn one_run<F: run::InnerLoopFactory + Clone>(
+fn one_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
     r: &RunSpec,
     scenario: Scenario,
     base: &Model,
     opts: &SweepOptions,
     dir: &Path,
-    make: Option<&F>,
+    make: (&I, &O),
 ) -> (Status, Vec<String>, [f64; 2]) {
     let mut row = vec![r.id.clone(), r.seed.to_string()];
     let params: Vec<String> = r.params.iter().map(|(_, v)| value_text(v)).collect();

@@ -37,6 +37,9 @@
 //!   PB-IC, gravity-compensated PID), [`JointPd`], [`FuzzyPd`] (fuzzy
 //!   self-tuning PD); and [`DbIc`] (dynamics-based impedance control). All
 //!   implement [`InnerLoop<N>`].
+//! - [`OuterLoop`] with [`OuterInput`]: what turns `x_d`, the task frame and
+//!   `F_int` into `x_r`; [`ImpedanceOuterLoop`] is the built-in one (the
+//!   filter, force tracking, the fuzzy regulator).
 //! - [`fuzzy`]: seven-term partitions, 7×7 rule tables, Mamdani inference;
 //!   [`FuzzyImpedanceRegulator`] adapts `B_d`, `K_d` of the filter.
 //! - [`spatial`]: the 6-vector convention `[force/position; moment/orientation]`,
@@ -62,6 +65,7 @@ pub mod fuzzy_pd;
 pub mod impedance;
 pub mod joint;
 pub mod kinematics;
+pub mod outer;
 pub mod spatial;
 pub mod task;
 pub mod tdc;
@@ -80,6 +84,7 @@ pub use joint::{
     DlsIk, IkParams, JointLoopOutput, JointPd, JointPid, JointPidParams, JointReference,
 };
 pub use kinematics::{urdf_tool_inertial, Chain, ChainJoint, JointKind, JointLimits, LinkInertial};
+pub use outer::{ImpedanceOuterLoop, OuterInput, OuterLoop};
 pub use spatial::{align_free_rotations, pose_err, rot_err, so3_left_jacobian, CartesianState};
 pub use task::{TaskRow, TaskRows};
 pub use tdc::{FintFeedforward, Tdc, TdcOutput, TdcParams, TdcPid};
