@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! cargo run --release --example cartesian_pd -- run scenarios/press_and_wipe.toml [--out DIR]
-//! cargo run --release --example cartesian_pd -- sweep scenarios/study_table_uncertainty.toml --jobs 2
+//! cargo run --release --example cartesian_pd -- sweep scenarios/scara_fuzzy_vs_pd.toml --case pd
 //! cargo run --release --example cartesian_pd -- check scenarios/press_and_wipe.toml
 //! ```
 //!

@@ -4,7 +4,6 @@
 //! ```text
 //! cargo run --release --example normal_admittance -- run scenarios/press_and_hold.toml
 //! cargo run --release --example normal_admittance -- sweep scenarios/press_and_hold_force_tracking.toml --jobs 2
-//! cargo run --release --example normal_admittance -- check scenarios/press_and_hold.toml
 //! ```
 //!
 //! implab builds the world, the plan, the sensor and the inner loop

@@ -195,6 +195,15 @@ where
         bail!("{} has no [sweep] section", path.display());
     }
     let sweep = implab::sweep::Sweep::new(&sc)?;
+    // an axis over a loop this controller replaces repeats the same runs
+    for (key, replaced) in [
+        ("controller.inner", !inner.is_builtin()),
+        ("controller.outer", !outer.is_builtin()),
+    ] {
+        if replaced && sweep.param_names().iter().any(|k| k == key) {
+            eprintln!("note: this controller replaces the loop of the sweep's `{key}` axis");
+        }
+    }
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     let dir = out.unwrap_or_else(|| sc.raw.output_dir.clone());
     let mut opts = implab::sweep::SweepOptions::new(jobs.unwrap_or(cores).max(1), dir);
