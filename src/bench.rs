@@ -11,6 +11,7 @@ use std::time::Instant;
 use implab_mujoco::Data;
 
 use crate::output::OutputError;
+use crate::record::JointSeries;
 use crate::run::{self, LoopProfile, RunError, RunOptions, RunResult, World};
 use crate::scenario::{Scenario, ScenarioError, INNER_LOOPS};
 use crate::sweep::{self, SweepError, SweepOptions};
@@ -87,9 +88,11 @@ pub fn peak_rss_mib() -> Option<f64> {
 /// sensor, controller, surface law, sleep test or recording). `asleep`: on the
 /// model the sleeping loop steps while every dish sleeps (the scene without
 /// its dishes, prepared as the plant prepares it); otherwise on the full scene.
+/// The first `ticks` rows of `torques` are replayed.
 fn bare_step_rate(
     sc: &Scenario,
-    torques: &[Vec<f64>],
+    torques: &JointSeries,
+    ticks: usize,
     substeps: usize,
     asleep: bool,
 ) -> Result<f64, BenchError> {
@@ -112,8 +115,9 @@ fn bare_step_rate(
         world.scene.reset(&mut d, &world.spec);
         d
     };
+    let ticks = ticks.min(torques.len());
     let start = Instant::now();
-    for tau in torques {
+    for tau in torques.iter().take(ticks) {
         for (a, t) in world.scene.actuators.iter().zip(tau) {
             data.ctrl_mut()[a.index()] = *t;
         }
@@ -121,55 +125,13 @@ fn bare_step_rate(
             data.step();
         }
     }
-    Ok((torques.len() * substeps) as f64 / start.elapsed().as_secs_f64())
+    Ok((ticks * substeps) as f64 / start.elapsed().as_secs_f64())
 }
 
-/// Repetitions of every timed run; the fastest counts (the others met more of
-/// the machine's other work: a shared machine only ever slows a run down).
-const REPEATS: usize = 3;
-
-/// The fastest of [`REPEATS`] runs (their figures are the same bit for bit).
-fn fastest(
-    mut run: impl FnMut() -> Result<RunResult, BenchError>,
-) -> Result<RunResult, BenchError> {
-    let mut best = run()?;
-    for _ in 1..REPEATS {
-        let r = run()?;
-        if r.wall_s < best.wall_s {
-            best = r;
-        }
-    }
-    Ok(best)
-}
-
-/// [`fastest`], with each tick's fastest time over the [`REPEATS`] runs (µs):
-/// the runs are the same bit for bit, so tick `k` does the same work in each,
-/// and the machine's other work only ever slows one down.
-fn fastest_with_ticks(
-    mut run: impl FnMut() -> Result<RunResult, BenchError>,
-) -> Result<(RunResult, Vec<f64>), BenchError> {
-    let mut best = run()?;
-    let mut ticks = best.tick_times_us.clone();
-    for _ in 1..REPEATS {
-        let r = run()?;
-        for (t, u) in ticks.iter_mut().zip(&r.tick_times_us) {
-            *t = t.min(*u);
-        }
-        if r.wall_s < best.wall_s {
-            best = r;
-        }
-    }
-    Ok((best, ticks))
-}
-
-/// The highest of [`REPEATS`] rates.
-fn best_rate(mut rate: impl FnMut() -> Result<f64, BenchError>) -> Result<f64, BenchError> {
-    let mut best = rate()?;
-    for _ in 1..REPEATS {
-        best = best.max(rate()?);
-    }
-    Ok(best)
-}
+/// Rounds of every timed measurement; the fastest of each counts (the others
+/// met more of the machine's other work: a shared machine only ever slows a
+/// run down).
+const REPEATS: usize = 5;
 
 /// Bare `mj_step` throughput on the schedule a sleeping run stepped, physics
 /// steps per second: its ticks with every dish asleep at the robot-only rate,
@@ -179,6 +141,87 @@ fn best_rate(mut rate: impl FnMut() -> Result<f64, BenchError>) -> Result<f64, B
 fn bare_schedule_rate(stats: &implab_sim::SleepStats, bare_awake: f64, bare_asleep: f64) -> f64 {
     let (lite, all) = (stats.robot_only_ticks as f64, stats.ticks.max(1) as f64);
     all / (lite / bare_asleep + (all - lite) / bare_awake)
+}
+
+/// A closed loop timed beside the bare engine on the scene it steps.
+struct Paired {
+    /// The fastest of the loop's runs (all the same bit for bit).
+    result: RunResult,
+    /// Each tick's fastest controller time over the runs, µs.
+    best_ticks: Vec<f64>,
+    /// The loop's physics steps per second, in its fastest run.
+    rate: f64,
+    /// Bare `mj_step` on the full scene, steps/s (over the ticks the loop
+    /// stepped it: all of them with sleep off, the awake ones with sleep on).
+    bare_awake: f64,
+    /// Bare `mj_step` on the robot-only model, steps/s (sleep on only).
+    bare_asleep: Option<f64>,
+}
+
+impl Paired {
+    /// The bare engine's rate on the loop's own schedule, steps/s.
+    fn bare(&self) -> f64 {
+        match (self.bare_asleep, &self.result.sleep) {
+            (Some(lite), Some(stats)) => bare_schedule_rate(stats, self.bare_awake, lite),
+            _ => self.bare_awake,
+        }
+    }
+
+    /// The loop's rate over the bare engine's on its schedule.
+    fn ratio(&self) -> f64 {
+        self.rate / self.bare()
+    }
+}
+
+/// [`REPEATS`] rounds of a closed-loop run followed by the bare replays of its
+/// torques on the models it stepped; the fastest of each counts. Timed in
+/// alternation, the loop and its bare figure meet the same machine: a ratio
+/// of two figures measured seconds apart carries the machine's drift between
+/// them (tens of per cent on a shared machine).
+fn paired(sc: &Scenario, sleep: bool, substeps: usize) -> Result<Paired, BenchError> {
+    let mut s = sc.clone();
+    s.raw.sim.sleep = sleep;
+    let plain = RunOptions::default();
+    let mut best: Option<Paired> = None;
+    for _ in 0..REPEATS {
+        let r = bench_run(&s, &plain)?;
+        let rate = loop_rate(&r, substeps);
+        let stats = r.sleep.unwrap_or_default();
+        let (awake_ticks, lite) = if sleep {
+            let awake = usize::try_from(stats.ticks.saturating_sub(stats.robot_only_ticks))
+                .unwrap_or(usize::MAX);
+            let lite = bare_step_rate(&s, &r.trace.tau_nm, usize::MAX, substeps, true)?;
+            (awake, Some(lite))
+        } else {
+            (usize::MAX, None)
+        };
+        let full = if awake_ticks == 0 {
+            f64::INFINITY
+        } else {
+            bare_step_rate(&s, &r.trace.tau_nm, awake_ticks, substeps, false)?
+        };
+        best = Some(match best {
+            None => Paired {
+                best_ticks: r.tick_times_us.clone(),
+                result: r,
+                rate,
+                bare_awake: full,
+                bare_asleep: lite,
+            },
+            Some(mut b) => {
+                for (t, u) in b.best_ticks.iter_mut().zip(&r.tick_times_us) {
+                    *t = t.min(*u);
+                }
+                if r.wall_s < b.result.wall_s {
+                    (b.result, b.rate) = (r, rate);
+                }
+                b.bare_awake = b.bare_awake.max(full);
+                b.bare_asleep = b.bare_asleep.zip(lite).map(|(x, y)| x.max(y));
+                b
+            }
+        });
+    }
+    best.ok_or_else(|| BenchError::Unusable("no repetition ran".into()))
 }
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {
@@ -191,15 +234,14 @@ fn percentile(v: &mut [f64], p: f64) -> f64 {
 
 /// A closed-loop run for the bench; one that diverges or runs no tick is an
 /// error (its figures would be meaningless).
-fn bench_run(sc: &Scenario, sleep: bool, opts: &RunOptions) -> Result<RunResult, BenchError> {
-    let mut s = sc.clone();
-    s.raw.sim.sleep = sleep;
-    let result = run::run_in_with(&s, World::load(&s)?, opts, None)?;
+fn bench_run(s: &Scenario, opts: &RunOptions) -> Result<RunResult, BenchError> {
+    let sleep = s.raw.sim.sleep;
+    let result = run::run_in_with(s, World::load(s)?, opts, None)?;
     if let Some((t, why)) = &result.divergence {
         return Err(BenchError::Unusable(format!(
             "{} ({}, sleep {}) diverged at t = {t:.4} s: {why}; the bench needs a scenario \
              that runs to its end",
-            sc.path.display(),
+            s.path.display(),
             s.raw.controller.inner,
             if sleep { "on" } else { "off" }
         )));
@@ -207,7 +249,7 @@ fn bench_run(sc: &Scenario, sleep: bool, opts: &RunOptions) -> Result<RunResult,
     if result.trace.len() < 2 || result.tick_times_us.is_empty() || result.wall_s <= 0.0 {
         return Err(BenchError::Unusable(format!(
             "{} ran no control tick: the bench needs a trajectory of at least two ticks",
-            sc.path.display()
+            s.path.display()
         )));
     }
     Ok(result)
@@ -228,19 +270,19 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
     let sc = Scenario::load(scenario)?;
     let mut rows = Vec::new();
     let substeps = implab_sim::substeps(sc.raw.sim.control_period_s, sc.raw.sim.timestep_s)?;
-    let plain = RunOptions::default();
-    // side by side: the loop without and with sleeping dinnerware, and the
-    // bare engine on the scene each of them steps
-    let awake = fastest(|| bench_run(&sc, false, &plain))?;
-    let asleep = fastest(|| bench_run(&sc, true, &plain))?;
-    let bare_awake = best_rate(|| bare_step_rate(&sc, &awake.trace.tau_nm, substeps, false))?;
-    let bare_asleep = best_rate(|| bare_step_rate(&sc, &asleep.trace.tau_nm, substeps, true))?;
-    let (loop_awake, loop_asleep) = (loop_rate(&awake, substeps), loop_rate(&asleep, substeps));
-    let slept = asleep.sleep.unwrap_or_default();
-    let bare_sched = bare_schedule_rate(&slept, bare_awake, bare_asleep);
+    // side by side: the loop without and with sleeping dinnerware, each timed
+    // in alternation with the bare engine on the scene it steps
+    let awake = paired(&sc, false, substeps)?;
+    let asleep = paired(&sc, true, substeps)?;
+    let bare_asleep = asleep.bare_asleep.unwrap_or(f64::NAN);
+    let slept = asleep.result.sleep.unwrap_or_default();
     rows.push(Row {
         what: "bare mj_step, every dish awake (the loop's torques replayed)".into(),
-        value: format!("{bare_awake:.0} steps/s ({:.2} µs/step)", 1e6 / bare_awake),
+        value: format!(
+            "{:.0} steps/s ({:.2} µs/step)",
+            awake.bare_awake,
+            1e6 / awake.bare_awake
+        ),
         target: "the physical limit".into(),
     });
     rows.push(Row {
@@ -254,22 +296,24 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
     rows.push(Row {
         what: format!("closed loop, {}, sleep off", sc.raw.controller.inner),
         value: format!(
-            "{loop_awake:.0} steps/s, ratio {:.2} to bare awake; {:.2} s simulated in {:.3} s",
-            loop_awake / bare_awake,
-            awake.trace.t_s.last().copied().unwrap_or(0.0),
-            awake.wall_s
+            "{:.0} steps/s, ratio {:.2} to bare awake; {:.2} s simulated in {:.3} s",
+            awake.rate,
+            awake.ratio(),
+            awake.result.trace.t_s.last().copied().unwrap_or(0.0),
+            awake.result.wall_s
         ),
         target: "ratio ≥ 0.9".into(),
     });
     rows.push(Row {
         what: format!("closed loop, {}, sleep on", sc.raw.controller.inner),
         value: format!(
-            "{loop_asleep:.0} steps/s, ratio {:.2} to bare on the same schedule \
-             ({bare_sched:.0} steps/s), {:.2} to bare asleep throughout; {:.3} s wall; all \
-             dishes asleep for {} of {} ticks",
-            loop_asleep / bare_sched,
-            loop_asleep / bare_asleep,
-            asleep.wall_s,
+            "{:.0} steps/s, ratio {:.2} to bare on the same schedule ({:.0} steps/s), {:.2} \
+             to bare asleep throughout; {:.3} s wall; all dishes asleep for {} of {} ticks",
+            asleep.rate,
+            asleep.ratio(),
+            asleep.bare(),
+            asleep.rate / bare_asleep,
+            asleep.result.wall_s,
             slept.robot_only_ticks,
             slept.ticks
         ),
@@ -277,7 +321,7 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
     });
     rows.push(Row {
         what: "sleep speed-up of the closed loop".into(),
-        value: format!("{:.2}×", loop_asleep / loop_awake),
+        value: format!("{:.2}×", asleep.rate / awake.rate),
         target: "≥ 2.5×".into(),
     });
 
@@ -287,10 +331,11 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
         profile: true,
         ..RunOptions::default()
     };
-    let prof = [
-        bench_run(&sc, false, &profiled),
-        bench_run(&sc, true, &profiled),
-    ];
+    let prof = [false, true].map(|sleep| {
+        let mut s = sc.clone();
+        s.raw.sim.sleep = sleep;
+        bench_run(&s, &profiled)
+    });
     implab_mujoco::profile::disable();
     let prof: Vec<LoopProfile> = prof
         .into_iter()
@@ -321,22 +366,29 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
             });
             continue;
         }
-        let (result, mut best_ticks) = fastest_with_ticks(|| bench_run(&s, true, &plain))?;
-        let rate = loop_rate(&result, substeps);
-        let sched = bare_schedule_rate(&result.sleep.unwrap_or_default(), bare_awake, bare_asleep);
-        let mut ticks = result.tick_times_us.clone();
+        // the scenario's own loop was timed above
+        let fresh;
+        let p = if inner == sc.raw.controller.inner {
+            &asleep
+        } else {
+            fresh = paired(&s, true, substeps)?;
+            &fresh
+        };
+        let mut ticks = p.result.tick_times_us.clone();
         let (p50, p99) = (percentile(&mut ticks, 0.5), percentile(&mut ticks, 0.99));
         rows.push(Row {
             what: format!("closed loop, {inner}, sleep on"),
             value: format!(
-                "{rate:.0} steps/s, ratio {:.2} to bare on the same schedule, {:.2} to bare \
+                "{:.0} steps/s, ratio {:.2} to bare on the same schedule, {:.2} to bare \
                  asleep throughout; {:.3} s wall",
-                rate / sched,
-                rate / bare_asleep,
-                result.wall_s
+                p.rate,
+                p.ratio(),
+                p.rate / p.bare_asleep.unwrap_or(f64::NAN),
+                p.result.wall_s
             ),
             target: "ratio ≥ 0.9".into(),
         });
+        let mut best_ticks = p.best_ticks.clone();
         let (b50, b99) = (
             percentile(&mut best_ticks, 0.5),
             percentile(&mut best_ticks, 0.99),

@@ -1173,7 +1173,7 @@ fn run_joints<const N: usize>(
         });
         trace.dish_force_n.push(c.dish_force_n);
         trace.dish_disp_m.push(truth.dish_disp_m);
-        trace.q_rad.push(obs.q_rad.to_vec());
+        trace.q_rad.push(&obs.q_rad);
         trace.planned_contact.push(d.planned_contact);
         if let (Some(p), Some(t0)) = (prof.as_mut(), record) {
             p.controller_us += tick_us;
@@ -1195,7 +1195,7 @@ fn run_joints<const N: usize>(
             }
             Err(e) => return Err(e.into()),
         };
-        trace.tau_nm.push(tau_rec.to_vec());
+        trace.tau_nm.push(&tau_rec);
         if let Some(lw) = late.as_mut() {
             lw.push(&metrics::late::LateSample {
                 t_s: t,

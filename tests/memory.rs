@@ -8,7 +8,7 @@ use std::path::Path;
 
 use implab::metrics::TIMING_NAMES;
 use implab::run::{self, RunOptions, RunResult, World};
-use implab::scenario::Scenario;
+use implab::scenario::{InnerLoopKind, Scenario, INNER_LOOPS};
 
 fn run_with(sc: &Scenario, bounded: bool) -> RunResult {
     let opts = RunOptions {
@@ -154,29 +154,38 @@ fn allocations(sc: &Scenario) -> (u64, implab_sim::SleepStats) {
     (info.count_total, r.sleep.unwrap_or_default())
 }
 
-/// The sleep machinery allocates nothing per tick once every dish sleeps:
-/// two more seconds of holding still (2 000 ticks, the distance test skipped
-/// on them) add no more allocations with sleep on than with it off (what they
-/// add, about two a tick, is the run loop's, not the plant's).
+/// The run loop allocates nothing per tick, awake or with every dish asleep:
+/// two more seconds of holding still (2 000 ticks; asleep, the distance test
+/// skipped on them) add no allocation to a bounded run (controller, plant,
+/// sensor, TDC margin, streaming metrics and trace buffers all reuse theirs).
 #[test]
-fn sleeping_ticks_allocate_no_more_than_awake_ones() {
-    let extra = |sleep: bool| {
+fn ticks_allocate_nothing_asleep_or_awake() {
+    let extra = |inner: InnerLoopKind, sleep: bool| {
         let (mut short, mut long) = (press_and_hold(0.2), press_and_hold(2.2));
-        short.raw.sim.sleep = sleep;
-        long.raw.sim.sleep = sleep;
+        for s in [&mut short, &mut long] {
+            s.raw.sim.sleep = sleep;
+            s.raw.controller.inner = inner;
+        }
         let ((a, sa), (b, sb)) = (allocations(&short), allocations(&long));
-        eprintln!("sleep {sleep}: {a} allocations over 2.3 s, {b} over 4.3 s; {sb:?}");
+        eprintln!("{inner}, sleep {sleep}: {a} allocations over 2.3 s, {b} over 4.3 s; {sb:?}");
         if sleep {
             assert!(sb.robot_only_ticks >= sa.robot_only_ticks + 2000, "{sb:?}");
             assert!(sb.skipped_tests > sa.skipped_tests + 1000, "{sb:?}");
         }
-        b - a
+        b.saturating_sub(a)
     };
-    let (asleep, awake) = (extra(true), extra(false));
-    // the counts of the same run differ by one or two from run to run; one
-    // allocation a tick would be 2 000
-    assert!(
-        asleep <= awake + 10,
-        "2 000 more ticks: {asleep} more allocations asleep, {awake} awake"
-    );
+    // every inner loop asleep, and the default one awake too
+    for (inner, sleep) in INNER_LOOPS
+        .iter()
+        .map(|&k| (k, true))
+        .chain([(InnerLoopKind::Tdc, false)])
+    {
+        // measured 0 for each; one allocation a tick would be 2 000 (the
+        // slack is for a buffer that grows once more in the longer run)
+        let more = extra(inner, sleep);
+        assert!(
+            more <= 10,
+            "{inner}, sleep {sleep}: 2 000 more ticks made {more} more allocations"
+        );
+    }
 }

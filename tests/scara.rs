@@ -90,7 +90,8 @@ fn urdf_fk_jacobian_and_mass_matrix_match_mujoco_at_random_configurations() {
             }
         }
         let m = nominal.mass_matrix(&q);
-        let m_mj = data.full_inertia();
+        let mut m_mj = Vec::new();
+        data.full_inertia_into(&mut m_mj);
         for r in 0..2 {
             for c in 0..2 {
                 w_mass = w_mass.max((m[(r, c)] - m_mj[dadr[r] * nv + dadr[c]]).abs());

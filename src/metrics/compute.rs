@@ -609,6 +609,8 @@ pub(super) mod tests {
     fn blank(n: usize) -> Trace {
         let z3 = vec![Vector3::zeros(); n];
         let z6 = vec![Vector6::zeros(); n];
+        let mut zj = crate::record::JointSeries::default();
+        (0..n).for_each(|_| zj.push(&[0.0; 6]));
         Trace {
             t_s: (0..n).map(|i| i as f64 * DT).collect(),
             p_d_m: z3.clone(),
@@ -627,8 +629,8 @@ pub(super) mod tests {
             f_des_n: vec![f64::NAN; n],
             dish_force_n: vec![0.0; n],
             dish_disp_m: vec![0.0; n],
-            q_rad: vec![vec![0.0; 6]; n],
-            tau_nm: vec![vec![0.0; 6]; n],
+            q_rad: zj.clone(),
+            tau_nm: zj,
             planned_contact: vec![false; n],
         }
     }

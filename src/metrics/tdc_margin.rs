@@ -25,6 +25,8 @@ pub struct Tracker<const N: usize> {
     dofs: [usize; N],
     tick: usize,
     min: f64,
+    /// The simulator's dense inertia matrix, nv², reused from sample to sample.
+    full: Vec<f64>,
 }
 
 impl<const N: usize> Tracker<N> {
@@ -48,6 +50,7 @@ impl<const N: usize> Tracker<N> {
                 .map_err(|_| crate::run::RunError::Joints(plant.scene().dof_adr.len()))?,
             tick: 0,
             min: f64::INFINITY,
+            full: Vec::with_capacity(plant.data().model().nv().pow(2)),
         })
     }
 
@@ -65,7 +68,8 @@ impl<const N: usize> Tracker<N> {
         }
         let data = plant.data();
         let nv = data.model().nv();
-        let full = data.full_inertia();
+        data.full_inertia_into(&mut self.full);
+        let full = &self.full;
         let m = SMatrix::<f64, N, N>::from_fn(|i, j| full[self.dofs[i] * nv + self.dofs[j]]);
         self.min = self.min.min(margin(&m, &m_bar));
     }
@@ -87,11 +91,57 @@ pub fn margin<const N: usize>(m: &SMatrix<f64, N, N>, m_bar: &SMatrix<f64, N, N>
     let Some(inv) = m.try_inverse() else {
         return f64::NEG_INFINITY;
     };
-    let a = SMatrix::<f64, N, N>::identity() - inv * m_bar;
-    // (a dynamic copy: the decomposition has no const-generic form)
-    1.0 - nalgebra::DMatrix::from_column_slice(N, N, a.as_slice())
-        .singular_values()
-        .max()
+    1.0 - spectral_norm(&(SMatrix::<f64, N, N>::identity() - inv * m_bar))
+}
+
+/// The spectral norm ‖A‖₂ (the largest singular value), without allocating:
+/// the square root of the largest eigenvalue of the symmetric AᵀA, found by
+/// cyclic Jacobi rotations (each zeroes one off-diagonal pair; the sweeps
+/// converge quadratically, and the largest eigenvalue comes out with a
+/// relative error of a few ulps).
+#[must_use]
+pub fn spectral_norm<const N: usize>(a: &SMatrix<f64, N, N>) -> f64 {
+    let mut s = a.transpose() * a;
+    let scale = s.diagonal().iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    if scale == 0.0 || !scale.is_finite() {
+        return scale.sqrt();
+    }
+    for _sweep in 0..64 {
+        let mut off = 0.0;
+        for p in 0..N {
+            for q in p + 1..N {
+                off += s[(p, q)] * s[(p, q)];
+            }
+        }
+        if off.sqrt() <= 1e-17 * scale {
+            break;
+        }
+        for p in 0..N {
+            for q in p + 1..N {
+                let spq = s[(p, q)];
+                if spq == 0.0 {
+                    continue;
+                }
+                // the rotation (c, s) that zeroes S[p][q] (Golub and Van Loan, Alg. 8.5.1)
+                let tau = (s[(q, q)] - s[(p, p)]) / (2.0 * spq);
+                let t = tau.signum() / (tau.abs() + (1.0 + tau * tau).sqrt());
+                let t = if tau == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                let sn = t * c;
+                for k in 0..N {
+                    let (skp, skq) = (s[(k, p)], s[(k, q)]);
+                    s[(k, p)] = c * skp - sn * skq;
+                    s[(k, q)] = sn * skp + c * skq;
+                }
+                for k in 0..N {
+                    let (spk, sqk) = (s[(p, k)], s[(q, k)]);
+                    s[(p, k)] = c * spk - sn * sqk;
+                    s[(q, k)] = sn * spk + c * sqk;
+                }
+            }
+        }
+    }
+    s.diagonal().iter().fold(0.0_f64, |m, v| m.max(*v)).sqrt()
 }
 
 #[cfg(test)]
@@ -111,5 +161,41 @@ mod tests {
         assert!((margin(&m, &mb) + 0.5).abs() < 1e-12);
         // a tiny M̄: the margin tends to 0 from above
         assert!(margin(&m, &(m * 1e-3)) > 0.0 && margin(&m, &(m * 1e-3)) < 0.01);
+    }
+
+    /// Against nalgebra's SVD on full, coupled matrices of 2 to 7 rows, and on
+    /// rank-deficient and repeated-value cases.
+    #[test]
+    fn the_spectral_norm_is_the_largest_singular_value() {
+        fn check<const N: usize>(seed: u64) {
+            let mut x = seed;
+            let mut next = move || {
+                // a small LCG: any fixed, well-spread sequence will do
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+            };
+            for _ in 0..50 {
+                let a = SMatrix::<f64, N, N>::from_fn(|_, _| next());
+                let want = nalgebra::DMatrix::from_column_slice(N, N, a.as_slice())
+                    .singular_values()
+                    .max();
+                let got = spectral_norm(&a);
+                assert!((got - want).abs() <= 1e-13 * want, "{N}: {got} vs {want}");
+            }
+            // rank one: ‖u vᵀ‖ = ‖u‖‖v‖
+            let u = SVector::<f64, N>::from_fn(|i, _| i as f64 + 1.0);
+            let a = u * u.transpose();
+            assert!((spectral_norm(&a) - u.norm_squared()).abs() <= 1e-13 * u.norm_squared());
+            // a multiple of the identity (every singular value the same), and zero
+            let i3 = SMatrix::<f64, N, N>::identity() * 3.0;
+            assert!((spectral_norm(&i3) - 3.0).abs() <= 1e-15);
+            assert_eq!(spectral_norm(&SMatrix::<f64, N, N>::zeros()), 0.0);
+        }
+        check::<2>(1);
+        check::<3>(2);
+        check::<6>(3);
+        check::<7>(4);
     }
 }

@@ -13,7 +13,7 @@ pub mod read;
 pub mod trace;
 
 pub use read::{read_csv, read_csv_file, read_csv_file_decimated, TraceCsvError};
-pub use trace::Trace;
+pub use trace::{JointSeries, Trace};
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 const WRENCH: [&str; 6] = ["fx_n", "fy_n", "fz_n", "mx_nm", "my_nm", "mz_nm"];
@@ -90,7 +90,7 @@ pub fn csv_line<F: AsRef<str>>(fields: impl IntoIterator<Item = F>) -> String {
 /// # Errors
 /// Any I/O error.
 pub fn write_csv(trace: &Trace, out: impl Write) -> csv::Result<()> {
-    let n_joints = trace.q_rad.first().map_or(0, Vec::len);
+    let n_joints = trace.q_rad.joints();
     let mut w = csv::Writer::from_writer(out);
     w.write_record(header(n_joints))?;
     let mut cells = Cells::default();
@@ -212,7 +212,7 @@ impl TraceWriter {
     /// Any I/O error.
     pub fn push(&mut self, trace: &Trace, k: usize) -> csv::Result<()> {
         if !self.header_written {
-            self.w.write_record(header(trace.q_rad[k].len()))?;
+            self.w.write_record(header(trace.q_rad.joints()))?;
             self.header_written = true;
         }
         write_row(&mut self.w, &mut self.cells, trace, k)
@@ -292,8 +292,8 @@ mod tests {
             tr.dish_force_n.push(0.0);
             tr.dish_disp_m.push(x);
             tr.planned_contact.push(k == 1);
-            tr.q_rad.push(vec![x; 2]);
-            tr.tau_nm.push(vec![-x; 2]);
+            tr.q_rad.push(&[x; 2]);
+            tr.tau_nm.push(&[-x; 2]);
         }
         let mut whole = Vec::new();
         write_csv(&tr, &mut whole).unwrap();

@@ -225,8 +225,8 @@ fn push_row(tr: &mut Trace, v: &[f64], n_joints: usize) {
     tr.dish_force_n.push(v[45]);
     tr.dish_disp_m.push(v[46]);
     tr.planned_contact.push(v[47] != 0.0);
-    tr.q_rad.push(v[48..48 + n_joints].to_vec());
-    tr.tau_nm.push(v[48 + n_joints..48 + 2 * n_joints].to_vec());
+    tr.q_rad.push(&v[48..48 + n_joints]);
+    tr.tau_nm.push(&v[48 + n_joints..48 + 2 * n_joints]);
 }
 
 /// Time derivative of a sampled vector signal: central differences over the two
@@ -284,10 +284,10 @@ mod tests {
             tr.dish_force_n.push(s(45.0));
             tr.dish_disp_m.push(s(46.0) * 1e-3);
             tr.planned_contact.push(i % 2 == 0);
-            tr.q_rad
-                .push((0..n_joints).map(|j| s(50.0 + j as f64)).collect());
-            tr.tau_nm
-                .push((0..n_joints).map(|j| -s(60.0 + j as f64) * 30.0).collect());
+            let q: Vec<f64> = (0..n_joints).map(|j| s(50.0 + j as f64)).collect();
+            tr.q_rad.push(&q);
+            let tau: Vec<f64> = (0..n_joints).map(|j| -s(60.0 + j as f64) * 30.0).collect();
+            tr.tau_nm.push(&tau);
         }
         tr.ft_meas[2][2] = f64::INFINITY;
         tr.f_int_meas[3][0] = f64::NEG_INFINITY;
@@ -360,12 +360,12 @@ mod tests {
             }
         }
         assert_eq!(tr.planned_contact, back.planned_contact);
-        for (a, b) in tr.q_rad.iter().zip(&back.q_rad) {
+        for (a, b) in tr.q_rad.iter().zip(back.q_rad.iter()) {
             assert_eq!(a.len(), 6);
             assert_eq!(b.len(), 6);
             a.iter().zip(b).for_each(|(x, y)| same(*x, *y, p9, "q"));
         }
-        for (a, b) in tr.tau_nm.iter().zip(&back.tau_nm) {
+        for (a, b) in tr.tau_nm.iter().zip(back.tau_nm.iter()) {
             assert_eq!(b.len(), 6);
             a.iter().zip(b).for_each(|(x, y)| same(*x, *y, p6, "tau"));
         }
@@ -390,7 +390,7 @@ mod tests {
         write_csv(&tr, &mut buf).unwrap();
         let back = read_csv(buf.as_slice()).unwrap();
         assert_eq!(back.len(), 5);
-        assert!(back.q_rad.iter().all(Vec::is_empty));
+        assert!(back.q_rad.iter().all(<[f64]>::is_empty));
         let mut buf = Vec::new();
         write_csv(&Trace::default(), &mut buf).unwrap();
         let back = read_csv(buf.as_slice()).unwrap();

@@ -175,8 +175,8 @@ impl VirtualWall {
             tr.f_des_n.push(f64::NAN);
             tr.dish_force_n.push(0.0);
             tr.dish_disp_m.push(0.0);
-            tr.q_rad.push(Vec::new());
-            tr.tau_nm.push(Vec::new());
+            tr.q_rad.push(&[]);
+            tr.tau_nm.push(&[]);
             tr.planned_contact.push(false);
         }
         tr

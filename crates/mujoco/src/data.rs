@@ -433,15 +433,17 @@ impl Data {
         Ok(())
     }
 
-    /// The joint-space inertia matrix `M(q)` (dense nv×nv, row-major), from the
-    /// last forward pass (`mj_fullM`).
-    #[must_use]
-    pub fn full_inertia(&self) -> Vec<f64> {
+    /// Writes the joint-space inertia matrix `M(q)` (dense nv×nv, row-major,
+    /// from the last forward pass, `mj_fullM`) into `out`, resized to nv²
+    /// (it allocates only when `out` must grow).
+    pub fn full_inertia_into(&self, out: &mut Vec<f64>) {
         let nv = self.model.nv();
-        let mut out = vec![0.0; nv * nv];
+        out.resize(nv * nv, 0.0);
+        if nv == 0 {
+            return;
+        }
         // SAFETY: out holds nv² values; qM was computed by the last forward pass.
         unsafe { sys::mj_fullM(self.m(), out.as_mut_ptr(), self.raw().qM) };
-        out
     }
 
     fn reals(&self, p: *mut f64, len: usize) -> &[f64] {

@@ -786,8 +786,8 @@ mod tests {
             tr.dish_force_n.push(0.0);
             tr.dish_disp_m.push(0.0);
             tr.planned_contact.push(c);
-            tr.q_rad.push(vec![0.1; 6]);
-            tr.tau_nm.push(vec![1.0; 6]);
+            tr.q_rad.push(&[0.1; 6]);
+            tr.tau_nm.push(&[1.0; 6]);
         }
         tr
     }
