@@ -325,7 +325,8 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
         target: "≥ 2.5×".into(),
     });
 
-    // the per-step profile, in separate runs (the clock reads cost a little)
+    // the per-step profile, in separate runs (the clock reads cost a little);
+    // the fastest of the repetitions counts
     implab_mujoco::profile::enable();
     let profiled = RunOptions {
         profile: true,
@@ -334,13 +335,17 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
     let prof = [false, true].map(|sleep| {
         let mut s = sc.clone();
         s.raw.sim.sleep = sleep;
-        bench_run(&s, &profiled)
+        let mut best: Option<LoopProfile> = None;
+        for _ in 0..REPEATS {
+            let p = bench_run(&s, &profiled)?.profile.unwrap_or_default();
+            if best.as_ref().is_none_or(|b| p.wall_us < b.wall_us) {
+                best = Some(p);
+            }
+        }
+        Ok::<_, BenchError>(best.unwrap_or_default())
     });
     implab_mujoco::profile::disable();
-    let prof: Vec<LoopProfile> = prof
-        .into_iter()
-        .map(|r| r.map(|r| r.profile.unwrap_or_default()))
-        .collect::<Result<_, BenchError>>()?;
+    let prof: Vec<LoopProfile> = prof.into_iter().collect::<Result<_, BenchError>>()?;
     for (what, f) in PROFILE_PARTS {
         let per_step = |p: &LoopProfile| f(p) / p.plant.physics_steps.max(1) as f64;
         rows.push(Row {
@@ -353,6 +358,21 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
             target: String::new(),
         });
     }
+    // MuJoCo's time over the loop's, both from the same run: the loop's speed
+    // against the engine doing exactly the loop's steps (the same states and
+    // contacts), untouched by the machine's drift between runs
+    let share = |p: &LoopProfile| p.plant.mujoco_us / p.wall_us.max(f64::MIN_POSITIVE);
+    rows.push(Row {
+        what:
+            "profile: MuJoCo's share of the loop's wall time (its steps' own rate over the loop's)"
+                .into(),
+        value: format!(
+            "{:.2} sleep off, {:.2} sleep on",
+            share(&prof[0]),
+            share(&prof[1])
+        ),
+        target: "≥ 0.9".into(),
+    });
 
     for &inner in INNER_LOOPS {
         let mut s = sc.clone();
