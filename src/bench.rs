@@ -338,7 +338,7 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
         let mut best: Option<LoopProfile> = None;
         for _ in 0..REPEATS {
             let p = bench_run(&s, &profiled)?.profile.unwrap_or_default();
-            if best.as_ref().is_none_or(|b| p.wall_us < b.wall_us) {
+            if best.as_ref().map_or(true, |b| p.wall_us < b.wall_us) {
                 best = Some(p);
             }
         }
