@@ -438,6 +438,18 @@ fn a_case_is_swept_and_the_sweep_asks_which() {
     assert_eq!(rows.len(), 4, "{summary}");
     assert!(rows[0].contains("ring.radius_m"), "{}", rows[0]);
     assert!(rows[1..].iter().all(|r| r.contains(",ok,")), "{summary}");
+    // the scenario's final-window figures are columns of the summary, with values
+    let header: Vec<&str> = rows[0].split(',').collect();
+    for name in implab::metrics::late::LATE_NAMES {
+        let col = header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("{name}"));
+        for r in &rows[1..] {
+            let v: f64 = r.split(',').nth(col).unwrap().parse().unwrap();
+            assert!(v.is_finite(), "{name} = {v} in {r}");
+        }
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -170,7 +170,9 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
     let reference = reference(&found)?;
     check_foreign(&found, &reference, &out)?;
     let n = reference.run_count;
-    let header = super::header(&reference.param_names);
+    // the final window's figures are columns where the scenario asks for them
+    let late = reference.base.contains_key("metrics.late_window_s");
+    let header = super::header(&reference.param_names, &super::summary_metrics(late));
     // each run's summary line, the shard it came from and its status
     let mut rows: Vec<Option<(String, usize, String)>> = vec![None; n];
     let mut timing: Vec<Option<String>> = vec![None; n];

@@ -674,7 +674,8 @@ pub fn run_sweep_with<F: run::InnerLoopFactory + Clone + Sync>(
     let (first, step) = opts.shard.map_or((0, 1), |s| (s.index, s.count));
     let mine = sweep.len().saturating_sub(first).div_ceil(step);
     let index_of = |j: usize| first + j * step;
-    let header = header(&sweep.param_names());
+    let metrics = summary_metrics(sweep.scenario().raw.metrics.late_window_s.is_some());
+    let header = header(&sweep.param_names(), &metrics);
     let mut partial_header = header.clone();
     partial_header.extend(TIMING_NAMES.iter().map(|s| s.to_string()));
     let partial_path = dir.join("summary.partial.csv");
@@ -756,8 +757,8 @@ pub fn run_sweep_with<F: run::InnerLoopFactory + Clone + Sync>(
                 }
                 let finished = match sweep.generate(i) {
                     Ok((r, scenario)) => match base_of(&r.scene_path) {
-                        Ok(base) => one_run(&r, scenario, &base, opts, &dir, make),
-                        Err(why) => failed_spec(&r, &why),
+                        Ok(base) => one_run(&r, scenario, &base, opts, &dir, make, &metrics),
+                        Err(why) => failed_spec(&r, &why, &metrics),
                     },
                     Err(e) => {
                         let r = RunSpec {
@@ -769,7 +770,7 @@ pub fn run_sweep_with<F: run::InnerLoopFactory + Clone + Sync>(
                             cost: crate::limits::Cost::default(),
                             base: sweep.base.clone(),
                         };
-                        failed_spec(&r, &e.to_string())
+                        failed_spec(&r, &e.to_string(), &metrics)
                     }
                 };
                 let (status, mut line, timing) = finished;
@@ -1085,19 +1086,28 @@ fn progress_bar(n: usize, show: bool) -> indicatif::ProgressBar {
 
 /// The metrics of the summary: every figure but the wall-clock ones (those
 /// go to `timing.csv`, so that the summary is reproducible bit for bit) and
-/// `diverge_reason` (the last column, as text).
-fn summary_metrics() -> impl Iterator<Item = &'static str> {
+/// `diverge_reason` (the last column, as text); then, where the scenario sets
+/// `[metrics] late_window_s` (`late`), the final window's figures.
+#[must_use]
+pub fn summary_metrics(late: bool) -> Vec<&'static str> {
     NAMES
         .into_iter()
         .filter(|n| !TIMING_NAMES.contains(n) && *n != "diverge_reason")
+        .chain(
+            late.then_some(crate::metrics::late::LATE_NAMES)
+                .into_iter()
+                .flatten(),
+        )
+        .collect()
 }
 
-/// The summary header for these parameter names.
+/// The summary header for these parameter names and metric columns
+/// ([`summary_metrics`]).
 #[must_use]
-pub fn header(params: &[String]) -> Vec<String> {
+pub fn header(params: &[String], metrics: &[&str]) -> Vec<String> {
     let mut h: Vec<String> = LEAD.iter().map(|s| s.to_string()).collect();
     h.extend(params.iter().cloned());
-    h.extend(summary_metrics().map(String::from));
+    h.extend(metrics.iter().map(|m| m.to_string()));
     h.push("diverge_reason".into());
     h
 }
@@ -1123,6 +1133,7 @@ fn one_run<F: run::InnerLoopFactory + Clone>(
     opts: &SweepOptions,
     dir: &Path,
     make: Option<&F>,
+    metrics: &[&str],
 ) -> (Status, Vec<String>, [f64; 2]) {
     let mut row = vec![r.id.clone(), r.seed.to_string()];
     let params: Vec<String> = r.params.iter().map(|(_, v)| value_text(v)).collect();
@@ -1164,7 +1175,7 @@ fn one_run<F: run::InnerLoopFactory + Clone>(
             row.extend(params);
             let rows = result.metrics.to_rows();
             let value = |name: &str| rows.iter().find(|r| r.0 == name).map_or(f64::NAN, |r| r.1);
-            row.extend(summary_metrics().map(|n| crate::limits::num(value(n))));
+            row.extend(metrics.iter().map(|n| crate::limits::num(value(n))));
             let timing = TIMING_NAMES.map(value);
             row.push(
                 result
@@ -1174,11 +1185,12 @@ fn one_run<F: run::InnerLoopFactory + Clone>(
             );
             (status, row, timing)
         }
-        Ok(Err(e)) => failed_row(row, params, &chain_text(&e)),
+        Ok(Err(e)) => failed_row(row, params, &chain_text(&e), metrics),
         Err(panic) => failed_row(
             row,
             params,
             &format!("crashed: {}", panic_message(panic.as_ref())),
+            metrics,
         ),
     }
 }
@@ -1195,20 +1207,21 @@ pub fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// The row of a run that could not start.
-fn failed_spec(r: &RunSpec, why: &str) -> Finished {
+fn failed_spec(r: &RunSpec, why: &str, metrics: &[&str]) -> Finished {
     let row = vec![r.id.clone(), r.seed.to_string()];
     let params = r.params.iter().map(|(_, v)| value_text(v)).collect();
-    failed_row(row, params, why)
+    failed_row(row, params, why, metrics)
 }
 
 fn failed_row(
     mut row: Vec<String>,
     params: Vec<String>,
     why: &str,
+    metrics: &[&str],
 ) -> (Status, Vec<String>, [f64; 2]) {
     row.push(Status::Failed.as_str().into());
     row.extend(params);
-    row.extend(summary_metrics().map(|_| "NaN".to_string()));
+    row.extend(metrics.iter().map(|_| "NaN".to_string()));
     row.push(why.to_string());
     (Status::Failed, row, [f64::NAN; 2])
 }

@@ -477,11 +477,14 @@ mod tests {
 
     /// The header of the synthetic summary, as the sweep writes it.
     pub(super) fn header() -> Vec<String> {
-        crate::sweep::header(&[
-            "controller.inner".to_string(),
-            "table.stiffness_n_m".to_string(),
-            "plan.table_position_m[2]".to_string(),
-        ])
+        crate::sweep::header(
+            &[
+                "controller.inner".to_string(),
+                "table.stiffness_n_m".to_string(),
+                "plan.table_position_m[2]".to_string(),
+            ],
+            &crate::sweep::summary_metrics(false),
+        )
     }
 
     /// 3 controllers × 4 stiffness values × 3 heights × 2 seeds; run 5 has a NaN
