@@ -198,6 +198,24 @@ fn a_diverging_run_is_recorded_with_its_reason_and_the_sweep_goes_on() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `implab bench` on a scenario that diverges stops with a message naming it
+/// and exit 2, instead of a table of meaningless rates.
+#[test]
+fn a_bench_on_a_diverging_scenario_says_so_and_fails() {
+    let dir = temp_dir("bench_diverge");
+    let file = dir.join("diverge.toml");
+    std::fs::write(&file, diverging(&short_scenario_text())).unwrap();
+    let out = common::implab(&["bench", file.to_str().unwrap(), "--no-memory"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("diverged at t =") && stderr.contains("diverge.toml"),
+        "{stderr}"
+    );
+    assert!(!String::from_utf8_lossy(&out.stdout).contains("NaN"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The scene with a MuJoCo stack big enough to compile but too small to step,
 /// written into `dir`.
 fn tiny_stack_scene(dir: &Path) -> std::path::PathBuf {
