@@ -90,7 +90,8 @@ fn urdf_fk_jacobian_and_mass_matrix_match_mujoco_at_random_configurations() {
             }
         }
         let m = nominal.mass_matrix(&q);
-        let m_mj = data.full_inertia();
+        let mut m_mj = Vec::new();
+        data.full_inertia_into(&mut m_mj);
         for r in 0..2 {
             for c in 0..2 {
                 w_mass = w_mass.max((m[(r, c)] - m_mj[dadr[r] * nv + dadr[c]]).abs());
@@ -437,6 +438,18 @@ fn a_case_is_swept_and_the_sweep_asks_which() {
     assert_eq!(rows.len(), 4, "{summary}");
     assert!(rows[0].contains("ring.radius_m"), "{}", rows[0]);
     assert!(rows[1..].iter().all(|r| r.contains(",ok,")), "{summary}");
+    // the scenario's final-window figures are columns of the summary, with values
+    let header: Vec<&str> = rows[0].split(',').collect();
+    for name in implab::metrics::late::LATE_NAMES {
+        let col = header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("{name}"));
+        for r in &rows[1..] {
+            let v: f64 = r.split(',').nth(col).unwrap().parse().unwrap();
+            assert!(v.is_finite(), "{name} = {v} in {r}");
+        }
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 
