@@ -782,7 +782,7 @@ pub fn run_in_with(
     opts: &RunOptions,
     observer: Option<&mut dyn TickObserver>,
 ) -> Result<RunResult, RunError> {
-    run_in_custom(sc, world, opts, observer, &mut Builtin, &mut Builtin)
+    run_in_with_loops(sc, world, opts, observer, &mut Builtin, &mut Builtin)
 }
 
 /// What a user's inner or outer loop is built from, once per run, before
@@ -953,19 +953,7 @@ pub fn run_in_with_loops<I: InnerLoopFactory, O: OuterLoopFactory>(
     inner: &mut I,
     outer: &mut O,
 ) -> Result<RunResult, RunError> {
-    run_in_custom(sc, world, opts, observer, inner, outer)
-}
-
-/// [`run_in_with`] with the loops from `inner` and `outer`, for the robot's
-/// joint count.
-fn run_in_custom<I: InnerLoopFactory, O: OuterLoopFactory>(
-    sc: &Scenario,
-    world: World,
-    opts: &RunOptions,
-    observer: Option<&mut dyn TickObserver>,
-    inner: &mut I,
-    outer: &mut O,
-) -> Result<RunResult, RunError> {
+    // the run loop compiled for the robot's joint count
     with_joints!(
         world.scene.joints.len(),
         run_joints(sc, world, opts, observer, inner, outer)
