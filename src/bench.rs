@@ -8,7 +8,7 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
-use implab_mujoco::Data;
+use implab_mujoco::{Data, Model};
 
 use crate::output::OutputError;
 use crate::record::JointSeries;
@@ -83,49 +83,68 @@ pub fn peak_rss_mib() -> Option<f64> {
     Some(kib / 1024.0)
 }
 
-/// Bare `mj_step` throughput, physics steps per second: the recorded joint
-/// torques of a closed-loop run replayed with nothing but `mj_step` (no
-/// sensor, controller, surface law, sleep test or recording). `asleep`: on the
-/// model the sleeping loop steps while every dish sleeps (the scene without
-/// its dishes, prepared as the plant prepares it); otherwise on the full scene.
-/// The first `ticks` rows of `torques` are replayed.
-fn bare_step_rate(
-    sc: &Scenario,
-    torques: &JointSeries,
-    ticks: usize,
-    substeps: usize,
-    asleep: bool,
-) -> Result<f64, BenchError> {
-    let mut s = sc.clone();
-    s.raw.sim.sleep = asleep;
-    let world = World::load(&s)?;
-    let mut data = if asleep {
-        let mut lite = world
-            .robot_only
-            .ok_or_else(|| BenchError::Unusable("the scene has no robot-only model".into()))?;
-        implab_sim::prepare_robot_only(&world.model, &mut lite, &world.scene)?;
-        let mut d = Data::new(Arc::new(lite))?;
-        let home = world.model.key_qpos(world.scene.home);
-        let n = d.qpos().len();
-        d.qpos_mut().copy_from_slice(&home[..n]);
-        d.forward();
-        d
-    } else {
-        let mut d = Data::new(world.model.clone())?;
-        world.scene.reset(&mut d, &world.spec);
-        d
-    };
-    let ticks = ticks.min(torques.len());
-    let start = Instant::now();
-    for tau in torques.iter().take(ticks) {
-        for (a, t) in world.scene.actuators.iter().zip(tau) {
-            data.ctrl_mut()[a.index()] = *t;
-        }
-        for _ in 0..substeps {
-            data.step();
-        }
+/// The models the bare replays of a loop step, loaded once for all its
+/// rounds: the full scene, and (sleep on) the model the sleeping loop steps
+/// while every dish sleeps (the scene without its dishes, prepared as the
+/// plant prepares it).
+struct BareModels {
+    world: World,
+    lite: Option<Arc<Model>>,
+}
+
+impl BareModels {
+    fn load(s: &Scenario) -> Result<Self, BenchError> {
+        let mut world = World::load(s)?;
+        let lite = match world.robot_only.take() {
+            Some(mut lite) => {
+                implab_sim::prepare_robot_only(&world.model, &mut lite, &world.scene)?;
+                Some(Arc::new(lite))
+            }
+            None => None,
+        };
+        Ok(Self { world, lite })
     }
-    Ok((ticks * substeps) as f64 / start.elapsed().as_secs_f64())
+
+    /// Bare `mj_step` throughput, physics steps per second: the first `ticks`
+    /// rows of a closed-loop run's joint torques replayed with nothing but
+    /// `mj_step` (no sensor, controller, surface law, sleep test or
+    /// recording), on the robot-only model (`asleep`) or the full scene.
+    fn rate(
+        &self,
+        torques: &JointSeries,
+        ticks: usize,
+        substeps: usize,
+        asleep: bool,
+    ) -> Result<f64, BenchError> {
+        let world = &self.world;
+        let mut data = if asleep {
+            let lite = self
+                .lite
+                .clone()
+                .ok_or_else(|| BenchError::Unusable("the scene has no robot-only model".into()))?;
+            let mut d = Data::new(lite)?;
+            let home = world.model.key_qpos(world.scene.home);
+            let n = d.qpos().len();
+            d.qpos_mut().copy_from_slice(&home[..n]);
+            d.forward();
+            d
+        } else {
+            let mut d = Data::new(world.model.clone())?;
+            world.scene.reset(&mut d, &world.spec);
+            d
+        };
+        let ticks = ticks.min(torques.len());
+        let start = Instant::now();
+        for tau in torques.iter().take(ticks) {
+            for (a, t) in world.scene.actuators.iter().zip(tau) {
+                data.ctrl_mut()[a.index()] = *t;
+            }
+            for _ in 0..substeps {
+                data.step();
+            }
+        }
+        Ok((ticks * substeps) as f64 / start.elapsed().as_secs_f64())
+    }
 }
 
 /// Rounds of every timed measurement; the fastest of each counts (the others
@@ -182,6 +201,7 @@ fn paired(sc: &Scenario, sleep: bool, substeps: usize) -> Result<Paired, BenchEr
     let mut s = sc.clone();
     s.raw.sim.sleep = sleep;
     let plain = RunOptions::default();
+    let bare = BareModels::load(&s)?;
     let mut best: Option<Paired> = None;
     for _ in 0..REPEATS {
         let r = bench_run(&s, &plain)?;
@@ -190,7 +210,7 @@ fn paired(sc: &Scenario, sleep: bool, substeps: usize) -> Result<Paired, BenchEr
         let (awake_ticks, lite) = if sleep {
             let awake = usize::try_from(stats.ticks.saturating_sub(stats.robot_only_ticks))
                 .unwrap_or(usize::MAX);
-            let lite = bare_step_rate(&s, &r.trace.tau_nm, usize::MAX, substeps, true)?;
+            let lite = bare.rate(&r.trace.tau_nm, usize::MAX, substeps, true)?;
             (awake, Some(lite))
         } else {
             (usize::MAX, None)
@@ -198,7 +218,7 @@ fn paired(sc: &Scenario, sleep: bool, substeps: usize) -> Result<Paired, BenchEr
         let full = if awake_ticks == 0 {
             f64::INFINITY
         } else {
-            bare_step_rate(&s, &r.trace.tau_nm, awake_ticks, substeps, false)?
+            bare.rate(&r.trace.tau_nm, awake_ticks, substeps, false)?
         };
         best = Some(match best {
             None => Paired {
