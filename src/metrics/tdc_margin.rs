@@ -124,8 +124,12 @@ pub fn spectral_norm<const N: usize>(a: &SMatrix<f64, N, N>) -> f64 {
                 }
                 // the rotation (c, s) that zeroes S[p][q] (Golub and Van Loan, Alg. 8.5.1)
                 let tau = (s[(q, q)] - s[(p, p)]) / (2.0 * spq);
-                let t = tau.signum() / (tau.abs() + (1.0 + tau * tau).sqrt());
-                let t = if tau == 0.0 { 1.0 } else { t };
+                // the smaller root of t² + 2τt − 1 = 0 (t = 1 for τ = ±0)
+                let t = if tau == 0.0 {
+                    1.0
+                } else {
+                    tau.signum() / (tau.abs() + (1.0 + tau * tau).sqrt())
+                };
                 let c = 1.0 / (1.0 + t * t).sqrt();
                 let sn = t * c;
                 for k in 0..N {
