@@ -11,7 +11,6 @@
 //! - `implab run` writes each case's outputs and the comparison.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::{Arc, OnceLock};
 
 use implab::run::RunResult;
@@ -20,9 +19,8 @@ use implab_control::{Chain, NominalModel};
 use implab_mujoco::{handlers, total_warnings, Data, Model};
 use nalgebra::{Matrix3, SVector, Vector3};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+mod common;
+use common::{implab_on, root, temp_dir};
 
 fn assets() -> PathBuf {
     root().join("assets/scara")
@@ -267,14 +265,8 @@ fn pd_holds_4_n_within_10_percent_over_the_last_2_s() {
 
 #[test]
 fn outputs_are_written() {
-    let dir = std::env::temp_dir().join(format!("implab-scara-{}", std::process::id()));
-    let out = Command::new(env!("CARGO_BIN_EXE_implab"))
-        .arg("run")
-        .arg(scenario_path())
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
+    let dir = temp_dir("scara");
+    let out = implab_on("run", &scenario_path(), &dir, &[]);
     assert!(
         out.status.success(),
         "{}",
@@ -402,19 +394,11 @@ fn a_case_is_swept_and_the_sweep_asks_which() {
         .unwrap()
         .replace("../assets/", &format!("{}/assets/", root().display()))
         .replace("duration_s = 10.0", "duration_s = 2.5");
-    let dir = std::env::temp_dir().join(format!("implab-scara-sweep-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp_dir("scara-sweep");
     let file = dir.join("scara.toml");
     std::fs::write(&file, text).unwrap();
-    let sweep = |extra: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_implab"))
-            .arg("sweep")
-            .arg(&file)
-            .args(["--out", dir.join("out").to_str().unwrap(), "--no-plots"])
-            .args(extra)
-            .output()
-            .unwrap()
-    };
+    // (the shared helper adds `--no-plots` to a sweep)
+    let sweep = |extra: &[&str]| implab_on("sweep", &file, &dir.join("out"), extra);
     let out = sweep(&[]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
