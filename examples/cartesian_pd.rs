@@ -12,11 +12,6 @@
 //! [`implab::InnerLoop`] that turns the reference x_r, the encoders and the
 //! measured interaction wrench into joint torques.
 
-// the command line (a test includes this file for the controller alone)
-#[cfg(not(test))]
-#[path = "user_cli/mod.rs"]
-mod user_cli;
-
 use implab::run::{ControllerContext, InnerLoopFactory};
 use implab::{Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel, TaskRows, TaskTarget};
 use nalgebra::{SVector, Vector6};
@@ -105,5 +100,5 @@ impl<const N: usize> InnerLoop<N> for CartesianPd<N> {
 /// `run`, `sweep` and `check` with this inner loop under the scenario's outer one.
 #[cfg(not(test))]
 fn main() -> std::process::ExitCode {
-    user_cli::main(Factory, implab::run::Builtin)
+    implab::cli::main_with(Factory, implab::run::Builtin)
 }

@@ -11,11 +11,6 @@
 //! loop: an [`implab::OuterLoop`] that turns the desired motion x_d, the task
 //! frame and the measured interaction wrench into the reference x_r.
 
-// the command line (a test includes this file for the controller alone)
-#[cfg(not(test))]
-#[path = "user_cli/mod.rs"]
-mod user_cli;
-
 use implab::run::{ControllerContext, OuterLoopFactory, RunError};
 use implab::{CartesianState, OuterInput, OuterLoop};
 use nalgebra::Vector3;
@@ -148,5 +143,5 @@ impl OuterLoopFactory for Factory {
 /// `run`, `sweep` and `check` with this outer loop over the scenario's inner one.
 #[cfg(not(test))]
 fn main() -> std::process::ExitCode {
-    user_cli::main(implab::run::Builtin, Factory::default())
+    implab::cli::main_with(implab::run::Builtin, Factory::default())
 }

@@ -1,52 +1,58 @@
-//! implab: a testbed for robot force and impedance control on MuJoCo 2.2.
+//! implab: a testbed for robot force and impedance control on MuJoCo.
 //!
-//! The modules follow the data path of a run:
+//! This crate is the front door: it re-exports the workspace's crates along
+//! the data path of a run, and a [`prelude`] with what a user's own
+//! controller needs.
 //!
-//! 1. [`scenario`] reads and validates a scenario file (the world: an arm named by its
-//!    `[robot]` section in its environment; the task; the controller), with the
-//!    setting names of [`kinds`] and the bounds of [`limits`];
-//! 2. [`task`] is the plan the task becomes (press and wipe, press and hold, a circle
-//!    with a force step, waypoints) with its task frame, and
-//!    [`frequency::excitation`] the optional known force of a virtual hand;
-//! 3. [`run`] closes the loop between the simulated plant (`implab-sim`: the arm in
-//!    its environment, a table, a ring or free space) and the controller
-//!    (`implab-control`) at the control period ([`cases`]: a scenario's named
-//!    variants side by side; [`video`]: films and stills of a run);
-//! 4. [`record`] keeps what the loop records, the [`record::Trace`], and writes and reads
-//!    it as `trace.csv`;
-//! 5. [`metrics`] turns it into the figures of the metrics contract, [`frequency::frf`]
-//!    into the rendered impedance over frequency, and [`check`] holds them against a
-//!    scenario's `[expect]` bounds;
-//! 6. [`sweep`] runs a grid of scenarios into one `summary.csv` (on one machine or in
-//!    shards), and [`zwidth`] classifies its runs as stable and passive;
-//! 7. [`plot`] draws a run's and a sweep's figures, PNG or SVG;
+//! | module | crate | what |
+//! |---|---|---|
+//! | [`scenario`] | `implab-scenario` | scenario files: schema, validation, limits, task plans |
+//! | [`run`], [`metrics`], [`frf`], [`record`], [`check`], [`cases`], [`zwidth`], [`output`] | `implab-core` | the run loop, its record, the metrics contract, the rendered impedance |
+//! | [`sweep`] | `implab-sweep` | sweeps, shards, merges |
+//! | [`control`] | `implab-control` | the controllers, free of any simulator |
+//! | [`sim`], [`mujoco`] | `implab-sim`, `implab-mujoco` | the plant: MuJoCo, the AFT200, the environment |
+//! | `plot` (feature `plot`) | `implab-plot` | figures |
+//! | `video` (feature `video`) | `implab-video` | films and stills |
+//! | `cli` (feature `cli`, default) | `implab-cli` | the command line, reusable from a user's `main` |
 //!
-//! and every file goes through [`output`]'s atomic writes. [`bench`](mod@bench) measures the loop.
+//! A controller crate that needs neither the command line, nor plots, nor
+//! rendering depends on `implab` with `default-features = false`.
 
-pub mod bench;
-pub mod cases;
-pub mod check;
-pub mod frequency;
-pub mod kinds;
-pub mod limits;
-pub mod metrics;
-pub mod output;
-pub mod plot;
-pub mod record;
-pub mod run;
-pub mod scenario;
-pub mod sweep;
-pub mod task;
-pub mod video;
-pub mod zwidth;
+pub use implab_control as control;
+pub use implab_core::{cases, check, frf, metrics, output, record, run, zwidth, BoxError};
+pub use implab_mujoco as mujoco;
+pub use implab_scenario as scenario;
+pub use implab_scenario::{kinds, limits};
+pub use implab_sim as sim;
+pub use implab_sweep as sweep;
+/// nalgebra, the linear algebra every controller API speaks.
+pub use nalgebra as na;
 
-/// Any error, boxed: what a writer of [`output::write_with`], a user's
-/// [`run::TickObserver`] or loop factory may fail with, kept as the cause.
-pub type BoxError = Box<dyn std::error::Error + Send + Sync>;
+#[cfg(feature = "cli")]
+pub use implab_cli as cli;
+#[cfg(feature = "cli")]
+pub use implab_cli::bench;
+#[cfg(feature = "plot")]
+pub use implab_plot as plot;
+#[cfg(feature = "video")]
+pub use implab_video as video;
 
 /// What a user's own inner loop ([`run::run_with_inner_loop`]) or outer loop
 /// ([`run::run_with_outer_loop`]) implements and works with.
 pub use implab_control::{
-    pose_err, CartesianState, Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel,
-    OuterInput, OuterLoop, TaskRow, TaskRows, TaskTarget,
+    pose_err, rot_err, CartesianState, Chain, InnerLoop, InnerOutput, JointMeasurement,
+    NominalModel, OuterInput, OuterLoop, TaskRow, TaskRows, TaskTarget,
 };
+
+/// Everything a user's controller crate usually needs, in one `use`.
+pub mod prelude {
+    pub use crate::na::{self, Isometry3, SMatrix, SVector, Vector3, Vector6};
+    pub use crate::run::{
+        Builtin, ControllerContext, InnerLoopFactory, OuterLoopFactory, RunError, RunResult,
+    };
+    pub use crate::scenario::Scenario;
+    pub use crate::{
+        pose_err, rot_err, CartesianState, Chain, InnerLoop, InnerOutput, JointMeasurement,
+        NominalModel, OuterInput, OuterLoop, TaskRow, TaskRows, TaskTarget,
+    };
+}

@@ -8,10 +8,6 @@ mod common;
 mod cartesian_pd;
 #[path = "../examples/normal_admittance.rs"]
 mod normal_admittance;
-/// The examples' command line (its `main` is theirs).
-#[allow(dead_code)]
-#[path = "../examples/user_cli/mod.rs"]
-mod user_cli;
 
 use implab::run::{Builtin, ControllerContext, InnerLoopFactory};
 use implab::scenario::Scenario;
@@ -77,23 +73,32 @@ fn a_user_inner_loop_runs_a_sweep_and_a_check() {
     let file = dir.join("user.toml");
     std::fs::write(&file, &text).unwrap();
     let pd = cartesian_pd::Factory;
-    let cli = |f| user_cli::check(&[f], &pd, &Builtin);
+    let check = |f: &std::path::Path| {
+        implab::check::check_with_loops(&Scenario::load(f).unwrap(), &mut pd.clone(), &mut Builtin)
+            .unwrap()
+    };
 
     // check: the user's PD meets bounds that TDC (imp_track_rms_m ≈ 4e-5 m) would miss
-    let report = cli(file.clone()).unwrap();
-    assert_eq!(report.len(), 1);
-    assert!(report[0].1.is_empty(), "{report:?}");
+    let missed = check(&file);
+    assert!(missed.is_empty(), "{missed:?}");
     // and a bound it misses is reported as missed
     let strict = dir.join("strict.toml");
     std::fs::write(&strict, text.replace("\"> 1e-3 and < 5e-3\"", "\"< 1e-4\"")).unwrap();
-    let report = cli(strict).unwrap();
-    assert_eq!(report[0].1.len(), 1, "{report:?}");
-    assert_eq!(report[0].1[0].bound.metric, "imp_track_rms_m");
+    let missed = check(&strict);
+    assert_eq!(missed.len(), 1, "{missed:?}");
+    assert_eq!(missed[0].bound.metric, "imp_track_rms_m");
 
     // sweep: every run builds the user's loop
     let out = dir.join("out");
-    let all_ok = user_cli::sweep(&file, Some(2), Some(out.clone()), None, &pd, &Builtin).unwrap();
-    assert!(all_ok);
+    let sweep = implab::sweep::Sweep::new(&Scenario::load(&file).unwrap()).unwrap();
+    let outcome = implab::sweep::run_sweep_with(
+        &sweep,
+        &implab::sweep::SweepOptions::new(2, out.clone()),
+        &pd,
+        &Builtin,
+    )
+    .unwrap();
+    assert_eq!(outcome.count(implab::sweep::Status::Ok), 2);
     let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
     let header: Vec<&str> = summary.lines().next().unwrap().split(',').collect();
     let col = header.iter().position(|&h| h == "imp_track_rms_m").unwrap();
@@ -118,11 +123,11 @@ fn a_user_outer_loop_holds_the_force_its_law_predicts() {
     std::fs::write(&file, &text).unwrap();
     let law = normal_admittance::Factory::default();
     let out = dir.join("out");
-    let results = user_cli::run(&file, Some(out.clone()), &Builtin, &law)
-        .unwrap()
-        .unwrap();
+    let sc = Scenario::load(&file).unwrap();
+    let result = implab::run::run_with_outer_loop(&sc, &mut law.clone()).unwrap();
+    implab::run::write_outputs(&sc, &result, &out, None).unwrap();
     assert!(out.join("trace.csv").is_file() && out.join("metrics.csv").is_file());
-    let tr = &results[0].trace;
+    let tr = &result.trace;
     // the law's spring in series with the table's: |F| = K·k_e/(K + k_e)·depth
     // (19.61 N; the scenario's own impedance, K_d = 1000 N/m, holds 9.90 N);
     // measured 19.63 N over the last second of the hold

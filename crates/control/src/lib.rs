@@ -85,8 +85,8 @@ pub use joint::{
 };
 pub use kinematics::{urdf_tool_inertial, Chain, ChainJoint, JointKind, JointLimits, LinkInertial};
 pub use outer::{ImpedanceOuterLoop, OuterInput, OuterLoop};
-pub use spatial::{align_free_rotations, pose_err, rot_err, so3_left_jacobian, CartesianState};
-pub use task::{TaskRow, TaskRows};
+pub use spatial::{pose_err, rot_err, so3_left_jacobian, CartesianState};
+pub use task::{align_free_rotations, TaskRow, TaskRows};
 pub use tdc::{FintFeedforward, Tdc, TdcOutput, TdcParams, TdcPid};
 pub use tool_comp::ToolCompensation;
 pub use traits::{InnerLoop, InnerOutput, JointMeasurement, TaskTarget};

@@ -30,10 +30,10 @@
 //! remaining six can always compensate, such as the upper-arm roll or the
 //! last wrist joint.
 
-use nalgebra::{Isometry3, SMatrix, SVector, Vector6};
+use nalgebra::{Isometry3, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
 
 use crate::error::ControlError;
-use crate::spatial::pose_err;
+use crate::spatial::{pose_err, rot_err_quat};
 
 /// One coordinate of a task.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -177,6 +177,39 @@ impl<const N: usize> TaskRows<N> {
     }
 }
 
+/// The target orientation turned about the base-frame rotation axes that are
+/// not task rows until it agrees with `q` about them: `log(q_target · q⁻¹)`
+/// then has no component on those axes.
+///
+/// An arm with fewer than six joints regulates only some rows of the pose
+/// error; the rotation about an axis it does not regulate is whatever its
+/// kinematics make it, and may wander far (up to half a turn). Left in the
+/// target, that error would couple into the regulated rows of the log map and
+/// flip sign at π. With every rotation row regulated the target is returned
+/// as it is. Each iteration removes the free components of the error and
+/// leaves a second-order remainder; it stops below 1e-12 rad (at most 20).
+#[must_use]
+pub fn align_free_rotations<const N: usize>(
+    q_target: &UnitQuaternion<f64>,
+    q: &UnitQuaternion<f64>,
+    rows: &TaskRows<N>,
+) -> UnitQuaternion<f64> {
+    let free: [bool; 3] = std::array::from_fn(|k| !rows.regulates(k + 3));
+    if !free.iter().any(|&f| f) {
+        return *q_target;
+    }
+    let mut t = *q_target;
+    for _ in 0..20 {
+        let e = rot_err_quat(&t, q);
+        let c = Vector3::from_fn(|k, _| if free[k] { -e[k] } else { 0.0 });
+        if c.amax() < 1e-12 {
+            break;
+        }
+        t = UnitQuaternion::from_scaled_axis(c) * t;
+    }
+    t
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -263,5 +296,23 @@ mod tests {
             },
         ]);
         assert!(nan.validate().is_err());
+    }
+
+    #[test]
+    fn free_rotations_follow_the_actual_and_regulated_ones_stay() {
+        let q = UnitQuaternion::from_euler_angles(0.3, -0.2, 2.9);
+        let target = UnitQuaternion::from_euler_angles(0.1, 0.25, -0.4);
+        // rz free: no error about z is left, and the target only turned about z
+        let t = align_free_rotations(&target, &q, &TaskRows::from([0, 1, 2, 3, 4]));
+        let e = rot_err_quat(&t, &q);
+        assert!(e.z.abs() < 1e-12, "{e}");
+        let turn = rot_err_quat(&t, &target);
+        assert!(turn.xy().norm() < 1e-12 && turn.z.abs() > 0.1, "{turn}");
+        // every rotation free: the target is the actual orientation
+        let t = align_free_rotations(&target, &q, &TaskRows::from([0, 1, 2]));
+        assert!(t.angle_to(&q) < 1e-12);
+        // every rotation regulated: unchanged
+        let t = align_free_rotations(&target, &q, &TaskRows::from([0, 1, 2, 3, 4, 5]));
+        assert_eq!(t, target);
     }
 }

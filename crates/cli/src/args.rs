@@ -1,0 +1,150 @@
+//! The command line's arguments.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+/// Testbed for robot force and impedance control on MuJoCo.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+pub struct Cli {
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// What `implab` does.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run one scenario headlessly and write its CSV, metrics and plots.
+    Run {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// Output folder (default: the scenario's `output_dir`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Also film the run as its `[video]` section says: `video.mp4`
+        /// (or PNG frames in `frames/` without ffmpeg).
+        #[arg(long)]
+        video: bool,
+        /// Run even if the run costs more than the budget (see the README's limits).
+        #[arg(long)]
+        yes: bool,
+    },
+    /// Write PNG stills of a scenario's scene at given simulated times.
+    Snapshot {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// Simulated times of the stills, s, comma-separated (e.g. 3.5,6.0).
+        #[arg(long, required = true)]
+        at: String,
+        /// Output folder (default: the scenario's `output_dir`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// `scene` (the sky of the scene), `white` or `transparent`
+        /// (default: the `[video]` section's).
+        #[arg(long)]
+        background: Option<String>,
+        /// Print the time and the normal force on the stills.
+        #[arg(long)]
+        overlay: bool,
+        /// Image width, px (default: the `[video]` section's).
+        #[arg(long)]
+        width_px: Option<usize>,
+        /// Image height, px (default: the `[video]` section's).
+        #[arg(long)]
+        height_px: Option<usize>,
+    },
+    /// Run a scenario's `[sweep]` on every core and write `summary.csv`.
+    Sweep {
+        /// The scenario file (TOML) with a `[sweep]` section.
+        scenario: PathBuf,
+        /// Output folder (default: the scenario's `output_dir`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default, or 0: every core; at most 1024).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Also write every run's trace, metrics and plots.
+        #[arg(long)]
+        trace: bool,
+        /// Run even if the sweep expands to more than its `max_runs`, or a run
+        /// costs more than the budget.
+        #[arg(long)]
+        yes: bool,
+        /// Keep the runs an interrupted sweep finished and run only the rest.
+        #[arg(long)]
+        resume: bool,
+        /// Film these runs (indices, comma-separated, e.g. 0,17) into their
+        /// run folders, as the `[video]` section says.
+        #[arg(long)]
+        video_runs: Option<String>,
+        /// Run only shard K of N (K 0-based; run i belongs to shard i mod N),
+        /// into `<out>/shard_K_of_N/`; `env` takes it from a Slurm job array
+        /// or a Kubernetes Indexed Job.
+        #[arg(long, value_name = "K/N|env")]
+        shard: Option<String>,
+        /// The number of shards for `--shard env` (default: the
+        /// IMPLAB_SHARD_COUNT variable, else SLURM_ARRAY_TASK_COUNT).
+        #[arg(long, value_name = "N")]
+        shard_count: Option<usize>,
+        /// Take the output folder over even if a lock names another holder
+        /// (one on another host that is known to be gone).
+        #[arg(long)]
+        break_lock: bool,
+        /// The case of a scenario with `[cases]` whose sweep to run (its
+        /// runs go to the case's folder).
+        #[arg(long)]
+        case: Option<String>,
+        /// Do not draw the sweep's plots when it finishes (`implab plot` draws
+        /// them later; a shard never draws them, its merge does).
+        #[arg(long)]
+        no_plots: bool,
+    },
+    /// Join the shards of a sweep into one `summary.csv`, identical to the
+    /// single-machine sweep's, and draw its plots.
+    Merge {
+        /// Shard folders (`shard_K_of_N/`), or folders that hold them.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder (default: the folder the shards lie in).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Take the output folder over even if a lock names another holder.
+        #[arg(long)]
+        break_lock: bool,
+        /// Do not draw the merged sweep's plots.
+        #[arg(long)]
+        no_plots: bool,
+    },
+    /// Re-draw the plots of a run folder or a sweep folder from its CSVs
+    /// (PNG and SVG), without re-running.
+    Plot {
+        /// A run's output folder (with `trace.csv`) or a sweep's (with `summary.csv`).
+        dir: PathBuf,
+    },
+    /// Measure the loop against bare `mj_step`, the controllers' tick times,
+    /// sweep scaling and sweep memory.
+    Bench {
+        /// The scenario to measure on.
+        #[arg(default_value = "scenarios/press_and_wipe.toml")]
+        scenario: PathBuf,
+        /// Skip the memory measurement (sweeps of 100, 1 000 and 10 000 short
+        /// runs, and an hour-long run, in child processes).
+        #[arg(long)]
+        no_memory: bool,
+        /// Only the memory measurement.
+        #[arg(long, conflicts_with = "no_memory")]
+        memory_only: bool,
+    },
+    /// Run scenarios with an `[expect]` section and fail naming each figure
+    /// that misses its bound.
+    Check {
+        /// Scenario files or folders of them.
+        #[arg(required = true)]
+        paths: Vec<PathBuf>,
+        /// Run even if a scenario costs more than the budget.
+        #[arg(long)]
+        yes: bool,
+    },
+}

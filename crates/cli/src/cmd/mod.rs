@@ -1,0 +1,148 @@
+//! The commands, one module each, and what they share.
+
+mod check;
+mod plot;
+mod run;
+mod snapshot;
+mod sweep;
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use anyhow::{bail, Context};
+use implab_core::run::{InnerLoopFactory, OuterLoopFactory};
+use implab_scenario::limits::Cost;
+use implab_scenario::Scenario;
+
+use crate::args::{Cli, Command};
+use crate::Loops;
+
+/// Runs one command.
+pub(crate) fn dispatch<I, O>(cli: Cli, loops: &Loops<I, O>) -> anyhow::Result<ExitCode>
+where
+    I: InnerLoopFactory + Clone + Send + Sync,
+    O: OuterLoopFactory + Clone + Send + Sync,
+{
+    match cli.command {
+        Command::Run {
+            scenario,
+            out,
+            video,
+            yes,
+        } => run::run(&scenario, out, video, yes, loops),
+        Command::Snapshot {
+            scenario,
+            at,
+            out,
+            background,
+            overlay,
+            width_px,
+            height_px,
+        } => snapshot::snapshot(
+            &scenario,
+            &at,
+            out,
+            background.as_deref(),
+            overlay,
+            (width_px, height_px),
+            loops,
+        ),
+        Command::Sweep {
+            scenario,
+            out,
+            jobs,
+            trace,
+            yes,
+            resume,
+            shard,
+            shard_count,
+            break_lock,
+            video_runs,
+            case,
+            no_plots,
+        } => {
+            let shard = match shard.as_deref() {
+                None => None,
+                Some("env") => Some(implab_sweep::shard::Shard::from_env(
+                    |v| std::env::var(v).ok(),
+                    shard_count,
+                )?),
+                Some(text) => Some(implab_sweep::shard::Shard::parse(text)?),
+            };
+            let place = sweep::Placement {
+                out,
+                shard,
+                break_lock,
+                plots: !no_plots,
+                case,
+            };
+            let video_runs = match video_runs {
+                Some(v) => implab_video::parse_runs(&v)?,
+                None => Vec::new(),
+            };
+            sweep::sweep(
+                &scenario, place, jobs, trace, yes, resume, video_runs, loops,
+            )
+        }
+        Command::Merge {
+            dirs,
+            out,
+            break_lock,
+            no_plots,
+        } => sweep::merge(&dirs, out.as_deref(), break_lock, !no_plots),
+        Command::Check { paths, yes } => check::check(&paths, yes, loops),
+        Command::Plot { dir } => plot::plot(&dir),
+        Command::Bench {
+            scenario,
+            no_memory,
+            memory_only,
+        } => {
+            let exe = std::env::current_exe().context("locating the implab binary")?;
+            let rows = if memory_only {
+                crate::bench::memory_rows(&Scenario::load(&scenario)?, &exe)?
+            } else {
+                crate::bench::bench(&scenario, &exe, !no_memory)?
+            };
+            println!("| measurement | value | target |\n|---|---|---|");
+            for r in rows {
+                println!("| {} | {} | {} |", r.what, r.value, r.target);
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+/// Refuses a run above the budget unless `yes`.
+fn within_budget(path: &Path, cost: Cost, yes: bool) -> anyhow::Result<()> {
+    if !cost.within_budget() && !yes {
+        bail!(
+            "{}: a run of {} costs more than the budget; pass --yes to run it anyway \
+             (or shorten the trajectory, or raise sim.timestep_s)",
+            path.display(),
+            cost.describe()
+        );
+    }
+    Ok(())
+}
+
+/// A scenario's cost, refused by key when it cannot be counted.
+fn cost_of(sc: &Scenario) -> anyhow::Result<Cost> {
+    Ok(implab_scenario::limits::cost(&sc.raw)
+        .map_err(|(k, m)| implab_scenario::key_error(&sc.path, &sc.text, &k, m))?)
+}
+
+/// A scenario file read once and parsed.
+fn load(path: &Path) -> anyhow::Result<Scenario> {
+    let text = implab_scenario::document::read_text(path)?;
+    Ok(Scenario::parse(path, &text)?)
+}
+
+/// A scenario's runs: itself, or each of its cases with its label.
+fn runs_of(sc: Scenario) -> anyhow::Result<Vec<(Option<String>, Scenario)>> {
+    let cases = sc.cases()?;
+    Ok(if cases.is_empty() {
+        vec![(None, sc)]
+    } else {
+        cases.into_iter().map(|(l, c)| (Some(l), c)).collect()
+    })
+}

@@ -1,0 +1,180 @@
+//! `implab run`: one scenario (or each of its cases) into its folder, with
+//! the metrics table.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use implab_core::cases::CaseResult;
+use implab_core::output::{check_targets, Staged, Streamed};
+use implab_core::run::{
+    self, InnerLoopFactory, OuterLoopFactory, RunFigures, RunOptions, RunResult, World,
+};
+use implab_plot::RunPlots;
+use implab_scenario::Scenario;
+use implab_video::Recorder;
+
+use super::{cost_of, load, within_budget};
+use crate::{Loops, EXIT_FAILED};
+
+/// Runs a scenario (each of its cases into `<dir>/<case>/`, then their
+/// comparison) into `out` (default: its `output_dir`), filmed with `video`.
+pub(super) fn run<I, O>(
+    scenario: &Path,
+    out: Option<PathBuf>,
+    video: bool,
+    yes: bool,
+    loops: &Loops<I, O>,
+) -> anyhow::Result<ExitCode>
+where
+    I: InnerLoopFactory + Clone,
+    O: OuterLoopFactory + Clone,
+{
+    let sc = load(scenario)?;
+    let dir = out.unwrap_or_else(|| sc.raw.output_dir.clone());
+    let cases = sc.cases()?;
+    if cases.is_empty() {
+        return Ok(run_and_write(&sc, &dir, video, yes, loops)?.1);
+    }
+    // every case on its own, into its own folder; then the comparison
+    check_targets(
+        &dir,
+        &[
+            implab_core::cases::COMPARISON_CSV,
+            implab_plot::COMPARISON_PNG,
+        ],
+    )?;
+    let mut results = Vec::new();
+    let mut code = ExitCode::SUCCESS;
+    for (label, case) in &cases {
+        eprintln!("implab: case `{label}`");
+        let case_dir = dir.join(label);
+        let (result, c) = run_and_write(case, &case_dir, video, yes, loops)?;
+        if c != ExitCode::SUCCESS {
+            code = c;
+        }
+        let Some(result) = result else {
+            continue;
+        };
+        let (trace, _) = implab_core::record::read_csv_file_decimated(
+            &case_dir.join("trace.csv"),
+            run::PLOT_ROWS,
+        )?;
+        results.push(CaseResult {
+            label: label.clone(),
+            metrics: result.metrics,
+            trace,
+        });
+    }
+    if !results.is_empty() {
+        let mut set = Staged::new(&dir)?;
+        implab_core::cases::write_comparison(&mut set, &results)?;
+        implab_plot::draw_comparison(&mut set, &sc.raw.name, &results)?;
+        set.commit()?;
+        eprintln!(
+            "implab: {} cases compared in {}",
+            results.len(),
+            dir.join(implab_core::cases::COMPARISON_CSV).display()
+        );
+    }
+    Ok(code)
+}
+
+/// Runs one scenario into `dir` and writes its outputs; the result (none if
+/// the run failed in a MuJoCo fatal error) and the exit code.
+fn run_and_write<I, O>(
+    sc: &Scenario,
+    dir: &Path,
+    video: bool,
+    yes: bool,
+    loops: &Loops<I, O>,
+) -> anyhow::Result<(Option<RunResult>, ExitCode)>
+where
+    I: InnerLoopFactory + Clone,
+    O: OuterLoopFactory + Clone,
+{
+    let scenario = sc.path.as_path();
+    let cost = cost_of(sc)?;
+    within_budget(scenario, cost, yes)?;
+    eprintln!(
+        "implab: running {} ({}): {} control ticks, {} physics steps",
+        sc.raw.name,
+        scenario.display(),
+        cost.ticks,
+        cost.steps
+    );
+    // a folder in the way is refused before anything is written; a run that
+    // fails takes its streamed trace (or the folder it created) with it
+    let figures = RunPlots;
+    let mut names: Vec<String> = run::OUTPUT_FILES.iter().map(|s| s.to_string()).collect();
+    names.extend(figures.files());
+    check_targets(dir, &names.iter().map(String::as_str).collect::<Vec<_>>())?;
+    let streamed = Streamed::new(dir, &["trace.csv", "trace.csv.partial"]);
+    let opts = RunOptions {
+        trace_csv: Some(dir.join("trace.csv")),
+        bounded: true,
+        ..RunOptions::default()
+    };
+    // a MuJoCo fatal error (a panic) fails this run: one line, exit 1
+    let attempt = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
+        || -> anyhow::Result<RunResult> {
+            let world = World::load(sc)?;
+            let (mut inner, mut outer) = (loops.inner.clone(), loops.outer.clone());
+            if !video {
+                return Ok(run::run_in_with_loops(
+                    sc, world, &opts, None, &mut inner, &mut outer,
+                )?);
+            }
+            let mut rec = Recorder::new(sc, &world, dir)?;
+            let result =
+                run::run_in_with_loops(sc, world, &opts, Some(&mut rec), &mut inner, &mut outer)?;
+            eprintln!("implab: {}", rec.finish()?.message());
+            Ok(result)
+        },
+    ));
+    let result = match attempt {
+        Ok(r) => r?,
+        Err(panic) => {
+            eprintln!(
+                "implab: the run failed: {}",
+                implab_sweep::panic_message(panic.as_ref())
+            );
+            return Ok((None, ExitCode::from(EXIT_FAILED)));
+        }
+    };
+    run::write_outputs(sc, &result, dir, Some(&figures))?;
+    streamed.keep();
+    if let Some(mib) = crate::bench::peak_rss_mib() {
+        eprintln!("implab: peak memory {mib:.1} MiB");
+    }
+    if let Some(s) = result.sleep {
+        eprintln!(
+            "implab: dinnerware asleep (robot-only model) for {} of {} ticks, {} wake-ups",
+            s.robot_only_ticks, s.ticks, s.wakes
+        );
+    }
+    eprintln!(
+        "implab: {} ticks ({:.2} s simulated) in {:.3} s wall; outputs in {}",
+        result.ticks,
+        result.end_s,
+        result.wall_s,
+        dir.display()
+    );
+    print_metrics(&result);
+    let code = if let Some((t, why)) = &result.divergence {
+        eprintln!("implab: the run diverged at t = {t:.4} s: {why}");
+        ExitCode::from(EXIT_FAILED)
+    } else {
+        ExitCode::SUCCESS
+    };
+    Ok((Some(result), code))
+}
+
+/// The metrics table of a run, one figure a line with its reason where NaN.
+fn print_metrics(result: &RunResult) {
+    for (name, value, note) in result.metrics.to_rows() {
+        match note {
+            Some(n) => eprintln!("  {name:<20} {value:>12.6e}  ({n})"),
+            None => eprintln!("  {name:<20} {value:>12.6e}"),
+        }
+    }
+}

@@ -1,0 +1,283 @@
+//! The controllers of a run: the built-in inner and outer loops a scenario
+//! names, and the factories through which a user's own loops take their place.
+
+use implab_control::joint::IkParams;
+use implab_control::{
+    Chain, DbIc, DbIcParams, FuzzyImpedanceParams, FuzzyImpedanceRegulator, FuzzyPd, FuzzyPdParams,
+    ImpedanceOuterLoop, ImpedanceParams, InnerLoop, JointPd, JointPid, JointPidParams,
+    NominalModel, OuterLoop, Payload, TaskRows, Tdc, TdcParams, TdcPid,
+};
+use nalgebra::{SVector, Vector3, Vector6};
+
+use super::error::{invalid_key, RunError};
+use implab_scenario::{InnerLoopSpec, OuterLoopSpec, Scenario};
+
+/// Half-width of the fuzzy impedance regulator's position-error universe, m.
+const FUZZY_E_RANGE_M: f64 = 0.005;
+/// Half-width of its error-rate universe, m/s.
+const FUZZY_ED_RANGE_M_S: f64 = 0.05;
+
+/// A per-joint array of a validated scenario (one value per joint, or none:
+/// zeros, as for an armature or a gain the chosen loop does not use).
+fn per_joint<const N: usize>(v: &[f64]) -> SVector<f64, N> {
+    if v.is_empty() {
+        SVector::zeros()
+    } else {
+        SVector::from_column_slice(v)
+    }
+}
+
+/// The controller's nominal dynamic model from the URDF chain.
+fn nominal_model<const N: usize>(
+    sc: &Scenario,
+    chain: &Chain<N>,
+) -> Result<NominalModel<N>, RunError> {
+    let n = &sc.raw.nominal;
+    Ok(NominalModel::from_chain(chain)
+        .with_armature(per_joint(&n.armature_kg_m2))?
+        .with_mass_scale(n.mass_scale)?
+        .with_payload(Payload::point(n.payload_kg, Vector3::zeros()))?)
+}
+
+/// The inner loop a scenario names, behind one interface.
+///
+/// TDC starts from the nominal model's gravity torque at the start pose (its
+/// first time-delay estimate has no past command to use; the controller's own
+/// model stands in for it).
+fn inner_loop<const N: usize>(
+    ctx: &ControllerContext<'_, N>,
+) -> Result<Box<dyn InnerLoop<N>>, RunError> {
+    let ControllerContext {
+        scenario: sc,
+        chain,
+        task_rows: rows,
+        period_s: period,
+        q0_rad: q0,
+    } = *ctx;
+    let spec = sc.raw.inner_loop().map_err(invalid_key(sc))?;
+    // per Cartesian axis (x … rz), and for the posture rows → per task row
+    let tdc_params = |r: &implab_scenario::TdcSection| {
+        TdcParams::new(
+            SVector::from_column_slice(&r.m_bar),
+            rows.pick(&r.k1, r.posture_k1),
+            rows.pick(&r.k2, r.posture_k2),
+            period,
+        )
+    };
+    let joint_gains = |j: &implab_scenario::JointSection| {
+        (
+            per_joint(&j.kp_nm_rad),
+            per_joint(&j.ki_nm_rad_s),
+            per_joint(&j.kd_nm_s_rad),
+        )
+    };
+    let ik = IkParams::default();
+    let tau0 = nominal_model(sc, chain)?.gravity(&q0);
+    Ok(match spec {
+        InnerLoopSpec::Tdc(r) => Box::new(Tdc::new(tdc_params(r), rows)?.with_initial_torque(tau0)),
+        InnerLoopSpec::TdcPid(r) => {
+            Box::new(TdcPid::new(tdc_params(r), rows)?.with_initial_torque(tau0))
+        }
+        InnerLoopSpec::JointPid(j) => {
+            let (kp, ki, kd) = joint_gains(j);
+            Box::new(
+                JointPid::new(JointPidParams::new(kp, ki, kd, period), rows, ik)?
+                    .with_gravity_compensation(nominal_model(sc, chain)?),
+            )
+        }
+        InnerLoopSpec::JointPd(j) => {
+            let (kp, _, kd) = joint_gains(j);
+            Box::new(
+                JointPd::new(kp, kd, rows, ik)?
+                    .with_gravity_compensation(nominal_model(sc, chain)?),
+            )
+        }
+        InnerLoopSpec::FuzzyPd(j) => {
+            let (kp, _, kd) = joint_gains(j);
+            Box::new(
+                FuzzyPd::new(
+                    FuzzyPdParams::new(
+                        kp,
+                        kd,
+                        SVector::repeat(j.fuzzy_e_range_rad),
+                        SVector::repeat(j.fuzzy_ed_range_rad_s),
+                    ),
+                    rows,
+                    ik,
+                )?
+                .with_gravity_compensation(nominal_model(sc, chain)?),
+            )
+        }
+        InnerLoopSpec::Dbic(imp, gains) => {
+            // the target impedance of the scenario on the compliant axes; elsewhere
+            // the error dynamics of `[dbic]` (ë + K1 ė + K2 e = F/M)
+            let rot = implab_scenario::DBIC_ROT_INERTIA_KG_M2;
+            let m = Vector6::new(
+                imp.mass_kg[0],
+                imp.mass_kg[1],
+                imp.mass_kg[2],
+                rot,
+                rot,
+                rot,
+            );
+            let (mut b, mut k) = ([0.0; 6], [0.0; 6]);
+            for i in 0..6 {
+                let compliant = i < 3 && imp.active[i];
+                b[i] = if compliant {
+                    imp.damping()[i]
+                } else {
+                    m[i] * gains.k1[i]
+                };
+                k[i] = if compliant {
+                    imp.stiffness_n_m[i]
+                } else {
+                    m[i] * gains.k2[i]
+                };
+            }
+            // the posture rows: ë + K1 ė + K2 e = 0 at unit mass (no force acts there)
+            let m: [f64; 6] = m.into();
+            Box::new(DbIc::new(
+                DbIcParams::new(
+                    rows.pick(&m, 1.0),
+                    rows.pick(&b, gains.posture_k1),
+                    rows.pick(&k, gains.posture_k2),
+                ),
+                rows,
+                nominal_model(sc, chain)?,
+            )?)
+        }
+    })
+}
+
+/// The outer loop `controller.outer` names with `[impedance]` (and
+/// `controller.fuzzy_impedance`), at rest.
+fn outer_loop<const N: usize>(
+    ctx: &ControllerContext<'_, N>,
+) -> Result<Box<dyn OuterLoop>, RunError> {
+    let sc = ctx.scenario;
+    let spec = sc.raw.outer_loop().map_err(invalid_key(sc))?;
+    let imp = &sc.raw.impedance;
+    let mut params = ImpedanceParams::new(
+        stack(&imp.mass_kg.into(), &imp.rot_inertia_kg_m2.into()),
+        stack(&imp.damping().into(), &imp.rot_damping_nm_s_rad.into()),
+        stack(&imp.stiffness_n_m.into(), &imp.rot_stiffness_nm_rad.into()),
+    );
+    let (a, ra) = (imp.active, imp.rot_active);
+    params.active = [a[0], a[1], a[2], ra[0], ra[1], ra[2]];
+    let mut outer = ImpedanceOuterLoop::new(params, ctx.period_s)?;
+    if let OuterLoopSpec::ForceTracking { .. } = spec {
+        // the desired force acts along the planned normal, the task frame's z
+        outer = outer.with_force_tracking();
+    }
+    if spec.fuzzy() {
+        outer = outer.with_regulator(FuzzyImpedanceRegulator::new(
+            FuzzyImpedanceParams::new(
+                params,
+                Vector6::repeat(FUZZY_E_RANGE_M),
+                Vector6::repeat(FUZZY_ED_RANGE_M_S),
+            ),
+            ctx.period_s,
+        )?);
+    }
+    Ok(Box::new(outer))
+}
+
+/// What a user's inner or outer loop is built from, once per run, before
+/// the first tick, for a robot of `N` joints.
+#[derive(Debug, Clone, Copy)]
+pub struct ControllerContext<'a, const N: usize> {
+    /// The scenario being run (its `[controller]`, `[joint]`, … sections are
+    /// the user's to read or ignore).
+    pub scenario: &'a Scenario,
+    /// The controller's kinematic and inertial model from the scenario's URDF,
+    /// base link to tool point; the same chain every `update` receives.
+    pub chain: &'a Chain<N>,
+    /// The task coordinates the loop regulates, one per joint: rows of a
+    /// twist `[v; ω]` (0–5: x, y, z, rx, ry, rz, base frame;
+    /// `robot.task_axes`), then the posture rows of a redundant arm
+    /// (`robot.posture_joints`); the target's velocities and accelerations
+    /// are on these rows.
+    pub task_rows: TaskRows<N>,
+    /// Control period L, s.
+    pub period_s: f64,
+    /// Joint positions at the start, from the encoders, rad.
+    pub q0_rad: SVector<f64, N>,
+}
+
+/// Builds a user's inner loop for one run (see [`run_with_inner_loop`]),
+/// for whatever joint count the scenario's robot has.
+pub trait InnerLoopFactory {
+    /// The inner loop of one run.
+    ///
+    /// # Errors
+    /// Whatever stops the loop from being built; the run reports it. The
+    /// control crate's errors convert with `?`; another error goes in
+    /// [`RunError::user`].
+    fn build<const N: usize>(
+        &mut self,
+        ctx: &ControllerContext<'_, N>,
+    ) -> Result<Box<dyn InnerLoop<N>>, RunError>;
+
+    /// Whether this factory builds the loop `controller.inner` names
+    /// (only [`Builtin`] says so; keep the default `false`): only for that
+    /// loop does the run sample the TDC stability margin and give DB-IC x_d
+    /// as its target.
+    fn is_builtin(&self) -> bool {
+        false
+    }
+}
+
+/// Builds a user's outer loop for one run (see [`run_with_outer_loop`]),
+/// for whatever joint count the scenario's robot has.
+pub trait OuterLoopFactory {
+    /// The outer loop of one run.
+    ///
+    /// # Errors
+    /// As [`InnerLoopFactory::build`].
+    fn build<const N: usize>(
+        &mut self,
+        ctx: &ControllerContext<'_, N>,
+    ) -> Result<Box<dyn OuterLoop>, RunError>;
+
+    /// Whether this factory builds the loop `controller.outer` names (only
+    /// [`Builtin`] says so; keep the default `false`): a user's outer loop
+    /// cannot run over `dbic`, which takes x_d and no outer loop.
+    fn is_builtin(&self) -> bool {
+        false
+    }
+}
+
+/// The inner loop `controller.inner` and the outer loop `controller.outer`
+/// name (what `run`, `sweep` and `check` build when no user loop is given).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Builtin;
+
+impl InnerLoopFactory for Builtin {
+    fn build<const N: usize>(
+        &mut self,
+        ctx: &ControllerContext<'_, N>,
+    ) -> Result<Box<dyn InnerLoop<N>>, RunError> {
+        inner_loop(ctx)
+    }
+
+    fn is_builtin(&self) -> bool {
+        true
+    }
+}
+
+impl OuterLoopFactory for Builtin {
+    fn build<const N: usize>(
+        &mut self,
+        ctx: &ControllerContext<'_, N>,
+    ) -> Result<Box<dyn OuterLoop>, RunError> {
+        outer_loop(ctx)
+    }
+
+    fn is_builtin(&self) -> bool {
+        true
+    }
+}
+
+pub(crate) fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
+}

@@ -1,0 +1,24 @@
+//! The sections of a scenario file as written, one module per group; each
+//! field's unit is in its name and its doc.
+
+mod controller;
+mod environment;
+mod excitation;
+mod metrics;
+mod robot;
+mod sensor;
+mod sweep;
+mod task;
+mod video;
+mod world;
+
+pub use controller::*;
+pub use environment::*;
+pub use excitation::*;
+pub use metrics::*;
+pub use robot::*;
+pub use sensor::*;
+pub use sweep::*;
+pub use task::*;
+pub use video::*;
+pub use world::*;

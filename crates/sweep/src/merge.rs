@@ -1,0 +1,429 @@
+//! `implab merge`: joins the shards of a sweep into one sweep folder.
+//!
+//! The merged `summary.csv` holds every run's row in run order, byte for byte
+//! the summary the single-machine sweep writes; `timing.csv` joins the
+//! shards' wall-clock tick times in the same order (they were measured on
+//! whichever machine ran each shard: `manifest.json` lists the shards and
+//! their hosts). Shards of another sweep (another fingerprint or implab
+//! version), a run found in two shards, and missing runs are refused; the
+//! missing runs are named with the command that runs them.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use super::lock::{Lock, LockError};
+use super::manifest::{self, Manifest, ManifestError, MergedShard, RunList};
+use super::shard::Shard;
+
+/// What a merge produced.
+#[derive(Debug, Clone)]
+pub struct Merged {
+    /// The folder written (`summary.csv`, `timing.csv`, `manifest.json`).
+    pub out: PathBuf,
+    /// Runs in the merged summary.
+    pub runs: usize,
+    /// The shard folders joined, in shard order.
+    pub shards: Vec<PathBuf>,
+    /// Runs by their `status` (`ok`, `diverged`, `failed`).
+    pub status: BTreeMap<String, usize>,
+}
+
+/// Shards that cannot be merged.
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    /// A folder that is neither a shard nor holds shards.
+    #[error("{0} is neither a shard folder (with {file}) nor a folder of shard_K_of_N/ folders", file = manifest::FILE)]
+    NoShards(PathBuf),
+    /// Shards in different folders and no `--out`.
+    #[error("the shards lie in different folders; pass --out to say where the merged sweep goes")]
+    NoOut,
+    /// Shards of different sweeps.
+    #[error("{0}")]
+    Foreign(String),
+    /// A shard or run given more than once.
+    #[error("{0}")]
+    Duplicated(String),
+    /// Runs that no finished shard holds.
+    #[error("{0}")]
+    Missing(String),
+    /// A shard's summary that does not fit its manifest.
+    #[error("{path}: {why}")]
+    BadSummary {
+        /// The summary file.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
+    /// A manifest that cannot be read or written.
+    #[error(transparent)]
+    Manifest(#[from] ManifestError),
+    /// The output folder is locked.
+    #[error(transparent)]
+    Lock(#[from] LockError),
+    /// The merged summary or timing could not be written.
+    #[error(transparent)]
+    Output(#[from] implab_core::output::OutputError),
+    /// Reading or writing a file.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The failure.
+        source: std::io::Error,
+    },
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> MergeError + '_ {
+    move |source| MergeError::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// The shard folders directly inside `dir`, in shard order.
+fn shard_folders(dir: &Path) -> Result<Vec<PathBuf>, MergeError> {
+    let mut found: Vec<(Shard, PathBuf)> = std::fs::read_dir(dir)
+        .map_err(io(dir))?
+        .filter_map(Result::ok)
+        .filter(|e| e.path().is_dir())
+        .filter_map(|e| {
+            let s = Shard::from_dir_name(e.file_name().to_str()?)?;
+            Some((s, e.path()))
+        })
+        .collect();
+    found.sort_by_key(|(s, _)| (s.count, s.index));
+    Ok(found.into_iter().map(|(_, p)| p).collect())
+}
+
+/// A shard folder as found.
+struct Found {
+    dir: PathBuf,
+    /// Its manifest (none: its task never started, or it is not a shard).
+    manifest: Option<Manifest>,
+    /// The shard its name or manifest says it is.
+    shard: Option<Shard>,
+}
+
+/// Merges the shards in `dirs` (shard folders, or folders of them) into
+/// `out` (default: the one folder the shards lie in).
+///
+/// # Errors
+/// See [`MergeError`]; nothing is written unless every run is there once.
+pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<Merged, MergeError> {
+    let mut folders = Vec::new();
+    for d in dirs {
+        let subs = shard_folders(d)?;
+        if !subs.is_empty() {
+            folders.extend(subs);
+        } else if d.join(manifest::FILE).is_file()
+            || d.file_name()
+                .and_then(|n| n.to_str())
+                .and_then(Shard::from_dir_name)
+                .is_some()
+        {
+            folders.push(d.clone());
+        } else {
+            return Err(MergeError::NoShards(d.clone()));
+        }
+    }
+    // the same folder twice
+    let mut seen: BTreeMap<PathBuf, &PathBuf> = BTreeMap::new();
+    for f in &folders {
+        let canon = f.canonicalize().map_err(io(f))?;
+        if let Some(first) = seen.insert(canon, f) {
+            return Err(MergeError::Duplicated(format!(
+                "{} is given twice (also as {}); give each shard once",
+                f.display(),
+                first.display()
+            )));
+        }
+    }
+    let out = match out {
+        Some(o) => o.to_owned(),
+        None => {
+            let parents: Vec<PathBuf> = folders
+                .iter()
+                .map(|f| f.parent().map(Path::to_owned).unwrap_or_default())
+                .collect();
+            match parents.first() {
+                Some(p) if parents.iter().all(|q| q == p) => p.clone(),
+                _ => return Err(MergeError::NoOut),
+            }
+        }
+    };
+    std::fs::create_dir_all(&out).map_err(io(&out))?;
+    let _lock = Lock::acquire(&out, break_lock)?;
+    let mut found = Vec::new();
+    for dir in folders {
+        let manifest = Manifest::read(&dir)?;
+        let shard = manifest.as_ref().and_then(|m| m.shard).or_else(|| {
+            dir.file_name()
+                .and_then(|n| n.to_str())
+                .and_then(Shard::from_dir_name)
+        });
+        found.push(Found {
+            dir,
+            manifest,
+            shard,
+        });
+    }
+    let reference = reference(&found)?;
+    check_foreign(&found, &reference, &out)?;
+    let n = reference.run_count;
+    // the final window's figures are columns where the scenario asks for them
+    let late = reference.base.contains_key("metrics.late_window_s");
+    let header = super::header(&reference.param_names, &super::summary_metrics(late));
+    // each run's summary line, the shard it came from and its status
+    let mut rows: Vec<Option<(String, usize, String)>> = vec![None; n];
+    let mut timing: Vec<Option<String>> = vec![None; n];
+    let mut records: Vec<Option<manifest::RunRecord>> = vec![None; n];
+    let mut duplicated = Vec::new();
+    let mut unfinished: BTreeMap<usize, PathBuf> = BTreeMap::new();
+    let mut merged_from = Vec::new();
+    for (k, f) in found.iter().enumerate() {
+        let Some(m) = &f.manifest else {
+            if let Some(s) = f.shard {
+                unfinished.insert(s.index, f.dir.clone());
+            }
+            continue;
+        };
+        let summary = f.dir.join("summary.csv");
+        if !summary.is_file() {
+            if let Some(s) = m.shard {
+                unfinished.insert(s.index, f.dir.clone());
+            }
+            continue;
+        }
+        for r in m.runs.iter() {
+            if let Some(i) = manifest::run_index(&r.id).filter(|&i| i < n) {
+                records[i] = Some(r);
+            }
+        }
+        if let Some(s) = m.shard {
+            merged_from.push(MergedShard {
+                shard: s,
+                dir: f.dir.display().to_string(),
+                host: m.host.clone(),
+            });
+        }
+        let bad = |why: String| MergeError::BadSummary {
+            path: summary.clone(),
+            why,
+        };
+        let mut reader = csv::Reader::from_path(&summary).map_err(|e| bad(e.to_string()))?;
+        let found_header: Vec<String> = reader
+            .headers()
+            .map_err(|e| bad(e.to_string()))?
+            .iter()
+            .map(String::from)
+            .collect();
+        if found_header != header {
+            return Err(bad("its columns are not those of this sweep".into()));
+        }
+        let expected = m.expected_ids();
+        let mut count = 0;
+        for rec in reader.records() {
+            let rec = rec.map_err(|e| bad(e.to_string()))?;
+            let row: Vec<String> = rec.iter().map(String::from).collect();
+            let id = &row[0];
+            let i = manifest::run_index(id)
+                .filter(|&i| i < n && m.shard.map_or(true, |s| s.contains(i)))
+                .ok_or_else(|| bad(format!("{id} is not a run of this shard")))?;
+            match &rows[i] {
+                Some((_, first, _)) => duplicated.push(format!(
+                    "{id} is in {} and in {}",
+                    found[*first].dir.display(),
+                    f.dir.display()
+                )),
+                None => {
+                    let status = row.get(2).cloned().unwrap_or_default();
+                    rows[i] = Some((implab_core::record::csv_line(&row), k, status));
+                }
+            }
+            count += 1;
+        }
+        if count != expected.len() {
+            return Err(bad(format!(
+                "{count} rows where the shard has {} runs",
+                expected.len()
+            )));
+        }
+        if let Ok(mut t) = csv::ReaderBuilder::new()
+            .flexible(true)
+            .from_path(f.dir.join("timing.csv"))
+        {
+            for rec in t.records().filter_map(Result::ok) {
+                let id = rec.get(0).unwrap_or_default();
+                if let Some(i) = manifest::run_index(id).filter(|&i| i < n) {
+                    timing[i] = Some(implab_core::record::csv_line(&rec));
+                }
+            }
+        }
+    }
+    if !duplicated.is_empty() {
+        let shown: Vec<String> = duplicated.iter().take(10).cloned().collect();
+        return Err(MergeError::Duplicated(format!(
+            "{} runs are in more than one shard (shards copied, or of different counts?):\n  {}\n\
+             give each run's shard once",
+            duplicated.len(),
+            shown.join("\n  ")
+        )));
+    }
+    let missing: Vec<usize> = (0..n).filter(|&i| rows[i].is_none()).collect();
+    if !missing.is_empty() {
+        return Err(MergeError::Missing(missing_message(
+            &reference,
+            &found,
+            &missing,
+            &unfinished,
+            &out,
+        )));
+    }
+    let mut summary = implab_core::record::csv_line(&header);
+    let mut times = implab_core::record::csv_line(super::TIMING_HEADER);
+    let mut status: BTreeMap<String, usize> = BTreeMap::new();
+    for (i, (row, t)) in rows.iter().zip(&timing).enumerate() {
+        let (line, _, st) = row.as_ref().expect("checked above");
+        summary.push_str(line);
+        *status.entry(st.clone()).or_default() += 1;
+        match t {
+            Some(t) => times.push_str(t),
+            None => times.push_str(&implab_core::record::csv_line([
+                manifest::run_id(i).as_str(),
+                "NaN",
+                "NaN",
+            ])),
+        }
+    }
+    let mut merged = reference.clone();
+    merged.shard = None;
+    merged.host = super::lock::host_name();
+    merged.runs = RunList::Listed(records.into_iter().flatten().collect());
+    merged_from.sort_by_key(|m| m.shard.index);
+    merged.merged_from = merged_from;
+    implab_core::output::write_bytes(&out.join("timing.csv"), &times)?;
+    implab_core::output::write_bytes(&out.join("summary.csv"), &summary)?;
+    merged.write(&out)?;
+    Ok(Merged {
+        out,
+        runs: n,
+        shards: found.into_iter().map(|f| f.dir).collect(),
+        status,
+    })
+}
+
+/// The sweep the shards are of: the manifest most shards share (the first
+/// one found on a tie).
+fn reference(found: &[Found]) -> Result<Manifest, MergeError> {
+    let manifests: Vec<&Manifest> = found.iter().filter_map(|f| f.manifest.as_ref()).collect();
+    let best = manifests
+        .iter()
+        .enumerate()
+        .max_by_key(|(i, m)| {
+            let same = manifests.iter().filter(|o| o.same_sweep(m)).count();
+            (same, std::cmp::Reverse(*i))
+        })
+        .map(|(_, m)| (*m).clone());
+    best.ok_or_else(|| {
+        MergeError::Missing(format!(
+            "none of {} holds a {}: no shard has started",
+            found
+                .iter()
+                .map(|f| f.dir.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            manifest::FILE
+        ))
+    })
+}
+
+/// Refuses shards (and an output folder) of another sweep, saying what differs.
+fn check_foreign(found: &[Found], reference: &Manifest, out: &Path) -> Result<(), MergeError> {
+    let mut lines = Vec::new();
+    for f in found {
+        if let Some(m) = f.manifest.as_ref().filter(|m| !m.same_sweep(reference)) {
+            lines.push(format!(
+                "{} (fingerprint {}) differs from the other shards' sweep (fingerprint {}):\n    {}",
+                f.dir.display(),
+                manifest::short(&m.fingerprint),
+                manifest::short(&reference.fingerprint),
+                reference.differences(m).join("\n    ")
+            ));
+        }
+    }
+    if let Some(m) = Manifest::read(out)?.filter(|m| m.shard.is_none() && !m.same_sweep(reference))
+    {
+        lines.push(format!(
+            "{} already holds another sweep (fingerprint {}); merge into another --out:\n    {}",
+            out.display(),
+            manifest::short(&m.fingerprint),
+            m.differences(reference).join("\n    ")
+        ));
+    }
+    if lines.is_empty() {
+        return Ok(());
+    }
+    Err(MergeError::Foreign(format!(
+        "shards of different sweeps, not merged:\n  {}",
+        lines.join("\n  ")
+    )))
+}
+
+/// The missing runs by shard, and the commands that run them.
+fn missing_message(
+    reference: &Manifest,
+    found: &[Found],
+    missing: &[usize],
+    unfinished: &BTreeMap<usize, PathBuf>,
+    out: &Path,
+) -> String {
+    let count = reference
+        .shard
+        .or_else(|| found.iter().find_map(|f| f.shard))
+        .map_or(1, |s| s.count);
+    let mut by_shard: BTreeMap<usize, Vec<String>> = BTreeMap::new();
+    for &i in missing {
+        by_shard
+            .entry(i % count)
+            .or_default()
+            .push(manifest::run_id(i));
+    }
+    let mut text = format!(
+        "{} of {} runs are missing:\n",
+        missing.len(),
+        reference.run_count
+    );
+    for (k, ids) in &by_shard {
+        let why = match unfinished.get(k) {
+            Some(d) => format!("{} did not finish", d.display()),
+            None => "no folder".into(),
+        };
+        let shown = ids.iter().take(10).cloned().collect::<Vec<_>>().join(", ");
+        let more = if ids.len() > 10 {
+            format!(" and {} more", ids.len() - 10)
+        } else {
+            String::new()
+        };
+        text.push_str(&format!("  shard {k}/{count} ({why}): {shown}{more}\n"));
+    }
+    text.push_str("run them with:\n");
+    for k in by_shard.keys() {
+        text.push_str(&format!(
+            "  implab sweep {} --out {} --shard {k}/{count} --resume\n",
+            reference.scenario_file,
+            out.display()
+        ));
+    }
+    let list = by_shard
+        .keys()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join(",");
+    text.push_str(&format!(
+        "or on Slurm: deploy/slurm/submit.sh --only {list} {} {} {count}\n\
+         then merge again",
+        reference.scenario_file,
+        out.display()
+    ));
+    text
+}

@@ -1,0 +1,431 @@
+//! Videos and stills of a run, as its `[video]` section says: the recorder
+//! that watches the run loop ([`Recorder`], a [`implab_core::run::TickObserver`]),
+//! the MP4 writer (Debian's `ffmpeg` as a subprocess, PNG frames without it)
+//! and snapshots at given times ([`Snapshots`]).
+//!
+//! Frames are rendered from a *copy* of the simulation's state (see
+//! `implab_render::Renderer`), so a run with a video has the same trace and
+//! metrics as one without.
+
+mod encode;
+
+use std::path::{Path, PathBuf};
+
+use implab_mujoco::Data;
+use implab_render::{Background, Camera, Frame, RenderError, RenderOptions, Renderer};
+
+pub use encode::{ffmpeg_program, VideoOutput, VideoSink};
+pub use implab_scenario::VideoSection;
+
+use implab_core::output::OutputError;
+use implab_core::run::{Film, FilmMaker, TickObserver, World};
+use implab_core::BoxError;
+use implab_scenario::{Scenario, ScenarioError};
+
+/// Why a video or a still could not be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum VideoError {
+    /// A bad `[video]` value (naming the file, line and key).
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The renderer failed (no OpenGL, an image too large, a PNG not written).
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// The output folder could not be made, or the video not moved in place.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A command-line value that is not a number (`--at`, `--video-runs`).
+    #[error("{flag}: `{value}` is not {what}")]
+    Parse {
+        /// The option.
+        flag: &'static str,
+        /// Its text.
+        value: String,
+        /// What it should be.
+        what: &'static str,
+        /// The parser's error.
+        source: implab_core::BoxError,
+    },
+    /// Times of stills that the run does not have (`--at`).
+    #[error("{0}")]
+    Times(String),
+    /// ffmpeg could not be started.
+    #[error("starting {program}")]
+    Start {
+        /// The ffmpeg program.
+        program: String,
+        /// The spawn error.
+        source: std::io::Error,
+    },
+    /// A frame of another size than the video's.
+    #[error("a {}×{} frame in a {}×{} video", got.0, got.1, want.0, want.1)]
+    FrameSize {
+        /// The frame's width and height, px.
+        got: (usize, usize),
+        /// The video's, px.
+        want: (usize, usize),
+    },
+    /// ffmpeg's input was closed already.
+    #[error("ffmpeg's input is closed")]
+    Closed,
+    /// ffmpeg stopped reading frames.
+    #[error("ffmpeg stopped reading frames (its messages: {})", log.display())]
+    Pipe {
+        /// ffmpeg's log file.
+        log: PathBuf,
+        /// The write error.
+        source: std::io::Error,
+    },
+    /// Waiting for ffmpeg failed.
+    #[error("waiting for ffmpeg")]
+    Wait(#[source] std::io::Error),
+    /// ffmpeg failed, or wrote no frame.
+    #[error("ffmpeg could not write {} ({status}, {frames} frames): {messages}", path.display())]
+    Ffmpeg {
+        /// The video.
+        path: PathBuf,
+        /// ffmpeg's exit status.
+        status: std::process::ExitStatus,
+        /// Frames sent.
+        frames: usize,
+        /// ffmpeg's messages.
+        messages: String,
+    },
+    /// A video without a frame.
+    #[error("the video has no frame (check video.start_s, end_s)")]
+    NoFrame,
+}
+
+/// The renderer and camera a scenario's `[video]` section describes, for its world.
+///
+/// # Errors
+/// An unknown camera or body name (naming the key), or no OpenGL (naming the
+/// Debian packages to install).
+pub fn renderer(
+    sc: &Scenario,
+    world: &World,
+    background: Option<Background>,
+) -> Result<(Renderer, Camera), VideoError> {
+    let v = sc.raw.video.clone().unwrap_or_default();
+    let model = &world.model;
+    let key_error = |key: &str, msg: String| {
+        VideoError::Scenario(implab_scenario::key_error(
+            &sc.path,
+            &sc.text,
+            &format!("video.{key}"),
+            msg,
+        ))
+    };
+    let camera = match v.camera.as_str() {
+        "free" => Camera::Free {
+            lookat_m: v.lookat_m,
+            distance_m: v.distance_m,
+            azimuth_deg: v.azimuth_deg,
+            elevation_deg: v.elevation_deg,
+        },
+        "tracking" => {
+            let body = match &v.track_body {
+                Some(name) => model
+                    .body(name)
+                    .map_err(|e| key_error("track_body", e.to_string()))?,
+                None => model.site_body(world.scene.tcp),
+            };
+            Camera::Tracking {
+                body,
+                distance_m: v.distance_m,
+                azimuth_deg: v.azimuth_deg,
+                elevation_deg: v.elevation_deg,
+            }
+        }
+        name => Camera::Fixed(model.camera(name).map_err(|e| {
+            key_error(
+                "camera",
+                format!("{e} (the scene's <camera> names, or \"free\", \"tracking\")"),
+            )
+        })?),
+    };
+    let options = RenderOptions {
+        width: v.width_px,
+        height: v.height_px,
+        background: background
+            .or_else(|| parse_background(&v.background))
+            .unwrap_or_default(),
+        contact_points: v.contact_points,
+        contact_forces: v.contact_forces,
+        applied_forces: v.surface_force,
+        ..RenderOptions::default()
+    };
+    let r = Renderer::new(model.clone(), options).map_err(|e| match e {
+        e @ implab_render::RenderError::TooLarge { .. } => key_error("width_px", e.to_string()),
+        e => VideoError::Render(e),
+    })?;
+    Ok((r, camera))
+}
+
+/// A background by name: `scene`, `white` or `transparent`.
+#[must_use]
+pub fn parse_background(name: &str) -> Option<Background> {
+    match name {
+        "scene" => Some(Background::Scene),
+        "white" => Some(Background::White),
+        "transparent" => Some(Background::Transparent),
+        _ => None,
+    }
+}
+
+/// The overlay text of a frame: labels and values.
+fn overlay(t_s: f64, normal_force_n: f64) -> (String, String) {
+    (
+        "t\nF_n".into(),
+        format!("{t_s:.3} s\n{normal_force_n:.2} N"),
+    )
+}
+
+/// Records a run's video: a frame at every `1/fps` from `start_s` to
+/// `end_s`, each at the first control tick at or after its time (at most one
+/// control period late), rendered from a copy of the state.
+pub struct Recorder {
+    renderer: Renderer,
+    camera: Camera,
+    overlay: bool,
+    start_s: f64,
+    end_s: f64,
+    fps: f64,
+    next: usize,
+    sink: VideoSink,
+}
+
+impl Recorder {
+    /// A recorder for a scenario's world, writing into `dir` (`video.mp4`,
+    /// or `frames/` without ffmpeg).
+    ///
+    /// # Errors
+    /// As [`renderer`]; a frame rate above the control rate; the output
+    /// folder cannot be written; ffmpeg does not start.
+    pub fn new(sc: &Scenario, world: &World, dir: &Path) -> Result<Self, VideoError> {
+        let v = sc.raw.video.clone().unwrap_or_default();
+        let rate = 1.0 / sc.raw.sim.control_period_s;
+        if v.fps > rate + 1e-9 {
+            return Err(VideoError::Scenario(implab_scenario::key_error(
+                &sc.path,
+                &sc.text,
+                "video.fps",
+                format!(
+                    "{} frames/s is above the control rate {rate} Hz: frames are taken at control ticks",
+                    v.fps
+                ),
+            )));
+        }
+        let (renderer, camera) = renderer(sc, world, None)?;
+        std::fs::create_dir_all(dir).map_err(OutputError::io("creating", dir))?;
+        let sink = VideoSink::start(dir, v.width_px, v.height_px, v.fps)?;
+        Ok(Recorder {
+            renderer,
+            camera,
+            overlay: v.overlay,
+            start_s: v.start_s,
+            end_s: v.end_s.unwrap_or(f64::INFINITY),
+            fps: v.fps,
+            next: 0,
+            sink,
+        })
+    }
+
+    /// Closes the video (waits for ffmpeg) and says what was written.
+    ///
+    /// # Errors
+    /// ffmpeg failed, or no frame was recorded.
+    pub fn finish(self) -> Result<VideoOutput, VideoError> {
+        self.sink.finish()
+    }
+}
+
+impl TickObserver for Recorder {
+    fn tick(&mut self, t_s: f64, state: &Data, normal_force_n: f64) -> Result<(), BoxError> {
+        let due = self.start_s + self.next as f64 / self.fps;
+        // 1 ns of slack: a frame due exactly at a tick is taken at that tick
+        if t_s + 1e-9 < due || due > self.end_s + 1e-9 {
+            return Ok(());
+        }
+        let text = self.overlay.then(|| overlay(t_s, normal_force_n));
+        let frame = self.renderer.render(
+            state,
+            &self.camera,
+            text.as_ref().map(|(a, b)| (a.as_str(), b.as_str())),
+        )?;
+        self.sink.push(&frame)?;
+        self.next += 1;
+        // skip frames a late start made impossible (never more than one per tick)
+        while self.start_s + self.next as f64 / self.fps <= t_s {
+            self.next += 1;
+        }
+        Ok(())
+    }
+}
+
+impl Film for Recorder {
+    fn finish(self: Box<Self>) -> Result<String, BoxError> {
+        Ok(Recorder::finish(*self)?.message())
+    }
+}
+
+/// Films runs as their scenario's `[video]` section says ([`Recorder`]):
+/// what a sweep's `--video-runs` uses.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Films;
+
+impl FilmMaker for Films {
+    fn preflight(&self, _sc: &Scenario) -> Result<(), BoxError> {
+        Ok(())
+    }
+
+    fn start(&self, sc: &Scenario, world: &World, dir: &Path) -> Result<Box<dyn Film>, BoxError> {
+        Ok(Box::new(Recorder::new(sc, world, dir)?))
+    }
+}
+
+/// Stills at given times: `snapshot_<t>s.png` each, taken at the first
+/// control tick at or after each time.
+pub struct Snapshots {
+    renderer: Renderer,
+    camera: Camera,
+    overlay: bool,
+    times_s: Vec<f64>,
+    next: usize,
+    dir: PathBuf,
+    /// The files written so far.
+    pub written: Vec<PathBuf>,
+}
+
+impl Snapshots {
+    /// Stills of a scenario's world at `times_s` (sorted here) into `dir`,
+    /// with the camera of its `[video]` section, an optional background and
+    /// an optional overlay of time and normal force.
+    ///
+    /// # Errors
+    /// As [`renderer`]; a time outside the run; the folder cannot be made.
+    pub fn new(
+        sc: &Scenario,
+        world: &World,
+        times_s: &[f64],
+        background: Option<Background>,
+        overlay: bool,
+        dir: &Path,
+    ) -> Result<Self, VideoError> {
+        let end = implab_core::run::duration_s(sc);
+        let mut times: Vec<f64> = times_s.to_vec();
+        times.sort_by(f64::total_cmp);
+        if let Some(t) = times
+            .iter()
+            .find(|t| !t.is_finite() || **t < 0.0 || **t > end)
+        {
+            return Err(VideoError::Times(format!(
+                "{}: --at {} s lies outside the run (0 to {} s)",
+                sc.path.display(),
+                implab_scenario::num(*t),
+                implab_scenario::num(end)
+            )));
+        }
+        if times.is_empty() {
+            return Err(VideoError::Times("--at names no time".into()));
+        }
+        let (renderer, camera) = renderer(sc, world, background)?;
+        std::fs::create_dir_all(dir).map_err(OutputError::io("creating", dir))?;
+        Ok(Snapshots {
+            renderer,
+            camera,
+            overlay,
+            times_s: times,
+            next: 0,
+            dir: dir.to_path_buf(),
+            written: Vec::new(),
+        })
+    }
+
+    /// The times no still was taken at (the run ended before them).
+    #[must_use]
+    pub fn missing(&self) -> &[f64] {
+        &self.times_s[self.next..]
+    }
+}
+
+/// The file name of a still at `t_s`.
+#[must_use]
+pub fn snapshot_name(t_s: f64) -> String {
+    format!("snapshot_{t_s:.3}s.png")
+}
+
+impl TickObserver for Snapshots {
+    fn tick(&mut self, t_s: f64, state: &Data, normal_force_n: f64) -> Result<(), BoxError> {
+        while self.next < self.times_s.len() && t_s + 1e-9 >= self.times_s[self.next] {
+            let want = self.times_s[self.next];
+            let text = self.overlay.then(|| overlay(t_s, normal_force_n));
+            let frame: Frame = self.renderer.render(
+                state,
+                &self.camera,
+                text.as_ref().map(|(a, b)| (a.as_str(), b.as_str())),
+            )?;
+            let path = self.dir.join(snapshot_name(want));
+            frame.write_png(&path)?;
+            self.written.push(path);
+            self.next += 1;
+        }
+        Ok(())
+    }
+}
+
+/// Parses `--at 3.5,6.0` into times, s.
+///
+/// # Errors
+/// A value that is not a number.
+pub fn parse_times(s: &str) -> Result<Vec<f64>, VideoError> {
+    s.split(',')
+        .map(|v| {
+            v.trim().parse::<f64>().map_err(|e| VideoError::Parse {
+                flag: "--at",
+                value: v.to_owned(),
+                what: "a time in s",
+                source: e.into(),
+            })
+        })
+        .collect()
+}
+
+/// Parses `--video-runs 0,17` into run indices.
+///
+/// # Errors
+/// A value that is not a whole number.
+pub fn parse_runs(s: &str) -> Result<Vec<usize>, VideoError> {
+    let mut v = s
+        .split(',')
+        .map(|v| {
+            v.trim()
+                .trim_start_matches("run_")
+                .parse::<usize>()
+                .map_err(|e| VideoError::Parse {
+                    flag: "--video-runs",
+                    value: v.to_owned(),
+                    what: "a run index",
+                    source: e.into(),
+                })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    v.sort_unstable();
+    v.dedup();
+    Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn run_lists_and_times_parse() {
+        assert_eq!(parse_runs("17, 0,run_00003,0").unwrap(), vec![0, 3, 17]);
+        assert!(parse_runs("a").is_err());
+        assert_eq!(parse_times("3.5,6").unwrap(), vec![3.5, 6.0]);
+        assert!(parse_times("3.5,x").is_err());
+        assert_eq!(snapshot_name(3.5), "snapshot_3.500s.png");
+    }
+}
