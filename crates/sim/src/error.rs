@@ -2,6 +2,8 @@
 
 use implab_mujoco::MjError;
 
+use crate::encoder::EncoderConfigError;
+
 /// Errors of the simulation crate.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -15,6 +17,9 @@ pub enum SimError {
         /// What is wrong.
         message: String,
     },
+    /// An encoder setting is invalid.
+    #[error("encoders: {0}")]
+    Encoder(#[from] EncoderConfigError),
     /// The control period is not a whole multiple of the physics step.
     #[error(
         "control period {control_period_s:?} s is not a positive whole multiple of the physics \

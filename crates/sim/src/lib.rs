@@ -3,12 +3,13 @@
 //! space), the emulated AIDIN AFT200 force/torque sensor, and the plant
 //! stepped at the control period.
 //!
-//! Data flow of one tick: [`Plant::observe`] (encoders + [`ft::Aft200`]
+//! Data flow of one tick: [`Plant::observe`] (the [`encoder::Encoders`] + [`ft::Aft200`]
 //! reading) → controller (in `implab-control`, which never sees MuJoCo) →
 //! [`Plant::actuate`] (torques held over the period). [`Plant::truth`] is the
 //! ground truth for metrics only.
 
 pub mod elastic;
+pub mod encoder;
 pub mod error;
 pub mod ft;
 pub mod plant;
@@ -20,6 +21,7 @@ pub mod surface;
 pub mod truth;
 
 pub use elastic::JointElasticity;
+pub use encoder::{EncoderConfig, EncoderConfigError, EncoderReading, Encoders, VelocityEstimate};
 pub use ft::{f_int_at_point, Aft200, Aft200Config, FtReading, Wrench};
 pub use plant::{
     substeps, ContactState, HandForce, Observation, Plant, StepProfile, Truth, WrenchSource,
