@@ -18,8 +18,9 @@
 //! # One control tick
 //! 1. [`Plant::observe`] runs `mj_step1` (state at time t: kinematics,
 //!    collision), evaluates the environment's force on the tool and returns
-//!    what the real robot offers: joint positions and velocities (encoders)
-//!    and the AFT200 reading. The reading holds the environment's force at
+//!    what the real robot offers: joint positions and velocities (the
+//!    encoders, [`crate::encoder`]; ideal unless [`Plant::set_encoders`]) and
+//!    the AFT200 reading. The reading holds the environment's force at
 //!    time t and the MuJoCo contact forces of the last physics step.
 //! 2. The controller computes torques from that observation alone.
 //! 3. [`Plant::actuate`] writes the torques (clamped to the actuator limits),
@@ -42,6 +43,7 @@ use implab_mujoco::{
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use crate::elastic::{JointElasticity, Rotors};
+use crate::encoder::{EncoderConfig, Encoders};
 use crate::ft::{Aft200, Aft200Config, FtReading, Wrench};
 use crate::ring::RingSurface;
 use crate::scene::{EnvSpec, GeomRole, Scene};
@@ -74,9 +76,13 @@ pub type HandForce = Box<dyn Fn(f64) -> Vector3<f64> + Send>;
 pub struct Observation<const N: usize> {
     /// Time, s.
     pub t_s: f64,
-    /// Encoder joint positions, rad.
+    /// Encoder joint positions, rad (on the motor side of elastic joints,
+    /// reflected through the gear): the true ones with ideal encoders, the
+    /// readings otherwise ([`Plant::set_encoders`]).
     pub q_rad: [f64; N],
-    /// Joint velocities, rad/s.
+    /// Joint velocities, rad/s: the true ones with ideal encoders, otherwise
+    /// the drive's estimate from the readings alone (their backward
+    /// difference, [`crate::encoder`]).
     pub qd_rad_s: [f64; N],
     /// The force/torque sensor reading (sensor frame, see [`crate::ft`]).
     pub ft: FtReading,
@@ -159,6 +165,8 @@ pub struct Plant<const N: usize> {
     hand: Option<HandForce>,
     /// Motor sides of elastic joints (`None`: rigid joints).
     rotors: Option<Rotors<N>>,
+    /// The joint encoders (`None`: ideal, the true state is observed).
+    encoders: Option<Encoders<N>>,
     /// The full scene as observers see it while the robot-only model is
     /// stepped (made on first use; never stepped, never read by the run).
     view: Option<Data>,
@@ -244,6 +252,7 @@ impl<const N: usize> Plant<N> {
             t_end_s: 0.0,
             hand: None,
             rotors: None,
+            encoders: None,
             view: None,
         };
         plant.reset();
@@ -331,7 +340,55 @@ impl<const N: usize> Plant<N> {
         params.validate()?;
         self.rotors = Some(Rotors::new(&params)?);
         self.equilibrate_rotors();
+        self.resync_encoders();
         Ok(())
+    }
+
+    /// Gives every joint a real encoder ([`crate::encoder`]), one setting per
+    /// joint, differenced over this plant's control period, the noise streams
+    /// seeded from `seed` (give each run its own). From the next
+    /// [`Plant::observe`] on, the observation holds the readings and the
+    /// velocity estimated from them; the true state stays available
+    /// ([`Plant::joint_state`], [`Plant::motor_state`]). The encoders start
+    /// afresh at every [`Plant::reset`] (the same readings again) and forget
+    /// their last reading when a state is set ([`Plant::set_robot_state`],
+    /// [`Plant::set_motor_state`]). Encoders that are all
+    /// [`EncoderConfig::ideal`] observe exactly what a plant without this call
+    /// does.
+    ///
+    /// # Errors
+    /// [`SimError::Encoder`] for an invalid setting or not `N` of them.
+    pub fn set_encoders(&mut self, configs: &[EncoderConfig], seed: u64) -> Result<(), SimError> {
+        let period_s = self.substeps as f64 * self.full.model().timestep();
+        self.encoders = Some(Encoders::new(configs, period_s, seed)?);
+        Ok(())
+    }
+
+    /// The encoders set by [`Plant::set_encoders`] (`None`: ideal), with their
+    /// settings and last reading.
+    #[must_use]
+    pub fn encoders(&self) -> Option<&Encoders<N>> {
+        self.encoders.as_ref()
+    }
+
+    /// The true link-side joint positions (rad) and velocities (rad/s) of the
+    /// current state, for metrics and tests only (the controller sees
+    /// [`Observation`]).
+    #[must_use]
+    pub fn joint_state(&self) -> ([f64; N], [f64; N]) {
+        let d = self.d();
+        let (qpos, qvel) = (d.qpos(), d.qvel());
+        (
+            self.qpos_adr.map(|a| qpos[a]),
+            self.dof_adr.map(|a| qvel[a]),
+        )
+    }
+
+    /// The encoders' next reading starts a new velocity estimate (a state was set).
+    fn resync_encoders(&mut self) {
+        if let Some(e) = self.encoders.as_mut() {
+            e.resync();
+        }
     }
 
     /// Holds the motors of elastic joints still (a locked motor), or releases them.
@@ -354,6 +411,7 @@ impl<const N: usize> Plant<N> {
             r.theta = *theta_rad;
             r.omega = *omega_rad_s;
         }
+        self.resync_encoders();
     }
 
     /// Motors where the springs hold the current state at rest (gravity torque from
@@ -480,6 +538,9 @@ impl<const N: usize> Plant<N> {
         self.warnings = self.full.warning_counts();
         handlers::take_warnings();
         self.equilibrate_rotors();
+        if let Some(e) = self.encoders.as_mut() {
+            e.restart();
+        }
         self.t_end_s = self.d().time();
     }
 
@@ -514,6 +575,7 @@ impl<const N: usize> Plant<N> {
         self.hold_still();
         self.refresh_contacts();
         self.equilibrate_rotors();
+        self.resync_encoders();
     }
 
     /// The state before the first tick, as on a real robot that was holding
@@ -554,17 +616,16 @@ impl<const N: usize> Plant<N> {
         let t2 = self.profile.is_some().then(Instant::now);
         let surface = self.apply_env();
         self.contact = self.contact_state(&surface);
-        let d = self.d();
-        let (qpos, qvel) = (d.qpos(), d.qvel());
         // encoders: on the motor side of elastic joints, as on the real robot
-        let (q_rad, qd_rad_s) = match &self.rotors {
+        let (mut q_rad, mut qd_rad_s) = match &self.rotors {
             Some(r) => (r.theta, r.omega),
-            None => (
-                self.qpos_adr.map(|a| qpos[a]),
-                self.dof_adr.map(|a| qvel[a]),
-            ),
+            None => self.joint_state(),
         };
-        let t_s = d.time();
+        let t_s = self.d().time();
+        if let Some(e) = self.encoders.as_mut() {
+            let r = e.read(t_s, &q_rad, &qd_rad_s);
+            (q_rad, qd_rad_s) = (r.q_rad, r.qd_rad_s);
+        }
         let true_wrench = match self.source {
             WrenchSource::Contacts => self.contact.wrench_sensor,
             WrenchSource::Physical => self.contact.wrench_physical,

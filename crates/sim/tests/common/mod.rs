@@ -47,3 +47,16 @@ pub fn names_from(path: &Path) -> RobotNames {
         keyframe: s("keyframe"),
     }
 }
+
+/// A list of numbers from the M1013's description file, `[section] key`.
+#[allow(dead_code)]
+pub fn m1013_numbers(section: &str, key: &str) -> Vec<f64> {
+    let text = std::fs::read_to_string(m1013_dir().join("robot.toml")).unwrap();
+    let doc: toml::Table = toml::from_str(&text).unwrap();
+    doc[section][key]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_float().unwrap())
+        .collect()
+}
