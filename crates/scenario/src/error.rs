@@ -38,8 +38,8 @@ pub fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> ScenarioError
     };
     // a value the TOML parser refuses (an integer beyond 64 bits, a bad
     // escape) names no key: name the one its line assigns
-    if !message.contains('`') {
-        if let Some(key) = line.and_then(|l| key_at_line(text, l)) {
+    if let Some(key) = line.and_then(|l| key_at_line(text, l)) {
+        if !message.contains(&format!("`{key}`")) {
             message = format!("`{key}`: {message}");
         }
     }

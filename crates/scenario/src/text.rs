@@ -34,7 +34,7 @@ pub fn line_of_offset(text: &str, offset: usize) -> usize {
 
 /// 1-based line where a dotted key (`table.stiffness_n_m`) is defined, if it is.
 pub fn line_of_key(text: &str, key: &str) -> Option<usize> {
-    let doc = toml_edit::ImDocument::parse(text.to_string()).ok()?;
+    let doc = toml_edit::Document::parse(text.to_string()).ok()?;
     let mut item = doc.as_item();
     let mut span = None;
     for part in key.split('.') {
