@@ -64,6 +64,10 @@ pub type Range = (&'static str, f64, f64, &'static str);
 pub const RANGES: &[Range] = &[
     ("robot.start_q_rad", -7.0, 7.0, "rad"),
     ("robot.posture_q_rad", -7.0, 7.0, "rad"),
+    ("robot.gear_ratio", 0.0, 1e4, ""),
+    ("robot.encoder_noise_rad", 0.0, 1.0, "rad"),
+    ("robot.encoder_jitter_s", 0.0, 1e-3, "s"),
+    ("robot.encoder_velocity_lowpass_hz", 0.0, 1e5, "Hz"),
     ("table.position_m", -3.0, 3.0, "m"),
     ("table.rpy_rad", -7.0, 7.0, "rad"),
     ("table.stiffness_n_m", 0.0, 1e9, "N/m"),
@@ -191,6 +195,10 @@ fn values(r: &RawScenario, key: &str) -> Vec<f64> {
     match key {
         "robot.start_q_rad" => r.robot.start_q_rad.clone().unwrap_or_default(),
         "robot.posture_q_rad" => r.robot.posture_q_rad.clone().unwrap_or_default(),
+        "robot.gear_ratio" => r.robot.gear_ratio.clone(),
+        "robot.encoder_noise_rad" => vec![r.robot.encoder_noise_rad],
+        "robot.encoder_jitter_s" => vec![r.robot.encoder_jitter_s],
+        "robot.encoder_velocity_lowpass_hz" => opt(r.robot.encoder_velocity_lowpass_hz),
         "table.position_m" => of(&r.table, |t| t.position_m.to_vec()),
         "table.rpy_rad" => of(&r.table, |t| t.rpy_rad.to_vec()),
         "table.stiffness_n_m" => of(&r.table, |t| vec![t.stiffness_n_m]),
@@ -575,6 +583,8 @@ mod tests {
             let optional = [
                 "robot.start_q_rad",
                 "robot.posture_q_rad",
+                "robot.gear_ratio",
+                "robot.encoder_velocity_lowpass_hz",
                 "impedance.damping_n_s_m",
                 "impedance.damping_ratio",
                 "impedance.damping_ratio_env_stiffness_n_m",

@@ -408,6 +408,7 @@ fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
         len("robot.start_q_rad", q.len())?;
         finite("robot.start_q_rad", q)?;
     }
+    validate_encoders(r)?;
     if let Some(t) = &r.tdc {
         len("tdc.m_bar", t.m_bar.len())?;
     }
@@ -462,6 +463,64 @@ fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
              description)"
                 .into(),
         ));
+    }
+    Ok(())
+}
+
+/// The joint encoders: one count and one gear ratio per joint (or none), a
+/// sound noise, jitter and low-pass (the sim's own rules, naming the key).
+fn validate_encoders(r: &RawScenario) -> Result<(), Invalid> {
+    let rb = &r.robot;
+    let n = rb.n_joints();
+    for (key, got) in [
+        (
+            "robot.encoder_counts_per_turn",
+            rb.encoder_counts_per_turn.len(),
+        ),
+        ("robot.gear_ratio", rb.gear_ratio.len()),
+    ] {
+        if got != 0 && got != n {
+            return Err((
+                key.into(),
+                format!("has {got} elements; the robot has {n} joints (`robot.joints`)"),
+            ));
+        }
+    }
+    for &g in &rb.gear_ratio {
+        positive("robot.gear_ratio", g)?;
+    }
+    non_negative("robot.encoder_noise_rad", rb.encoder_noise_rad)?;
+    non_negative("robot.encoder_jitter_s", rb.encoder_jitter_s)?;
+    if let Some(f) = rb.encoder_velocity_lowpass_hz {
+        positive("robot.encoder_velocity_lowpass_hz", f)?;
+    }
+    let period = r.sim.control_period_s;
+    for c in rb.encoders().iter().flatten() {
+        c.validate().map_err(|e| {
+            let field = e.field.split('[').next().unwrap_or(&e.field);
+            let key = match field {
+                "gear_ratio" => "robot.gear_ratio",
+                "noise_std_rad" => "robot.encoder_noise_rad",
+                "lowpass_cutoff_hz" | "velocity" => "robot.encoder_velocity_lowpass_hz",
+                _ => "robot.encoder_jitter_s",
+            };
+            (key.to_string(), e.message)
+        })?;
+        // a reading is taken within its control period (3σ of jitter at most a tenth of it)
+        let most = implab_sim::encoder::MAX_JITTER_PERIODS * period
+            / implab_sim::encoder::JITTER_CLIP_SIGMAS;
+        if c.jitter_std_s > most {
+            return Err((
+                "robot.encoder_jitter_s".into(),
+                format!(
+                    "{} s: at most {} s at this control period ({} s): a reading's time may \
+                     move by 3σ, at most a tenth of a period",
+                    num(c.jitter_std_s),
+                    num(most),
+                    num(period)
+                ),
+            ));
+        }
     }
     Ok(())
 }

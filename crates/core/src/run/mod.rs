@@ -11,12 +11,14 @@
 //! - [`tick`]: the loop itself (build, tick, finish);
 //! - [`entry`]: the ways into a run; [`outputs`]: its output folder.
 
+mod build;
 pub mod controllers;
 pub mod entry;
 pub mod error;
 pub mod observer;
 pub mod outputs;
 pub mod plan;
+mod recording;
 pub mod result;
 pub mod tick;
 pub mod world;

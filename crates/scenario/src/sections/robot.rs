@@ -59,6 +59,24 @@ pub struct RobotSection {
     pub posture_q_rad: Option<Vec<f64>>,
     /// Start joint positions, rad (default: the keyframe's).
     pub start_q_rad: Option<Vec<f64>>,
+    /// Encoder counts per motor turn, one per joint; 0 (or none given) is an
+    /// ideal encoder: the true joint position and velocity.
+    #[serde(default)]
+    pub encoder_counts_per_turn: Vec<u64>,
+    /// Gear ratio, motor turns per joint turn, one per joint (default 1): the
+    /// joint-side encoder step is 2π/(counts · gear) rad.
+    #[serde(default)]
+    pub gear_ratio: Vec<f64>,
+    /// White position noise of every encoder reading, joint side, rad (default 0).
+    #[serde(default)]
+    pub encoder_noise_rad: f64,
+    /// Standard deviation of the encoders' sample-time jitter, s (default 0):
+    /// a reading is of the state at t + δ.
+    #[serde(default)]
+    pub encoder_jitter_s: f64,
+    /// Cut-off of a first-order low-pass on the drive's velocity estimate (the
+    /// backward difference of the readings), Hz (default none).
+    pub encoder_velocity_lowpass_hz: Option<f64>,
 }
 
 /// One Cartesian task axis: a translation (m) or a rotation (rad) about a
@@ -89,6 +107,30 @@ impl TaskAxis {
 }
 
 impl RobotSection {
+    /// The joint encoders (validated: one count and gear per joint, or none):
+    /// `None` when every encoder is ideal (the true joint state, as before
+    /// encoders existed), else one configuration per joint.
+    #[must_use]
+    pub fn encoders(&self) -> Option<Vec<implab_sim::EncoderConfig>> {
+        use implab_sim::{EncoderConfig, VelocityEstimate};
+        let n = self.n_joints();
+        let configs: Vec<EncoderConfig> = (0..n)
+            .map(|i| EncoderConfig {
+                counts_per_motor_turn: self.encoder_counts_per_turn.get(i).copied().unwrap_or(0),
+                gear_ratio: self.gear_ratio.get(i).copied().unwrap_or(1.0),
+                noise_std_rad: self.encoder_noise_rad,
+                jitter_std_s: self.encoder_jitter_s,
+                velocity: match self.encoder_velocity_lowpass_hz {
+                    Some(f) => VelocityEstimate::Difference {
+                        lowpass_cutoff_hz: Some(f),
+                    },
+                    None => VelocityEstimate::Auto,
+                },
+            })
+            .collect();
+        (!configs.iter().all(EncoderConfig::is_ideal)).then_some(configs)
+    }
+
     /// The names the simulation resolves in the MJCF.
     #[must_use]
     pub fn names(&self) -> implab_sim::RobotNames {
