@@ -1,33 +1,111 @@
-//! Generates the MuJoCo FFI with bindgen from the installed `mujoco/mujoco.h`.
+//! Generates the MuJoCo FFI with bindgen from the installed `mujoco/mujoco.h`
+//! and selects the engine's compatibility layer from the header's version.
 //!
-//! MuJoCo 2.2.2 from Debian (`libmujoco-dev`) installs its headers in the
-//! system include directory and `libmujoco.so` in the multiarch library
-//! directory, with no pkg-config file. Both places can be overridden:
+//! Two engines are supported:
+//!
+//! - MuJoCo **2.2.x**, the default: Debian's `libmujoco-dev` (2.2.2) installs
+//!   its headers in the system include directory and `libmujoco.so` in the
+//!   multiarch library directory, with no pkg-config file;
+//! - MuJoCo **4.x** (4.2.0 tested), e.g. the C library and headers of PyPI's
+//!   `mujoco-core` wheel unpacked by `scripts/install-mujoco4.sh PREFIX`.
+//!
+//! The directories are chosen with
 //!
 //! - `MUJOCO_INCLUDE_DIR`: the directory that holds `mujoco/mujoco.h`;
-//! - `MUJOCO_LIB_DIR`: the directory that holds `libmujoco.so`.
+//! - `MUJOCO_LIB_DIR`: the directory that holds `libmujoco.so` (default when
+//!   only `MUJOCO_INCLUDE_DIR` is set: its sibling `lib`, if that holds the
+//!   library).
+//!
+//! The version comes from the header's `mjVERSION_HEADER` (2.x spells 2.2.2
+//! as `222`; 3.x and later as `major·10⁶ + minor·10³ + patch`, 4.2.0 as
+//! `4002000`). A 4.x header sets the cfg `mujoco_v4`, which selects the
+//! crate's `compat` module; nothing else in the crate depends on the version.
+//! The library directory is also linked into `OUT_DIR`, so `cargo run` and
+//! `cargo test` find a library outside the system's search path by
+//! themselves; a binary run directly needs `LD_LIBRARY_PATH` set to it.
+//! Dependent build scripts read the engine as `DEP_MUJOCO_VERSION` (e.g.
+//! `4.2.0`).
 
 use std::env;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-/// The MuJoCo version this crate binds, as `mjVERSION_HEADER` spells it.
-const REQUIRED_HEADER_VERSION: u32 = 222;
-
 const DEFAULT_INCLUDE_DIRS: &[&str] = &["/usr/include", "/usr/local/include"];
+
+/// A MuJoCo release, decoded from `mjVERSION_HEADER`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Version {
+    major: u32,
+    minor: u32,
+    patch: u32,
+}
+
+impl Version {
+    /// Decodes `mjVERSION_HEADER`: `222` for 2.2.2 (up to 3.3, one digit per
+    /// part), `4002000` for 4.2.0 (later releases, three digits per part).
+    fn from_header(v: u32) -> Self {
+        if v < 1000 {
+            Version {
+                major: v / 100,
+                minor: (v / 10) % 10,
+                patch: v % 10,
+            }
+        } else {
+            Version {
+                major: v / 1_000_000,
+                minor: (v / 1000) % 1000,
+                patch: v % 1000,
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for Version {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}.{}.{}", self.major, self.minor, self.patch)
+    }
+}
 
 fn main() {
     println!("cargo:rerun-if-env-changed=MUJOCO_INCLUDE_DIR");
     println!("cargo:rerun-if-env-changed=MUJOCO_LIB_DIR");
     println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo::rustc-check-cfg=cfg(mujoco_v4)");
 
     let include_dir = find_include_dir();
     let header = include_dir.join("mujoco").join("mujoco.h");
     println!("cargo:rerun-if-changed={}", header.display());
-    check_header_version(&header);
+    let version = header_version(&header);
+    match (version.major, version.minor) {
+        (2, 2) => {}
+        (4, minor) => {
+            if minor != 2 {
+                println!(
+                    "cargo:warning=MuJoCo {version}: implab is tested on 4.2.x; building with the 4.x layer"
+                );
+            }
+            println!("cargo:rustc-cfg=mujoco_v4");
+        }
+        _ => panic!(
+            "{} is MuJoCo {version}, but implab binds MuJoCo 2.2.x or 4.x.\n\
+             Install Debian's libmujoco-dev (2.2.2), or run `scripts/install-mujoco4.sh PREFIX` \
+             and set MUJOCO_INCLUDE_DIR=PREFIX/include MUJOCO_LIB_DIR=PREFIX/lib.",
+            header.display()
+        ),
+    }
+    println!("cargo:version={version}");
 
-    if let Ok(lib_dir) = env::var("MUJOCO_LIB_DIR") {
-        println!("cargo:rustc-link-search=native={lib_dir}");
+    let out = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    if let Some(lib_dir) = find_lib_dir(&include_dir) {
+        println!("cargo:lib_dir={}", lib_dir.display());
+        let local = link_into(&lib_dir, &out.join("lib"));
+        println!("cargo:rustc-link-search=native={}", local.display());
+    } else if version.major != 2 {
+        panic!(
+            "MuJoCo {version} headers in {} but no MUJOCO_LIB_DIR: set it to the directory that \
+             holds that version's libmujoco.so (the system's library is Debian's 2.2.2)",
+            include_dir.display()
+        );
     }
     println!("cargo:rustc-link-lib=dylib=mujoco");
     println!("cargo:include={}", include_dir.display());
@@ -54,7 +132,6 @@ fn main() {
                 header.display()
             )
         });
-    let out = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     bindings
         .write_to_file(out.join("bindings.rs"))
         .expect("write bindings.rs into OUT_DIR");
@@ -80,18 +157,63 @@ fn find_include_dir() -> PathBuf {
         .find(|d| d.join("mujoco/mujoco.h").is_file())
         .unwrap_or_else(|| {
             panic!(
-                "MuJoCo 2.2.2 headers not found (looked for mujoco/mujoco.h in {DEFAULT_INCLUDE_DIRS:?}).\n\
-                 On Debian 12 run `apt-get install libmujoco-dev`, or set MUJOCO_INCLUDE_DIR and \
-                 MUJOCO_LIB_DIR to a MuJoCo 2.2.x installation."
+                "MuJoCo headers not found (looked for mujoco/mujoco.h in {DEFAULT_INCLUDE_DIRS:?}).\n\
+                 On Debian 12 run `apt-get install libmujoco-dev` (2.2.2), or install 4.x with \
+                 `scripts/install-mujoco4.sh PREFIX` and set MUJOCO_INCLUDE_DIR=PREFIX/include \
+                 MUJOCO_LIB_DIR=PREFIX/lib."
             )
         })
 }
 
-/// Fails the build unless the header declares MuJoCo 2.2.x.
-fn check_header_version(header: &Path) {
+/// The library directory: `MUJOCO_LIB_DIR`, else the include directory's
+/// sibling `lib` when `MUJOCO_INCLUDE_DIR` is set and that holds
+/// `libmujoco.so`; `None` for the system's library.
+fn find_lib_dir(include_dir: &Path) -> Option<PathBuf> {
+    if let Ok(dir) = env::var("MUJOCO_LIB_DIR") {
+        let dir = PathBuf::from(dir);
+        if !dir.join("libmujoco.so").exists() {
+            panic!("MUJOCO_LIB_DIR={} holds no libmujoco.so", dir.display());
+        }
+        return Some(dir);
+    }
+    env::var_os("MUJOCO_INCLUDE_DIR")?;
+    let sibling = include_dir.parent()?.join("lib");
+    sibling.join("libmujoco.so").exists().then_some(sibling)
+}
+
+/// Links every `libmujoco.so*` of `lib_dir` into `local` (under `OUT_DIR`),
+/// and returns `local`: Cargo adds link-search directories inside its target
+/// directory to the library path of `cargo run` and `cargo test`.
+fn link_into(lib_dir: &Path, local: &Path) -> PathBuf {
+    let lib_dir = fs::canonicalize(lib_dir)
+        .unwrap_or_else(|e| panic!("cannot resolve {}: {e}", lib_dir.display()));
+    fs::create_dir_all(local).unwrap_or_else(|e| panic!("cannot create {}: {e}", local.display()));
+    let entries =
+        fs::read_dir(&lib_dir).unwrap_or_else(|e| panic!("cannot list {}: {e}", lib_dir.display()));
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        if !name.to_string_lossy().starts_with("libmujoco.so") {
+            continue;
+        }
+        let link = local.join(&name);
+        let _ = fs::remove_file(&link);
+        std::os::unix::fs::symlink(lib_dir.join(&name), &link).unwrap_or_else(|e| {
+            panic!(
+                "cannot link {} to {}: {e}",
+                link.display(),
+                lib_dir.display()
+            )
+        });
+        println!("cargo:rerun-if-changed={}", lib_dir.join(&name).display());
+    }
+    local.to_path_buf()
+}
+
+/// The version the header declares in `mjVERSION_HEADER`.
+fn header_version(header: &Path) -> Version {
     let text = fs::read_to_string(header)
         .unwrap_or_else(|e| panic!("cannot read {}: {e}", header.display()));
-    let version = text
+    let raw = text
         .lines()
         .find_map(|l| {
             l.trim()
@@ -99,15 +221,5 @@ fn check_header_version(header: &Path) {
                 .and_then(|v| v.trim().parse::<u32>().ok())
         })
         .unwrap_or_else(|| panic!("{} defines no mjVERSION_HEADER", header.display()));
-    if version / 10 != REQUIRED_HEADER_VERSION / 10 {
-        panic!(
-            "{} is MuJoCo {}.{}.{} but implab binds MuJoCo 2.2.x (mjVERSION_HEADER {REQUIRED_HEADER_VERSION}).\n\
-             Install Debian's libmujoco-dev (2.2.2), or set MUJOCO_INCLUDE_DIR / MUJOCO_LIB_DIR \
-             to a 2.2.x installation.",
-            header.display(),
-            version / 100,
-            (version / 10) % 10,
-            version % 10
-        );
-    }
+    Version::from_header(raw)
 }

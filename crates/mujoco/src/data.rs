@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use crate::error::MjError;
 use crate::model::{BodyId, GeomId, JointId, KeyId, Model, SensorId, SiteId};
-use crate::sys;
+use crate::{compat, sys};
 
 /// One contact of the current state, copied out of `mjData.contact`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,11 +26,14 @@ pub struct Contact {
     pub geom2: GeomId,
 }
 
-/// MuJoCo's warning counters (`mjData.warning`), one per `mjtWarning` kind.
-pub type WarningCounts = [i32; sys::mjtWarning_::mjNWARNING as usize];
+/// MuJoCo's warning counters (`mjData.warning`), one per kind of
+/// [`WARNING_NAMES`]. The kinds are MuJoCo 2.2's eight on every engine; a
+/// kind the linked engine does not count (4.x has no "too many visual
+/// geoms") stays zero.
+pub type WarningCounts = [i32; WARNING_NAMES.len()];
 
-/// Names of the `mjtWarning` kinds, in counter order.
-pub const WARNING_NAMES: [&str; sys::mjtWarning_::mjNWARNING as usize] = [
+/// Names of the warning kinds, in counter order (MuJoCo 2.2's `mjtWarning`).
+pub const WARNING_NAMES: [&str; 8] = [
     "inertia matrix too close to singular",
     "too many contacts in contact list",
     "too many constraints",
@@ -108,8 +111,7 @@ impl Data {
                 && a.nv == b.nv
                 && a.nbody == b.nbody
                 && a.ngeom == b.ngeom
-                && a.nbuffer == b.nbuffer
-                && a.nstack == b.nstack,
+                && compat::data_sizes(a) == compat::data_sizes(b),
             "Data::copy_from needs states of models of the same sizes"
         );
         // SAFETY: both states are valid, sized alike (checked above), and
@@ -162,11 +164,17 @@ impl Data {
 
     /// Accumulated duration of one of MuJoCo's internal timers since the
     /// last [`Data::reset_timers`], µs (zero unless [`crate::profile::enable`]
-    /// was called), and how many times it ran.
+    /// was called, or if the engine has no such timer), and how many times
+    /// it ran.
     #[must_use]
     pub fn timer(&self, t: crate::profile::Timer) -> (f64, i32) {
-        let s = &self.raw().timer[t as usize];
-        (s.duration, s.number)
+        match compat::timer_index(t) {
+            Some(i) => {
+                let s = &self.raw().timer[i];
+                (s.duration, s.number)
+            }
+            None => (0.0, 0),
+        }
     }
 
     /// Sets every internal timer back to zero.
@@ -176,6 +184,14 @@ impl Data {
             t.duration = 0.0;
             t.number = 0;
         }
+    }
+
+    /// How many kinematic trees (the bodies under one child of the world,
+    /// with their joints) the engine kept awake at the last step; `None` on
+    /// an engine without sleeping ([`crate::Engine::native_sleep`]).
+    #[must_use]
+    pub fn awake_trees(&self) -> Option<usize> {
+        compat::awake_trees(self.raw())
     }
 
     /// Position of a joint's anchor in the world frame (`xanchor`), m.
@@ -318,17 +334,17 @@ impl Data {
     /// `[ω (rad/s); v (m/s)]` as MuJoCo orders it.
     #[must_use]
     pub fn site_velocity(&self, s: SiteId) -> [f64; 6] {
-        self.object_velocity(sys::mjtObj_::mjOBJ_SITE, s.0)
+        self.object_velocity(compat::obj::mjOBJ_SITE, s.0)
     }
 
     /// Linear and angular velocity of a geom's frame origin, world frame
     /// (`mj_objectVelocity`): `[ω (rad/s); v (m/s)]` as MuJoCo orders it.
     #[must_use]
     pub fn geom_velocity(&self, g: GeomId) -> [f64; 6] {
-        self.object_velocity(sys::mjtObj_::mjOBJ_GEOM, g.0)
+        self.object_velocity(compat::obj::mjOBJ_GEOM, g.0)
     }
 
-    fn object_velocity(&self, obj: sys::mjtObj, id: usize) -> [f64; 6] {
+    fn object_velocity(&self, obj: compat::obj::Type, id: usize) -> [f64; 6] {
         let mut res = [0.0; 6];
         // SAFETY: the id is valid for this model and kind; res holds 6 values.
         unsafe {
@@ -409,9 +425,12 @@ impl Data {
     /// MuJoCo's warning counters.
     #[must_use]
     pub fn warning_counts(&self) -> WarningCounts {
-        let mut out = [0; sys::mjtWarning_::mjNWARNING as usize];
-        for (o, w) in out.iter_mut().zip(self.raw().warning.iter()) {
-            *o = w.number;
+        let mut out = [0; WARNING_NAMES.len()];
+        let counters = &self.raw().warning;
+        for (o, slot) in out.iter_mut().zip(compat::WARNING_SLOTS) {
+            if let Some(i) = slot {
+                *o = counters[i as usize].number;
+            }
         }
         out
     }
@@ -442,8 +461,8 @@ impl Data {
         if nv == 0 {
             return;
         }
-        // SAFETY: out holds nv² values; qM was computed by the last forward pass.
-        unsafe { sys::mj_fullM(self.m(), out.as_mut_ptr(), self.raw().qM) };
+        // SAFETY: out holds nv² values; model and state belong together.
+        unsafe { compat::full_inertia(self.m(), self.ptr.as_ptr(), out.as_mut_ptr()) };
     }
 
     fn reals(&self, p: *mut f64, len: usize) -> &[f64] {

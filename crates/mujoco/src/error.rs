@@ -22,14 +22,25 @@ pub enum MjError {
         /// The compiler's warning text.
         message: String,
     },
-    /// The linked library is not MuJoCo 2.2.x.
+    /// The linked library is not the MuJoCo whose headers implab was built with.
     #[error(
-        "the linked MuJoCo library is version {found} but implab needs 2.2.x (222); \
-         install Debian's libmujoco-dev 2.2.2 or point MUJOCO_LIB_DIR at a 2.2 build"
+        "the linked MuJoCo library is version {found} but implab was built against the \
+         {expected} headers; run with the library of MUJOCO_LIB_DIR (LD_LIBRARY_PATH) or \
+         rebuild against the library found"
     )]
     Version {
-        /// `mj_version()` of the linked library.
-        found: i32,
+        /// Version of the linked library, e.g. "2.2.2".
+        found: String,
+        /// Version of the headers of the build, e.g. "4.2.0".
+        expected: String,
+    },
+    /// The engine lacks a feature that was asked for.
+    #[error("MuJoCo {engine} has no {feature}")]
+    Unsupported {
+        /// The feature, e.g. "native sleeping".
+        feature: &'static str,
+        /// The linked engine's version.
+        engine: &'static str,
     },
     /// A name that the model does not define.
     #[error("the model has no {kind} named `{name}`")]

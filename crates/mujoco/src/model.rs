@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::ptr::NonNull;
 
 use crate::error::MjError;
-use crate::{handlers, sys};
+use crate::{compat, handlers, sys};
 
 /// Size of the buffer that receives the compiler's error text.
 const ERROR_BUF_LEN: usize = 1000;
@@ -30,7 +30,7 @@ macro_rules! typed_id {
             /// # Errors
             /// [`MjError::UnknownName`] if the model has no such object.
             pub fn $count(&self, name: &str) -> Result<$name, MjError> {
-                self.name2id(sys::mjtObj_::$obj, $kind, name).map($name)
+                self.name2id(compat::obj::$obj, $kind, name).map($name)
             }
         }
     };
@@ -115,27 +115,28 @@ impl std::fmt::Debug for Model {
     }
 }
 
-/// Checks once that the linked library is MuJoCo 2.2.x.
+/// Checks that the linked library is the MuJoCo the binding was generated
+/// for (`mj_version()` equals the headers' `mjVERSION_HEADER`).
 ///
 /// # Errors
-/// [`MjError::Version`] for any other version.
+/// [`MjError::Version`] for any other library.
 pub fn check_version() -> Result<(), MjError> {
     // SAFETY: mj_version only returns a constant.
     let found = unsafe { sys::mj_version() };
-    if found / 10 == 22 {
+    if u32::try_from(found) == Ok(sys::mjVERSION_HEADER) {
         Ok(())
     } else {
-        Err(MjError::Version { found })
+        Err(MjError::Version {
+            found: crate::engine::library_version().to_string(),
+            expected: crate::engine().header_version,
+        })
     }
 }
 
-/// The linked library's version string, e.g. `"2.2.2"`.
+/// The linked library's version string, e.g. `"2.2.2"` or `"4.2.0"`.
 #[must_use]
 pub fn version_string() -> String {
-    // SAFETY: mj_versionString returns a pointer to a static NUL-terminated string.
-    unsafe { CStr::from_ptr(sys::mj_versionString()) }
-        .to_string_lossy()
-        .into_owned()
+    crate::engine::library_version().to_string()
 }
 
 impl Model {
@@ -213,7 +214,12 @@ impl Model {
         self.ptr.as_ptr()
     }
 
-    fn name2id(&self, obj: sys::mjtObj, kind: &'static str, name: &str) -> Result<usize, MjError> {
+    fn name2id(
+        &self,
+        obj: compat::obj::Type,
+        kind: &'static str,
+        name: &str,
+    ) -> Result<usize, MjError> {
         let cname = CString::new(name).map_err(|_| MjError::Nul(name.to_string()))?;
         // SAFETY: the model is valid and cname is NUL-terminated.
         let id = unsafe { sys::mj_name2id(self.as_ptr(), obj as i32, cname.as_ptr()) };
@@ -288,7 +294,7 @@ impl Model {
     }
 
     /// The name of an object of the given kind (`mj_id2name`), if it has one.
-    fn id2name(&self, obj: sys::mjtObj, id: usize) -> Option<String> {
+    fn id2name(&self, obj: compat::obj::Type, id: usize) -> Option<String> {
         // SAFETY: the model is valid; MuJoCo returns null for a bad id or no name.
         let p = unsafe { sys::mj_id2name(self.as_ptr(), obj as i32, id as i32) };
         if p.is_null() {
@@ -302,12 +308,12 @@ impl Model {
     /// The name of a body.
     #[must_use]
     pub fn body_name(&self, b: BodyId) -> Option<String> {
-        self.id2name(sys::mjtObj_::mjOBJ_BODY, b.0)
+        self.id2name(compat::obj::mjOBJ_BODY, b.0)
     }
     /// The name of a geom.
     #[must_use]
     pub fn geom_name(&self, g: GeomId) -> Option<String> {
-        self.id2name(sys::mjtObj_::mjOBJ_GEOM, g.0)
+        self.id2name(compat::obj::mjOBJ_GEOM, g.0)
     }
 
     /// All bodies, world (id 0) first.
@@ -346,7 +352,7 @@ impl Model {
     /// Name of a joint.
     #[must_use]
     pub fn joint_name(&self, j: JointId) -> Option<String> {
-        self.id2name(sys::mjtObj_::mjOBJ_JOINT, j.0)
+        self.id2name(compat::obj::mjOBJ_JOINT, j.0)
     }
     /// All joints.
     pub fn joints(&self) -> impl Iterator<Item = JointId> {
@@ -383,8 +389,8 @@ impl Model {
         let limited = if n == 0 {
             false
         } else {
-            // SAFETY: jnt_limited holds njnt bytes of this model.
-            let flags = unsafe { std::slice::from_raw_parts(raw.jnt_limited, n) };
+            // SAFETY: jnt_limited holds njnt one-byte flags (0 or 1) of this model.
+            let flags = unsafe { std::slice::from_raw_parts(raw.jnt_limited.cast::<u8>(), n) };
             flags[j.0] != 0
         };
         let r = self.reals(raw.jnt_range, 2 * n);
@@ -647,11 +653,11 @@ impl Model {
         let t = self.ints(self.raw().geom_type, self.ngeom())[g.0];
         let s = self.geom_size(g);
         match t as u32 {
-            x if x == sys::mjtGeom_::mjGEOM_SPHERE => (2, 0.0, s[0]),
-            x if x == sys::mjtGeom_::mjGEOM_CAPSULE => (2, s[1], s[0]),
+            x if x == compat::geom::mjGEOM_SPHERE => (2, 0.0, s[0]),
+            x if x == compat::geom::mjGEOM_CAPSULE => (2, s[1], s[0]),
             // a cylinder lies inside the capsule of its radius and half-height
-            x if x == sys::mjtGeom_::mjGEOM_CYLINDER => (2, s[1], s[0]),
-            x if x == sys::mjtGeom_::mjGEOM_BOX => {
+            x if x == compat::geom::mjGEOM_CYLINDER => (2, s[1], s[0]),
+            x if x == compat::geom::mjGEOM_BOX => {
                 let axis = (0..3).max_by(|&a, &b| s[a].total_cmp(&s[b])).unwrap_or(2);
                 let r2: f64 = (0..3).filter(|&k| k != axis).map(|k| s[k] * s[k]).sum();
                 (axis, s[axis], r2.sqrt())
@@ -662,12 +668,12 @@ impl Model {
     /// Whether a geom is a cylinder.
     #[must_use]
     pub fn geom_is_cylinder(&self, g: GeomId) -> bool {
-        self.ints(self.raw().geom_type, self.ngeom())[g.0] as u32 == sys::mjtGeom_::mjGEOM_CYLINDER
+        self.ints(self.raw().geom_type, self.ngeom())[g.0] as u32 == compat::geom::mjGEOM_CYLINDER
     }
     /// Whether a geom is a box.
     #[must_use]
     pub fn geom_is_box(&self, g: GeomId) -> bool {
-        self.ints(self.raw().geom_type, self.ngeom())[g.0] as u32 == sys::mjtGeom_::mjGEOM_BOX
+        self.ints(self.raw().geom_type, self.ngeom())[g.0] as u32 == compat::geom::mjGEOM_BOX
     }
     /// Contact type bits of every geom (`geom_contype`).
     #[must_use]
@@ -707,12 +713,12 @@ impl Model {
     /// Whether collision detection is switched off (`mjDSBL_CONTACT`).
     #[must_use]
     pub fn contacts_disabled(&self) -> bool {
-        self.raw().opt.disableflags & sys::mjtDisableBit_::mjDSBL_CONTACT as i32 != 0
+        self.raw().opt.disableflags & compat::disable::mjDSBL_CONTACT as i32 != 0
     }
     /// Switches collision detection off or on (`mjDSBL_CONTACT`): no
     /// contacts are sought at all while it is off.
     pub fn set_contacts_disabled(&mut self, off: bool) {
-        let bit = sys::mjtDisableBit_::mjDSBL_CONTACT as i32;
+        let bit = compat::disable::mjDSBL_CONTACT as i32;
         // SAFETY: the disable flags are a plain runtime option.
         let opt = &mut unsafe { self.raw_mut() }.opt;
         if off {
@@ -720,6 +726,40 @@ impl Model {
         } else {
             opt.disableflags &= !bit;
         }
+    }
+    /// Whether the engine's own sleeping is on (`mjENBL_SLEEP`): resting
+    /// kinematic trees leave the pipeline until something wakes them.
+    /// Always `false` on an engine without it ([`crate::Engine::native_sleep`]).
+    #[must_use]
+    pub fn native_sleep(&self) -> bool {
+        compat::sleep_enable_bit().is_some_and(|bit| self.raw().opt.enableflags & bit != 0)
+    }
+    /// Switches the engine's own sleeping on or off (`mjENBL_SLEEP`, MuJoCo
+    /// 4.x; the MJCF's `<option><flag sleep="enable"/>` does the same). A
+    /// runtime option: a `Data` of this model sees it at its next step.
+    ///
+    /// # Errors
+    /// [`MjError::Unsupported`] when switching it on with an engine that has
+    /// no sleeping (MuJoCo 2.2); switching it off always succeeds.
+    pub fn set_native_sleep(&mut self, on: bool) -> Result<(), MjError> {
+        let Some(bit) = compat::sleep_enable_bit() else {
+            return if on {
+                Err(MjError::Unsupported {
+                    feature: "native sleeping",
+                    engine: crate::engine::library_version(),
+                })
+            } else {
+                Ok(())
+            };
+        };
+        // SAFETY: the enable flags are a plain runtime option.
+        let opt = &mut unsafe { self.raw_mut() }.opt;
+        if on {
+            opt.enableflags |= bit;
+        } else {
+            opt.enableflags &= !bit;
+        }
+        Ok(())
     }
     /// A keyframe's `qpos`.
     #[must_use]
@@ -773,22 +813,9 @@ impl Vfs {
         let mut vfs: Box<sys::mjVFS> = unsafe { Box::new(std::mem::zeroed()) };
         // SAFETY: vfs points to a live mjVFS.
         unsafe { sys::mj_defaultVFS(vfs.as_mut()) };
-        let size = i32::try_from(bytes.len()).map_err(|_| MjError::Alloc("a VFS file"))?;
-        // SAFETY: the VFS is initialised and the name NUL-terminated.
-        let rc = unsafe { sys::mj_makeEmptyFileVFS(vfs.as_mut(), name.as_ptr(), size) };
-        if rc != 0 {
-            return Err(MjError::Alloc("a VFS file"));
-        }
-        let slot = (vfs.nfile - 1) as usize;
-        // SAFETY: mj_makeEmptyFileVFS allocated `size` bytes at filedata[slot].
-        unsafe {
-            std::ptr::copy_nonoverlapping(
-                bytes.as_ptr(),
-                vfs.filedata[slot].cast::<u8>(),
-                bytes.len(),
-            );
-        }
-        Ok(Vfs(vfs))
+        let mut vfs = Vfs(vfs);
+        compat::vfs_add(&mut vfs.0, name, bytes)?;
+        Ok(vfs)
     }
 
     fn as_ptr(&self) -> *const sys::mjVFS {
@@ -798,7 +825,7 @@ impl Vfs {
 
 impl Drop for Vfs {
     fn drop(&mut self) {
-        // SAFETY: frees the buffers mj_makeEmptyFileVFS allocated, once.
+        // SAFETY: frees the VFS's files and its internal memory, once.
         unsafe { sys::mj_deleteVFS(self.0.as_mut()) }
     }
 }

@@ -1,6 +1,6 @@
 //! MuJoCo's internal timers (`mjData.timer`), for profiling a step.
 //!
-//! MuJoCo 2.2.2 times the phases of a step (collision, constraint
+//! MuJoCo times the phases of a step (collision, constraint
 //! construction, the solver, …) only when the global clock callback
 //! `mjcb_time` is set. [`enable`] sets it to a monotonic clock in
 //! microseconds; it is global to the process and costs two clock reads per
@@ -13,36 +13,36 @@ use crate::sys;
 
 static EPOCH: OnceLock<Instant> = OnceLock::new();
 
-/// The timers of `mjtTimer`, in MuJoCo's order.
+/// The timers of `mjtTimer` that implab reads, in MuJoCo 2.2's order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(usize)]
 pub enum Timer {
     /// A whole `mj_step`.
-    Step = sys::mjtTimer_::mjTIMER_STEP as usize,
+    Step,
     /// A whole `mj_forward`.
-    Forward = sys::mjtTimer_::mjTIMER_FORWARD as usize,
+    Forward,
     /// `mj_inverse`.
-    Inverse = sys::mjtTimer_::mjTIMER_INVERSE as usize,
+    Inverse,
     /// The position stage (kinematics, inertia, collision, constraints).
-    Position = sys::mjtTimer_::mjTIMER_POSITION as usize,
+    Position,
     /// The velocity stage.
-    Velocity = sys::mjtTimer_::mjTIMER_VELOCITY as usize,
+    Velocity,
     /// Actuation.
-    Actuation = sys::mjtTimer_::mjTIMER_ACTUATION as usize,
-    /// The acceleration stage (unconstrained dynamics).
-    Acceleration = sys::mjtTimer_::mjTIMER_ACCELERATION as usize,
+    Actuation,
+    /// The acceleration stage (unconstrained dynamics); MuJoCo 4.x does not
+    /// time it apart (reads zero).
+    Acceleration,
     /// The constraint solver.
-    Constraint = sys::mjtTimer_::mjTIMER_CONSTRAINT as usize,
+    Constraint,
     /// Forward kinematics.
-    PosKinematics = sys::mjtTimer_::mjTIMER_POS_KINEMATICS as usize,
+    PosKinematics,
     /// Composite inertia and its factorisation.
-    PosInertia = sys::mjtTimer_::mjTIMER_POS_INERTIA as usize,
+    PosInertia,
     /// Collision detection.
-    PosCollision = sys::mjtTimer_::mjTIMER_POS_COLLISION as usize,
+    PosCollision,
     /// Building the constraint rows.
-    PosMake = sys::mjtTimer_::mjTIMER_POS_MAKE as usize,
+    PosMake,
     /// Projecting the constraints (the solver's matrices).
-    PosProject = sys::mjtTimer_::mjTIMER_POS_PROJECT as usize,
+    PosProject,
 }
 
 extern "C-unwind" fn clock_us() -> f64 {

@@ -26,9 +26,81 @@ fn box_model() -> Arc<Model> {
 }
 
 #[test]
-fn library_is_2_2() {
-    implab_mujoco::check_version().expect("linked MuJoCo is 2.2.x");
-    assert!(implab_mujoco::version_string().starts_with("2.2"));
+fn the_linked_library_is_the_engine_of_the_headers() {
+    implab_mujoco::check_version().expect("linked MuJoCo matches the headers");
+    let e = implab_mujoco::engine();
+    assert_eq!(e.version, e.header_version);
+    assert_eq!(implab_mujoco::version_string(), e.version);
+    let v2 = e.version.starts_with("2.2.");
+    assert!(v2 || e.version.starts_with("4."), "{e:?}");
+    assert_eq!(e.native_sleep, !v2, "{e:?}");
+}
+
+#[test]
+fn the_dense_inertia_of_a_free_box_is_its_mass_and_inertia_tensor() {
+    let m = box_model();
+    let mut d = Data::new(m).unwrap();
+    d.forward();
+    let mut full = Vec::new();
+    d.full_inertia_into(&mut full);
+    assert_eq!(full.len(), 36);
+    // a 2 kg cube of side 0.1 m: I = m·(0.1² + 0.1²)/12 about each axis
+    let i = 2.0 * (0.01 + 0.01) / 12.0;
+    let diag = [2.0, 2.0, 2.0, i, i, i];
+    for r in 0..6 {
+        for c in 0..6 {
+            let want = if r == c { diag[r] } else { 0.0 };
+            assert!(
+                (full[6 * r + c] - want).abs() < 1e-12,
+                "M[{r}][{c}] = {}",
+                full[6 * r + c]
+            );
+        }
+    }
+}
+
+#[test]
+fn native_sleep_switches_on_where_the_engine_has_it() {
+    let mut m = (*box_model()).clone();
+    assert!(!m.native_sleep());
+    m.set_native_sleep(false).unwrap();
+    match m.set_native_sleep(true) {
+        Ok(()) => {
+            assert!(implab_mujoco::engine().native_sleep);
+            assert!(m.native_sleep());
+            // the resting box falls asleep: its tree leaves the pipeline and stops
+            let mut d = Data::new(Arc::new(m)).unwrap();
+            d.step();
+            assert_eq!(d.awake_trees(), Some(1));
+            for _ in 0..3000 {
+                d.step();
+            }
+            assert_eq!(d.awake_trees(), Some(0));
+            assert!(d.qvel().iter().all(|v| *v == 0.0), "{:?}", d.qvel());
+        }
+        Err(e) => {
+            assert!(!implab_mujoco::engine().native_sleep);
+            assert!(matches!(e, MjError::Unsupported { .. }), "{e}");
+            assert!(!m.native_sleep());
+            assert_eq!(Data::new(Arc::new(m)).unwrap().awake_trees(), None);
+        }
+    }
+}
+
+#[test]
+fn the_step_timer_counts_steps_once_profiling_is_on() {
+    use implab_mujoco::profile::{self, Timer};
+    let mut d = Data::new(box_model()).unwrap();
+    profile::enable();
+    d.reset_timers();
+    for _ in 0..10 {
+        d.step();
+    }
+    profile::disable();
+    let (us, n) = d.timer(Timer::Step);
+    assert_eq!(n, 10);
+    assert!(us > 0.0);
+    assert!(d.timer(Timer::PosCollision).1 >= 10);
 }
 
 #[test]
