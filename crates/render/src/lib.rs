@@ -5,7 +5,7 @@
 //!   GPU). `libEGL.so.1` is opened at run time, so a machine without it gets
 //!   [`RenderError::NoGl`] naming the Debian packages to install
 //!   ([`DEBIAN_GL_PACKAGES`]) instead of a link failure.
-//! - [`Renderer`]: safe wrappers over MuJoCo 2.2's `mjv_`/`mjr_` calls
+//! - [`Renderer`]: safe wrappers over MuJoCo's `mjv_`/`mjr_` calls
 //!   (`mjv_makeScene`, `mjr_makeContext`, `mjr_setBuffer(mjFB_OFFSCREEN)`,
 //!   `mjv_updateScene`, `mjr_render`, `mjr_overlay`, `mjr_readPixels`), every
 //!   resource freed on drop. It renders a *copy* of a simulation state

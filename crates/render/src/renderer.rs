@@ -10,7 +10,7 @@
 use std::ffi::CString;
 use std::sync::Arc;
 
-use implab_mujoco::{handlers, sys, BodyId, CameraId, Data, Model};
+use implab_mujoco::{compat, handlers, sys, BodyId, CameraId, Data, Model};
 
 use crate::egl::GlContext;
 use crate::error::RenderError;
@@ -425,22 +425,18 @@ unsafe fn add_applied_forces(model: &Model, d: &sys::mjData, scene: &mut sys::mj
             let zero = [0.0f64; 9];
             sys::mjv_initGeom(
                 g,
-                sys::mjtGeom_::mjGEOM_ARROW as i32,
+                compat::geom::mjGEOM_ARROW as i32,
                 zero.as_ptr(),
                 zero.as_ptr(),
                 zero.as_ptr(),
                 rgba.as_ptr(),
             );
-            sys::mjv_makeConnector(
+            compat::connector(
                 g,
-                sys::mjtGeom_::mjGEOM_ARROW as i32,
+                compat::geom::mjGEOM_ARROW as i32,
                 width,
-                p[0],
-                p[1],
-                p[2],
-                q[0],
-                q[1],
-                q[2],
+                [p[0], p[1], p[2]],
+                q,
             );
             (*g).category = sys::mjtCatBit_::mjCAT_DECOR as i32;
         }
@@ -470,9 +466,9 @@ unsafe fn drop_world_planes(model: &Model, scene: &mut sys::mjvScene) {
     let mut kept = 0;
     for i in 0..n {
         let g = &geoms[i];
-        let floor = g.objtype == sys::mjtObj_::mjOBJ_GEOM as i32
+        let floor = g.objtype == compat::obj::mjOBJ_GEOM as i32
             && usize::try_from(g.objid).is_ok_and(|id| {
-                id < ngeom && types[id] == sys::mjtGeom_::mjGEOM_PLANE as i32 && bodies[id] == 0
+                id < ngeom && types[id] == compat::geom::mjGEOM_PLANE as i32 && bodies[id] == 0
             });
         if !floor {
             geoms.swap(kept, i);
