@@ -324,6 +324,14 @@ impl Model {
     pub fn geoms(&self) -> impl Iterator<Item = GeomId> {
         (0..self.ngeom()).map(GeomId)
     }
+    /// All actuators.
+    pub fn actuators(&self) -> impl Iterator<Item = ActuatorId> {
+        (0..self.nu()).map(ActuatorId)
+    }
+    /// All keyframes.
+    pub fn keys(&self) -> impl Iterator<Item = KeyId> {
+        (0..self.nkey()).map(KeyId)
+    }
 
     /// Parent of a body (the world is its own parent).
     #[must_use]
