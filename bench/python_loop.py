@@ -33,7 +33,7 @@ the sensor is ideal (no noise model) and the controller's kinematics are
 MuJoCo's (no separate URDF model).
 
 Output: one line of JSON on stdout (see bench/README.md), e.g.
-  {"loop": "python", "ticks_per_s": 6500.0, ...}
+  {"loop": "python", ..., "ticks_per_s": <control ticks per wall-clock second>, ...}
 """
 
 import argparse
@@ -110,12 +110,10 @@ def log_so3(r):
     if angle < 1e-9:
         return 0.5 * w
     if math.pi - angle < 1e-6:
-        # near pi: the axis from the symmetric part
-        axis = np.sqrt(np.maximum(0.0, (np.diag(r) + 1.0) / 2.0))
-        i = int(np.argmax(axis))
-        axis = (r[i] + r[:, i]) / (2.0 * math.sqrt(max(1e-300, (r[i, i] + 1.0) / 2.0)) * 2.0)
-        axis /= np.linalg.norm(axis)
-        return axis * angle
+        # near pi the skew part vanishes: (R + I)/2 = k k^T
+        s = 0.5 * (r + np.eye(3))
+        i = int(np.argmax(np.diag(s)))
+        return s[:, i] / math.sqrt(s[i, i]) * angle
     return w * (angle / (2.0 * math.sin(angle)))
 
 
