@@ -15,8 +15,9 @@
 # (`cargo test` and `cargo run` find the library by themselves; a binary run
 # directly needs LD_LIBRARY_PATH=PREFIX/lib).
 #
-# Needs python3 with pip and network access to PyPI. The wheel is fetched for
-# the local python3 (the C library inside is the same for every Python).
+# Needs python3 with pip and network access to PyPI. The wheel of CPython 3.12
+# for this machine's architecture is fetched whatever the local Python is
+# (the C library inside is the same in every wheel of a release).
 set -eu
 
 if [ $# -lt 1 ] || [ $# -gt 2 ]; then
@@ -30,6 +31,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
 python3 -m pip download --quiet --no-deps --only-binary=:all: \
+    --platform "manylinux_2_28_$(uname -m)" --python-version 3.12 --implementation cp \
     --dest "$tmp" "mujoco-core==$version"
 wheel=$(ls "$tmp"/mujoco_core-"$version"-*.whl)
 
@@ -60,3 +62,4 @@ ln -sf "libmujoco.so.$version" "$prefix/lib/libmujoco.so"
 
 echo "MuJoCo $version installed in $prefix. Build implab against it with:"
 echo "  MUJOCO_INCLUDE_DIR=$prefix/include MUJOCO_LIB_DIR=$prefix/lib CARGO_TARGET_DIR=target/mj4 cargo build --release"
+echo "and run a binary of that build with LD_LIBRARY_PATH=$prefix/lib."
