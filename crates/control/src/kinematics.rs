@@ -215,7 +215,10 @@ fn urdf_inertial(i: &urdf_rs::Inertial) -> LinkInertial {
 }
 
 /// A URDF file, parsed.
-fn read_urdf(path: &Path) -> Result<urdf_rs::Robot, ControlError> {
+///
+/// # Errors
+/// [`ControlError::Urdf`] naming the file if it cannot be read or parsed.
+pub fn read_urdf(path: &Path) -> Result<urdf_rs::Robot, ControlError> {
     urdf_rs::read_file(path).map_err(|e| ControlError::Urdf {
         path: path.display().to_string(),
         message: e.to_string(),

@@ -83,7 +83,9 @@ pub use impedance::{AxisMode, ImpedanceFilter, ImpedanceOutput, ImpedanceParams}
 pub use joint::{
     DlsIk, IkParams, JointLoopOutput, JointPd, JointPid, JointPidParams, JointReference,
 };
-pub use kinematics::{urdf_tool_inertial, Chain, ChainJoint, JointKind, JointLimits, LinkInertial};
+pub use kinematics::{
+    read_urdf, urdf_tool_inertial, Chain, ChainJoint, JointKind, JointLimits, LinkInertial,
+};
 pub use outer::{ImpedanceOuterLoop, OuterInput, OuterLoop};
 pub use spatial::{pose_err, rot_err, so3_left_jacobian, CartesianState};
 pub use task::{align_free_rotations, TaskRow, TaskRows};

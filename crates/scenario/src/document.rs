@@ -112,6 +112,9 @@ pub fn merge_description(
 /// # Errors
 /// `(key, message)` of the first bad value.
 pub fn check_doc(doc: &toml::Table) -> Result<RawScenario, Invalid> {
+    // the running loop's tuned values over the document's own
+    let tuned = crate::tuned::apply(doc)?;
+    let doc = tuned.as_ref().unwrap_or(doc);
     let raw: RawScenario = deserialize_doc(doc)?;
     validate(&raw)?;
     crate::limits::ceiling(doc)?;

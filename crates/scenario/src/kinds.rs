@@ -93,6 +93,18 @@ setting! {
 }
 
 setting! {
+    /// `nominal.friction`: the joint friction the controller's dynamic model
+    /// holds (and DB-IC compensates).
+    pub enum FrictionModel {
+        /// No friction in the model.
+        None = ("none", "no friction model"),
+        /// The URDF's `<dynamics damping friction>`: viscous and Coulomb
+        /// friction, the Coulomb part smoothed as `tanh(q̇/v_s)`.
+        Urdf = ("urdf", "URDF friction"),
+    }
+}
+
+setting! {
     /// `controller.outer`: the outer loop that turns x_d and the sensed force into x_r.
     pub enum OuterLoopKind {
         /// Eq. (1): the target impedance driven by the interaction force.

@@ -12,7 +12,8 @@
 //!    ranges, timing, cost), [`expect`] the `[expect]` bounds on the
 //!    figures of the metrics [`contract`];
 //! 4. [`document::Scenario`] is a validated file with its resolved model
-//!    files ([`load`]: reading, a robot description merged in; [`cases`]:
+//!    files ([`load`]: reading, [`include`]d overlays and a robot
+//!    description merged in; [`cases`]:
 //!    its named variants, set through [`overrides`]);
 //! 5. [`plan`] turns a task into the desired motion, and
 //!    [`plan::excitation`] an `[excitation]` into the virtual hand's force.
@@ -25,6 +26,7 @@ pub mod contract;
 pub mod document;
 pub mod error;
 pub mod expect;
+pub mod include;
 pub mod kinds;
 pub mod limits;
 pub mod load;
@@ -36,13 +38,14 @@ pub mod rules;
 pub mod sections;
 pub mod spec;
 pub mod text;
+pub mod tuned;
 pub mod validate;
 
 pub use document::{check_doc, deserialize_doc, Scenario};
 pub use error::{key_error, Invalid, ScenarioError};
 pub use kinds::{
-    CircleContact, EnvironmentKind, InnerLoopKind, OuterLoopKind, Quantisation, SensorMode,
-    SensorPreset, TaskKind, WaypointFrame,
+    CircleContact, EnvironmentKind, FrictionModel, InnerLoopKind, OuterLoopKind, Quantisation,
+    SensorMode, SensorPreset, TaskKind, WaypointFrame,
 };
 pub use number::num;
 pub use raw::RawScenario;

@@ -21,6 +21,7 @@ impl Scenario {
     /// [`ScenarioError`] naming the file, line and key.
     pub fn parse(path: &Path, text: &str) -> Result<Self, ScenarioError> {
         let mut doc: toml::Table = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
+        crate::include::merge_includes(path, text, &mut doc)?;
         merge_description(path, text, &mut doc)?;
         let raw = check_doc(&doc).map_err(|(key, msg)| key_error(path, text, &key, msg))?;
         let (scene_path, urdf_path) = model_files(path, text, &raw.robot.mjcf, &raw.robot.urdf)?;

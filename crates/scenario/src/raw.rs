@@ -96,6 +96,13 @@ pub struct RawScenario {
     /// (optional).
     #[serde(default)]
     pub cases: Option<toml::Table>,
+    /// Each inner loop's tuned values, applied when it runs (`[tuned.<loop>]`,
+    /// see [`crate::tuned`]; optional).
+    #[serde(default)]
+    pub tuned: Option<toml::Table>,
+    /// What `implab tune` tunes and against which constraints (optional).
+    #[serde(default)]
+    pub tune: Option<TuneSection>,
     /// How `--video` and `implab snapshot` film the run (optional).
     #[serde(default)]
     pub video: Option<VideoSection>,

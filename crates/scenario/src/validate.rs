@@ -124,6 +124,16 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     }
     positive("nominal.mass_scale", r.nominal.mass_scale)?;
     non_negative("nominal.payload_kg", r.nominal.payload_kg)?;
+    if let Some(v) = r.nominal.friction_slip_rad_s {
+        positive("nominal.friction_slip_rad_s", v)?;
+        if r.nominal.friction != FrictionModel::Urdf {
+            return Err((
+                "nominal.friction_slip_rad_s".into(),
+                "a slip speed belongs to a friction model: set `nominal.friction = \"urdf\"`"
+                    .into(),
+            ));
+        }
+    }
     let w = &r.world;
     non_negative("world.payload_kg", w.payload_kg)?;
     if let Some(v) = w.link_mass_scale {
@@ -147,6 +157,9 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     }
     if let Some(sw) = &r.sweep {
         validate_sweep(sw)?;
+    }
+    if let Some(t) = &r.tune {
+        validate_tune(r, t)?;
     }
     if let Some(ex) = &r.excitation {
         ex.validate(r.sim.control_period_s)?;
@@ -525,6 +538,47 @@ fn validate_encoders(r: &RawScenario) -> Result<(), Invalid> {
     Ok(())
 }
 
+/// `[tune]`: a press at a table with an excitation, sound constraints and
+/// budget.
+fn validate_tune(r: &RawScenario, t: &TuneSection) -> Result<(), Invalid> {
+    if r.environment != EnvironmentKind::Table
+        || !matches!(r.task, TaskKind::PressAndWipe | TaskKind::PressAndHold)
+    {
+        return Err((
+            "tune".into(),
+            "the tuner runs a press at a table (`task = \"press_and_hold\"` or              `\"press_and_wipe\"`, `environment = \"table\"`)"
+                .into(),
+        ));
+    }
+    if r.excitation.is_none() {
+        return Err((
+            "tune".into(),
+            "the tuner measures the rendered impedance: give an [excitation] along the task normal"
+                .into(),
+        ));
+    }
+    if t.loops.is_empty() {
+        return Err(("tune.loops".into(), "names no inner loop to tune".into()));
+    }
+    positive("tune.free_table_drop_m", t.free_table_drop_m)?;
+    positive("tune.contact_stiffness_n_m", t.contact_stiffness_n_m)?;
+    positive("tune.stiffest_table_n_m", t.stiffest_table_n_m)?;
+    positive("tune.torque_noise_max_frac", t.torque_noise_max_frac)?;
+    for &m in &t.payload_kg {
+        non_negative("tune.payload_kg", m)?;
+    }
+    for &s in &t.link_mass_scale {
+        positive("tune.link_mass_scale", s)?;
+    }
+    if !(4..=10_000).contains(&t.evaluations) {
+        return Err((
+            "tune.evaluations".into(),
+            format!("{} candidates: between 4 and 10000", t.evaluations),
+        ));
+    }
+    Ok(())
+}
+
 /// Whether two dotted keys name the same value or one lies inside the other
 /// (`tdc.k1` and `tdc.k1[2]`).
 fn overlapping(a: &str, b: &str) -> bool {
@@ -550,7 +604,9 @@ fn validate_sweep(sw: &SweepSection) -> Result<(), Invalid> {
         let root = key.split(['.', '[']).next().unwrap_or(key);
         let why = match root {
             "seed" => Some("every run has its own seed already; replicate with `sweep.seeds = N`"),
-            "sweep" | "expect" => Some("the sweep's own settings and the checks cannot be swept"),
+            "sweep" | "expect" | "tune" | "tuned" => {
+                Some("the sweep's own settings, the checks and the tuning cannot be swept")
+            }
             "output_dir" => Some("a sweep writes every run into its own folder"),
             _ if !key.contains('.') && root != "name" => Some("not a scenario key"),
             _ => None,

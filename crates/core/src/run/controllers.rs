@@ -10,7 +10,7 @@ use implab_control::{
 use nalgebra::{SVector, Vector3, Vector6};
 
 use super::error::{invalid_key, RunError};
-use implab_scenario::{InnerLoopSpec, OuterLoopSpec, Scenario};
+use implab_scenario::{FrictionModel, InnerLoopSpec, OuterLoopSpec, Scenario};
 
 /// Half-width of the fuzzy impedance regulator's position-error universe, m.
 const FUZZY_E_RANGE_M: f64 = 0.005;
@@ -33,10 +33,29 @@ fn nominal_model<const N: usize>(
     chain: &Chain<N>,
 ) -> Result<NominalModel<N>, RunError> {
     let n = &sc.raw.nominal;
-    Ok(NominalModel::from_chain(chain)
+    let model = NominalModel::from_chain(chain)
         .with_armature(per_joint(&n.armature_kg_m2))?
         .with_mass_scale(n.mass_scale)?
-        .with_payload(Payload::point(n.payload_kg, Vector3::zeros()))?)
+        .with_payload(Payload::point(n.payload_kg, Vector3::zeros()))?;
+    Ok(match n.friction {
+        FrictionModel::None => model,
+        FrictionModel::Urdf => {
+            let robot =
+                implab_control::read_urdf(&sc.urdf_path).map_err(|source| RunError::Urdf {
+                    what: "the joint friction of ",
+                    path: sc.urdf_path.clone(),
+                    source,
+                })?;
+            let (viscous, coulomb) = implab_control::urdf_joint_friction(chain, &robot);
+            model
+                .with_viscous_friction(viscous)?
+                .with_coulomb_friction(
+                    coulomb,
+                    n.friction_slip_rad_s
+                        .unwrap_or(implab_control::dynamics::DEFAULT_COULOMB_SLIP),
+                )?
+        }
+    })
 }
 
 /// The inner loop a scenario names, behind one interface.

@@ -3,7 +3,7 @@
 
 use serde::Deserialize;
 
-use crate::kinds::{InnerLoopKind, OuterLoopKind};
+use crate::kinds::{FrictionModel, InnerLoopKind, OuterLoopKind};
 
 /// `[controller]`: the outer loop and the inner loop under it.
 #[derive(Debug, Clone, Deserialize)]
@@ -165,6 +165,17 @@ pub struct NominalSection {
     /// Payload at the tool point the controller believes in, kg.
     #[serde(default)]
     pub payload_kg: f64,
+    /// The joint friction the model holds: `none` (default) or `urdf` (the
+    /// URDF's viscous and Coulomb friction; DB-IC then compensates it).
+    #[serde(default = "no_friction")]
+    pub friction: FrictionModel,
+    /// Slip speed v_s of the modelled Coulomb friction `F_c·tanh(q̇/v_s)`,
+    /// rad/s (default 0.01; `friction = "urdf"` only).
+    pub friction_slip_rad_s: Option<f64>,
+}
+
+fn no_friction() -> FrictionModel {
+    FrictionModel::None
 }
 
 impl Default for NominalSection {
@@ -173,6 +184,8 @@ impl Default for NominalSection {
             armature_kg_m2: Vec::new(),
             mass_scale: 1.0,
             payload_kg: 0.0,
+            friction: FrictionModel::None,
+            friction_slip_rad_s: None,
         }
     }
 }

@@ -9,6 +9,7 @@ mod robot;
 mod sensor;
 mod sweep;
 mod task;
+mod tune;
 mod video;
 mod world;
 
@@ -20,5 +21,6 @@ pub use robot::*;
 pub use sensor::*;
 pub use sweep::*;
 pub use task::*;
+pub use tune::*;
 pub use video::*;
 pub use world::*;
