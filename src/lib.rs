@@ -14,6 +14,7 @@
 //! | `plot` (feature `plot`) | `implab-plot` | figures |
 //! | `video` (feature `video`) | `implab-video` | films and stills |
 //! | `cli` (feature `cli`, default) | `implab-cli` | the command line, reusable from a user's `main` |
+//! | `tune` (feature `cli`) | `implab-tune` | one stated tuning procedure for every inner loop |
 //!
 //! A controller crate that needs neither the command line, nor plots, nor
 //! rendering depends on `implab` with `default-features = false`.
@@ -34,6 +35,8 @@ pub use implab_cli as cli;
 pub use implab_cli::bench;
 #[cfg(feature = "plot")]
 pub use implab_plot as plot;
+#[cfg(feature = "cli")]
+pub use implab_tune as tune;
 #[cfg(feature = "video")]
 pub use implab_video as video;
 

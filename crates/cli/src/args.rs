@@ -137,6 +137,25 @@ pub enum Command {
         #[arg(long, conflicts_with = "no_memory")]
         memory_only: bool,
     },
+    /// Tune every inner loop of a scenario's `[tune]` for its target impedance
+    /// by one stated procedure; writes `tuned.toml` (an overlay scenarios
+    /// include), `report.md`, Bode plots and `history.csv`.
+    Tune {
+        /// The tuning scenario (TOML) with a `[tune]` section.
+        scenario: PathBuf,
+        /// Output folder (default: `<output_dir>/tune`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default, or 0: every core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Continue a tuning in the folder from its `history.csv`.
+        #[arg(long)]
+        resume: bool,
+        /// Tune only these loops (comma-separated keys, e.g. tdc,dbic).
+        #[arg(long)]
+        loops: Option<String>,
+    },
     /// Run scenarios with an `[expect]` section and fail naming each figure
     /// that misses its bound.
     Check {

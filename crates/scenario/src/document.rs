@@ -24,6 +24,31 @@ pub struct Scenario {
     pub urdf_path: PathBuf,
 }
 
+impl Scenario {
+    /// The scenario with another document (an edited copy of this one's, a
+    /// variant), validated the same way; errors name this scenario's file
+    /// and the key, prefixed by `what` (e.g. the variant's name).
+    ///
+    /// # Errors
+    /// [`ScenarioError`] for a value of `doc` that does not validate, or a
+    /// model file it names that does not exist.
+    pub fn with_doc(&self, doc: toml::Table, what: &str) -> Result<Scenario, ScenarioError> {
+        let raw = check_doc(&doc).map_err(|(key, msg)| {
+            key_error(&self.path, &self.text, &key, format!("{what}: {msg}"))
+        })?;
+        let (scene_path, urdf_path) =
+            model_files(&self.path, &self.text, &raw.robot.mjcf, &raw.robot.urdf)?;
+        Ok(Scenario {
+            path: self.path.clone(),
+            text: self.text.clone(),
+            doc,
+            raw,
+            scene_path,
+            urdf_path,
+        })
+    }
+}
+
 /// The sections a robot description file may give defaults for.
 pub const DESCRIPTION_SECTIONS: [&str; 4] = ["robot", "nominal", "joint", "world"];
 

@@ -5,6 +5,7 @@ mod plot;
 mod run;
 mod snapshot;
 mod sweep;
+mod tune;
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -91,6 +92,13 @@ where
             no_plots,
         } => sweep::merge(&dirs, out.as_deref(), break_lock, !no_plots),
         Command::Check { paths, yes } => check::check(&paths, yes, loops),
+        Command::Tune {
+            scenario,
+            out,
+            jobs,
+            resume,
+            loops,
+        } => tune::tune(&scenario, out, jobs, resume, loops.as_deref()),
         Command::Plot { dir } => plot::plot(&dir),
         Command::Bench {
             scenario,

@@ -84,7 +84,7 @@ fn cases_list(cases: &[(String, Scenario)]) -> String {
 }
 
 /// The worker threads of `--jobs` (none or 0: every core), bounded.
-fn jobs_of(jobs: Option<usize>) -> anyhow::Result<usize> {
+pub(super) fn jobs_of(jobs: Option<usize>) -> anyhow::Result<usize> {
     let cores = std::thread::available_parallelism()
         .map(usize::from)
         .unwrap_or(1);

@@ -9,6 +9,7 @@ use implab_control::{
 };
 use nalgebra::{SVector, Vector3, Vector6};
 
+use super::dispatch::with_joints;
 use super::error::{invalid_key, RunError};
 use implab_scenario::{FrictionModel, InnerLoopSpec, OuterLoopSpec, Scenario};
 
@@ -25,6 +26,32 @@ fn per_joint<const N: usize>(v: &[f64]) -> SVector<f64, N> {
     } else {
         SVector::from_column_slice(v)
     }
+}
+
+/// The controller's joint-space inertia `M̂(q)` (the URDF's links with the
+/// scenario's `[nominal]` armature, mass scale and payload) at the joint
+/// positions `q_rad`, as rows (kg·m²; kg for prismatic joints): what a
+/// tuning rule may scale M̄ or joint gains from, knowing only what the
+/// controller knows.
+///
+/// # Errors
+/// The URDF does not give the chain; `q_rad` is not one value per joint.
+pub fn nominal_inertia(sc: &Scenario, q_rad: &[f64]) -> Result<Vec<Vec<f64>>, RunError> {
+    fn of<const N: usize>(sc: &Scenario, q_rad: &[f64]) -> Result<Vec<Vec<f64>>, RunError> {
+        let rb = &sc.raw.robot;
+        let chain = Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.tool_point)
+            .map_err(|source| RunError::Urdf {
+                what: "",
+                path: sc.urdf_path.clone(),
+                source,
+            })?;
+        if q_rad.len() != N {
+            return Err(RunError::Joints(q_rad.len()));
+        }
+        let m = nominal_model(sc, &chain)?.mass_matrix(&SVector::from_column_slice(q_rad));
+        Ok((0..N).map(|i| (0..N).map(|j| m[(i, j)]).collect()).collect())
+    }
+    with_joints!(sc.raw.robot.n_joints(), of(sc, q_rad))
 }
 
 /// The controller's nominal dynamic model from the URDF chain.

@@ -6,25 +6,9 @@ use super::error::RunError;
 use super::observer::TickObserver;
 use super::result::{RunOptions, RunResult};
 use super::tick::run_joints;
+use super::dispatch::with_joints;
 use super::world::World;
 use implab_scenario::Scenario;
-
-/// Calls `$f::<N>($args)` with `N` the robot's joint count, one
-/// monomorphised loop per supported count (2 to 7): the hot loop works on
-/// fixed-size arrays and never allocates, whatever the robot.
-macro_rules! with_joints {
-    ($n:expr, $f:ident ( $($arg:expr),* $(,)? )) => {
-        match $n {
-            2 => $f::<2>($($arg),*),
-            3 => $f::<3>($($arg),*),
-            4 => $f::<4>($($arg),*),
-            5 => $f::<5>($($arg),*),
-            6 => $f::<6>($($arg),*),
-            7 => $f::<7>($($arg),*),
-            n => Err(RunError::Joints(n)),
-        }
-    };
-}
 
 /// Runs a scenario to its end (or its divergence), loading its scene.
 ///

@@ -13,6 +13,7 @@
 
 mod build;
 pub mod controllers;
+mod dispatch;
 pub mod entry;
 pub mod error;
 pub mod observer;
@@ -23,7 +24,9 @@ pub mod result;
 pub mod tick;
 pub mod world;
 
-pub use controllers::{Builtin, ControllerContext, InnerLoopFactory, OuterLoopFactory};
+pub use controllers::{
+    nominal_inertia, Builtin, ControllerContext, InnerLoopFactory, OuterLoopFactory,
+};
 pub use entry::{
     run, run_in, run_in_with, run_in_with_loops, run_observed, run_with_inner_loop, run_with_loops,
     run_with_outer_loop,
