@@ -161,11 +161,7 @@ impl Bench {
         base.remove("expect");
         base.remove("cases");
         base.remove("tune");
-        let z = sc
-            .raw
-            .table
-            .as_ref()
-            .map_or(0.0, |t| t.position_m[2]);
+        let z = sc.raw.table.as_ref().map_or(0.0, |t| t.position_m[2]);
         let set = |doc: &mut toml::Table, key: &str, v: toml::Value| {
             set_key(doc, key, v).map_err(|m| TuneError::Variant(format!("`{key}`: {m}")))
         };
@@ -182,11 +178,17 @@ impl Bench {
             toml::Value::String("ideal".into()),
         )?;
         for key in ["sensor.bias", "sensor.drift_per_min", "sensor.quantisation"] {
-            if let Some(s) = free_ideal.get_mut("sensor").and_then(toml::Value::as_table_mut) {
+            if let Some(s) = free_ideal
+                .get_mut("sensor")
+                .and_then(toml::Value::as_table_mut)
+            {
                 s.remove(key.trim_start_matches("sensor."));
             }
         }
-        if let Some(r) = free_ideal.get_mut("robot").and_then(toml::Value::as_table_mut) {
+        if let Some(r) = free_ideal
+            .get_mut("robot")
+            .and_then(toml::Value::as_table_mut)
+        {
             for k in [
                 "encoder_counts_per_turn",
                 "encoder_noise_rad",
@@ -386,7 +388,10 @@ impl Bench {
         let m: &Metrics = &r.metrics;
         if let Some((t, why)) = &r.divergence {
             ev.stable = false;
-            ev.fail(MAX_VIOLATION, &format!("{name}: diverged at t = {t:.3} s: {why}"));
+            ev.fail(
+                MAX_VIOLATION,
+                &format!("{name}: diverged at t = {t:.3} s: {why}"),
+            );
         }
         let margin = m.tdc_stability_margin_min.value;
         if margin.is_finite() {
@@ -405,7 +410,10 @@ impl Bench {
         let peak = self.peak_frac(r);
         ev.peak_frac = ev.peak_frac.max(peak);
         if peak >= SATURATION_FRAC {
-            ev.fail(1.0, &format!("{name}: a joint torque reached its actuator limit"));
+            ev.fail(
+                1.0,
+                &format!("{name}: a joint torque reached its actuator limit"),
+            );
         }
         match name {
             "free" => {
@@ -426,10 +434,13 @@ impl Bench {
         let energy = m.port_energy_min_j.value;
         if !(loss == 0.0) || !(chatter < CHATTER_MAX) {
             ev.stable = false;
-            let v = 10.0 * finite_or(loss, 1.0) + (finite_or(chatter, 1.0) / CHATTER_MAX - 1.0).max(0.0);
+            let v = 10.0 * finite_or(loss, 1.0)
+                + (finite_or(chatter, 1.0) / CHATTER_MAX - 1.0).max(0.0);
             ev.fail(
                 v.max(0.1),
-                &format!("{name}: not a quiet press (contact loss {loss:.3}, chatter {chatter:.3})"),
+                &format!(
+                    "{name}: not a quiet press (contact loss {loss:.3}, chatter {chatter:.3})"
+                ),
             );
         }
         if !(energy >= PORT_ENERGY_MIN_J) {
@@ -465,7 +476,10 @@ impl Bench {
             .map(|(_, (a, b))| a.iter().zip(b).map(|(x, y)| x - y).collect())
             .collect();
         if rows.len() < 10 {
-            ev.fail(1.0, "the quiet window before the excitation holds too few ticks");
+            ev.fail(
+                1.0,
+                "the quiet window before the excitation holds too few ticks",
+            );
             return;
         }
         let k = rows.len() as f64;

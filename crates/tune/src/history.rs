@@ -205,7 +205,10 @@ mod tests {
         let mut h = History::open(&dir, false).unwrap();
         let a = ev(vec![0.5, 1.0 / 3.0]);
         h.push(a.clone()).unwrap();
-        assert!(matches!(History::open(&dir, false), Err(TuneError::Exists(_))));
+        assert!(matches!(
+            History::open(&dir, false),
+            Err(TuneError::Exists(_))
+        ));
         // a kill in the middle of a row
         let mut f = std::fs::OpenOptions::new()
             .append(true)

@@ -114,7 +114,9 @@ fn overlay(bench: &Bench, loops: &[LoopTuning]) -> String {
          # every joint's limit, no torque at its limit; {} candidates per loop, seed {}.\n\
          # Include it with `include = \"<path to this file>\"`: a loop's values apply\n\
          # when that loop runs. The procedure: crates/tune (the README's \"Tuning\").",
-        sc.path.file_name().map_or_else(String::new, |f| f.to_string_lossy().into_owned()),
+        sc.path
+            .file_name()
+            .map_or_else(String::new, |f| f.to_string_lossy().into_owned()),
         sc.raw.name,
         spec.contact_stiffness_n_m,
         spec.stiffest_table_n_m,
@@ -197,16 +199,13 @@ fn report_md(bench: &Bench, loops: &[LoopTuning]) -> String {
             }
         };
         for e in [&l.shipped, &l.tuned] {
-            let _ = writeln!(
-                t,
-                "| {} | {} | {} |",
-                l.kind.label(),
-                values(e),
-                figures(e)
-            );
+            let _ = writeln!(t, "| {} | {} | {} |", l.kind.label(), values(e), figures(e));
         }
     }
-    let _ = writeln!(t, "\nCandidates evaluated per loop (`history.csv` lists each):");
+    let _ = writeln!(
+        t,
+        "\nCandidates evaluated per loop (`history.csv` lists each):"
+    );
     for l in loops {
         let feasible = l.history.iter().filter(|e| e.feasible()).count();
         let _ = writeln!(

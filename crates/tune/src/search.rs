@@ -72,11 +72,10 @@ pub fn design(d: usize, n: usize, seed: u64) -> Vec<Vec<f64>> {
 /// The best evaluation of `evs` (the first of equals).
 #[must_use]
 pub fn best(evs: &[Evaluation]) -> Option<&Evaluation> {
-    evs.iter()
-        .fold(None, |b: Option<&Evaluation>, e| match b {
-            Some(b) if !e.better_than(b) => Some(b),
-            _ => Some(e),
-        })
+    evs.iter().fold(None, |b: Option<&Evaluation>, e| match b {
+        Some(b) if !e.better_than(b) => Some(b),
+        _ => Some(e),
+    })
 }
 
 /// Searches a loop's `d`-dimensional box with at most `budget` evaluations;
@@ -90,7 +89,12 @@ pub fn search(
 ) -> Vec<Evaluation> {
     let cand = |u: Vec<f64>| Candidate { kind, u };
     let n0 = (budget / 2).min(4 * d + 4).max(1);
-    let mut all = eval.evaluate(&design(d, n0, seed).into_iter().map(cand).collect::<Vec<_>>());
+    let mut all = eval.evaluate(
+        &design(d, n0, seed)
+            .into_iter()
+            .map(cand)
+            .collect::<Vec<_>>(),
+    );
     let Some(mut centre) = best(&all).cloned() else {
         return all;
     };
@@ -101,7 +105,8 @@ pub fn search(
             for s in [-1.0, 1.0] {
                 let mut u = centre.candidate.u.clone();
                 u[k] = (u[k] + s * step).clamp(0.0, 1.0);
-                let known = all.iter().any(|e| e.candidate.u == u) || batch.iter().any(|c| c.u == u);
+                let known =
+                    all.iter().any(|e| e.candidate.u == u) || batch.iter().any(|c| c.u == u);
                 if !known {
                     batch.push(cand(u));
                 }

@@ -39,17 +39,20 @@ fn per_joint<const N: usize>(v: &[f64]) -> SVector<f64, N> {
 pub fn nominal_inertia(sc: &Scenario, q_rad: &[f64]) -> Result<Vec<Vec<f64>>, RunError> {
     fn of<const N: usize>(sc: &Scenario, q_rad: &[f64]) -> Result<Vec<Vec<f64>>, RunError> {
         let rb = &sc.raw.robot;
-        let chain = Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.tool_point)
-            .map_err(|source| RunError::Urdf {
+        let chain = Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.tool_point).map_err(
+            |source| RunError::Urdf {
                 what: "",
                 path: sc.urdf_path.clone(),
                 source,
-            })?;
+            },
+        )?;
         if q_rad.len() != N {
             return Err(RunError::Joints(q_rad.len()));
         }
         let m = nominal_model(sc, &chain)?.mass_matrix(&SVector::from_column_slice(q_rad));
-        Ok((0..N).map(|i| (0..N).map(|j| m[(i, j)]).collect()).collect())
+        Ok((0..N)
+            .map(|i| (0..N).map(|j| m[(i, j)]).collect())
+            .collect())
     }
     with_joints!(sc.raw.robot.n_joints(), of(sc, q_rad))
 }

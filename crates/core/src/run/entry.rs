@@ -2,11 +2,11 @@
 //! options and an observer.
 
 use super::controllers::{Builtin, InnerLoopFactory, OuterLoopFactory};
+use super::dispatch::with_joints;
 use super::error::RunError;
 use super::observer::TickObserver;
 use super::result::{RunOptions, RunResult};
 use super::tick::run_joints;
-use super::dispatch::with_joints;
 use super::world::World;
 use implab_scenario::Scenario;
 
