@@ -19,7 +19,9 @@
 //! rendering depends on `implab` with `default-features = false`.
 
 pub use implab_control as control;
-pub use implab_core::{cases, check, frf, metrics, output, record, run, zwidth, BoxError};
+pub use implab_core::{
+    cases, check, frf, metrics, output, provenance, record, run, zwidth, BoxError, BuildInfo,
+};
 pub use implab_mujoco as mujoco;
 pub use implab_scenario as scenario;
 pub use implab_scenario::{kinds, limits};
@@ -28,8 +30,34 @@ pub use implab_sweep as sweep;
 /// nalgebra, the linear algebra every controller API speaks.
 pub use nalgebra as na;
 
+// `BUILD`: this build's version, git revision and dirty flag (build.rs)
+include!(concat!(env!("OUT_DIR"), "/build_info.rs"));
+
+/// The command line (`implab-cli`), reusable from a user's `main`:
+/// [`cli::main`] and [`cli::main_with`] are implab-cli's, with this build's
+/// code version ([`BUILD`]) in `implab --version` and in every output.
 #[cfg(feature = "cli")]
-pub use implab_cli as cli;
+pub mod cli {
+    pub use implab_cli::*;
+
+    /// `implab` with the scenario's own controllers (see [`implab_cli::main`]),
+    /// recording this build's code version.
+    #[must_use]
+    pub fn main() -> std::process::ExitCode {
+        implab_cli::main_built(crate::BUILD, crate::run::Builtin, crate::run::Builtin)
+    }
+
+    /// `implab` with a user's inner loop, outer loop or both (see
+    /// [`implab_cli::main_with`]), recording this build's code version.
+    #[must_use]
+    pub fn main_with<I, O>(inner: I, outer: O) -> std::process::ExitCode
+    where
+        I: crate::run::InnerLoopFactory + Clone + Send + Sync,
+        O: crate::run::OuterLoopFactory + Clone + Send + Sync,
+    {
+        implab_cli::main_built(crate::BUILD, inner, outer)
+    }
+}
 #[cfg(feature = "cli")]
 pub use implab_cli::bench;
 #[cfg(feature = "plot")]

@@ -1,9 +1,8 @@
 # Joins the shards of deploy/k8s/sweep-job.yaml into /data/<sweep>/summary.csv
 # (byte-identical to a single-machine sweep). Kubernetes has no dependency
-# between Jobs: apply it once the sweep Job is complete,
+# between Jobs: apply it once the sweep Job has ended, complete or failed
+# (deploy/k8s/run.sh does: it waits for either condition), then
 #
-#   kubectl wait --for=condition=complete --timeout=24h job/implab-sweep
-#   kubectl apply -f deploy/k8s/merge-job.yaml
 #   kubectl logs job/implab-merge
 #
 # If shards are missing, the merge fails (exit 2) and its log names the

@@ -5,15 +5,23 @@
 # Indexed Job sets, and N from IMPLAB_SHARD_COUNT, which must equal
 # `completions` (Kubernetes does not tell a pod the Job's completions).
 #
-#   kubectl apply -f deploy/k8s/sweep-job.yaml
-#   kubectl wait --for=condition=complete --timeout=24h job/implab-sweep
-#   kubectl apply -f deploy/k8s/merge-job.yaml
+#   deploy/k8s/run.sh      (applies this Job, waits until it is complete OR
+#                           failed, then runs merge-job.yaml and shows its log)
+#
+# (`kubectl wait --for=condition=complete` alone never returns when a shard
+# fails: the Job ends Failed, and the merge that names the missing runs would
+# never run.)
 #
 # To change the number of shards, change `completions` and IMPLAB_SHARD_COUNT
 # together. A failed pod is retried with --resume and keeps the rows its
 # earlier attempt finished. Its lock is from another host (each pod has its
 # own host name); podReplacementPolicy: Failed starts a replacement only once
 # the old pod has stopped, so the retry may pass --break-lock.
+#
+# The worker threads are implab's default, the CPUs the pod may use: Rust's
+# available_parallelism reads the container's CPU quota (limits.cpu, the
+# cgroup's cpu.max or cpu.cfs_quota_us), where `nproc` would count the node's
+# cores.
 apiVersion: batch/v1
 kind: Job
 metadata:
@@ -44,8 +52,7 @@ spec:
           # result of the sweep, not a failure of the pod
           args:
             - |
-              implab sweep "$SCENARIO" --out "$OUT" --shard env --resume --yes \
-                --jobs "$(nproc)" --break-lock
+              implab sweep "$SCENARIO" --out "$OUT" --shard env --resume --yes --break-lock
               rc=$?
               if [ "$rc" -eq 1 ]; then exit 0; fi
               exit "$rc"

@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
 # Runs a sharded sweep on a real, one-node Slurm cluster started here and
 # checks the merged summary against the single-machine sweep, byte for byte.
+# The tasks run implab the way a non-Debian cluster does, through a command of
+# several words: IMPLAB="apptainer exec --bind DIR implab.sif implab", where
+# `apptainer` is a stand-in here (a shim that runs the command after the
+# image, as `apptainer exec` runs it inside the container).
 #
 #   deploy/slurm/test_local_cluster.sh [implab binary]   (default target/release/implab)
 #
@@ -152,7 +156,23 @@ key = "table.stiffness_n_m"
 values = [2.0e4, 1.0e5]
 EOF
 
-submitted=$(IMPLAB="$implab" "$root/deploy/slurm/submit.sh" --cpus 1 --limit 4 \
+# an Apptainer stand-in: `apptainer exec [--bind X]... IMAGE CMD ARGS...` runs CMD ARGS
+mkdir -p "$tmp/bin"
+cat > "$tmp/bin/apptainer" << 'SHIM'
+#!/usr/bin/env bash
+[ "${1:-}" = exec ] || { echo "apptainer shim: only exec" >&2; exit 64; }
+shift
+while [ "${1:-}" = --bind ] || [ "${1:-}" = -B ]; do shift 2; done
+[ -f "${1:-}" ] || { echo "apptainer shim: no image ${1:-}" >&2; exit 255; }
+shift
+exec "$@"
+SHIM
+chmod 755 "$tmp/bin/apptainer"
+touch "$tmp/implab.sif"
+command="$tmp/bin/apptainer exec --bind $tmp $tmp/implab.sif $implab"
+echo "slurm: IMPLAB=\"$command\""
+
+submitted=$(IMPLAB="$command" "$root/deploy/slurm/submit.sh" --cpus 1 --limit 4 \
     "$scenario" "$tmp/out/cluster" "$shards")
 sweep_job=$(echo "$submitted" | sed -n 's/^sweep_job=//p')
 merge_job=$(echo "$submitted" | sed -n 's/^merge_job=//p')
@@ -185,7 +205,9 @@ tasks=$(scontrol -o show job "$sweep_job" | grep -c 'JobState=COMPLETED' || true
 [ "$tasks" -eq "$shards" ] || { keep_logs=1; fail "$tasks of $shards array tasks completed"; }
 for k in $(seq 0 $((shards - 1))); do
     [ -f "$tmp/out/cluster/shard_${k}_of_${shards}/summary.csv" ] || fail "shard $k wrote no summary"
+    grep -q "attempt 1" "$tmp/out/cluster/slurm/sweep_${sweep_job}_${k}.out" \
+        || fail "task $k's log sweep_${sweep_job}_${k}.out does not name its attempt"
 done
 cmp "$tmp/out/cluster/summary.csv" "$tmp/out/single/summary.csv" \
     || { keep_logs=1; fail "the merged summary differs from the single-machine sweep's"; }
-echo "PASS: Slurm cluster test: $shards array tasks and the dependent merge job in ${elapsed} s; the merged summary.csv ($(($(wc -l < "$tmp/out/single/summary.csv") - 1)) runs) is byte-identical to the single-machine sweep's"
+echo "PASS: Slurm cluster test: $shards array tasks and the dependent merge job in ${elapsed} s, implab run as \`apptainer exec --bind DIR IMAGE implab\`; the merged summary.csv ($(($(wc -l < "$tmp/out/single/summary.csv") - 1)) runs) is byte-identical to the single-machine sweep's"

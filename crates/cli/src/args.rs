@@ -137,6 +137,12 @@ pub enum Command {
         #[arg(long, conflicts_with = "no_memory")]
         memory_only: bool,
     },
+    /// Work on videos: put several runs' videos side by side in one MP4.
+    Video {
+        /// What to do.
+        #[command(subcommand)]
+        command: VideoCommand,
+    },
     /// Run scenarios with an `[expect]` section and fail naming each figure
     /// that misses its bound.
     Check {
@@ -146,5 +152,24 @@ pub enum Command {
         /// Run even if a scenario costs more than the budget.
         #[arg(long)]
         yes: bool,
+    },
+}
+
+/// What `implab video` does.
+#[derive(Debug, Subcommand)]
+pub enum VideoCommand {
+    /// Several runs' videos side by side in one MP4 (a row up to three, else
+    /// a grid), each scaled to the first one's size; every run's own labels
+    /// (controller, phase, time) are in its frames.
+    Compose {
+        /// Run folders (with `video.mp4`) or MP4 files, left to right.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        /// The MP4 to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Its title in the metadata (default: the file's name).
+        #[arg(long)]
+        title: Option<String>,
     },
 }

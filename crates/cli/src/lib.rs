@@ -13,10 +13,11 @@ mod cmd;
 
 use std::process::ExitCode;
 
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches};
 use implab_core::run::{Builtin, InnerLoopFactory, OuterLoopFactory};
 
 pub use args::{Cli, Command};
+pub use implab_core::BuildInfo;
 
 /// Exit code: a run diverged, or a checked figure regressed.
 pub const EXIT_FAILED: u8 = 1;
@@ -45,29 +46,78 @@ pub fn main() -> ExitCode {
 /// `implab` with a user's inner loop, outer loop or both ([`Builtin`] for
 /// either): every command as `implab` has it, the same output files, metrics
 /// table and exit codes, the user's loops in place of those the scenario
-/// names.
+/// names. The code version is unknown here: `implab::cli::main_with` (the
+/// root package's) passes its build's to [`main_built`].
 #[must_use]
 pub fn main_with<I, O>(inner: I, outer: O) -> ExitCode
 where
     I: InnerLoopFactory + Clone + Send + Sync,
     O: OuterLoopFactory + Clone + Send + Sync,
 {
-    run_cli(Cli::parse(), &Loops { inner, outer })
+    main_built(BuildInfo::UNKNOWN, inner, outer)
 }
 
-/// Runs parsed arguments with `loops`; the exit code.
+/// [`main_with`] for the build `build`: `implab --version` shows its
+/// version, git revision and dirty flag, and every output records its
+/// [`BuildInfo::code_version`].
+#[must_use]
+pub fn main_built<I, O>(build: BuildInfo, inner: I, outer: O) -> ExitCode
+where
+    I: InnerLoopFactory + Clone + Send + Sync,
+    O: OuterLoopFactory + Clone + Send + Sync,
+{
+    let matches = command_of(&build).get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    run_cli_built(cli, &Loops { inner, outer }, &build)
+}
+
+/// The command line's definition with the version texts of `build`:
+/// `implab -V` prints the code version, `implab --version` also the git
+/// revision, the dirty flag and the engine.
+#[must_use]
+pub fn command_of(build: &BuildInfo) -> clap::Command {
+    let long = format!(
+        "{}\n{}\n{}",
+        build.version,
+        build.describe(),
+        // the simulation engine: the library this binary runs on
+        format_args!("engine: MuJoCo {}", implab_mujoco::version_string())
+    );
+    // clap keeps 'static texts; a process makes its command once
+    let short: &'static str = Box::leak(build.code_version().into_boxed_str());
+    let long: &'static str = Box::leak(long.into_boxed_str());
+    Cli::command()
+        .name("implab")
+        .version(short)
+        .long_version(long)
+}
+
+/// Runs parsed arguments with `loops`; the exit code. The code version is
+/// unknown ([`run_cli_built`] names it).
 #[must_use]
 pub fn run_cli<I, O>(cli: Cli, loops: &Loops<I, O>) -> ExitCode
 where
     I: InnerLoopFactory + Clone + Send + Sync,
     O: OuterLoopFactory + Clone + Send + Sync,
 {
+    run_cli_built(cli, loops, &BuildInfo::UNKNOWN)
+}
+
+/// Runs parsed arguments with `loops`, recording `build`'s code version in
+/// every output; the exit code.
+#[must_use]
+pub fn run_cli_built<I, O>(cli: Cli, loops: &Loops<I, O>, build: &BuildInfo) -> ExitCode
+where
+    I: InnerLoopFactory + Clone + Send + Sync,
+    O: OuterLoopFactory + Clone + Send + Sync,
+{
+    let code = build.code_version();
     quiet_panics();
     // MuJoCo's large buffers are mappings of their own, freed to the system:
     // a run's and a sweep's peak memory do not depend on the heap's history
     implab_mujoco::alloc::fix_mmap_threshold(128 * 1024);
     // a MuJoCo fatal error arrives as a panic (see implab_mujoco::handlers)
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| cmd::dispatch(cli, loops))) {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| cmd::dispatch(cli, loops, &code))) {
         Ok(Ok(code)) => code,
         Ok(Err(e)) => {
             eprintln!("error: {}", error_text(&e));

@@ -19,9 +19,12 @@ pub mod check;
 pub mod frf;
 pub mod metrics;
 pub mod output;
+pub mod provenance;
 pub mod record;
 pub mod run;
 pub mod zwidth;
+
+pub use provenance::BuildInfo;
 
 /// Any error, boxed: what a writer of [`output::write_with`], a user's
 /// [`run::TickObserver`] or loop factory may fail with, kept as the cause.

@@ -48,6 +48,9 @@ pub enum RenderError {
     /// MuJoCo's renderer failed (a fatal MuJoCo error, or no offscreen buffer).
     #[error("MuJoCo's renderer failed: {0}")]
     MuJoCo(String),
+    /// A view or panel of a composed frame outside the frame.
+    #[error("a frame's layout does not fit: {0}")]
+    Layout(String),
     /// The model and the state to render do not belong together.
     #[error("the state to render belongs to a model of other sizes than the renderer's")]
     ModelMismatch,

@@ -11,17 +11,22 @@
 //!   resource freed on drop. It renders a *copy* of a simulation state
 //!   (`mj_copyData` into its own `mjData`), so rendering never changes the
 //!   simulation.
+//! - [`Layout`]: a frame of several camera views side by side with text in
+//!   their corners, force arrows drawn over them and a plot panel
+//!   (`mjr_figure`), drawn by [`Renderer::compose`].
 //! - [`Frame`]: an RGBA image, rows from the top, written as PNG.
 //!
 //! With `implab-mujoco`, the only crate of implab with `unsafe` code; every
 //! block carries a `// SAFETY:` line.
 #![deny(clippy::undocumented_unsafe_blocks)]
 
+mod compose;
 mod egl;
 mod error;
 mod frame;
 mod renderer;
 
+pub use compose::{Arrow, Corner, Layout, Plot, PlotLine, Rect, Text, View};
 pub use egl::GlContext;
 pub use error::{RenderError, DEBIAN_GL_PACKAGES};
 pub use frame::Frame;

@@ -4,14 +4,18 @@
 //! Per frame: the simulation's state is copied into the renderer's own
 //! `mjData` (`mj_copyData`) and recomputed there (`mj_forward`, with its
 //! warnings kept away from the run), so rendering never writes to the
-//! simulation; then `mjv_updateScene`, `mjr_render`, an optional overlay
-//! (`mjr_overlay`) and `mjr_readPixels` (rows bottom-up, flipped here).
+//! simulation; then, per view of the frame's [`Layout`], `mjv_updateScene`
+//! and `mjr_render` into the view's rectangle, the text overlays
+//! (`mjr_overlay`), an optional plot panel (`mjr_figure`) and
+//! `mjr_readPixels` (rows bottom-up, flipped here); force arrows are drawn
+//! over the views last ([`crate::compose`]).
 
 use std::ffi::CString;
 use std::sync::Arc;
 
-use implab_mujoco::{handlers, sys, BodyId, CameraId, Data, Model};
+use implab_mujoco::{handlers, sys, BodyId, CameraId, Data, Model, SiteId};
 
+use crate::compose::{Arrow, Corner, GlCamera, Layout, Plot, Rect};
 use crate::egl::GlContext;
 use crate::error::RenderError;
 use crate::frame::Frame;
@@ -31,11 +35,26 @@ pub enum Camera {
         elevation_deg: f64,
     },
     /// A free camera whose look-at point follows a body's subtree centre of
-    /// mass (MuJoCo's `mjCAMERA_TRACKING`).
+    /// mass (MuJoCo's `mjCAMERA_TRACKING`, which moves the point a fraction
+    /// of the way each frame). The point starts at the centre of mass of the
+    /// first frame, so every still of one state is the same and a video
+    /// starts without a pan.
     Tracking {
         /// The body followed.
         body: BodyId,
         /// Distance from the point, m.
+        distance_m: f64,
+        /// Azimuth, deg.
+        azimuth_deg: f64,
+        /// Elevation, deg.
+        elevation_deg: f64,
+    },
+    /// A free camera aimed at a site every frame, exactly (a close-up of the
+    /// tool point that keeps the contact in the middle of the view).
+    Follow {
+        /// The site looked at.
+        site: SiteId,
+        /// Distance from it, m.
         distance_m: f64,
         /// Azimuth, deg.
         azimuth_deg: f64,
@@ -72,10 +91,6 @@ pub struct RenderOptions {
     /// Draw MuJoCo's contact forces (`mjVIS_CONTACTFORCE`), scaled by the
     /// model's `<visual><map force/>` (m/N).
     pub contact_forces: bool,
-    /// Draw the forces applied to bodies through `xfrc_applied` (implab's
-    /// table surface force on the tool pad) as arrows at the body's centre of
-    /// mass, with the contact-force scale and colour.
-    pub applied_forces: bool,
     /// Which geom groups 0–5 are drawn (MuJoCo's default: 0, 1, 2).
     pub geom_groups: [bool; 6],
 }
@@ -88,7 +103,6 @@ impl Default for RenderOptions {
             background: Background::Scene,
             contact_points: false,
             contact_forces: false,
-            applied_forces: false,
             geom_groups: [true, true, true, false, false, false],
         }
     }
@@ -106,7 +120,10 @@ pub struct Renderer {
     scratch: Data,
     opt: Box<sys::mjvOption>,
     pert: Box<sys::mjvPerturb>,
-    cam: Box<sys::mjvCamera>,
+    /// One MuJoCo camera per view slot (a tracking camera keeps its smoothed
+    /// look-at point from frame to frame), with the camera it was set for.
+    cams: Vec<(Option<Camera>, Box<sys::mjvCamera>)>,
+    figure: Option<Box<sys::mjvFigure>>,
     scene: Box<sys::mjvScene>,
     con: Box<sys::mjrContext>,
     options: RenderOptions,
@@ -167,7 +184,6 @@ impl Renderer {
         let m: *const sys::mjModel = model.raw();
         let mut opt = zeroed::<sys::mjvOption>();
         let mut pert = zeroed::<sys::mjvPerturb>();
-        let mut cam = zeroed::<sys::mjvCamera>();
         let mut scene = zeroed::<sys::mjvScene>();
         let mut con = zeroed::<sys::mjrContext>();
         let font = if h >= 720 {
@@ -183,7 +199,6 @@ impl Renderer {
         guarded(|| unsafe {
             sys::mjv_defaultOption(&mut *opt);
             sys::mjv_defaultPerturb(&mut *pert);
-            sys::mjv_defaultCamera(&mut *cam);
             sys::mjv_defaultScene(&mut *scene);
             sys::mjr_defaultContext(&mut *con);
             sys::mjv_makeScene(m, &mut *scene, MAX_GEOMS);
@@ -195,7 +210,8 @@ impl Renderer {
             scratch,
             opt,
             pert,
-            cam,
+            cams: Vec::new(),
+            figure: None,
             scene,
             con,
             rgb: vec![0; 3 * w * h],
@@ -246,9 +262,44 @@ impl Renderer {
         camera: &Camera,
         overlay: Option<(&str, &str)>,
     ) -> Result<Frame, RenderError> {
+        let layout = Layout::single(self.options.width, self.options.height, *camera, overlay);
+        self.compose(state, &layout, &|_| Vec::new())
+    }
+
+    /// Renders `state` (only read: it is copied first) as `layout` says:
+    /// each view from its camera into its rectangle with its texts, the plot
+    /// panel, and over every view the arrows that `arrows` finds in the
+    /// copied state (after its forward pass: poses, applied forces).
+    ///
+    /// # Errors
+    /// [`RenderError::ModelMismatch`] if `state` belongs to a model of other
+    /// sizes; [`RenderError::Layout`] for a view or panel outside the frame;
+    /// [`RenderError::MuJoCo`] on a MuJoCo fatal error.
+    pub fn compose(
+        &mut self,
+        state: &Data,
+        layout: &Layout,
+        arrows: &dyn Fn(&Data) -> Vec<Arrow>,
+    ) -> Result<Frame, RenderError> {
         let (a, b) = (state.model().raw(), self.model.raw());
         if (a.nq, a.nv, a.nbody, a.ngeom, a.nbuffer) != (b.nq, b.nv, b.nbody, b.ngeom, b.nbuffer) {
             return Err(RenderError::ModelMismatch);
+        }
+        let (w, h) = (self.options.width, self.options.height);
+        let rects: Vec<Rect> = layout
+            .views
+            .iter()
+            .map(|v| v.rect)
+            .chain(layout.plot.as_ref().map(|p| p.rect))
+            .collect();
+        if let Some(r) = rects
+            .iter()
+            .find(|r| r.width == 0 || r.height == 0 || r.x + r.width > w || r.y + r.height > h)
+        {
+            return Err(RenderError::Layout(format!(
+                "a {}×{} part at ({}, {}) does not fit the {w}×{h} frame",
+                r.width, r.height, r.x, r.y
+            )));
         }
         self.gl.make_current()?;
         self.scratch.copy_from(state);
@@ -256,76 +307,118 @@ impl Renderer {
         // any warning of this recomputation belongs to the copy, not the run
         let scratch = &mut self.scratch;
         guarded(|| handlers::without_warnings(|| scratch.forward()))?;
-        self.set_camera(camera);
+        while self.cams.len() < layout.views.len() {
+            let mut cam = zeroed::<sys::mjvCamera>();
+            // SAFETY: fills the plain struct it is given.
+            unsafe { sys::mjv_defaultCamera(&mut *cam) };
+            self.cams.push((None, cam));
+        }
+        for (k, v) in layout.views.iter().enumerate() {
+            self.set_camera(k, &v.camera);
+        }
+        let nul = |_| RenderError::MuJoCo("NUL in overlay".into());
+        let mut texts = Vec::new();
+        for (k, v) in layout.views.iter().enumerate() {
+            for t in &v.texts {
+                texts.push((
+                    k,
+                    t.corner,
+                    CString::new(t.left.as_str()).map_err(nul)?,
+                    CString::new(t.right.as_str()).map_err(nul)?,
+                ));
+            }
+        }
+        if layout.plot.is_some() && self.figure.is_none() {
+            let mut fig = zeroed::<sys::mjvFigure>();
+            // SAFETY: fills the plain struct it is given.
+            unsafe { sys::mjv_defaultFigure(&mut *fig) };
+            self.figure = Some(fig);
+        }
+        if let (Some(plot), Some(fig)) = (&layout.plot, self.figure.as_deref_mut()) {
+            fill_figure(fig, plot);
+        }
         let m: *const sys::mjModel = self.model.raw();
         let d = self.scratch.as_mut_ptr();
-        let (w, h) = (self.options.width, self.options.height);
-        let viewport = || sys::mjrRect {
-            left: 0,
-            bottom: 0,
-            width: w as i32,
-            height: h as i32,
+        let gl_rect = |r: &Rect| sys::mjrRect {
+            left: r.x as i32,
+            bottom: (h - r.y - r.height) as i32,
+            width: r.width as i32,
+            height: r.height as i32,
         };
-        let overlay = overlay
-            .map(|(l, r)| {
-                Ok::<_, RenderError>((
-                    CString::new(l).map_err(|_| RenderError::MuJoCo("NUL in overlay".into()))?,
-                    CString::new(r).map_err(|_| RenderError::MuJoCo("NUL in overlay".into()))?,
-                ))
-            })
-            .transpose()?;
-        let (opt, pert, cam, scene, con) = (
-            &*self.opt,
-            &*self.pert,
-            &mut *self.cam,
-            &mut *self.scene,
-            &mut *self.con,
-        );
-        let applied = self.options.applied_forces;
+        let full = Rect {
+            x: 0,
+            y: 0,
+            width: w,
+            height: h,
+        };
+        let views: Vec<Rect> = layout.views.iter().map(|v| v.rect).collect();
+        let plot_rect = layout.plot.as_ref().map(|p| p.rect);
+        let (opt, pert, scene, con) = (&*self.opt, &*self.pert, &mut *self.scene, &mut *self.con);
+        let cams = &mut self.cams;
+        let figure = self.figure.as_deref_mut();
         let plain = self.options.background != Background::Scene;
         let model = &*self.model;
         let (rgb, depth) = (&mut self.rgb, &mut self.depth);
-        // SAFETY: model, copy, option, perturbation, camera and scene are valid
-        // and belong together (the scene was made for this model); the GL
-        // context is current; the pixel buffers hold 3·w·h bytes and w·h
-        // floats for a w×h viewport within the offscreen buffer (checked in new).
+        let mut eyes = Vec::with_capacity(views.len());
+        // SAFETY: model, copy, option, perturbation, cameras and scene are
+        // valid and belong together (the scene was made for this model); the
+        // GL context is current; every rectangle lies within the w×h frame
+        // (checked above), which lies within the offscreen buffer (checked in
+        // new); the pixel buffers hold 3·w·h bytes and w·h floats.
         guarded(|| unsafe {
-            sys::mjv_updateScene(
-                m,
-                d,
-                opt,
-                pert,
-                cam,
-                sys::mjtCatBit_::mjCAT_ALL as i32,
-                scene,
-            );
-            if applied {
-                add_applied_forces(model, &*d, scene);
+            // a frame the views and the panel do not cover is black, not stale
+            sys::mjr_rectangle(gl_rect(&full), 0.0, 0.0, 0.0, 1.0);
+            for (k, rect) in views.iter().enumerate() {
+                sys::mjv_updateScene(
+                    m,
+                    d,
+                    opt,
+                    pert,
+                    &mut *cams[k].1,
+                    sys::mjtCatBit_::mjCAT_ALL as i32,
+                    scene,
+                );
+                if plain {
+                    drop_world_planes(model, scene);
+                }
+                eyes.push(gl_camera(scene));
+                sys::mjr_render(gl_rect(rect), scene, con);
             }
-            if plain {
-                drop_world_planes(model, scene);
-            }
-            sys::mjr_render(viewport(), scene, con);
-            // depth before the overlay, which draws without depth: the
-            // background test must not take the overlay box for sky
-            sys::mjr_readPixels(std::ptr::null_mut(), depth.as_mut_ptr(), viewport(), con);
-            if let Some((l, r)) = &overlay {
+            // depth before the overlays and the panel, which draw without
+            // depth: the background test must not take them for sky
+            sys::mjr_readPixels(std::ptr::null_mut(), depth.as_mut_ptr(), gl_rect(&full), con);
+            for (k, corner, l, r) in &texts {
                 sys::mjr_overlay(
                     sys::mjtFont_::mjFONT_NORMAL as i32,
-                    sys::mjtGridPos_::mjGRID_TOPLEFT as i32,
-                    viewport(),
+                    grid_pos(*corner),
+                    gl_rect(&views[*k]),
                     l.as_ptr(),
                     r.as_ptr(),
                     con,
                 );
             }
-            sys::mjr_readPixels(rgb.as_mut_ptr(), std::ptr::null_mut(), viewport(), con);
+            if let (Some(rect), Some(fig)) = (plot_rect, figure) {
+                sys::mjr_figure(gl_rect(&rect), fig, con);
+            }
+            sys::mjr_readPixels(rgb.as_mut_ptr(), std::ptr::null_mut(), gl_rect(&full), con);
         })?;
-        Ok(self.frame())
+        let view_rects = views;
+        let mut frame = self.frame(&view_rects);
+        let list = arrows(&self.scratch);
+        for (v, eye) in view_rects.iter().zip(&eyes) {
+            for a in &list {
+                crate::compose::draw_arrow(&mut frame, *v, eye, a);
+            }
+        }
+        Ok(frame)
     }
 
-    fn set_camera(&mut self, camera: &Camera) {
-        let c = &mut *self.cam;
+    /// Sets view slot `k`'s MuJoCo camera for `camera`, from the copied state
+    /// (after its forward pass). A tracking camera new to its slot starts
+    /// looking at its body's centre of mass.
+    fn set_camera(&mut self, k: usize, camera: &Camera) {
+        let fresh = self.cams[k].0.as_ref() != Some(camera);
+        let c = &mut *self.cams[k].1;
         match *camera {
             Camera::Free {
                 lookat_m,
@@ -335,6 +428,18 @@ impl Renderer {
             } => {
                 c.type_ = sys::mjtCamera_::mjCAMERA_FREE as i32;
                 c.lookat = lookat_m;
+                c.distance = distance_m;
+                c.azimuth = azimuth_deg;
+                c.elevation = elevation_deg;
+            }
+            Camera::Follow {
+                site,
+                distance_m,
+                azimuth_deg,
+                elevation_deg,
+            } => {
+                c.type_ = sys::mjtCamera_::mjCAMERA_FREE as i32;
+                c.lookat = self.scratch.site_xpos(site);
                 c.distance = distance_m;
                 c.azimuth = azimuth_deg;
                 c.elevation = elevation_deg;
@@ -350,35 +455,55 @@ impl Renderer {
                 c.distance = distance_m;
                 c.azimuth = azimuth_deg;
                 c.elevation = elevation_deg;
+                if fresh {
+                    // MuJoCo moves the look-at point only part of the way
+                    // to the centre of mass each frame: start it there
+                    let nbody = self.model.nbody();
+                    let b = body.index().min(nbody.saturating_sub(1));
+                    // SAFETY: subtree_com holds 3·nbody values of the copy,
+                    // computed by its forward pass; b < nbody.
+                    let com = unsafe {
+                        std::slice::from_raw_parts(self.scratch.raw().subtree_com, 3 * nbody)
+                    };
+                    c.lookat.copy_from_slice(&com[3 * b..3 * b + 3]);
+                }
             }
             Camera::Fixed(id) => {
                 c.type_ = sys::mjtCamera_::mjCAMERA_FIXED as i32;
                 c.fixedcamid = id.index() as i32;
             }
         }
+        self.cams[k].0 = Some(*camera);
     }
 
     /// The pixels read back, flipped to rows from the top, with the background
-    /// replaced where nothing was drawn (depth at the far plane).
-    fn frame(&self) -> Frame {
+    /// replaced where a view drew nothing (depth at the far plane).
+    fn frame(&self, views: &[Rect]) -> Frame {
         let (w, h) = (self.options.width, self.options.height);
         let mut rgba = vec![0u8; 4 * w * h];
         for y in 0..h {
             let src = h - 1 - y;
             for x in 0..w {
                 let (s, o) = (src * w + x, 4 * (y * w + x));
-                let empty = self.depth[s] >= 1.0;
-                let px = match (self.options.background, empty) {
-                    (Background::White, true) => [255, 255, 255, 255],
-                    (Background::Transparent, true) => [0, 0, 0, 0],
-                    _ => [
-                        self.rgb[3 * s],
-                        self.rgb[3 * s + 1],
-                        self.rgb[3 * s + 2],
-                        255,
-                    ],
-                };
-                rgba[o..o + 4].copy_from_slice(&px);
+                rgba[o..o + 3].copy_from_slice(&self.rgb[3 * s..3 * s + 3]);
+                rgba[o + 3] = 255;
+            }
+        }
+        if self.options.background != Background::Scene {
+            let px = match self.options.background {
+                Background::White => [255, 255, 255, 255],
+                _ => [0, 0, 0, 0],
+            };
+            for r in views {
+                for y in r.y..r.y + r.height {
+                    let src = h - 1 - y;
+                    for x in r.x..r.x + r.width {
+                        if self.depth[src * w + x] >= 1.0 {
+                            let o = 4 * (y * w + x);
+                            rgba[o..o + 4].copy_from_slice(&px);
+                        }
+                    }
+                }
             }
         }
         Frame {
@@ -389,62 +514,94 @@ impl Renderer {
     }
 }
 
-/// Appends an arrow per body with a non-zero applied force (`xfrc_applied`),
-/// from the body's centre of mass along the force, `map.force` m per N long.
-///
-/// # Safety
-/// `d` is a state of `model` after a forward pass; `scene` was made for it.
-unsafe fn add_applied_forces(model: &Model, d: &sys::mjData, scene: &mut sys::mjvScene) {
-    let m = model.raw();
-    let nbody = model.nbody();
-    // SAFETY: xfrc_applied and xipos hold 6·nbody and 3·nbody values.
-    let (xfrc, xipos) = unsafe {
-        (
-            std::slice::from_raw_parts(d.xfrc_applied, 6 * nbody),
-            std::slice::from_raw_parts(d.xipos, 3 * nbody),
-        )
+/// MuJoCo's grid position of a corner, for `mjr_overlay`.
+fn grid_pos(c: Corner) -> i32 {
+    (match c {
+        Corner::TopLeft => sys::mjtGridPos_::mjGRID_TOPLEFT,
+        Corner::TopRight => sys::mjtGridPos_::mjGRID_TOPRIGHT,
+        Corner::BottomLeft => sys::mjtGridPos_::mjGRID_BOTTOMLEFT,
+        Corner::BottomRight => sys::mjtGridPos_::mjGRID_BOTTOMRIGHT,
+    }) as i32
+}
+
+/// The OpenGL camera the scene was just updated for: the average of its two
+/// eyes, as `mjr_render` draws a mono view.
+fn gl_camera(scene: &sys::mjvScene) -> GlCamera {
+    let [a, b] = &scene.camera;
+    let avg = |p: &[f32; 3], q: &[f32; 3]| {
+        [0, 1, 2].map(|i| 0.5 * (f64::from(p[i]) + f64::from(q[i])))
     };
-    let scale = f64::from(m.vis.map.force);
-    let width = f64::from(m.vis.scale.forcewidth) * m.stat.meansize;
-    let rgba = m.vis.rgba.contactforce;
-    for b in 1..nbody {
-        let f = &xfrc[6 * b..6 * b + 3];
-        if f.iter().all(|v| *v == 0.0) || scene.ngeom >= scene.maxgeom {
-            continue;
+    let unit = |v: [f64; 3]| {
+        let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt().max(1e-12);
+        v.map(|x| x / n)
+    };
+    GlCamera {
+        pos: avg(&a.pos, &b.pos),
+        forward: unit(avg(&a.forward, &b.forward)),
+        up: unit(avg(&a.up, &b.up)),
+        center: 0.5 * (f64::from(a.frustum_center) + f64::from(b.frustum_center)),
+        bottom: f64::from(a.frustum_bottom),
+        top: f64::from(a.frustum_top),
+        near: f64::from(a.frustum_near),
+    }
+}
+
+/// Writes `text` into a C string field, truncated to fit with its NUL.
+fn set_text(field: &mut [std::os::raw::c_char], text: &str) {
+    let n = text.len().min(field.len().saturating_sub(1));
+    for (f, b) in field.iter_mut().zip(text.as_bytes()[..n].iter()) {
+        *f = *b as std::os::raw::c_char;
+    }
+    if let Some(end) = field.get_mut(n) {
+        *end = 0;
+    }
+}
+
+/// Fills MuJoCo's figure with `plot` (lines beyond the figure's capacity
+/// of lines and points are dropped).
+fn fill_figure(fig: &mut sys::mjvFigure, plot: &Plot) {
+    fig.flg_legend = 1;
+    fig.flg_ticklabel = [1, 1];
+    fig.flg_extend = 0;
+    fig.flg_barplot = 0;
+    fig.flg_symmetric = 0;
+    fig.flg_selection = i32::from(plot.cursor_x.is_some());
+    fig.selection = plot.cursor_x.unwrap_or(0.0) as f32;
+    fig.range = [
+        [plot.x_range[0] as f32, plot.x_range[1] as f32],
+        [plot.y_range[0] as f32, plot.y_range[1] as f32],
+    ];
+    fig.gridsize = [11, 5];
+    fig.linewidth = 2.0;
+    fig.gridwidth = 1.0;
+    let (figure, pane, text, grid) = if plot.light {
+        ([1.0, 1.0, 1.0, 1.0], [0.97, 0.97, 0.97, 1.0], [0.0, 0.0, 0.0], [0.75, 0.75, 0.75])
+    } else {
+        ([0.08, 0.08, 0.1, 1.0], [0.14, 0.14, 0.17, 1.0], [1.0, 1.0, 1.0], [0.35, 0.35, 0.4])
+    };
+    fig.figurergba = figure;
+    fig.panergba = pane;
+    fig.legendrgba = [pane[0], pane[1], pane[2], 0.8];
+    fig.textrgb = text;
+    fig.gridrgb = grid;
+    set_text(&mut fig.xformat, "%.1f");
+    set_text(&mut fig.yformat, "%.0f");
+    set_text(&mut fig.minwidth, "000");
+    set_text(&mut fig.title, &plot.title);
+    set_text(&mut fig.xlabel, &plot.x_label);
+    for n in fig.linepnt.iter_mut() {
+        *n = 0;
+    }
+    for (k, line) in plot.lines.iter().take(fig.linepnt.len()).enumerate() {
+        let cap = fig.linedata[k].len() / 2;
+        let pts = &line.points[..line.points.len().min(cap)];
+        for (i, p) in pts.iter().enumerate() {
+            fig.linedata[k][2 * i] = p[0] as f32;
+            fig.linedata[k][2 * i + 1] = p[1] as f32;
         }
-        let p = &xipos[3 * b..3 * b + 3];
-        let q = [
-            p[0] + scale * f[0],
-            p[1] + scale * f[1],
-            p[2] + scale * f[2],
-        ];
-        // SAFETY: ngeom < maxgeom, so the slot exists in the scene's geom array;
-        // the size, position and matrix arrays are overwritten by the connector.
-        unsafe {
-            let g = scene.geoms.add(scene.ngeom as usize);
-            let zero = [0.0f64; 9];
-            sys::mjv_initGeom(
-                g,
-                sys::mjtGeom_::mjGEOM_ARROW as i32,
-                zero.as_ptr(),
-                zero.as_ptr(),
-                zero.as_ptr(),
-                rgba.as_ptr(),
-            );
-            sys::mjv_makeConnector(
-                g,
-                sys::mjtGeom_::mjGEOM_ARROW as i32,
-                width,
-                p[0],
-                p[1],
-                p[2],
-                q[0],
-                q[1],
-                q[2],
-            );
-            (*g).category = sys::mjtCatBit_::mjCAT_DECOR as i32;
-        }
-        scene.ngeom += 1;
+        fig.linepnt[k] = pts.len() as i32;
+        fig.linergb[k] = line.rgb;
+        set_text(&mut fig.linename[k], &line.name);
     }
 }
 

@@ -538,6 +538,10 @@ pub struct SweepOptions {
     pub shard: Option<shard::Shard>,
     /// Take the folder over even if its lock names another holder.
     pub break_lock: bool,
+    /// The code version the manifest and every run's outputs record
+    /// (`implab_core::BuildInfo::code_version`; empty: `unknown`). Resuming a
+    /// folder, or merging shards, of another code version is refused.
+    pub code_version: String,
 }
 
 impl std::fmt::Debug for SweepOptions {
@@ -553,6 +557,7 @@ impl std::fmt::Debug for SweepOptions {
             .field("figures", &self.figures.is_some())
             .field("shard", &self.shard)
             .field("break_lock", &self.break_lock)
+            .field("code_version", &self.code_version)
             .finish_non_exhaustive()
     }
 }
@@ -573,6 +578,7 @@ impl SweepOptions {
             figures: None,
             shard: None,
             break_lock: false,
+            code_version: String::new(),
         }
     }
 }
@@ -654,7 +660,8 @@ where
     // each run's MuJoCo buffers go back to the system when it ends (else the
     // heap fragments and the sweep's memory grows with its number of runs)
     implab_mujoco::alloc::fix_mmap_threshold(128 * 1024);
-    let manifest = manifest::Manifest::build(sweep, opts.shard)?;
+    let mut manifest = manifest::Manifest::build(sweep, opts.shard)?;
+    manifest.code_version = implab_core::provenance::or_unknown(&opts.code_version).to_owned();
     // before the shard's folder exists, so a refused shard leaves nothing behind
     check_siblings(&manifest, opts)?;
     std::fs::create_dir_all(&dir).map_err(OutputError::io("creating", &dir))?;
@@ -900,7 +907,7 @@ fn check_resume(
                 let d = m.differences(now);
                 if !d.is_empty() {
                     return Err(SweepError::OtherSweep(format!(
-                        "{} holds a sweep of a different scenario than {scenario}; \
+                        "{} holds a sweep of a different scenario (or code) than {scenario}; \
                          --resume would mix their rows:{}\n\
                          resume with the scenario it was started with, or run without \
                          --resume (or into another --out) to start afresh",
@@ -954,7 +961,7 @@ fn check_siblings(now: &manifest::Manifest, opts: &SweepOptions) -> Result<(), S
             let d = m.differences(now);
             if !d.is_empty() {
                 return Err(SweepError::OtherSweep(format!(
-                    "{} holds a sweep of a different scenario than {scenario}, and shard {shard} \
+                    "{} holds a sweep of a different scenario (or code) than {scenario}, and shard {shard} \
                      would go next to it:{}\n\
                      run the shards of one sweep into one --out, and another sweep into another",
                     other.display(),
@@ -1139,6 +1146,7 @@ fn one_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
         let run_opts = run::RunOptions {
             bounded: true,
             trace_csv: opts.trace.then(|| dir.join(&r.id).join("trace.csv")),
+            code_version: opts.code_version.clone(),
             ..run::RunOptions::default()
         };
         let film = match &opts.film {

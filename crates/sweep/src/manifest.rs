@@ -63,6 +63,11 @@ pub struct Manifest {
     pub format: u32,
     /// The implab that wrote it.
     pub implab_version: String,
+    /// The code that ran its runs: version, git revision, dirty flag
+    /// (`implab_core::BuildInfo::code_version`; `unknown` when not known,
+    /// empty in a manifest written before it was recorded).
+    #[serde(default)]
+    pub code_version: String,
     /// The scenario file, as given on the command line.
     pub scenario_file: String,
     /// The scenario's `name`.
@@ -207,6 +212,7 @@ impl Manifest {
         Ok(Manifest {
             format: FORMAT,
             implab_version: env!("CARGO_PKG_VERSION").into(),
+            code_version: implab_core::provenance::UNKNOWN.into(),
             scenario_file: base.path.display().to_string(),
             scenario_name: base.raw.name.clone(),
             fingerprint: hex(&hasher.finalize()),
@@ -259,10 +265,24 @@ impl Manifest {
             .map_err(|source| ManifestError::Io { path, source })
     }
 
-    /// Whether `other` is a folder of the same sweep (same fingerprint and version).
+    /// Whether `other` is a folder of the same sweep (same fingerprint,
+    /// version and code version).
     #[must_use]
     pub fn same_sweep(&self, other: &Manifest) -> bool {
-        self.fingerprint == other.fingerprint && self.implab_version == other.implab_version
+        self.fingerprint == other.fingerprint
+            && self.implab_version == other.implab_version
+            && self.code_version == other.code_version
+    }
+
+    /// The code version as a message says it (`unknown (written before code
+    /// versions were recorded)` for an old manifest).
+    #[must_use]
+    pub fn code_version_text(&self) -> &str {
+        if self.code_version.is_empty() {
+            "unknown (written before code versions were recorded)"
+        } else {
+            &self.code_version
+        }
     }
 
     /// What differs between this manifest (the folder's) and `now`, in words;
@@ -278,6 +298,13 @@ impl Manifest {
             out.push(format!(
                 "implab version: {} in the folder, {} now",
                 self.implab_version, now.implab_version
+            ));
+        }
+        if self.code_version != now.code_version {
+            out.push(format!(
+                "code version: {} in the folder, {} now (its rows were computed by other code)",
+                self.code_version_text(),
+                now.code_version_text()
             ));
         }
         if self.run_count != now.run_count {

@@ -5,8 +5,10 @@
 //! shards' wall-clock tick times in the same order (they were measured on
 //! whichever machine ran each shard: `manifest.json` lists the shards and
 //! their hosts). Shards of another sweep (another fingerprint or implab
-//! version), a run found in two shards, and missing runs are refused; the
-//! missing runs are named with the command that runs them.
+//! version), shards computed by different code (their manifests' code
+//! versions, each named with its shards), a run found in two shards, and
+//! missing runs are refused; the missing runs are named with the command
+//! that runs them. The merged manifest keeps the shards' code version.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -40,6 +42,9 @@ pub enum MergeError {
     /// Shards of different sweeps.
     #[error("{0}")]
     Foreign(String),
+    /// Shards whose runs were computed by different code (named by version).
+    #[error("{0}")]
+    CodeVersions(String),
     /// A shard or run given more than once.
     #[error("{0}")]
     Duplicated(String),
@@ -167,6 +172,7 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
             shard,
         });
     }
+    check_code_versions(&found)?;
     let reference = reference(&found)?;
     check_foreign(&found, &reference, &out)?;
     let n = reference.run_count;
@@ -335,6 +341,38 @@ fn reference(found: &[Found]) -> Result<Manifest, MergeError> {
             manifest::FILE
         ))
     })
+}
+
+/// Refuses shards whose runs were computed by different code, naming every
+/// code version with its shards.
+fn check_code_versions(found: &[Found]) -> Result<(), MergeError> {
+    let mut by_version: BTreeMap<&str, Vec<String>> = BTreeMap::new();
+    for f in found {
+        if let Some(m) = &f.manifest {
+            let which = match m.shard {
+                Some(s) => format!("shard {s} ({})", f.dir.display()),
+                None => f.dir.display().to_string(),
+            };
+            by_version
+                .entry(m.code_version_text())
+                .or_default()
+                .push(which);
+        }
+    }
+    if by_version.len() <= 1 {
+        return Ok(());
+    }
+    let lines: Vec<String> = by_version
+        .iter()
+        .map(|(v, shards)| format!("code version {v}: {}", shards.join(", ")))
+        .collect();
+    Err(MergeError::CodeVersions(format!(
+        "shards computed by different code, not merged (their rows would not be comparable):\n  {}\n\
+         run the shards of the other versions again with one build: remove their folders and \
+         run `implab sweep <scenario> --out <out> --shard K/N` (a shard folder of other code \
+         is refused by --resume)",
+        lines.join("\n  ")
+    )))
 }
 
 /// Refuses shards (and an output folder) of another sweep, saying what differs.

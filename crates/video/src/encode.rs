@@ -16,13 +16,21 @@ pub fn ffmpeg_program() -> String {
 }
 
 /// Whether the ffmpeg program runs.
-fn ffmpeg_available(program: &str) -> bool {
+pub(crate) fn ffmpeg_available(program: &str) -> bool {
     Command::new(program)
         .arg("-version")
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .status()
         .is_ok_and(|s| s.success())
+}
+
+/// ffmpeg's `-metadata key=value` arguments.
+pub(crate) fn metadata_args(metadata: &[(String, String)]) -> Vec<String> {
+    metadata
+        .iter()
+        .flat_map(|(k, v)| ["-metadata".to_owned(), format!("{k}={v}")])
+        .collect()
 }
 
 /// What a recording wrote.
@@ -106,6 +114,21 @@ impl VideoSink {
     /// # Errors
     /// ffmpeg does not start, or the folder cannot be made.
     pub fn start(dir: &Path, width: usize, height: usize, fps: f64) -> Result<Self, VideoError> {
+        Self::start_with(dir, width, height, fps, &[])
+    }
+
+    /// [`VideoSink::start`] with metadata of the MP4 (`title`, `comment`,
+    /// and keys of implab's own, kept by `-movflags use_metadata_tags`).
+    ///
+    /// # Errors
+    /// As [`VideoSink::start`].
+    pub fn start_with(
+        dir: &Path,
+        width: usize,
+        height: usize,
+        fps: f64,
+        metadata: &[(String, String)],
+    ) -> Result<Self, VideoError> {
         let program = ffmpeg_program();
         if !ffmpeg_available(&program) {
             let frames = dir.join("frames");
@@ -135,7 +158,15 @@ impl VideoSink {
             .args([
                 "-i", "-", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-crf", "20",
             ])
-            .args(["-preset", "medium", "-movflags", "+faststart", "-f", "mp4"])
+            .args(metadata_args(metadata))
+            .args([
+                "-preset",
+                "medium",
+                "-movflags",
+                "+faststart+use_metadata_tags",
+                "-f",
+                "mp4",
+            ])
             .arg(&partial)
             .stdin(Stdio::piped())
             .stdout(Stdio::null())

@@ -1,21 +1,32 @@
 //! Videos and stills of a run, as its `[video]` section says: the recorder
 //! that watches the run loop ([`Recorder`], a [`implab_core::run::TickObserver`]),
-//! the MP4 writer (Debian's `ffmpeg` as a subprocess, PNG frames without it)
-//! and snapshots at given times ([`Snapshots`]).
+//! the MP4 writer (Debian's `ffmpeg` as a subprocess, PNG frames without it),
+//! snapshots at given times ([`Snapshots`]), and several runs' videos side
+//! by side ([`compose`]).
+//!
+//! A frame ([`Shot`]) holds one or more camera views side by side (`free`,
+//! `tracking`, `closeup`, `wide` or the scene's cameras), the time and force
+//! (top left), the controller and the task's phase (top right), the table's
+//! force on the pad as an arrow over every view, and a panel plotting the
+//! normal force up to the frame's time, with a cursor.
 //!
 //! Frames are rendered from a *copy* of the simulation's state (see
 //! `implab_render::Renderer`), so a run with a video has the same trace and
 //! metrics as one without.
 
+mod compose;
 mod encode;
+mod shot;
 
 use std::path::{Path, PathBuf};
 
 use implab_mujoco::Data;
-use implab_render::{Background, Camera, Frame, RenderError, RenderOptions, Renderer};
+use implab_render::{Background, Camera, Frame, RenderError, Renderer};
 
+pub use compose::{compose, ffprobe_program, grid, MAX_INPUTS};
 pub use encode::{ffmpeg_program, VideoOutput, VideoSink};
 pub use implab_scenario::VideoSection;
+pub use shot::{controller_label, Shot, ARROW_MAX_M, ARROW_MIN_M, ARROW_RGB};
 
 use implab_core::output::OutputError;
 use implab_core::run::{Film, FilmMaker, TickObserver, World};
@@ -95,9 +106,13 @@ pub enum VideoError {
     /// A video without a frame.
     #[error("the video has no frame (check video.start_s, end_s)")]
     NoFrame,
+    /// Videos that cannot be put side by side.
+    #[error("{0}")]
+    Compose(String),
 }
 
-/// The renderer and camera a scenario's `[video]` section describes, for its world.
+/// The renderer and the first view's camera a scenario's `[video]`
+/// section describes, for its world (see [`Shot::new`]).
 ///
 /// # Errors
 /// An unknown camera or body name (naming the key), or no OpenGL (naming the
@@ -107,60 +122,8 @@ pub fn renderer(
     world: &World,
     background: Option<Background>,
 ) -> Result<(Renderer, Camera), VideoError> {
-    let v = sc.raw.video.clone().unwrap_or_default();
-    let model = &world.model;
-    let key_error = |key: &str, msg: String| {
-        VideoError::Scenario(implab_scenario::key_error(
-            &sc.path,
-            &sc.text,
-            &format!("video.{key}"),
-            msg,
-        ))
-    };
-    let camera = match v.camera.as_str() {
-        "free" => Camera::Free {
-            lookat_m: v.lookat_m,
-            distance_m: v.distance_m,
-            azimuth_deg: v.azimuth_deg,
-            elevation_deg: v.elevation_deg,
-        },
-        "tracking" => {
-            let body = match &v.track_body {
-                Some(name) => model
-                    .body(name)
-                    .map_err(|e| key_error("track_body", e.to_string()))?,
-                None => model.site_body(world.scene.tcp),
-            };
-            Camera::Tracking {
-                body,
-                distance_m: v.distance_m,
-                azimuth_deg: v.azimuth_deg,
-                elevation_deg: v.elevation_deg,
-            }
-        }
-        name => Camera::Fixed(model.camera(name).map_err(|e| {
-            key_error(
-                "camera",
-                format!("{e} (the scene's <camera> names, or \"free\", \"tracking\")"),
-            )
-        })?),
-    };
-    let options = RenderOptions {
-        width: v.width_px,
-        height: v.height_px,
-        background: background
-            .or_else(|| parse_background(&v.background))
-            .unwrap_or_default(),
-        contact_points: v.contact_points,
-        contact_forces: v.contact_forces,
-        applied_forces: v.surface_force,
-        ..RenderOptions::default()
-    };
-    let r = Renderer::new(model.clone(), options).map_err(|e| match e {
-        e @ implab_render::RenderError::TooLarge { .. } => key_error("width_px", e.to_string()),
-        e => VideoError::Render(e),
-    })?;
-    Ok((r, camera))
+    let (r, shot) = Shot::new(sc, world, background)?;
+    Ok((r, shot.camera()))
 }
 
 /// A background by name: `scene`, `white` or `transparent`.
@@ -174,26 +137,21 @@ pub fn parse_background(name: &str) -> Option<Background> {
     }
 }
 
-/// The overlay text of a frame: labels and values.
-fn overlay(t_s: f64, normal_force_n: f64) -> (String, String) {
-    (
-        "t\nF_n".into(),
-        format!("{t_s:.3} s\n{normal_force_n:.2} N"),
-    )
-}
-
-/// Records a run's video: a frame at every `1/fps` from `start_s` to
-/// `end_s`, each at the first control tick at or after its time (at most one
+/// Records a run's video: a frame at every `playback_speed / fps` of
+/// simulated time from `start_s` to `end_s` (`fps` frames per second of
+/// video), each at the first control tick at or after its time (at most one
 /// control period late), rendered from a copy of the state.
 pub struct Recorder {
     renderer: Renderer,
-    camera: Camera,
-    overlay: bool,
+    shot: Shot,
     start_s: f64,
     end_s: f64,
-    fps: f64,
+    /// Simulated time between frames, s.
+    step_s: f64,
     next: usize,
     sink: VideoSink,
+    /// Whether the last tick rendered a frame.
+    rendered: bool,
 }
 
 impl Recorder {
@@ -201,34 +159,53 @@ impl Recorder {
     /// or `frames/` without ffmpeg).
     ///
     /// # Errors
-    /// As [`renderer`]; a frame rate above the control rate; the output
+    /// As [`renderer`]; frames more often than the control rate; the output
     /// folder cannot be written; ffmpeg does not start.
     pub fn new(sc: &Scenario, world: &World, dir: &Path) -> Result<Self, VideoError> {
+        Self::with_code_version(sc, world, dir, "")
+    }
+
+    /// [`Recorder::new`] whose MP4 names the code version `code_version`
+    /// (and the scenario and controller) in its metadata.
+    ///
+    /// # Errors
+    /// As [`Recorder::new`].
+    pub fn with_code_version(
+        sc: &Scenario,
+        world: &World,
+        dir: &Path,
+        code_version: &str,
+    ) -> Result<Self, VideoError> {
         let v = sc.raw.video.clone().unwrap_or_default();
         let rate = 1.0 / sc.raw.sim.control_period_s;
-        if v.fps > rate + 1e-9 {
+        let sampled = v.fps / v.playback_speed;
+        if sampled > rate + 1e-9 {
             return Err(VideoError::Scenario(implab_scenario::key_error(
                 &sc.path,
                 &sc.text,
                 "video.fps",
                 format!(
-                    "{} frames/s is above the control rate {rate} Hz: frames are taken at control ticks",
-                    v.fps
+                    "{} frames/s at playback_speed {} take {} frames per simulated second, \
+                     more than the control rate {rate} Hz: frames are taken at control ticks",
+                    v.fps,
+                    implab_scenario::num(v.playback_speed),
+                    implab_scenario::num(sampled)
                 ),
             )));
         }
-        let (renderer, camera) = renderer(sc, world, None)?;
+        let (renderer, shot) = Shot::new(sc, world, None)?;
         std::fs::create_dir_all(dir).map_err(OutputError::io("creating", dir))?;
-        let sink = VideoSink::start(dir, v.width_px, v.height_px, v.fps)?;
+        let (w, h) = v.frame_size();
+        let sink = VideoSink::start_with(dir, w, h, v.fps, &metadata(sc, code_version))?;
         Ok(Recorder {
             renderer,
-            camera,
-            overlay: v.overlay,
+            shot,
             start_s: v.start_s,
             end_s: v.end_s.unwrap_or(f64::INFINITY),
-            fps: v.fps,
+            step_s: v.playback_speed / v.fps,
             next: 0,
             sink,
+            rendered: false,
         })
     }
 
@@ -241,26 +218,53 @@ impl Recorder {
     }
 }
 
+/// The MP4's metadata: its title, the scenario, the controller and the code.
+fn metadata(sc: &Scenario, code_version: &str) -> Vec<(String, String)> {
+    let v = sc.raw.video.clone().unwrap_or_default();
+    let code = implab_core::provenance::or_unknown(code_version).to_owned();
+    let label = v.label.clone().unwrap_or_else(|| controller_label(sc));
+    vec![
+        ("title".into(), v.title.unwrap_or_else(|| sc.raw.name.clone())),
+        (
+            "comment".into(),
+            format!(
+                "implab {code}; scenario {} ({}); controller {label}",
+                sc.raw.name,
+                sc.path.display()
+            ),
+        ),
+        ("implab_code_version".into(), code),
+        ("implab_scenario".into(), sc.raw.name.clone()),
+        ("implab_controller".into(), label),
+    ]
+}
+
 impl TickObserver for Recorder {
     fn tick(&mut self, t_s: f64, state: &Data, normal_force_n: f64) -> Result<(), BoxError> {
-        let due = self.start_s + self.next as f64 / self.fps;
+        self.rendered = false;
+        self.shot.observe(t_s, normal_force_n);
+        let due = self.start_s + self.next as f64 * self.step_s;
         // 1 ns of slack: a frame due exactly at a tick is taken at that tick
         if t_s + 1e-9 < due || due > self.end_s + 1e-9 {
             return Ok(());
         }
-        let text = self.overlay.then(|| overlay(t_s, normal_force_n));
-        let frame = self.renderer.render(
-            state,
-            &self.camera,
-            text.as_ref().map(|(a, b)| (a.as_str(), b.as_str())),
-        )?;
+        let layout = self.shot.layout(t_s, normal_force_n, self.shot.overlay());
+        let shot = &self.shot;
+        let frame = self
+            .renderer
+            .compose(state, &layout, &|d| shot.arrows(d))?;
         self.sink.push(&frame)?;
+        self.rendered = true;
         self.next += 1;
         // skip frames a late start made impossible (never more than one per tick)
-        while self.start_s + self.next as f64 / self.fps <= t_s {
+        while self.start_s + self.next as f64 * self.step_s <= t_s {
             self.next += 1;
         }
         Ok(())
+    }
+
+    fn disturbs_next_tick(&self) -> bool {
+        self.rendered
     }
 }
 
@@ -272,8 +276,20 @@ impl Film for Recorder {
 
 /// Films runs as their scenario's `[video]` section says ([`Recorder`]):
 /// what a sweep's `--video-runs` uses.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Films;
+#[derive(Debug, Clone, Default)]
+pub struct Films {
+    code_version: String,
+}
+
+impl Films {
+    /// Films whose MP4s name the code version `code_version` in their metadata.
+    #[must_use]
+    pub fn new(code_version: &str) -> Self {
+        Films {
+            code_version: code_version.to_owned(),
+        }
+    }
+}
 
 impl FilmMaker for Films {
     fn preflight(&self, _sc: &Scenario) -> Result<(), BoxError> {
@@ -281,7 +297,12 @@ impl FilmMaker for Films {
     }
 
     fn start(&self, sc: &Scenario, world: &World, dir: &Path) -> Result<Box<dyn Film>, BoxError> {
-        Ok(Box::new(Recorder::new(sc, world, dir)?))
+        Ok(Box::new(Recorder::with_code_version(
+            sc,
+            world,
+            dir,
+            &self.code_version,
+        )?))
     }
 }
 
@@ -289,7 +310,7 @@ impl FilmMaker for Films {
 /// control tick at or after each time.
 pub struct Snapshots {
     renderer: Renderer,
-    camera: Camera,
+    shot: Shot,
     overlay: bool,
     times_s: Vec<f64>,
     next: usize,
@@ -330,11 +351,11 @@ impl Snapshots {
         if times.is_empty() {
             return Err(VideoError::Times("--at names no time".into()));
         }
-        let (renderer, camera) = renderer(sc, world, background)?;
+        let (renderer, shot) = Shot::new(sc, world, background)?;
         std::fs::create_dir_all(dir).map_err(OutputError::io("creating", dir))?;
         Ok(Snapshots {
             renderer,
-            camera,
+            shot,
             overlay,
             times_s: times,
             next: 0,
@@ -358,14 +379,14 @@ pub fn snapshot_name(t_s: f64) -> String {
 
 impl TickObserver for Snapshots {
     fn tick(&mut self, t_s: f64, state: &Data, normal_force_n: f64) -> Result<(), BoxError> {
+        self.shot.observe(t_s, normal_force_n);
         while self.next < self.times_s.len() && t_s + 1e-9 >= self.times_s[self.next] {
             let want = self.times_s[self.next];
-            let text = self.overlay.then(|| overlay(t_s, normal_force_n));
-            let frame: Frame = self.renderer.render(
-                state,
-                &self.camera,
-                text.as_ref().map(|(a, b)| (a.as_str(), b.as_str())),
-            )?;
+            let layout = self.shot.layout(t_s, normal_force_n, self.overlay);
+            let shot = &self.shot;
+            let frame: Frame = self
+                .renderer
+                .compose(state, &layout, &|d| shot.arrows(d))?;
             let path = self.dir.join(snapshot_name(want));
             frame.write_png(&path)?;
             self.written.push(path);

@@ -5,6 +5,7 @@ mod plot;
 mod run;
 mod snapshot;
 mod sweep;
+mod video;
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -17,8 +18,8 @@ use implab_scenario::Scenario;
 use crate::args::{Cli, Command};
 use crate::Loops;
 
-/// Runs one command.
-pub(crate) fn dispatch<I, O>(cli: Cli, loops: &Loops<I, O>) -> anyhow::Result<ExitCode>
+/// Runs one command; `code` is the code version its outputs record.
+pub(crate) fn dispatch<I, O>(cli: Cli, loops: &Loops<I, O>, code: &str) -> anyhow::Result<ExitCode>
 where
     I: InnerLoopFactory + Clone + Send + Sync,
     O: OuterLoopFactory + Clone + Send + Sync,
@@ -29,7 +30,7 @@ where
             out,
             video,
             yes,
-        } => run::run(&scenario, out, video, yes, loops),
+        } => run::run(&scenario, out, video, yes, loops, code),
         Command::Snapshot {
             scenario,
             at,
@@ -81,7 +82,7 @@ where
                 None => Vec::new(),
             };
             sweep::sweep(
-                &scenario, place, jobs, trace, yes, resume, video_runs, loops,
+                &scenario, place, jobs, trace, yes, resume, video_runs, loops, code,
             )
         }
         Command::Merge {
@@ -90,6 +91,7 @@ where
             break_lock,
             no_plots,
         } => sweep::merge(&dirs, out.as_deref(), break_lock, !no_plots),
+        Command::Video { command } => video::video(command, code),
         Command::Check { paths, yes } => check::check(&paths, yes, loops),
         Command::Plot { dir } => plot::plot(&dir),
         Command::Bench {

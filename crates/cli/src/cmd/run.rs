@@ -24,6 +24,7 @@ pub(super) fn run<I, O>(
     video: bool,
     yes: bool,
     loops: &Loops<I, O>,
+    code_version: &str,
 ) -> anyhow::Result<ExitCode>
 where
     I: InnerLoopFactory + Clone,
@@ -33,7 +34,7 @@ where
     let dir = out.unwrap_or_else(|| sc.raw.output_dir.clone());
     let cases = sc.cases()?;
     if cases.is_empty() {
-        return Ok(run_and_write(&sc, &dir, video, yes, loops)?.1);
+        return Ok(run_and_write(&sc, &dir, video, yes, loops, code_version)?.1);
     }
     // every case on its own, into its own folder; then the comparison
     check_targets(
@@ -48,7 +49,7 @@ where
     for (label, case) in &cases {
         eprintln!("implab: case `{label}`");
         let case_dir = dir.join(label);
-        let (result, c) = run_and_write(case, &case_dir, video, yes, loops)?;
+        let (result, c) = run_and_write(case, &case_dir, video, yes, loops, code_version)?;
         if c != ExitCode::SUCCESS {
             code = c;
         }
@@ -64,6 +65,9 @@ where
             metrics: result.metrics,
             trace,
         });
+    }
+    if video && cases.len() > 1 {
+        super::video::compose_cases(&sc, &dir, &cases, code_version);
     }
     if !results.is_empty() {
         let mut set = Staged::new(&dir)?;
@@ -87,6 +91,7 @@ fn run_and_write<I, O>(
     video: bool,
     yes: bool,
     loops: &Loops<I, O>,
+    code: &str,
 ) -> anyhow::Result<(Option<RunResult>, ExitCode)>
 where
     I: InnerLoopFactory + Clone,
@@ -112,6 +117,7 @@ where
     let opts = RunOptions {
         trace_csv: Some(dir.join("trace.csv")),
         bounded: true,
+        code_version: code.to_owned(),
         ..RunOptions::default()
     };
     // a MuJoCo fatal error (a panic) fails this run: one line, exit 1
@@ -124,7 +130,7 @@ where
                     sc, world, &opts, None, &mut inner, &mut outer,
                 )?);
             }
-            let mut rec = Recorder::new(sc, &world, dir)?;
+            let mut rec = Recorder::with_code_version(sc, &world, dir, code)?;
             let result =
                 run::run_in_with_loops(sc, world, &opts, Some(&mut rec), &mut inner, &mut outer)?;
             eprintln!("implab: {}", rec.finish()?.message());

@@ -149,6 +149,7 @@ pub(super) fn sweep<I, O>(
     resume: bool,
     video_runs: Vec<usize>,
     loops: &Loops<I, O>,
+    code: &str,
 ) -> anyhow::Result<ExitCode>
 where
     I: InnerLoopFactory + Clone + Send + Sync,
@@ -205,7 +206,8 @@ where
     opts.resume = resume;
     opts.stop = Some(stop_flag()?);
     opts.video_runs = video_runs;
-    opts.film = Some(Arc::new(implab_video::Films));
+    opts.film = Some(Arc::new(implab_video::Films::new(code)));
+    opts.code_version = code.to_owned();
     opts.figures = Some(Arc::new(implab_plot::RunPlots));
     opts.shard = place.shard;
     opts.break_lock = place.break_lock;

@@ -328,12 +328,36 @@ impl Metrics {
     /// notes quoted as RFC 4180 requires.
     #[must_use]
     pub fn to_csv_string(&self) -> String {
-        let rows = self.to_rows().into_iter().map(|(name, value, note)| {
-            [name.to_owned(), fmt_value(value), note.unwrap_or_default()]
-        });
-        crate::record::csv_text(
-            std::iter::once(["metric", "value", "note"].map(String::from)).chain(rows),
-        )
+        rows_csv(self.to_rows())
+    }
+
+    /// [`Metrics::to_rows`] and, last, the row `code_version` (value NaN, the
+    /// code version as its note; [`crate::provenance`]): what a run's
+    /// `metrics.csv` and `metrics.json` hold.
+    #[must_use]
+    pub fn to_rows_with_code_version(
+        &self,
+        code_version: &str,
+    ) -> Vec<(&'static str, f64, Option<String>)> {
+        let mut rows = self.to_rows();
+        rows.push((
+            "code_version",
+            f64::NAN,
+            Some(crate::provenance::or_unknown(code_version).to_owned()),
+        ));
+        rows
+    }
+
+    /// [`Metrics::to_csv_string`] with the `code_version` row.
+    #[must_use]
+    pub fn to_csv_string_with_code_version(&self, code_version: &str) -> String {
+        rows_csv(self.to_rows_with_code_version(code_version))
+    }
+
+    /// [`Metrics::to_json_string`] with the `code_version` member.
+    #[must_use]
+    pub fn to_json_string_with_code_version(&self, code_version: &str) -> String {
+        json::to_string(&self.to_rows_with_code_version(code_version))
     }
 
     /// Writes [`Metrics::to_csv_string`] to `path`.
@@ -359,6 +383,16 @@ impl Metrics {
     pub fn write_json(&self, path: &Path) -> std::io::Result<()> {
         std::fs::write(path, self.to_json_string())
     }
+}
+
+/// Rows of figures as CSV text: header `metric,value,note`.
+fn rows_csv(rows: Vec<(&'static str, f64, Option<String>)>) -> String {
+    let rows = rows
+        .into_iter()
+        .map(|(name, value, note)| [name.to_owned(), fmt_value(value), note.unwrap_or_default()]);
+    crate::record::csv_text(
+        std::iter::once(["metric", "value", "note"].map(String::from)).chain(rows),
+    )
 }
 
 /// A value as CSV/JSON text: shortest round-trip form (`15.0`, `1e-7`), `NaN`, `inf`.

@@ -25,6 +25,15 @@ pub trait TickObserver {
         state: &implab_mujoco::Data,
         normal_force_n: f64,
     ) -> Result<(), BoxError>;
+
+    /// Whether the last [`TickObserver::tick`] did heavy work (rendered a
+    /// frame) that leaves the CPU's caches cold for the next control tick:
+    /// that tick's time is the rendering's after-effect, not the
+    /// controller's, and is left out of the tick percentiles
+    /// (`ctrl_tick_p50_us`, `ctrl_tick_p99_us`). Default: never.
+    fn disturbs_next_tick(&self) -> bool {
+        false
+    }
 }
 
 /// One run being filmed: an observer that is finished when the run ends.

@@ -77,7 +77,9 @@ pub fn write_frf(
 /// Writes a run's outputs into `dir`: `trace.csv`, `metrics.csv`,
 /// `metrics.json`, with `[excitation]` `frf.csv`, the `figures` (none:
 /// tables only), and `scenario.toml`: the scenario as this run used it (with
-/// a sweep's values and seed).
+/// a sweep's values and seed). The metrics end with a `code_version` row and
+/// the scenario copy starts with a comment naming it
+/// ([`RunResult::code_version`]).
 ///
 /// The outputs appear together or not at all ([`crate::output::Staged`]):
 /// each is written under a temporary name and all are renamed at the end.
@@ -99,8 +101,14 @@ pub fn write_outputs(
             crate::record::write_csv_file(&result.trace, p)
         })?;
     }
-    set.write("metrics.csv", |p| result.metrics.write_csv(p))?;
-    set.write("metrics.json", |p| result.metrics.write_json(p))?;
+    // the figures, and the code that computed them
+    let code = &result.code_version;
+    set.write("metrics.csv", |p| {
+        std::fs::write(p, result.metrics.to_csv_string_with_code_version(code))
+    })?;
+    set.write("metrics.json", |p| {
+        std::fs::write(p, result.metrics.to_json_string_with_code_version(code))
+    })?;
     if let Some(frf) = &result.frf {
         set.write("frf.csv", |p| frf.write_csv(p))?;
     }
@@ -124,7 +132,8 @@ pub fn write_outputs(
         };
         figures.draw(&mut set, sc, result, tr)?;
     }
-    let text = toml::to_string(&rerunnable_doc(sc)).map_err(RunError::Rerunnable)?;
+    let text = crate::provenance::scenario_comment(code)
+        + &toml::to_string(&rerunnable_doc(sc)).map_err(RunError::Rerunnable)?;
     set.write("scenario.toml", |p| std::fs::write(p, text))?;
     Ok(set.commit()?)
 }

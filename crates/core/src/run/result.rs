@@ -34,6 +34,8 @@ pub struct RunResult {
     pub ticks: usize,
     /// Simulation time of the last tick, s (0 without a tick).
     pub end_s: f64,
+    /// The code that ran it ([`RunOptions::code_version`]), recorded in its outputs.
+    pub code_version: String,
 }
 
 /// How a run is carried out, beyond its scenario.
@@ -54,6 +56,9 @@ pub struct RunOptions {
     pub bounded: bool,
     /// How dishes sleep when `[sim] sleep` is on.
     pub sleep: SleepParams,
+    /// The code version to record in the outputs
+    /// ([`crate::BuildInfo::code_version`]; empty: `unknown`).
+    pub code_version: String,
 }
 
 /// Where the wall time of a run's loop went, µs summed over the run.

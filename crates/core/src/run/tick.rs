@@ -262,6 +262,7 @@ pub(crate) fn run_joints<const N: usize>(
         let tick_d = tick.elapsed();
         let tick_us = tick_d.as_secs_f64() * 1e6;
         match stream.as_mut() {
+            _ if observer.as_deref().is_some_and(|o| o.disturbs_next_tick()) => {}
             Some((_, _, stats)) => stats.push(tick_d),
             None => tick_times_us.push(tick_us),
         }
@@ -436,6 +437,7 @@ pub(crate) fn run_joints<const N: usize>(
         frf: frf.flatten(),
         ticks,
         end_s,
+        code_version: opts.code_version.clone(),
     })
 }
 

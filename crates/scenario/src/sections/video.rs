@@ -13,12 +13,14 @@ use crate::rules::{finite, non_negative, positive};
 pub struct VideoSection {
     /// `free` (orbit `lookat_m` at `distance_m`, `azimuth_deg`,
     /// `elevation_deg`), `tracking` (the same orbit around the tracked body,
-    /// which it follows) or the name of a `<camera>` of the scene MJCF.
+    /// which it follows), `closeup` (the tool point from `closeup_distance_m`,
+    /// followed), `wide` (the whole scene) or the name of a `<camera>` of the
+    /// scene MJCF.
     #[serde(default = "default_camera")]
     pub camera: String,
-    /// The point the free camera looks at, world frame (robot base), m.
-    #[serde(default = "default_lookat")]
-    pub lookat_m: [f64; 3],
+    /// The point the free camera looks at, world frame (robot base), m
+    /// (default: where the tool point is at the run's start).
+    pub lookat_m: Option<[f64; 3]>,
     /// Camera distance from the look-at point, m.
     #[serde(default = "default_distance")]
     pub distance_m: f64,
@@ -60,16 +62,44 @@ pub struct VideoSection {
     /// `scene` (the scene's sky) or `white`.
     #[serde(default = "default_background")]
     pub background: String,
+    /// Several camera views side by side, each `width_px` × `height_px`
+    /// (names as for `camera`; empty: the one view of `camera`).
+    #[serde(default)]
+    pub views: Vec<String>,
+    /// Distance of the `closeup` camera from the tool point, m.
+    #[serde(default = "default_closeup")]
+    pub closeup_distance_m: f64,
+    /// Simulated seconds per second of video (0.25: four times slower than
+    /// real time); `fps` frames per second of video are taken.
+    #[serde(default = "one")]
+    pub playback_speed: f64,
+    /// A panel under the views plotting the true normal force over the
+    /// filmed time (with `controller.f_des_n` when force tracking), drawn as
+    /// the video goes, with a cursor at the frame's time.
+    #[serde(default)]
+    pub force_plot: bool,
+    /// The force panel's height, px (even; default: two thirds of `height_px`).
+    pub plot_height_px: Option<usize>,
+    /// Print the controller and the task's phase in the top-right corner.
+    #[serde(default = "yes")]
+    pub labels: bool,
+    /// The controller's label (default: the inner and outer loops' names).
+    pub label: Option<String>,
+    /// The video's title in its metadata (default: the scenario's `name`).
+    pub title: Option<String>,
 }
 
 fn default_camera() -> String {
     "free".into()
 }
-fn default_lookat() -> [f64; 3] {
-    [0.6, 0.05, 0.1]
-}
 fn default_distance() -> f64 {
-    2.4
+    1.2
+}
+fn default_closeup() -> f64 {
+    0.35
+}
+fn one() -> f64 {
+    1.0
 }
 fn default_azimuth() -> f64 {
     120.0
@@ -97,7 +127,7 @@ impl Default for VideoSection {
     fn default() -> Self {
         VideoSection {
             camera: default_camera(),
-            lookat_m: default_lookat(),
+            lookat_m: None,
             distance_m: default_distance(),
             azimuth_deg: default_azimuth(),
             elevation_deg: default_elevation(),
@@ -112,6 +142,14 @@ impl Default for VideoSection {
             surface_force: false,
             overlay: true,
             background: default_background(),
+            views: Vec::new(),
+            closeup_distance_m: default_closeup(),
+            playback_speed: 1.0,
+            force_plot: false,
+            plot_height_px: None,
+            labels: true,
+            label: None,
+            title: None,
         }
     }
 }
@@ -129,7 +167,9 @@ impl VideoSection {
                 "give free, tracking or a camera name of the scene".into(),
             ));
         }
-        finite("video.lookat_m", &v.lookat_m)?;
+        if let Some(p) = &v.lookat_m {
+            finite("video.lookat_m", p)?;
+        }
         positive("video.distance_m", v.distance_m)?;
         finite("video.azimuth_deg", &[v.azimuth_deg])?;
         if !(v.elevation_deg.is_finite() && (-90.0..=90.0).contains(&v.elevation_deg)) {
@@ -167,6 +207,7 @@ impl VideoSection {
                 ));
             }
         }
+        v.validate_composition()?;
         match v.background.as_str() {
             "scene" | "white" => {}
             "transparent" => {
@@ -187,6 +228,87 @@ impl VideoSection {
         Ok(())
     }
 }
+
+impl VideoSection {
+    /// The names of the camera views of a frame, left to right.
+    #[must_use]
+    pub fn view_names(&self) -> Vec<&str> {
+        if self.views.is_empty() {
+            vec![self.camera.as_str()]
+        } else {
+            self.views.iter().map(String::as_str).collect()
+        }
+    }
+
+    /// The force panel's height, px (0 without the panel).
+    #[must_use]
+    pub fn plot_height(&self) -> usize {
+        match (self.force_plot, self.plot_height_px) {
+            (false, _) => 0,
+            (true, Some(h)) => h,
+            (true, None) => (self.height_px / 3 * 2).max(MIN_PLOT_PX),
+        }
+    }
+
+    /// The size of a whole frame (views side by side, the panel under them), px.
+    #[must_use]
+    pub fn frame_size(&self) -> (usize, usize) {
+        (
+            self.width_px * self.view_names().len(),
+            self.height_px + self.plot_height(),
+        )
+    }
+
+    /// The keys of several views, slow motion and the force panel.
+    fn validate_composition(&self) -> Result<(), Invalid> {
+        let v = self;
+        if v.views.len() > MAX_VIEWS {
+            return Err((
+                "video.views".into(),
+                format!("at most {MAX_VIEWS} views, got {}", v.views.len()),
+            ));
+        }
+        if let Some(i) = v.views.iter().position(|n| n.trim().is_empty()) {
+            return Err((
+                format!("video.views[{i}]"),
+                "give free, tracking, closeup, wide or a camera name of the scene".into(),
+            ));
+        }
+        positive("video.closeup_distance_m", v.closeup_distance_m)?;
+        positive("video.playback_speed", v.playback_speed)?;
+        if v.playback_speed > 100.0 {
+            return Err((
+                "video.playback_speed".into(),
+                format!(
+                    "at most 100 simulated seconds per second of video, got {}",
+                    v.playback_speed
+                ),
+            ));
+        }
+        if let Some(h) = v.plot_height_px {
+            if !(MIN_PLOT_PX..=4096).contains(&h) || h % 2 != 0 {
+                return Err((
+                    "video.plot_height_px".into(),
+                    format!(
+                        "must be an even number of pixels from {MIN_PLOT_PX} to 4096, got {h}"
+                    ),
+                ));
+            }
+        }
+        for (key, text) in [("video.label", &v.label), ("video.title", &v.title)] {
+            if text.as_ref().is_some_and(|t| t.contains('\0') || t.len() > 200) {
+                return Err((key.into(), "at most 200 characters, without NUL".into()));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Most camera views of one frame.
+pub const MAX_VIEWS: usize = 4;
+
+/// The force panel's least height, px.
+pub const MIN_PLOT_PX: usize = 96;
 
 #[cfg(test)]
 mod tests {
@@ -210,6 +332,30 @@ mod tests {
             bad(|v| v.background = "transparent".into()),
             "video.background"
         );
-        assert_eq!(bad(|v| v.lookat_m = [f64::NAN, 0.0, 0.0]), "video.lookat_m");
+        assert_eq!(
+            bad(|v| v.lookat_m = Some([f64::NAN, 0.0, 0.0])),
+            "video.lookat_m"
+        );
+        assert_eq!(bad(|v| v.playback_speed = 0.0), "video.playback_speed");
+        assert_eq!(bad(|v| v.playback_speed = 1e3), "video.playback_speed");
+        assert_eq!(bad(|v| v.closeup_distance_m = 0.0), "video.closeup_distance_m");
+        assert_eq!(bad(|v| v.plot_height_px = Some(97)), "video.plot_height_px");
+        assert_eq!(bad(|v| v.views = vec![" ".into()]), "video.views[0]");
+        assert_eq!(bad(|v| v.views = vec!["free".into(); 5]), "video.views");
+        assert_eq!(bad(|v| v.label = Some("a\0b".into())), "video.label");
+    }
+
+    #[test]
+    fn a_frame_holds_its_views_side_by_side_and_the_panel_under_them() {
+        let mut v = VideoSection::default();
+        assert_eq!(v.frame_size(), (640, 480));
+        v.views = vec!["free".into(), "closeup".into()];
+        v.force_plot = true;
+        assert_eq!(v.view_names(), ["free", "closeup"]);
+        assert_eq!(v.frame_size(), (1280, 480 + 320));
+        v.height_px = 100;
+        assert_eq!(v.plot_height(), MIN_PLOT_PX);
+        v.plot_height_px = Some(200);
+        assert_eq!(v.frame_size(), (1280, 300));
     }
 }
