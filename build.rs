@@ -93,7 +93,10 @@ fn dirty_digest() -> (bool, String) {
             text.push_str(&format!("\n{f} {h}"));
         }
     }
-    (true, hash_object(&text).map_or_else(String::new, |h| h[..8].to_owned()))
+    (
+        true,
+        hash_object(&text).map_or_else(String::new, |h| h[..8].to_owned()),
+    )
 }
 
 /// git's object hash of `text` (`git hash-object --stdin`).

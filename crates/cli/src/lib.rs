@@ -117,7 +117,9 @@ where
     // a run's and a sweep's peak memory do not depend on the heap's history
     implab_mujoco::alloc::fix_mmap_threshold(128 * 1024);
     // a MuJoCo fatal error arrives as a panic (see implab_mujoco::handlers)
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| cmd::dispatch(cli, loops, &code))) {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        cmd::dispatch(cli, loops, &code)
+    })) {
         Ok(Ok(code)) => code,
         Ok(Err(e)) => {
             eprintln!("error: {}", error_text(&e));

@@ -117,7 +117,11 @@ mod tests {
             ..clean
         };
         assert_eq!(dirty.code_version(), "0.1.0+1a2b3c4d5e6f.dirty.9f8e7d6c");
-        assert!(dirty.describe().contains("dirty: yes"), "{}", dirty.describe());
+        assert!(
+            dirty.describe().contains("dirty: yes"),
+            "{}",
+            dirty.describe()
+        );
         assert!(clean.describe().contains("dirty: no"));
         assert_eq!(
             BuildInfo::UNKNOWN.code_version(),
@@ -125,6 +129,8 @@ mod tests {
         );
         assert_eq!(or_unknown(""), UNKNOWN);
         let comment = scenario_comment(&clean.code_version());
-        assert!(comment.starts_with('#') && comment.ends_with('\n') && comment.lines().count() == 1);
+        assert!(
+            comment.starts_with('#') && comment.ends_with('\n') && comment.lines().count() == 1
+        );
     }
 }

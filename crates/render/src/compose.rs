@@ -120,7 +120,12 @@ impl Layout {
     /// One view filling a `width` × `height` frame, with an optional
     /// overlay in its top-left corner (what [`crate::Renderer::render`] draws).
     #[must_use]
-    pub fn single(width: usize, height: usize, camera: Camera, overlay: Option<(&str, &str)>) -> Self {
+    pub fn single(
+        width: usize,
+        height: usize,
+        camera: Camera,
+        overlay: Option<(&str, &str)>,
+    ) -> Self {
         Layout {
             views: vec![View {
                 rect: Rect {
@@ -226,8 +231,14 @@ pub(crate) fn draw_arrow(frame: &mut Frame, rect: Rect, cam: &GlCamera, arrow: &
         let half = 1.5 * w + grow;
         [
             [b[0] + ux * grow, b[1] + uy * grow],
-            [neck[0] - uy * half - ux * grow, neck[1] + ux * half - uy * grow],
-            [neck[0] + uy * half - ux * grow, neck[1] - ux * half - uy * grow],
+            [
+                neck[0] - uy * half - ux * grow,
+                neck[1] + ux * half - uy * grow,
+            ],
+            [
+                neck[0] + uy * half - ux * grow,
+                neck[1] - ux * half - uy * grow,
+            ],
         ]
     };
     fill_segment(frame, rect, a, neck, 0.5 * w + 1.0, outline);
@@ -274,7 +285,9 @@ fn fill_disc(frame: &mut Frame, rect: Rect, c: [f64; 2], r: f64, rgb: [u8; 3]) {
 
 /// The pixels whose centres lie inside the triangle `t`.
 fn fill_triangle(frame: &mut Frame, rect: Rect, t: [[f64; 2]; 3], rgb: [u8; 3]) {
-    let edge = |p: [f64; 2], q: [f64; 2], x: f64, y: f64| (q[0] - p[0]) * (y - p[1]) - (q[1] - p[1]) * (x - p[0]);
+    let edge = |p: [f64; 2], q: [f64; 2], x: f64, y: f64| {
+        (q[0] - p[0]) * (y - p[1]) - (q[1] - p[1]) * (x - p[0])
+    };
     let x0 = t.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
     let x1 = t.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
     let y0 = t.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);

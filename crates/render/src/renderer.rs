@@ -124,6 +124,9 @@ pub struct Renderer {
     /// look-at point from frame to frame), with the camera it was set for.
     cams: Vec<(Option<Camera>, Box<sys::mjvCamera>)>,
     figure: Option<Box<sys::mjvFigure>>,
+    /// Whether a frame has been drawn (the first draws the textured floor
+    /// differently from every later one: it is drawn twice).
+    warm: bool,
     scene: Box<sys::mjvScene>,
     con: Box<sys::mjrContext>,
     options: RenderOptions,
@@ -212,6 +215,7 @@ impl Renderer {
             pert,
             cams: Vec::new(),
             figure: None,
+            warm: false,
             scene,
             con,
             rgb: vec![0; 3 * w * h],
@@ -281,6 +285,13 @@ impl Renderer {
         layout: &Layout,
         arrows: &dyn Fn(&Data) -> Vec<Arrow>,
     ) -> Result<Frame, RenderError> {
+        if !self.warm {
+            // the first frame of a context differs from the next ones of the
+            // same state (llvmpipe finishes the floor's texture on first
+            // use): it is drawn and dropped, so every still of a state is the same
+            self.warm = true;
+            self.compose(state, layout, arrows)?;
+        }
         let (a, b) = (state.model().raw(), self.model.raw());
         if (a.nq, a.nv, a.nbody, a.ngeom, a.nbuffer) != (b.nq, b.nv, b.nbody, b.ngeom, b.nbuffer) {
             return Err(RenderError::ModelMismatch);
@@ -386,7 +397,12 @@ impl Renderer {
             }
             // depth before the overlays and the panel, which draw without
             // depth: the background test must not take them for sky
-            sys::mjr_readPixels(std::ptr::null_mut(), depth.as_mut_ptr(), gl_rect(&full), con);
+            sys::mjr_readPixels(
+                std::ptr::null_mut(),
+                depth.as_mut_ptr(),
+                gl_rect(&full),
+                con,
+            );
             for (k, corner, l, r) in &texts {
                 sys::mjr_overlay(
                     sys::mjtFont_::mjFONT_NORMAL as i32,
@@ -528,9 +544,8 @@ fn grid_pos(c: Corner) -> i32 {
 /// eyes, as `mjr_render` draws a mono view.
 fn gl_camera(scene: &sys::mjvScene) -> GlCamera {
     let [a, b] = &scene.camera;
-    let avg = |p: &[f32; 3], q: &[f32; 3]| {
-        [0, 1, 2].map(|i| 0.5 * (f64::from(p[i]) + f64::from(q[i])))
-    };
+    let avg =
+        |p: &[f32; 3], q: &[f32; 3]| [0, 1, 2].map(|i| 0.5 * (f64::from(p[i]) + f64::from(q[i])));
     let unit = |v: [f64; 3]| {
         let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt().max(1e-12);
         v.map(|x| x / n)
@@ -575,9 +590,19 @@ fn fill_figure(fig: &mut sys::mjvFigure, plot: &Plot) {
     fig.linewidth = 2.0;
     fig.gridwidth = 1.0;
     let (figure, pane, text, grid) = if plot.light {
-        ([1.0, 1.0, 1.0, 1.0], [0.97, 0.97, 0.97, 1.0], [0.0, 0.0, 0.0], [0.75, 0.75, 0.75])
+        (
+            [1.0, 1.0, 1.0, 1.0],
+            [0.97, 0.97, 0.97, 1.0],
+            [0.0, 0.0, 0.0],
+            [0.75, 0.75, 0.75],
+        )
     } else {
-        ([0.08, 0.08, 0.1, 1.0], [0.14, 0.14, 0.17, 1.0], [1.0, 1.0, 1.0], [0.35, 0.35, 0.4])
+        (
+            [0.08, 0.08, 0.1, 1.0],
+            [0.14, 0.14, 0.17, 1.0],
+            [1.0, 1.0, 1.0],
+            [0.35, 0.35, 0.4],
+        )
     };
     fig.figurergba = figure;
     fig.panergba = pane;

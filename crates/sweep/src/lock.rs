@@ -133,7 +133,7 @@ pub enum LockError {
         /// The lock file.
         path: PathBuf,
         /// Its holder.
-        holder: Holder,
+        holder: Box<Holder>,
         /// Why it is taken to be alive.
         why: String,
     },
@@ -218,11 +218,7 @@ impl Lock {
     ///
     /// # Errors
     /// As [`Lock::acquire`].
-    pub fn acquire_with(
-        dir: &Path,
-        break_lock: bool,
-        live: &Liveness,
-    ) -> Result<Lock, LockError> {
+    pub fn acquire_with(dir: &Path, break_lock: bool, live: &Liveness) -> Result<Lock, LockError> {
         let path = dir.join(FILE);
         let io = |source| LockError::Io {
             path: path.clone(),
@@ -328,7 +324,7 @@ impl Holder {
         let held = |why: String| {
             Judged::Held(LockError::OtherHost {
                 path: path.to_owned(),
-                holder: self.clone(),
+                holder: Box::new(self.clone()),
                 why,
             })
         };
@@ -636,7 +632,10 @@ mod tests {
             ..far
         };
         std::fs::write(d.join(FILE), serde_json::to_string(&slow).unwrap()).unwrap();
-        let f = std::fs::OpenOptions::new().append(true).open(d.join(FILE)).unwrap();
+        let f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(d.join(FILE))
+            .unwrap();
         f.set_modified(std::time::SystemTime::now() - std::time::Duration::from_secs(10))
             .unwrap();
         let e = Lock::acquire_with(&d, false, &none).unwrap_err();
@@ -673,7 +672,10 @@ mod tests {
         let live = quick(None);
         let lock = Lock::acquire_with(&d, false, &live).unwrap();
         let set_old = || {
-            let f = std::fs::OpenOptions::new().append(true).open(d.join(FILE)).unwrap();
+            let f = std::fs::OpenOptions::new()
+                .append(true)
+                .open(d.join(FILE))
+                .unwrap();
             f.set_modified(std::time::SystemTime::now() - std::time::Duration::from_secs(3600))
                 .unwrap();
         };
@@ -681,7 +683,10 @@ mod tests {
         assert!(heartbeat_age_s(&d.join(FILE)).unwrap() > 3000.0);
         std::thread::sleep(std::time::Duration::from_millis(400));
         let age = heartbeat_age_s(&d.join(FILE)).unwrap();
-        assert!(age < 1.0, "the holder did not refresh its lock: {age} s old");
+        assert!(
+            age < 1.0,
+            "the holder did not refresh its lock: {age} s old"
+        );
         assert_eq!(
             serde_json::from_str::<Holder>(&std::fs::read_to_string(d.join(FILE)).unwrap())
                 .unwrap()

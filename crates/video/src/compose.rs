@@ -145,7 +145,12 @@ pub fn compose(
         cmd.arg("-i").arg(f);
     }
     let output = cmd
-        .args(["-filter_complex", &filter(files.len(), size), "-map", "[out]"])
+        .args([
+            "-filter_complex",
+            &filter(files.len(), size),
+            "-map",
+            "[out]",
+        ])
         .args(["-c:v", "libx264", "-pix_fmt", "yuv420p", "-crf", "20"])
         .args(metadata_args(&metadata))
         .args(["-movflags", "+faststart+use_metadata_tags", "-f", "mp4"])

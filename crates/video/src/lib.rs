@@ -224,7 +224,10 @@ fn metadata(sc: &Scenario, code_version: &str) -> Vec<(String, String)> {
     let code = implab_core::provenance::or_unknown(code_version).to_owned();
     let label = v.label.clone().unwrap_or_else(|| controller_label(sc));
     vec![
-        ("title".into(), v.title.unwrap_or_else(|| sc.raw.name.clone())),
+        (
+            "title".into(),
+            v.title.unwrap_or_else(|| sc.raw.name.clone()),
+        ),
         (
             "comment".into(),
             format!(
@@ -250,9 +253,7 @@ impl TickObserver for Recorder {
         }
         let layout = self.shot.layout(t_s, normal_force_n, self.shot.overlay());
         let shot = &self.shot;
-        let frame = self
-            .renderer
-            .compose(state, &layout, &|d| shot.arrows(d))?;
+        let frame = self.renderer.compose(state, &layout, &|d| shot.arrows(d))?;
         self.sink.push(&frame)?;
         self.rendered = true;
         self.next += 1;
@@ -384,9 +385,7 @@ impl TickObserver for Snapshots {
             let want = self.times_s[self.next];
             let layout = self.shot.layout(t_s, normal_force_n, self.overlay);
             let shot = &self.shot;
-            let frame: Frame = self
-                .renderer
-                .compose(state, &layout, &|d| shot.arrows(d))?;
+            let frame: Frame = self.renderer.compose(state, &layout, &|d| shot.arrows(d))?;
             let path = self.dir.join(snapshot_name(want));
             frame.write_png(&path)?;
             self.written.push(path);

@@ -5,8 +5,8 @@
 
 use implab_mujoco::{BodyId, Data, GeomId, SiteId};
 use implab_render::{
-    Arrow, Background, Camera, Corner, Layout, Plot, PlotLine, Rect, RenderOptions, Renderer,
-    Text, View,
+    Arrow, Background, Camera, Corner, Layout, Plot, PlotLine, Rect, RenderOptions, Renderer, Text,
+    View,
 };
 use implab_scenario::{InnerLoopKind, OuterLoopKind, Scenario, VideoSection};
 
@@ -97,7 +97,7 @@ impl ForcePanel {
                 if f_n > hi[1] { p } else { hi },
             ),
         });
-        while f_n > 0.87 * self.top_n {
+        while f_n > 0.95 * self.top_n {
             self.top_n = next_round(self.top_n);
         }
     }
@@ -114,7 +114,11 @@ impl ForcePanel {
         points.dedup();
         let mut lines = vec![PlotLine {
             name: "F_n (true)".into(),
-            rgb: if light { [0.1, 0.3, 0.8] } else { [0.35, 0.7, 1.0] },
+            rgb: if light {
+                [0.1, 0.3, 0.8]
+            } else {
+                [0.35, 0.7, 1.0]
+            },
             points,
         }];
         if let Some(f) = self.f_des_n {
@@ -211,7 +215,11 @@ impl Shot {
         };
         let r = Renderer::new(model.clone(), options).map_err(|e| match e {
             e @ implab_render::RenderError::TooLarge { .. } => {
-                let key = if v.views.len() > 1 { "views" } else { "width_px" };
+                let key = if v.views.len() > 1 {
+                    "views"
+                } else {
+                    "width_px"
+                };
                 key_error(key, format!("the whole frame, {width}×{height} px: {e}"))
             }
             e => VideoError::Render(e),
@@ -395,7 +403,9 @@ fn camera(name: &str, v: &VideoSection, world: &World, start: [f64; 3]) -> Resul
         },
         "tracking" => {
             let body = match &v.track_body {
-                Some(b) => model.body(b).map_err(|e| format!("video.track_body: {e}"))?,
+                Some(b) => model
+                    .body(b)
+                    .map_err(|e| format!("video.track_body: {e}"))?,
                 None => model.site_body(world.scene.tcp),
             };
             Camera::Tracking {
@@ -431,7 +441,10 @@ pub fn controller_label(sc: &Scenario) -> String {
     let fuzzy = if c.fuzzy_impedance { "fuzzy " } else { "" };
     let outer = match c.outer {
         OuterLoopKind::ForceTracking => {
-            format!("{fuzzy}force tracking {} N", implab_scenario::num(c.f_des_n))
+            format!(
+                "{fuzzy}force tracking {} N",
+                implab_scenario::num(c.f_des_n)
+            )
         }
         o => format!("{fuzzy}{}", o.label()),
     };
@@ -502,7 +515,7 @@ mod tests {
         assert!(line.len() <= 2 * BUCKETS && line.len() >= BUCKETS);
         assert!(line.iter().any(|q| q[1] == 45.0), "the impact peak is kept");
         assert!(line.windows(2).all(|w| w[0][0] <= w[1][0]), "in time order");
-        assert_eq!(plot.y_range, [0.0, 100.0], "45 N is above 0.87 of 50 N");
+        assert_eq!(plot.y_range, [0.0, 50.0], "45 N is below 0.95 of 50 N");
         assert_eq!(plot.cursor_x, Some(0.5));
         assert_eq!(plot.lines[1].points, vec![[0.0, 10.0], [1.0, 10.0]]);
     }

@@ -289,14 +289,15 @@ impl VideoSection {
             if !(MIN_PLOT_PX..=4096).contains(&h) || h % 2 != 0 {
                 return Err((
                     "video.plot_height_px".into(),
-                    format!(
-                        "must be an even number of pixels from {MIN_PLOT_PX} to 4096, got {h}"
-                    ),
+                    format!("must be an even number of pixels from {MIN_PLOT_PX} to 4096, got {h}"),
                 ));
             }
         }
         for (key, text) in [("video.label", &v.label), ("video.title", &v.title)] {
-            if text.as_ref().is_some_and(|t| t.contains('\0') || t.len() > 200) {
+            if text
+                .as_ref()
+                .is_some_and(|t| t.contains('\0') || t.len() > 200)
+            {
                 return Err((key.into(), "at most 200 characters, without NUL".into()));
             }
         }
@@ -338,7 +339,10 @@ mod tests {
         );
         assert_eq!(bad(|v| v.playback_speed = 0.0), "video.playback_speed");
         assert_eq!(bad(|v| v.playback_speed = 1e3), "video.playback_speed");
-        assert_eq!(bad(|v| v.closeup_distance_m = 0.0), "video.closeup_distance_m");
+        assert_eq!(
+            bad(|v| v.closeup_distance_m = 0.0),
+            "video.closeup_distance_m"
+        );
         assert_eq!(bad(|v| v.plot_height_px = Some(97)), "video.plot_height_px");
         assert_eq!(bad(|v| v.views = vec![" ".into()]), "video.views[0]");
         assert_eq!(bad(|v| v.views = vec!["free".into(); 5]), "video.views");
