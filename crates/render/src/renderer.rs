@@ -13,7 +13,7 @@
 use std::ffi::CString;
 use std::sync::Arc;
 
-use implab_mujoco::{handlers, sys, BodyId, CameraId, Data, Model, SiteId};
+use implab_mujoco::{compat, handlers, sys, BodyId, CameraId, Data, Model, SiteId};
 
 use crate::compose::{Arrow, Corner, GlCamera, Layout, Plot, Rect};
 use crate::egl::GlContext;
@@ -652,9 +652,9 @@ unsafe fn drop_world_planes(model: &Model, scene: &mut sys::mjvScene) {
     let mut kept = 0;
     for i in 0..n {
         let g = &geoms[i];
-        let floor = g.objtype == sys::mjtObj_::mjOBJ_GEOM as i32
+        let floor = g.objtype == compat::obj::mjOBJ_GEOM as i32
             && usize::try_from(g.objid).is_ok_and(|id| {
-                id < ngeom && types[id] == sys::mjtGeom_::mjGEOM_PLANE as i32 && bodies[id] == 0
+                id < ngeom && types[id] == compat::geom::mjGEOM_PLANE as i32 && bodies[id] == 0
             });
         if !floor {
             geoms.swap(kept, i);
