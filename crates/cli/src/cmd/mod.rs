@@ -6,6 +6,7 @@ mod run;
 mod snapshot;
 mod sweep;
 mod tune;
+mod video;
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -18,8 +19,8 @@ use implab_scenario::Scenario;
 use crate::args::{Cli, Command};
 use crate::Loops;
 
-/// Runs one command.
-pub(crate) fn dispatch<I, O>(cli: Cli, loops: &Loops<I, O>) -> anyhow::Result<ExitCode>
+/// Runs one command; `code` is the code version its outputs record.
+pub(crate) fn dispatch<I, O>(cli: Cli, loops: &Loops<I, O>, code: &str) -> anyhow::Result<ExitCode>
 where
     I: InnerLoopFactory + Clone + Send + Sync,
     O: OuterLoopFactory + Clone + Send + Sync,
@@ -30,7 +31,7 @@ where
             out,
             video,
             yes,
-        } => run::run(&scenario, out, video, yes, loops),
+        } => run::run(&scenario, out, video, yes, loops, code),
         Command::Snapshot {
             scenario,
             at,
@@ -82,7 +83,7 @@ where
                 None => Vec::new(),
             };
             sweep::sweep(
-                &scenario, place, jobs, trace, yes, resume, video_runs, loops,
+                &scenario, place, jobs, trace, yes, resume, video_runs, loops, code,
             )
         }
         Command::Merge {
@@ -91,6 +92,7 @@ where
             break_lock,
             no_plots,
         } => sweep::merge(&dirs, out.as_deref(), break_lock, !no_plots),
+        Command::Video { command } => video::video(command, code),
         Command::Check { paths, yes } => check::check(&paths, yes, loops),
         Command::Tune {
             scenario,

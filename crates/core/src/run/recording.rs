@@ -44,6 +44,10 @@ pub(super) struct Recording {
     cfg: MetricsConfig,
     period_s: f64,
     bounded: bool,
+    /// The next tick's time is not the controller's own (an observer left
+    /// the caches cold, [`super::TickObserver::disturbs_next_tick`]): it is
+    /// left out of the tick percentiles.
+    pub(super) cold: bool,
 }
 
 /// One tick's end, as the recording needs it after the plant stepped.
@@ -114,6 +118,7 @@ impl Recording {
             cfg,
             period_s,
             bounded: opts.bounded,
+            cold: false,
         })
     }
 
@@ -121,6 +126,7 @@ impl Recording {
     pub(super) fn tick_time(&mut self, d: Duration) {
         let us = d.as_secs_f64() * 1e6;
         match self.stream.as_mut() {
+            _ if std::mem::take(&mut self.cold) => {}
             Some((_, _, stats)) => stats.push(d),
             None => self.tick_times_us.push(us),
         }
@@ -257,6 +263,7 @@ impl Recording {
             frf,
             ticks: self.ticks,
             end_s: self.end_s,
+            code_version: opts.code_version.clone(),
         })
     }
 }

@@ -44,6 +44,7 @@ pub(crate) fn run_joints<const N: usize>(
         if let Some(o) = observer.as_deref_mut() {
             o.tick(t, rig.plant.full_state()?, late.f_n)
                 .map_err(RunError::User)?;
+            rec.cold = o.disturbs_next_tick();
         }
         let tau: [f64; N] = step.tau_nm.into();
         let (stop, tau_nm) = match rig.plant.actuate(&tau) {
