@@ -192,7 +192,29 @@ mod tests {
         assert!((b.candidate.u[0] - 0.7).abs() < 0.02, "{:?}", b.candidate.u);
         assert!((b.candidate.u[1] - 0.2).abs() < 0.02, "{:?}", b.candidate.u);
         // the same seed, the same path
+        // (the candidates: an evaluation's NaN figures never compare equal)
         let again = search(InnerLoopKind::Tdc, 2, 60, 7, &mut Bowl(0));
-        assert_eq!(evs, again);
+        let path = |e: &[Evaluation]| e.iter().map(|e| e.candidate.clone()).collect::<Vec<_>>();
+        assert_eq!(path(&evs), path(&again));
+    }
+
+    #[test]
+    fn where_no_candidate_is_feasible_the_band_still_decides_among_equals() {
+        // the same violation everywhere (a constraint nobody meets)
+        struct Wall;
+        impl Evaluator for Wall {
+            fn evaluate(&mut self, batch: &[Candidate]) -> Vec<Evaluation> {
+                let mut evs = Bowl(0).evaluate(batch);
+                for e in &mut evs {
+                    e.violation = 2.0;
+                }
+                evs
+            }
+        }
+        let evs = search(InnerLoopKind::Tdc, 2, 60, 7, &mut Wall);
+        let b = best(&evs).unwrap();
+        assert!(!b.feasible());
+        assert!((b.candidate.u[0] - 0.7).abs() < 0.05, "{:?}", b.candidate.u);
+        assert!((b.candidate.u[1] - 0.2).abs() < 0.05, "{:?}", b.candidate.u);
     }
 }

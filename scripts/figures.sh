@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Remake every figure of the README and the book (docs/figures.toml) from the
+# shipped scenarios, in place. Without arguments it writes them; with
+# `--check` it only compares (what CI does through `cargo test`).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [[ "${1:-}" == "--check" ]]; then
+    exec cargo test --release --test figures
+fi
+IMPLAB_FIGURES_WRITE=1 cargo test --release --test figures -- --nocapture
