@@ -45,6 +45,9 @@ mod tests {
     use crate::*;
 
     const GOOD: &str = include_str!("../../../scenarios/press_and_wipe.toml");
+    /// The tuned values the default scenario includes (they would set the
+    /// loops' sections over a test's own).
+    const TUNED: &str = "include = \"../assets/doosan_m1013/tuned.toml\"\n";
 
     fn parse(text: &str) -> Result<Scenario, ScenarioError> {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/test.toml");
@@ -200,8 +203,8 @@ k2 = [400.0, 400.0, 400.0, 400.0, 400.0, 400.0]
 
     #[test]
     fn only_the_chosen_inner_loop_needs_its_section() {
-        assert!(GOOD.contains(TDC));
-        let no_tdc = GOOD.replace(TDC, "");
+        assert!(GOOD.contains(TDC) && GOOD.contains(TUNED));
+        let no_tdc = GOOD.replace(TDC, "").replace(TUNED, "");
         // tdc without [tdc]: refused at controller.inner
         let err = parse(&no_tdc).unwrap_err();
         assert!(err.message.contains("[tdc]"), "{err}");
@@ -307,7 +310,7 @@ k2 = [400.0, 400.0, 400.0, 400.0, 400.0, 400.0]
 
     #[test]
     fn dbic_rigid_axes_take_their_own_gains() {
-        let text = GOOD.replace(
+        let text = GOOD.replace(TUNED, "").replace(
             "[sensor]\n",
             "[controller]\ninner = \"dbic\"\n[dbic]\nk1 = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]\n[sensor]\n",
         );

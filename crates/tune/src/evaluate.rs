@@ -32,6 +32,9 @@ pub const PORT_ENERGY_MIN_J: f64 = -1e-3;
 pub const SATURATION_FRAC: f64 = 0.999;
 /// The largest violation one constraint of one run adds.
 pub const MAX_VIOLATION: f64 = 10.0;
+/// How much stiffer than the target's stiffness DB-IC's rigid task axes must
+/// be (`M·K2 ≥ ratio·K_d`).
+pub const RIGID_STIFFNESS_RATIO: f64 = 10.0;
 /// How long the presses on the stiffest table hold, s (they judge the
 /// contact, not the excitation).
 pub const STIFF_PRESS_S: f64 = 2.0;
@@ -349,6 +352,7 @@ impl Bench {
                 _ => {}
             }
         }
+        self.rigid_axes(c, &mut ev);
         if ev.noise_frac > self.spec.torque_noise_max_frac {
             let j = ev.noise_joint;
             ev.fail(
@@ -436,7 +440,9 @@ impl Bench {
         let loss = m.contact_loss_frac.value;
         let chatter = m.contact_chatter.value;
         let energy = m.port_energy_min_j.value;
-        if !(loss == 0.0) || !(chatter < CHATTER_MAX) {
+        // NaN figures (no contact at all) count as not quiet
+        let quiet = loss == 0.0 && chatter < CHATTER_MAX;
+        if !quiet {
             ev.stable = false;
             let v = 10.0 * finite_or(loss, 1.0)
                 + (finite_or(chatter, 1.0) / CHATTER_MAX - 1.0).max(0.0);
@@ -452,12 +458,54 @@ impl Bench {
         // spring (about ½F²/K_d = 0.19 J for 2 kg on 1000 N/m; −0.173 J measured for every
         // candidate). `port_energy_min_j` counts from zero storage, so it is
         // no passivity test there; the corners judge stability only.
-        if name == "stiff" && !(energy >= PORT_ENERGY_MIN_J) {
+        let passive = energy >= PORT_ENERGY_MIN_J;
+        if name == "stiff" && !passive {
             ev.passive = false;
             ev.fail(
                 ((PORT_ENERGY_MIN_J - finite_or(energy, -1.0)) / -PORT_ENERGY_MIN_J).max(0.1),
                 &format!("{name}: not passive (port energy {energy:.3e} J)"),
             );
+        }
+    }
+
+    /// DB-IC's rigid task axes are an impedance of their own (`ë + K1·ė +
+    /// K2·e = F/M` with the target's mass M): their stiffness `M·K2` must be
+    /// at least [`RIGID_STIFFNESS_RATIO`] times the target's stiffness, so a
+    /// wipe's friction (μ·F = 3 N at 10 N) moves them by at most a tenth of
+    /// what it would move a compliant axis. The position-based loops hold
+    /// their rigid axes with the inner loop's gains (orders of magnitude
+    /// stiffer), so the constraint is DB-IC's alone.
+    fn rigid_axes(&self, c: &Candidate, ev: &mut Evaluation) {
+        if c.kind != InnerLoopKind::Dbic {
+            return;
+        }
+        let imp = &self.scenario.raw.impedance;
+        let k_d = (0..3)
+            .filter(|&i| imp.active[i])
+            .map(|i| imp.stiffness_n_m[i])
+            .fold(0.0, f64::max);
+        let k2 = |i: usize| {
+            if ev.values.is_empty() {
+                self.scenario.raw.dbic.k2[i]
+            } else {
+                ev.values[0] * ev.values[0]
+            }
+        };
+        let weakest = (0..3)
+            .filter(|&i| !imp.active[i])
+            .map(|i| (i, imp.mass_kg[i] * k2(i)))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((i, k)) = weakest {
+            if k_d > 0.0 && k < RIGID_STIFFNESS_RATIO * k_d {
+                ev.fail(
+                    RIGID_STIFFNESS_RATIO * k_d / k - 1.0,
+                    &format!(
+                        "rigid axis {} holds {k:.0} N/m (M·K2), less than {RIGID_STIFFNESS_RATIO}·K_d = {:.0} N/m",
+                        ["x", "y", "z"][i],
+                        RIGID_STIFFNESS_RATIO * k_d
+                    ),
+                );
+            }
         }
     }
 

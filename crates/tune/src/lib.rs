@@ -25,7 +25,8 @@
 //!    (no contact loss, chatter < 0.1) and passive (port energy ≥ −1 mJ), also
 //!    under the model error; the noise torque's RMS at most
 //!    `tune.torque_noise_max_frac` of every joint's actuator limit; no torque
-//!    at its actuator limit.
+//!    at its actuator limit; DB-IC's rigid task axes (an impedance of their
+//!    own, `M·K2`) at least ten times stiffer than the target's `K_d`.
 //! 6. **The search** ([`search`]): a seeded Halton design, then a compass
 //!    search from its best point, `tune.evaluations` candidates per loop,
 //!    each round evaluated in parallel; deterministic whatever the thread
