@@ -59,17 +59,16 @@ impl Scenario {
             let mut doc = self.doc.clone();
             doc.remove("cases");
             doc.remove("expect");
-            for (key, value) in keys {
-                if key == "cases" || key.starts_with("cases.") || key.starts_with("expect") {
-                    return Err(err(
-                        &here,
-                        format!("`{key}`: a case cannot set cases or bounds"),
-                    ));
+            // leaf by leaf: `controller.inner = …` keeps the file's other [controller] keys
+            let leaves = crate::case_keys::leaf_keys(keys);
+            for (key, value) in &leaves {
+                if let Some(why) = crate::case_keys::refused(key) {
+                    return Err(err(&here, format!("`{key}`: {why}")));
                 }
                 set_key(&mut doc, key, value.clone())
                     .map_err(|m| err(&here, format!("`{key}`: {m}")))?;
             }
-            let set: Vec<&str> = keys.keys().map(String::as_str).collect();
+            let set: Vec<&str> = leaves.iter().map(|(k, _)| k.as_str()).collect();
             drop_unused_outer_keys(&mut doc, &set);
             let dir = self.raw.output_dir.join(label);
             doc.insert(
@@ -88,6 +87,10 @@ impl Scenario {
                 doc.insert("expect".into(), b.clone());
             }
             let raw = check_doc(&doc)
+                .map_err(|(key, msg)| err(&here, format!("case `{label}`: `{key}`: {msg}")))?;
+            let mut written = crate::settings::written_keys(&self.text);
+            written.extend(set.iter().map(|k| k.to_string()));
+            crate::settings::check_written(&written, &raw)
                 .map_err(|(key, msg)| err(&here, format!("case `{label}`: `{key}`: {msg}")))?;
             let (scene_path, urdf_path) =
                 model_files(&self.path, &self.text, &raw.robot.mjcf, &raw.robot.urdf)?;
