@@ -21,7 +21,7 @@ macro_rules! setting {
         $(#[$meta])*
         #[derive(
             Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord,
-            serde::Deserialize, serde::Serialize,
+            serde::Serialize,
         )]
         pub enum $name {
             $( $(#[$vmeta])* #[serde(rename = $key)] $var, )+
@@ -59,6 +59,30 @@ macro_rules! setting {
         impl fmt::Display for $name {
             fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
                 f.write_str(self.label())
+            }
+        }
+
+        // by hand, so that a number, a bool or a table where the name goes is
+        // refused listing the accepted names (serde's derive says "invalid
+        // type: unit variant, expected string only")
+        impl<'de> serde::Deserialize<'de> for $name {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                struct Names;
+                impl serde::de::Visitor<'_> for Names {
+                    type Value = $name;
+                    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                        write!(f, "one of {} (a quoted name)", $name::keys())
+                    }
+                    fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<$name, E> {
+                        $name::from_key(s).ok_or_else(|| {
+                            E::custom(format!(
+                                "unknown value `{s}`; expected one of {}",
+                                $name::keys()
+                            ))
+                        })
+                    }
+                }
+                d.deserialize_any(Names)
             }
         }
 
@@ -295,5 +319,45 @@ mod tests {
             .unwrap()
             .to_string();
         assert!(e.contains("pid") && e.contains("dbic"), "{e}");
+    }
+
+    /// Every setting enum, given a number, a bool, an array or a table in
+    /// place of its name, and a misspelled name: the message lists every
+    /// accepted name (never serde's "unit variant").
+    #[test]
+    fn every_enum_given_a_non_name_lists_its_names() {
+        fn check<T: serde::de::DeserializeOwned + std::fmt::Debug>(keys: &str) {
+            #[derive(serde::Deserialize, Debug)]
+            #[allow(dead_code)]
+            struct S<T> {
+                v: T,
+            }
+            for bad in [
+                "5",
+                "-1",
+                "2.5",
+                "true",
+                "[1]",
+                "{ a = 1 }",
+                "\"nope\"",
+                "\"\"",
+            ] {
+                let e = toml::from_str::<S<T>>(&format!("v = {bad}"))
+                    .unwrap_err()
+                    .to_string();
+                assert!(e.contains(keys), "{bad}: {e}");
+                assert!(!e.contains("unit variant"), "{bad}: {e}");
+            }
+        }
+        check::<InnerLoopKind>(&InnerLoopKind::keys());
+        check::<FrictionModel>(&FrictionModel::keys());
+        check::<OuterLoopKind>(&OuterLoopKind::keys());
+        check::<SensorMode>(&SensorMode::keys());
+        check::<SensorPreset>(&SensorPreset::keys());
+        check::<Quantisation>(&Quantisation::keys());
+        check::<TaskKind>(&TaskKind::keys());
+        check::<EnvironmentKind>(&EnvironmentKind::keys());
+        check::<CircleContact>(&CircleContact::keys());
+        check::<WaypointFrame>(&WaypointFrame::keys());
     }
 }

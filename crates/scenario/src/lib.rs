@@ -21,8 +21,10 @@
 //! Every error names the file, the line and the dotted key ([`error`],
 //! [`text`]); numbers in messages have bounded length ([`number`]).
 
+pub mod case_keys;
 pub mod cases;
 pub mod contract;
+pub mod counts;
 pub mod document;
 pub mod error;
 pub mod expect;
@@ -36,10 +38,12 @@ pub mod plan;
 pub mod raw;
 pub mod rules;
 pub mod sections;
+pub mod settings;
 pub mod spec;
 pub mod text;
 pub mod tuned;
 pub mod validate;
+pub mod windows;
 
 pub use document::{check_doc, deserialize_doc, Scenario};
 pub use error::{key_error, Invalid, ScenarioError};

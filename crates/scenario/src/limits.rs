@@ -397,15 +397,7 @@ pub fn check(r: &RawScenario) -> Result<(), Invalid> {
             }
         }
     }
-    for (i, &t) in s.rezero_at_s.iter().enumerate() {
-        within(
-            &format!("sensor.rezero_at_s[{i}]"),
-            t,
-            0.0,
-            total,
-            "s (the run)",
-        )?;
-    }
+    // the re-zero times against the run: crate::windows, with the tick tolerance
     Ok(())
 }
 

@@ -24,6 +24,8 @@ impl Scenario {
         crate::include::merge_includes(path, text, &mut doc)?;
         merge_description(path, text, &mut doc)?;
         let raw = check_doc(&doc).map_err(|(key, msg)| key_error(path, text, &key, msg))?;
+        crate::settings::check_written(&crate::settings::written_keys(text), &raw)
+            .map_err(|(key, msg)| key_error(path, text, &key, msg))?;
         let (scene_path, urdf_path) = model_files(path, text, &raw.robot.mjcf, &raw.robot.urdf)?;
         let sc = Scenario {
             path: path.to_path_buf(),

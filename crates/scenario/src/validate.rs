@@ -27,6 +27,8 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     )?;
     implab_sim::substeps(r.sim.control_period_s, r.sim.timestep_s)
         .map_err(|e| ("sim.control_period_s".to_string(), e.to_string()))?;
+    // counts before anything sized by them is built (the excitation's lines)
+    crate::counts::check(r)?;
     validate_robot(r)?;
     validate_environment(r)?;
     validate_task(r)?;
@@ -190,6 +192,7 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
         finite("controller.tool_com_m", c)?;
     }
     crate::limits::check(r)?;
+    crate::windows::check(r)?;
     Ok(())
 }
 

@@ -293,7 +293,11 @@ impl Films {
 }
 
 impl FilmMaker for Films {
+    /// An OpenGL context can be made (EGL is there); the `[video]` times
+    /// were checked against the run when the scenario was read. Without
+    /// ffmpeg a film is PNG frames, so ffmpeg is no prerequisite.
     fn preflight(&self, _sc: &Scenario) -> Result<(), BoxError> {
+        implab_render::GlContext::new()?;
         Ok(())
     }
 
@@ -338,9 +342,11 @@ impl Snapshots {
         let end = implab_core::run::duration_s(sc);
         let mut times: Vec<f64> = times_s.to_vec();
         times.sort_by(f64::total_cmp);
+        // the run's last tick is in it (the segments may sum to a hair less)
+        let period = sc.raw.sim.control_period_s;
         if let Some(t) = times
             .iter()
-            .find(|t| !t.is_finite() || **t < 0.0 || **t > end)
+            .find(|t| !implab_scenario::windows::in_run(**t, end, period))
         {
             return Err(VideoError::Times(format!(
                 "{}: --at {} s lies outside the run (0 to {} s)",
