@@ -193,6 +193,18 @@ pub fn count(sw: &SweepSection) -> usize {
         .saturating_mul(sw.seeds)
 }
 
+/// A run count of [`count`] as words: "12 runs", or, where the count
+/// saturated, "more than 18446744073709551614 runs" (never a capped count
+/// shown as exact).
+#[must_use]
+pub fn runs_text(n: usize) -> String {
+    if n == usize::MAX {
+        format!("more than {} runs", usize::MAX - 1)
+    } else {
+        format!("{n} runs")
+    }
+}
+
 /// A sweep's runs, generated one at a time from their index: run `i`'s
 /// values, seed and scenario are a function of the scenario and `i` alone, so
 /// nothing is kept per run and a sweep's memory does not grow with its number
@@ -233,12 +245,16 @@ impl Sweep {
                         &sc.text,
                         "sweep",
                         format!(
-                            "the sweep expands to {n} runs, more than the {} a sweep may have; \
+                            "the sweep expands to {}, more than the {} a sweep may have; \
                              split it into several",
+                            runs_text(n),
                             implab_scenario::limits::MAX_SWEEP_RUNS
                         ),
                     ));
                 }
+                let keys: Vec<&str> = sw.grid.iter().map(|g| g.key.as_str()).collect();
+                implab_scenario::settings::check_axes(&keys, &sc.raw)
+                    .map_err(|(k, m)| implab_scenario::key_error(&sc.path, &sc.text, &k, m))?;
                 (sw.grid.iter().map(grid_values).collect(), n)
             }
         };
@@ -664,8 +680,25 @@ where
     manifest.code_version = implab_core::provenance::or_unknown(&opts.code_version).to_owned();
     // before the shard's folder exists, so a refused shard leaves nothing behind
     check_siblings(&manifest, opts)?;
+    // the threads before any file: a machine that cannot start them (a
+    // memory limit) refuses the sweep with nothing written
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.max(1))
+        .build()
+        .map_err(SweepError::Threads)?;
+    // the renderer before any run, when runs are to be filmed
+    if let (Some(film), false) = (&opts.film, opts.video_runs.is_empty()) {
+        film.preflight(sweep.scenario()).map_err(SweepError::Film)?;
+    }
+    // a folder this sweep makes is removed again if it fails before its first run
+    let unmade = Unmade {
+        dir: dir.clone(),
+        armed: !dir.exists(),
+    };
     std::fs::create_dir_all(&dir).map_err(OutputError::io("creating", &dir))?;
     let lock = lock::Lock::acquire(&dir, opts.break_lock)?;
+    // the temporaries of a killed sweep in this folder (its summary's, a manifest's)
+    implab_core::stale::remove_stale_temps(&dir);
     check_resume(&dir, &manifest, opts)?;
     manifest.write(&dir)?;
     drop(manifest);
@@ -690,7 +723,11 @@ where
     let mut kept: BTreeMap<usize, Line> = BTreeMap::new();
     if !done.is_empty() {
         for i in (0..mine).map(index_of) {
-            if let Some(row) = done.get(&manifest::run_id(i)) {
+            // a run that failed for an I/O reason is run again
+            if let Some(row) = done
+                .get(&manifest::run_id(i))
+                .filter(|row| !failed_for_io(row, header.len()))
+            {
                 let line = csv_line(row);
                 let status = from_partial(row, header.len()).0;
                 kept.insert(i, (status, text.len() as u64, line.len() as u32));
@@ -735,10 +772,7 @@ where
     };
     let bar = progress_bar(mine, opts.progress);
     bar.inc(resumed as u64);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.jobs.max(1))
-        .build()
-        .map_err(SweepError::Threads)?;
+    unmade.disarm();
     // a failed append ends the sweep: without its rows on disk it is no longer crash-safe
     let append_failed: Mutex<Option<String>> = Mutex::new(None);
     let failed = || append_failed.lock().map_or(true, |f| f.is_some());
@@ -833,6 +867,30 @@ where
     )?;
     let _ = std::fs::remove_file(&partial_path);
     Ok(outcome)
+}
+
+/// The output folder a sweep made, removed (with the manifest and partial
+/// summary written into it) if the sweep fails before its first run starts:
+/// a refused sweep leaves nothing behind. The lock is released first (it is
+/// declared after this guard).
+struct Unmade {
+    dir: PathBuf,
+    armed: bool,
+}
+
+impl Unmade {
+    /// The runs start: the folder stays, whatever happens next.
+    fn disarm(mut self) {
+        self.armed = false;
+    }
+}
+
+impl Drop for Unmade {
+    fn drop(&mut self) {
+        if self.armed {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
 }
 
 /// A finished run's line in the partial file: status, byte offset, length.
@@ -1139,6 +1197,9 @@ fn one_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
 ) -> (Status, Vec<String>, [f64; 2]) {
     let mut row = vec![r.id.clone(), r.seed.to_string()];
     let params: Vec<String> = r.params.iter().map(|(_, v)| value_text(v)).collect();
+    // a failed run leaves no half-written folder (its streamed trace goes)
+    let streamed =
+        implab_core::output::Streamed::new(&dir.join(&r.id), &["trace.csv", "trace.csv.partial"]);
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let world = World::build(&scenario, base)?;
         // memory flat in the run's duration; with --trace the trace streams
@@ -1179,6 +1240,7 @@ fn one_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
     }));
     match outcome {
         Ok(Ok(result)) => {
+            streamed.keep();
             let status = if result.divergence.is_some() {
                 Status::Diverged
             } else {
@@ -1198,7 +1260,13 @@ fn one_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
             );
             (status, row, timing)
         }
-        Ok(Err(e)) => failed_row(row, params, &chain_text(&e), metrics),
+        Ok(Err(e)) => {
+            let why = match io_caused(&e) {
+                true => format!("{IO_FAILURE}{}", chain_text(&e)),
+                false => chain_text(&e),
+            };
+            failed_row(row, params, &why, metrics)
+        }
         Err(panic) => failed_row(
             row,
             params,
@@ -1206,6 +1274,39 @@ fn one_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
             metrics,
         ),
     }
+}
+
+/// The start of a failed run's reason when a file operation failed (a full
+/// disk, a folder that vanished): not the run's fault, so `--resume` runs
+/// it again.
+pub const IO_FAILURE: &str = "I/O failure: ";
+
+/// Whether a file operation failed somewhere in `e`'s causes: an
+/// [`std::io::Error`], a CSV writer's I/O error, or (for errors that keep
+/// only the text of theirs, as plotters' and the PNG encoder's do) the
+/// operating system's error text, which every OS error's message ends with.
+fn io_caused(e: &(dyn std::error::Error + 'static)) -> bool {
+    let mut cause = Some(e);
+    while let Some(c) = cause {
+        let csv_io = c
+            .downcast_ref::<csv::Error>()
+            .is_some_and(csv::Error::is_io_error);
+        if c.is::<std::io::Error>() || csv_io || c.to_string().contains("(os error ") {
+            return true;
+        }
+        cause = c.source();
+    }
+    false
+}
+
+/// Whether a summary row (as the partial file keeps it, `summary_len`
+/// summary columns first) is a run that failed for an I/O reason.
+fn failed_for_io(row: &[String], summary_len: usize) -> bool {
+    row.get(2).is_some_and(|s| s == Status::Failed.as_str())
+        && summary_len
+            .checked_sub(1)
+            .and_then(|k| row.get(k))
+            .is_some_and(|why| why.starts_with(IO_FAILURE))
 }
 
 /// The text of a panic's payload (a MuJoCo fatal error, a message, or "panic").
@@ -1280,5 +1381,36 @@ mod tests {
         // the impedance run drops the file's force; the force-tracking run keeps it
         assert_eq!(specs[0], OuterLoopSpec::Impedance { fuzzy: false });
         assert_eq!(specs[1].f_des_n(), Some(10.0));
+    }
+
+    /// Every way a file operation's failure reaches a run's error is
+    /// classed I/O (so `--resume` reruns the run); a run's own failure is not.
+    #[test]
+    fn io_failures_are_told_from_the_runs_own() {
+        let full = || std::io::Error::from_raw_os_error(28);
+        let out = implab_core::output::OutputError::io("writing", Path::new("x"))(full());
+        let csv_err = csv::Error::from(full());
+        let text_only = implab_core::BoxError::from(format!("cannot draw x.png: {}", full()));
+        let ios: [&(dyn std::error::Error + 'static); 4] =
+            [&out, &csv_err, text_only.as_ref(), &full()];
+        for e in ios {
+            assert!(io_caused(e), "{e}");
+        }
+        let own = SweepError::OtherSweep("the run diverged".into());
+        assert!(!io_caused(&own));
+        let row = |status: &str, why: &str| -> Vec<String> {
+            ["run_00000", "1", status, "0.5", why]
+                .iter()
+                .map(|s| s.to_string())
+                .collect()
+        };
+        let io_row = row("failed", &format!("{IO_FAILURE}writing x"));
+        assert!(failed_for_io(&io_row, 5));
+        assert!(!failed_for_io(&row("failed", "crashed: panic"), 5));
+        assert!(!failed_for_io(&row("ok", &format!("{IO_FAILURE}x")), 5));
+        // the partial file's rows carry the tick times after the summary's columns
+        let mut with_timing = io_row.clone();
+        with_timing.extend(["1.0".to_string(), "2.0".to_string()]);
+        assert!(failed_for_io(&with_timing, 5));
     }
 }

@@ -51,6 +51,10 @@ pub enum MergeError {
     /// Runs that no finished shard holds.
     #[error("{0}")]
     Missing(String),
+    /// `--out` is one of the shards (or inside one): the merge would
+    /// overwrite a shard's own files.
+    #[error("{0}")]
+    OutIsInput(String),
     /// A shard's summary that does not fit its manifest.
     #[error("{path}: {why}")]
     BadSummary {
@@ -98,6 +102,41 @@ fn shard_folders(dir: &Path) -> Result<Vec<PathBuf>, MergeError> {
         .collect();
     found.sort_by_key(|(s, _)| (s.count, s.index));
     Ok(found.into_iter().map(|(_, p)| p).collect())
+}
+
+/// `path` made absolute through its nearest existing ancestor (symlinks
+/// resolved), so a folder not yet made compares with the ones that are.
+fn resolved(path: &Path) -> PathBuf {
+    if let Ok(c) = path.canonicalize() {
+        return c;
+    }
+    match (path.parent(), path.file_name()) {
+        (Some(parent), Some(name)) => {
+            let parent = if parent.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                parent
+            };
+            resolved(parent).join(name)
+        }
+        _ => path.to_owned(),
+    }
+}
+
+/// Refuses an output folder that is one of the shard folders or inside
+/// one: the merged summary would overwrite that shard's, and later merges
+/// would find a shard whose rows are the whole sweep's.
+fn refuse_out_among_shards(out: &Path, shards: &[PathBuf]) -> Result<(), MergeError> {
+    let o = resolved(out);
+    match shards.iter().find(|s| o.starts_with(resolved(s))) {
+        Some(s) => Err(MergeError::OutIsInput(format!(
+            "--out {} is the shard folder {} (or inside it): the merge would overwrite that \
+             shard; merge into the folder that holds the shards, or another one",
+            out.display(),
+            s.display()
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// A shard folder as found.
@@ -156,6 +195,7 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
             }
         }
     };
+    refuse_out_among_shards(&out, &folders)?;
     std::fs::create_dir_all(&out).map_err(io(&out))?;
     let _lock = Lock::acquire(&out, break_lock)?;
     let mut found = Vec::new();
@@ -464,4 +504,41 @@ fn missing_message(
         out.display()
     ));
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every way of naming a shard as `--out` is refused; the folder that
+    /// holds the shards and a fresh one are not.
+    #[test]
+    fn an_output_folder_among_the_shards_is_refused_however_it_is_named() {
+        let root = std::env::temp_dir().join(format!("implab-merge-out-{}", std::process::id()));
+        let (a, b) = (root.join("shard_0_of_2"), root.join("shard_1_of_2"));
+        std::fs::create_dir_all(&a).unwrap();
+        std::fs::create_dir_all(&b).unwrap();
+        let link = root.join("link");
+        let _ = std::os::unix::fs::symlink(&a, &link);
+        let shards = [a.clone(), b.clone()];
+        for bad in [
+            a.clone(),
+            b.clone(),
+            a.join("merged"),
+            root.join("shard_1_of_2/../shard_0_of_2"),
+            link.clone(),
+            link.join("new"),
+        ] {
+            let e = refuse_out_among_shards(&bad, &shards).unwrap_err();
+            assert!(matches!(e, MergeError::OutIsInput(_)), "{}", bad.display());
+        }
+        for good in [
+            root.clone(),
+            root.join("merged"),
+            root.join("shard_0_of_2x"),
+        ] {
+            refuse_out_among_shards(&good, &shards).unwrap();
+        }
+        let _ = std::fs::remove_dir_all(&root);
+    }
 }

@@ -1,6 +1,7 @@
 //! The commands, one module each, and what they share.
 
 mod check;
+mod guards;
 mod plot;
 mod run;
 mod snapshot;
@@ -63,6 +64,7 @@ where
             case,
             no_plots,
         } => {
+            guards::shard_count_needs_env(shard.as_deref(), shard_count)?;
             let shard = match shard.as_deref() {
                 None => None,
                 Some("env") => Some(implab_sweep::shard::Shard::from_env(

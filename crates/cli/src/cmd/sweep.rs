@@ -167,9 +167,10 @@ where
     }
     if n > sw.max_runs && !yes {
         bail!(
-            "{}: the sweep expands to {n} runs, more than its max_runs = {}; \
+            "{}: the sweep expands to {}, more than its max_runs = {}; \
              pass --yes to run them all or raise sweep.max_runs",
             scenario.display(),
+            sweeps::runs_text(n),
             sw.max_runs
         );
     }
