@@ -13,6 +13,8 @@ pub struct Regression {
     pub bound: Bound,
     /// The run's value.
     pub value: f64,
+    /// Why the value is NaN, where the figure says (none for a number).
+    pub reason: Option<String>,
 }
 
 impl std::fmt::Display for Regression {
@@ -23,7 +25,12 @@ impl std::fmt::Display for Regression {
             self.bound.metric,
             implab_scenario::num(self.value),
             self.bound
-        )
+        )?;
+        match (&self.reason, self.value.is_nan()) {
+            (Some(why), true) => write!(f, "; NaN because {why}"),
+            (None, true) => write!(f, "; NaN: the run does not report this figure"),
+            _ => Ok(()),
+        }
     }
 }
 
@@ -108,8 +115,16 @@ pub fn check_with_loops<I: crate::run::InnerLoopFactory, O: crate::run::OuterLoo
 /// The bounds a run's metrics miss.
 #[must_use]
 pub fn evaluate(bounds: &[Bound], metrics: &Metrics) -> Vec<Regression> {
-    let rows: Vec<(&str, f64)> = metrics.to_rows().iter().map(|r| (r.0, r.1)).collect();
-    evaluate_rows(bounds, &rows)
+    let rows = metrics.to_rows();
+    let values: Vec<(&str, f64)> = rows.iter().map(|r| (r.0, r.1)).collect();
+    let mut missed = evaluate_rows(bounds, &values);
+    for m in &mut missed {
+        m.reason = rows
+            .iter()
+            .find(|r| r.0 == m.bound.metric)
+            .and_then(|r| r.2.clone());
+    }
+    missed
 }
 
 /// The bounds that the named figures `rows` (name, value) miss; a figure
@@ -126,6 +141,7 @@ pub fn evaluate_rows(bounds: &[Bound], rows: &[(&str, f64)]) -> Vec<Regression> 
             (!b.holds(value)).then(|| Regression {
                 bound: b.clone(),
                 value,
+                reason: None,
             })
         })
         .collect()
@@ -173,5 +189,23 @@ mod tests {
             assert_eq!(e.0, "expect.imp_track_rms_m", "{bad}");
             assert!(e.1.contains("finite"), "{bad}: {}", e.1);
         }
+    }
+
+    #[test]
+    fn a_nan_figure_says_why() {
+        let b = parse(&table("force_err_rms_n = \"< 1\"")).unwrap();
+        let mut missed = evaluate_rows(&b, &[]);
+        assert_eq!(missed.len(), 1);
+        assert!(
+            missed[0].to_string().contains("does not report"),
+            "{}",
+            missed[0]
+        );
+        missed[0].reason = Some("no contact phase".into());
+        let text = missed[0].to_string();
+        assert!(text.contains("NaN because no contact phase"), "{text}");
+        // a number carries no reason
+        let missed = evaluate_rows(&b, &[("force_err_rms_n", 2.0)]);
+        assert!(!missed[0].to_string().contains("NaN"));
     }
 }

@@ -22,6 +22,7 @@ pub mod output;
 pub mod provenance;
 pub mod record;
 pub mod run;
+pub mod stale;
 pub mod zwidth;
 
 pub use provenance::BuildInfo;

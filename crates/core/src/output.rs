@@ -193,6 +193,8 @@ impl Staged {
     pub fn new(dir: &Path) -> Result<Self, OutputError> {
         let created_dir = !dir.exists();
         std::fs::create_dir_all(dir).map_err(OutputError::io("creating", dir))?;
+        // what killed writers left here goes first
+        crate::stale::remove_stale_temps(dir);
         Ok(Staged {
             dir: dir.to_path_buf(),
             created_dir,
@@ -225,6 +227,22 @@ impl Staged {
             path,
             source: e.into(),
         })
+    }
+
+    /// Takes the finished file `name` of the folder into the set: it moves
+    /// under its temporary name now and reappears with the rest at
+    /// [`Staged::commit`] (a streamed trace, so that a run killed while its
+    /// other outputs are written leaves no trace without its metrics). The
+    /// temporary path, where it can be read until then.
+    ///
+    /// # Errors
+    /// The rename fails.
+    pub fn adopt(&mut self, name: &str) -> Result<PathBuf, OutputError> {
+        let path = self.dir.join(name);
+        let tmp = temp_path(&path);
+        std::fs::rename(&path, &tmp).map_err(OutputError::io("staging", &path))?;
+        self.files.push((tmp.clone(), path));
+        Ok(tmp)
     }
 
     /// Renames every staged file to its final name.
@@ -313,6 +331,27 @@ mod tests {
         assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
         write_bytes(&d.join("b.txt"), "x").unwrap();
         assert_eq!(std::fs::read_dir(&d).unwrap().count(), 2);
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn an_adopted_file_is_away_until_the_commit_and_goes_with_a_failed_set() {
+        let d = dir("adopt");
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(d.join("trace.csv"), "rows").unwrap();
+        let mut set = Staged::new(&d).unwrap();
+        let tmp = set.adopt("trace.csv").unwrap();
+        assert!(!d.join("trace.csv").exists());
+        assert_eq!(std::fs::read_to_string(&tmp).unwrap(), "rows");
+        set.write("metrics.csv", |p| std::fs::write(p, "m"))
+            .unwrap();
+        set.commit().unwrap();
+        assert!(d.join("trace.csv").exists() && d.join("metrics.csv").exists());
+        let mut set = Staged::new(&d).unwrap();
+        set.adopt("trace.csv").unwrap();
+        drop(set);
+        assert!(!d.join("trace.csv").exists(), "a failed set keeps no part");
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
         std::fs::remove_dir_all(&d).unwrap();
     }
 }

@@ -61,9 +61,26 @@ impl Frame {
             path: path.to_path_buf(),
             message,
         };
-        let file = std::fs::File::create(path).map_err(|e| fail(e.to_string()))?;
-        let mut enc =
-            png::Encoder::new(BufWriter::new(file), self.width as u32, self.height as u32);
+        // under a temporary sibling (the name implab's other outputs use, so
+        // the next writer removes it if this process is killed), renamed
+        // once complete: a full disk never leaves a truncated PNG
+        let name = path.file_name().unwrap_or_default().to_string_lossy();
+        let tmp = path.with_file_name(format!(".{name}.{}.tmp.png", std::process::id()));
+        let written = self
+            .encode_png(&tmp)
+            .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
+        written.map_err(|m| {
+            let _ = std::fs::remove_file(&tmp);
+            fail(m)
+        })
+    }
+
+    /// Encodes the frame into `file`, every byte flushed (a write error,
+    /// such as a full disk, is an error, not a short file).
+    fn encode_png(&self, file: &Path) -> Result<(), String> {
+        let f = std::fs::File::create(file).map_err(|e| e.to_string())?;
+        let mut out = BufWriter::new(f);
+        let mut enc = png::Encoder::new(&mut out, self.width as u32, self.height as u32);
         enc.set_depth(png::BitDepth::Eight);
         let alpha = self.has_transparency();
         enc.set_color(if alpha {
@@ -71,10 +88,13 @@ impl Frame {
         } else {
             png::ColorType::Rgb
         });
-        let mut w = enc.write_header().map_err(|e| fail(e.to_string()))?;
+        let mut w = enc.write_header().map_err(|e| e.to_string())?;
         let data = if alpha { self.rgba.clone() } else { self.rgb() };
-        w.write_image_data(&data).map_err(|e| fail(e.to_string()))?;
-        w.finish().map_err(|e| fail(e.to_string()))
+        w.write_image_data(&data).map_err(|e| e.to_string())?;
+        w.finish().map_err(|e| e.to_string())?;
+        out.into_inner()
+            .map(drop)
+            .map_err(|e| e.error().to_string())
     }
 }
 

@@ -95,12 +95,16 @@ pub fn write_outputs(
     figures: Option<&dyn RunFigures>,
 ) -> Result<(), RunError> {
     let mut set = Staged::new(dir)?;
-    // a streamed trace is in place already (renamed when the run ended)
-    if result.trace_csv.as_deref() != Some(dir.join("trace.csv").as_path()) {
+    // a streamed trace is in place already (renamed when the run ended): it
+    // joins the set, so it appears again only with the metrics and plots
+    let streamed = if result.trace_csv.as_deref() == Some(dir.join("trace.csv").as_path()) {
+        Some(set.adopt("trace.csv")?)
+    } else {
         set.write("trace.csv", |p| {
             crate::record::write_csv_file(&result.trace, p)
         })?;
-    }
+        None
+    };
     // the figures, and the code that computed them
     let code = &result.code_version;
     set.write("metrics.csv", |p| {
@@ -116,7 +120,7 @@ pub fn write_outputs(
         // a bounded run kept no trace: its figures read the streamed one back
         let read_back;
         let tr = match (
-            &result.trace_csv,
+            streamed.as_ref().or(result.trace_csv.as_ref()),
             result.trace.is_empty() && result.ticks > 0,
         ) {
             (Some(p), true) => {

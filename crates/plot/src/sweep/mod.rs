@@ -377,6 +377,31 @@ pub fn replot_run(run_dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
         crate::plot_impedance_error_with(&trace, target.as_ref(), &path, &title)?;
         written.push(path);
     }
+    written.extend(replot_bode(run_dir, &title)?);
+    Ok(written)
+}
+
+/// A run folder's Bode plot (`bode.png`, `bode.svg`) from its `frf.csv`,
+/// as the run drew it (none without the file).
+///
+/// # Errors
+/// A malformed `frf.csv` (naming the file and line) or a plot that cannot be written.
+pub fn replot_bode(run_dir: &Path, title: &str) -> Result<Vec<PathBuf>, PlotSweepError> {
+    let frf = run_dir.join("frf.csv");
+    if !frf.is_file() {
+        return Ok(Vec::new());
+    }
+    let rows = implab_core::frf::read_csv(&frf).map_err(|msg| PlotSweepError::Format {
+        path: frf.clone(),
+        msg,
+    })?;
+    let curves = [("rendered".to_owned(), rows)];
+    let mut written = Vec::new();
+    for f in [ImageFormat::Png, ImageFormat::Svg] {
+        let path = run_dir.join(format!("bode.{}", f.extension()));
+        crate::bode::plot_bode(&curves, &path, title)?;
+        written.push(path);
+    }
     Ok(written)
 }
 

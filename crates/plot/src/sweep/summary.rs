@@ -179,10 +179,22 @@ impl Summary {
         let numeric: Vec<bool> = (3..first).map(numeric_col).collect();
         let (mut metric_cols, mut note_cols) = (Vec::new(), Vec::new());
         for (k, name) in header.iter().enumerate().skip(first) {
-            if NOTE_COLUMNS.contains(&name.as_str()) || !numeric_col(k) {
+            if NOTE_COLUMNS.contains(&name.as_str()) {
                 note_cols.push(k);
-            } else {
+            } else if numeric_col(k) {
                 metric_cols.push(k);
+            } else {
+                // a metric is a number (or NaN) in every row: a cell that is
+                // not is reported, not the metric's plots silently dropped
+                let (line, bad) = records
+                    .iter()
+                    .map(|(l, r)| (l, cell(r, k)))
+                    .find(|(_, c)| parse_num(c).is_none())
+                    .unwrap_or((&0, String::new()));
+                return Err(fmt_err(format!(
+                    "line {line}: metric `{name}` is `{bad}`, not a number (NaN, inf or \
+                     empty are read as numbers)"
+                )));
             }
         }
         let mut runs = Vec::with_capacity(records.len());
@@ -733,5 +745,35 @@ mod tests {
         .unwrap();
         assert!(s.param_names().is_empty());
         assert!(s.metric(&s.runs()[0], FIRST_METRIC).unwrap().is_nan());
+    }
+
+    /// A non-numeric cell in any metric column, in any row, is named with
+    /// its line and column; the note column takes text.
+    #[test]
+    fn a_non_numeric_metric_cell_is_reported_in_every_column() {
+        let o = Path::new("s.csv");
+        let head = "run_id,seed,status,k,free_track_rms_m,diverged,z_band_hz,diverge_reason\n";
+        let rows = ["r0,1,ok,1,0.1,0,5,", "r1,2,ok,2,0.2,0,6,t = 1 s: why"];
+        for col in 4..7 {
+            for row in 0..rows.len() {
+                let mut lines: Vec<Vec<String>> = rows
+                    .iter()
+                    .map(|r| r.split(',').map(String::from).collect())
+                    .collect();
+                lines[row][col] = "oops".into();
+                let text = head.to_string()
+                    + &lines.iter().map(|l| l.join(",") + "\n").collect::<String>();
+                let e = Summary::parse(&text, o).unwrap_err().to_string();
+                let name = head.trim().split(',').nth(col).unwrap();
+                assert!(
+                    e.contains(&format!("line {}", row + 2))
+                        && e.contains(name)
+                        && e.contains("oops"),
+                    "{col} {row}: {e}"
+                );
+            }
+        }
+        let text = head.to_string() + &rows.map(|r| r.to_string() + "\n").concat();
+        Summary::parse(&text, o).unwrap();
     }
 }
