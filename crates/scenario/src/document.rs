@@ -179,6 +179,14 @@ pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
         line: None,
         message,
     };
+    // a FIFO or a device would block or never end: refused before opening
+    if let Ok(m) = std::fs::metadata(path) {
+        if !m.is_dir() && !m.is_file() {
+            return Err(fail(
+                "is not a regular file (a pipe or a device): give a scenario file".into(),
+            ));
+        }
+    }
     let file = std::fs::File::open(path)
         .map_err(|e| fail(format!("cannot read the scenario file: {e}")))?;
     if file.metadata().is_ok_and(|m| m.is_dir()) {

@@ -150,6 +150,18 @@ mod tests {
     }
 
     #[test]
+    fn a_pipe_is_refused_before_it_is_opened() {
+        let p = std::env::temp_dir().join(format!("implab-fifo-{}", std::process::id()));
+        let _ = std::fs::remove_file(&p);
+        let made = std::process::Command::new("mkfifo").arg(&p).status();
+        if made.is_ok_and(|s| s.success()) {
+            let e = Scenario::load(&p).unwrap_err();
+            assert!(e.to_string().contains("not a regular file"), "{e}");
+            std::fs::remove_file(&p).unwrap();
+        }
+    }
+
+    #[test]
     fn wrong_type_is_an_error() {
         let text = GOOD.replace("seed = 1", "seed = \"one\"");
         let err = parse(&text).unwrap_err();

@@ -401,11 +401,21 @@ impl TickObserver for Snapshots {
     }
 }
 
+/// Most stills one `implab snapshot` takes.
+pub const MAX_STILLS: usize = 1000;
+
 /// Parses `--at 3.5,6.0` into times, s.
 ///
 /// # Errors
 /// A value that is not a number.
 pub fn parse_times(s: &str) -> Result<Vec<f64>, VideoError> {
+    // each still is a render and a file: the count is bounded before the run
+    let n = s.split(',').count();
+    if n > MAX_STILLS {
+        return Err(VideoError::Times(format!(
+            "--at names {n} times; at most {MAX_STILLS} stills a snapshot"
+        )));
+    }
     s.split(',')
         .map(|v| {
             v.trim().parse::<f64>().map_err(|e| VideoError::Parse {
@@ -452,6 +462,8 @@ mod tests {
         assert!(parse_runs("a").is_err());
         assert_eq!(parse_times("3.5,6").unwrap(), vec![3.5, 6.0]);
         assert!(parse_times("3.5,x").is_err());
+        assert!(parse_times(&vec!["1"; MAX_STILLS].join(",")).is_ok());
+        assert!(parse_times(&vec!["1"; MAX_STILLS + 1].join(",")).is_err());
         assert_eq!(snapshot_name(3.5), "snapshot_3.500s.png");
     }
 }
