@@ -109,3 +109,33 @@ impl Scenario {
         Ok(out)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::{InnerLoopKind, OuterLoopKind, Scenario};
+
+    /// A case that sets one `[controller]` key, written in each TOML form,
+    /// keeps every other key of the file's `[controller]`.
+    #[test]
+    fn a_case_merges_into_the_files_sections_key_by_key() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+        let good = std::fs::read_to_string(dir.join("press_and_wipe.toml")).unwrap();
+        let (head, _) = good.split_once("[expect]").unwrap_or((&good, ""));
+        let file = head.replace(
+            "[sensor]\n",
+            "[controller]\nouter = \"force_tracking\"\nf_des_n = 10.0\n[sensor]\n",
+        );
+        for case in [
+            "[cases.a]\ncontroller.inner = \"tdc_pid\"\n",
+            "[cases.a]\n\"controller.inner\" = \"tdc_pid\"\n",
+            "[cases.a.controller]\ninner = \"tdc_pid\"\n",
+        ] {
+            let sc = Scenario::parse(&dir.join("test.toml"), &format!("{file}\n{case}")).unwrap();
+            let cases = sc.cases().unwrap();
+            let c = &cases[0].1.raw.controller;
+            assert_eq!(c.inner, InnerLoopKind::TdcPid, "{case}");
+            assert_eq!(c.outer, OuterLoopKind::ForceTracking, "{case}");
+            assert_eq!(c.f_des_n, 10.0, "{case}");
+        }
+    }
+}
