@@ -59,17 +59,16 @@ impl Scenario {
             let mut doc = self.doc.clone();
             doc.remove("cases");
             doc.remove("expect");
-            for (key, value) in keys {
-                if key == "cases" || key.starts_with("cases.") || key.starts_with("expect") {
-                    return Err(err(
-                        &here,
-                        format!("`{key}`: a case cannot set cases or bounds"),
-                    ));
+            // leaf by leaf: `controller.inner = …` keeps the file's other [controller] keys
+            let leaves = crate::case_keys::leaf_keys(keys);
+            for (key, value) in &leaves {
+                if let Some(why) = crate::case_keys::refused(key) {
+                    return Err(err(&here, format!("`{key}`: {why}")));
                 }
                 set_key(&mut doc, key, value.clone())
                     .map_err(|m| err(&here, format!("`{key}`: {m}")))?;
             }
-            let set: Vec<&str> = keys.keys().map(String::as_str).collect();
+            let set: Vec<&str> = leaves.iter().map(|(k, _)| k.as_str()).collect();
             drop_unused_outer_keys(&mut doc, &set);
             let dir = self.raw.output_dir.join(label);
             doc.insert(
@@ -89,6 +88,10 @@ impl Scenario {
             }
             let raw = check_doc(&doc)
                 .map_err(|(key, msg)| err(&here, format!("case `{label}`: `{key}`: {msg}")))?;
+            let mut written = crate::settings::written_keys(&self.text);
+            written.extend(set.iter().map(|k| k.to_string()));
+            crate::settings::check_written(&written, &raw)
+                .map_err(|(key, msg)| err(&here, format!("case `{label}`: `{key}`: {msg}")))?;
             let (scene_path, urdf_path) =
                 model_files(&self.path, &self.text, &raw.robot.mjcf, &raw.robot.urdf)?;
             out.push((
@@ -104,5 +107,35 @@ impl Scenario {
             ));
         }
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{InnerLoopKind, OuterLoopKind, Scenario};
+
+    /// A case that sets one `[controller]` key, written in each TOML form,
+    /// keeps every other key of the file's `[controller]`.
+    #[test]
+    fn a_case_merges_into_the_files_sections_key_by_key() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+        let good = std::fs::read_to_string(dir.join("press_and_wipe.toml")).unwrap();
+        let (head, _) = good.split_once("[expect]").unwrap_or((&good, ""));
+        let file = head.replace(
+            "[sensor]\n",
+            "[controller]\nouter = \"force_tracking\"\nf_des_n = 10.0\n[sensor]\n",
+        );
+        for case in [
+            "[cases.a]\ncontroller.inner = \"tdc_pid\"\n",
+            "[cases.a]\n\"controller.inner\" = \"tdc_pid\"\n",
+            "[cases.a.controller]\ninner = \"tdc_pid\"\n",
+        ] {
+            let sc = Scenario::parse(&dir.join("test.toml"), &format!("{file}\n{case}")).unwrap();
+            let cases = sc.cases().unwrap();
+            let c = &cases[0].1.raw.controller;
+            assert_eq!(c.inner, InnerLoopKind::TdcPid, "{case}");
+            assert_eq!(c.outer, OuterLoopKind::ForceTracking, "{case}");
+            assert_eq!(c.f_des_n, 10.0, "{case}");
+        }
     }
 }

@@ -24,6 +24,8 @@ impl Scenario {
         crate::include::merge_includes(path, text, &mut doc)?;
         merge_description(path, text, &mut doc)?;
         let raw = check_doc(&doc).map_err(|(key, msg)| key_error(path, text, &key, msg))?;
+        crate::settings::check_written(&crate::settings::written_keys(text), &raw)
+            .map_err(|(key, msg)| key_error(path, text, &key, msg))?;
         let (scene_path, urdf_path) = model_files(path, text, &raw.robot.mjcf, &raw.robot.urdf)?;
         let sc = Scenario {
             path: path.to_path_buf(),
@@ -148,6 +150,18 @@ mod tests {
         let line = text.lines().position(|l| l.contains("-5.0")).unwrap() + 1;
         assert_eq!(err.line, Some(line), "{err}");
         assert!(err.message.contains("table.stiffness_n_m"), "{err}");
+    }
+
+    #[test]
+    fn a_pipe_is_refused_before_it_is_opened() {
+        let p = std::env::temp_dir().join(format!("implab-fifo-{}", std::process::id()));
+        let _ = std::fs::remove_file(&p);
+        let made = std::process::Command::new("mkfifo").arg(&p).status();
+        if made.is_ok_and(|s| s.success()) {
+            let e = Scenario::load(&p).unwrap_err();
+            assert!(e.to_string().contains("not a regular file"), "{e}");
+            std::fs::remove_file(&p).unwrap();
+        }
     }
 
     #[test]
