@@ -86,6 +86,14 @@ pub struct RawScenario {
     /// impedance over frequency (optional).
     #[serde(default)]
     pub excitation: Option<ExcitationSection>,
+    /// Short force pulses from the virtual hand, whose decay judges the closed
+    /// loop's stability (optional).
+    #[serde(default)]
+    pub perturbation: Option<PerturbationSection>,
+    /// The stability and passivity map traced as a boundary (`implab zwidth`;
+    /// optional).
+    #[serde(default)]
+    pub zwidth: Option<ZwidthSection>,
     /// Bounds on metrics checked by `implab check` (optional; with
     /// `[cases]`, one table per case: `[expect.<case>]`).
     #[serde(default)]

@@ -151,6 +151,13 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     if let Some(ex) = &r.excitation {
         ex.validate(r.sim.control_period_s)?;
     }
+    if let Some(p) = &r.perturbation {
+        let duration: f64 = crate::limits::segments(r).iter().map(|s| s.1).sum();
+        p.validate(r.sim.control_period_s, duration)?;
+    }
+    if let Some(z) = &r.zwidth {
+        z.validate(r.perturbation.is_some())?;
+    }
     // with cases, each case's own `[expect.<case>]` is checked in its scenario
     if let (Some(e), None) = (&r.expect, &r.cases) {
         crate::expect::parse(e)?;

@@ -15,6 +15,7 @@
 //! the path for a circle pressed against a ring's wall.
 
 pub mod excitation;
+pub mod perturbation;
 
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, UnitQuaternion, Vector3};
 
