@@ -117,9 +117,21 @@ pub(crate) fn run_joints<const N: usize>(
         Some(e) => Some(e.build(period, frame0).map_err(invalid_key(sc))?),
         None => None,
     };
-    if let Some(ex) = &excitation {
-        let ex = ex.clone();
-        plant.set_hand_force(Some(Box::new(move |t| ex.force_vec_n(t))));
+    let pulses = match &r.perturbation {
+        Some(p) => Some(
+            p.build(period, plan.duration_s(), frame0)
+                .map_err(invalid_key(sc))?,
+        ),
+        None => None,
+    };
+    // the virtual hand: the excitation's force and the perturbation's pulses
+    match (excitation.clone(), pulses) {
+        (None, None) => {}
+        (Some(ex), None) => plant.set_hand_force(Some(Box::new(move |t| ex.force_vec_n(t)))),
+        (None, Some(p)) => plant.set_hand_force(Some(Box::new(move |t| p.force_vec_n(t)))),
+        (Some(ex), Some(p)) => plant.set_hand_force(Some(Box::new(move |t| {
+            ex.force_vec_n(t) + p.force_vec_n(t)
+        }))),
     }
     let mut tdc_margin = crate::metrics::tdc_margin::Tracker::new(sc, &plant)?;
 

@@ -18,6 +18,8 @@
 //! [`virtual_wall`] is the analytic check: a mass behind a sampled-data virtual wall,
 //! passive iff `b > KT/2 + |B|` (Colgate and Schenkel, 1997).
 
+pub mod closed_form;
+pub mod response;
 pub mod virtual_wall;
 
 use crate::metrics::Metrics;
