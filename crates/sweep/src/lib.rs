@@ -15,6 +15,7 @@ pub mod lock;
 pub mod manifest;
 pub mod merge;
 pub mod shard;
+pub mod zwidth;
 
 use std::collections::BTreeMap;
 use std::io::Write;
