@@ -117,6 +117,46 @@ pub enum Command {
         #[arg(long)]
         no_plots: bool,
     },
+    /// Trace the stability and passivity map of a scenario's `[zwidth]`: for every
+    /// panel and K_d, the limits on B_d by bisection (resumable, shardable).
+    Zwidth {
+        /// The scenario file (TOML) with `[zwidth]` and `[perturbation]`.
+        scenario: PathBuf,
+        /// Output folder (default: the scenario's `output_dir`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default, or 0: every core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Keep the points an interrupted map evaluated and run only the rest.
+        #[arg(long)]
+        resume: bool,
+        /// Run only shard K of N of the lines (line i belongs to shard i mod N), into
+        /// `<out>/shard_K_of_N/`; `env` takes it from a Slurm job array or a
+        /// Kubernetes Indexed Job.
+        #[arg(long, value_name = "K/N|env")]
+        shard: Option<String>,
+        /// The number of shards for `--shard env`.
+        #[arg(long, value_name = "N")]
+        shard_count: Option<usize>,
+        /// Join the shards in the output folder into the whole map (runs nothing).
+        #[arg(long, conflicts_with_all = ["shard", "resume"])]
+        merge: bool,
+        /// A TOML file of tunings, one table per inner loop of dotted keys
+        /// (`[tdc]` `"tdc.k1" = [...]`), set on that loop's panels.
+        #[arg(long)]
+        tuning: Option<PathBuf>,
+        /// Set a key of the scenario, `KEY=TOML` (e.g. `zwidth.inner=["dbic"]`);
+        /// repeatable.
+        #[arg(long = "set", value_name = "KEY=TOML")]
+        set: Vec<String>,
+        /// Take the output folder over even if a lock names another holder.
+        #[arg(long)]
+        break_lock: bool,
+        /// Do not draw the maps.
+        #[arg(long)]
+        no_plots: bool,
+    },
     /// Re-draw the plots of a run folder or a sweep folder from its CSVs
     /// (PNG and SVG), without re-running.
     Plot {

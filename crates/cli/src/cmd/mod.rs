@@ -5,6 +5,7 @@ mod plot;
 mod run;
 mod snapshot;
 mod sweep;
+mod zwidth;
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -90,6 +91,43 @@ where
             break_lock,
             no_plots,
         } => sweep::merge(&dirs, out.as_deref(), break_lock, !no_plots),
+        Command::Zwidth {
+            scenario,
+            out,
+            jobs,
+            resume,
+            shard,
+            shard_count,
+            merge,
+            tuning,
+            set,
+            break_lock,
+            no_plots,
+        } => {
+            let shard = match shard.as_deref() {
+                None => None,
+                Some("env") => Some(implab_sweep::shard::Shard::from_env(
+                    |v| std::env::var(v).ok(),
+                    shard_count,
+                )?),
+                Some(text) => Some(implab_sweep::shard::Shard::parse(text)?),
+            };
+            zwidth::zwidth(
+                &scenario,
+                zwidth::Request {
+                    out,
+                    jobs,
+                    resume,
+                    shard,
+                    merge,
+                    tuning,
+                    set,
+                    break_lock,
+                    plots: !no_plots,
+                },
+                loops,
+            )
+        }
         Command::Check { paths, yes } => check::check(&paths, yes, loops),
         Command::Plot { dir } => plot::plot(&dir),
         Command::Bench {

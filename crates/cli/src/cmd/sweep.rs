@@ -84,7 +84,7 @@ fn cases_list(cases: &[(String, Scenario)]) -> String {
 }
 
 /// The worker threads of `--jobs` (none or 0: every core), bounded.
-fn jobs_of(jobs: Option<usize>) -> anyhow::Result<usize> {
+pub(super) fn jobs_of(jobs: Option<usize>) -> anyhow::Result<usize> {
     let cores = std::thread::available_parallelism()
         .map(usize::from)
         .unwrap_or(1);
@@ -125,7 +125,7 @@ fn swept(scenario: &Path, case: Option<&str>) -> anyhow::Result<Scenario> {
 /// Ctrl-C (or SIGTERM, as a batch system's time limit sends it, or SIGHUP):
 /// finish the runs in flight, start no new one, keep every row, release the
 /// lock; a second one leaves at once (the finished rows are on disk already).
-fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
+pub(super) fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     ctrlc::set_handler(move || {

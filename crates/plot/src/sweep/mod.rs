@@ -55,6 +55,7 @@ mod line;
 mod style;
 mod summary;
 pub mod zwidth;
+pub mod zwidth_map;
 
 pub use heatmap::{plot_heatmap, plot_heatmap_where};
 pub use line::plot_metric_vs_param;
