@@ -5,6 +5,8 @@ mod plot;
 mod run;
 mod snapshot;
 mod sweep;
+mod tune;
+mod video;
 mod zwidth;
 
 use std::path::Path;
@@ -18,8 +20,8 @@ use implab_scenario::Scenario;
 use crate::args::{Cli, Command};
 use crate::Loops;
 
-/// Runs one command.
-pub(crate) fn dispatch<I, O>(cli: Cli, loops: &Loops<I, O>) -> anyhow::Result<ExitCode>
+/// Runs one command; `code` is the code version its outputs record.
+pub(crate) fn dispatch<I, O>(cli: Cli, loops: &Loops<I, O>, code: &str) -> anyhow::Result<ExitCode>
 where
     I: InnerLoopFactory + Clone + Send + Sync,
     O: OuterLoopFactory + Clone + Send + Sync,
@@ -30,7 +32,7 @@ where
             out,
             video,
             yes,
-        } => run::run(&scenario, out, video, yes, loops),
+        } => run::run(&scenario, out, video, yes, loops, code),
         Command::Snapshot {
             scenario,
             at,
@@ -82,7 +84,7 @@ where
                 None => Vec::new(),
             };
             sweep::sweep(
-                &scenario, place, jobs, trace, yes, resume, video_runs, loops,
+                &scenario, place, jobs, trace, yes, resume, video_runs, loops, code,
             )
         }
         Command::Merge {
@@ -128,7 +130,15 @@ where
                 loops,
             )
         }
+        Command::Video { command } => video::video(command, code),
         Command::Check { paths, yes } => check::check(&paths, yes, loops),
+        Command::Tune {
+            scenario,
+            out,
+            jobs,
+            resume,
+            loops,
+        } => tune::tune(&scenario, out, jobs, resume, loops.as_deref()),
         Command::Plot { dir } => plot::plot(&dir),
         Command::Bench {
             scenario,
