@@ -104,9 +104,103 @@ impl SampledRendering {
     }
 }
 
+/// The sampled virtual wall an admittance (position-based) loop renders against a
+/// table of stiffness `k_e`: its impedance filter (`M_d`, `B_d`, `K_d`, integrated
+/// exactly over each period) is driven by the force sensed at the start of the period
+/// and held, `F_k = −k_e·x_k`, while (with an ideal inner loop) the tool follows the
+/// filter. The table is then a sampled spring `K = k_e` coupled to a continuous mass
+/// and damper `B_d`: Colgate and Schenkel's `b > KT/2 + |B|` with `b = B_d`, `B = 0`
+/// gives the lower limit `B_d > k_e·T/2`. [`AdmittanceWall::spectral_radius`] is the
+/// exact discrete-time check, with `delay` periods between the sample and the filter
+/// (an inner loop's lag only adds to it, so the loop's own limit lies above).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdmittanceWall {
+    /// The filter's mass `M_d`, kg.
+    pub mass_kg: f64,
+    /// The filter's damping `B_d`, N·s/m.
+    pub damping_n_s_m: f64,
+    /// The filter's stiffness `K_d`, N/m.
+    pub stiffness_n_m: f64,
+    /// The table's stiffness `k_e`, N/m.
+    pub wall_n_m: f64,
+    /// The period `T`, s.
+    pub period_s: f64,
+    /// Periods between the force's sample and the filter's use of it (0 or 1).
+    pub delay: usize,
+}
+
+impl AdmittanceWall {
+    /// Colgate and Schenkel's lower limit on `B_d`, N·s/m: `k_e·T/2`.
+    #[must_use]
+    pub fn lower_damping_n_s_m(wall_n_m: f64, period_s: f64) -> f64 {
+        0.5 * wall_n_m * period_s
+    }
+
+    /// The largest modulus of the closed loop's eigenvalues over one period (< 1:
+    /// stable).
+    #[must_use]
+    pub fn spectral_radius(&self) -> f64 {
+        let (m, b, k, t) = (
+            self.mass_kg,
+            self.damping_n_s_m,
+            self.stiffness_n_m,
+            self.period_s,
+        );
+        // the filter's exact zero-order-hold discretisation from exp of the augmented
+        // matrix [[A, b], [0, 0]]·T
+        let z = nalgebra::Matrix3::new(0.0, 1.0, 0.0, -k / m, -b / m, 1.0 / m, 0.0, 0.0, 0.0) * t;
+        let e = z.exp();
+        let phi = e.fixed_view::<2, 2>(0, 0).into_owned();
+        let g = e.fixed_view::<2, 1>(0, 2).into_owned();
+        let ke = self.wall_n_m;
+        let eig = if self.delay == 0 {
+            let a = phi - g * nalgebra::RowVector2::new(ke, 0.0);
+            a.complex_eigenvalues()
+                .iter()
+                .map(|c| c.norm())
+                .fold(0.0, f64::max)
+        } else {
+            // state (x, v, u_{k−1}): the force applied over period k was sampled at k − 1
+            let mut a = nalgebra::Matrix3::<f64>::zeros();
+            a.fixed_view_mut::<2, 2>(0, 0).copy_from(&phi);
+            a.fixed_view_mut::<2, 1>(0, 2).copy_from(&g);
+            a[(2, 0)] = -ke;
+            a.complex_eigenvalues()
+                .iter()
+                .map(|c| c.norm())
+                .fold(0.0, f64::max)
+        };
+        eig
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_admittance_wall_needs_damping_above_colgate_schenkel() {
+        // the sampled table's exact limit lies near k_e·T/2 (within 15 % for the stiff
+        // tables of the map) and, with one period of delay, well above it
+        for (ke, t) in [(1e6, 5e-4), (1e6, 1e-3), (1e6, 2e-3), (3.16e4, 1e-3)] {
+            let cs = AdmittanceWall::lower_damping_n_s_m(ke, t);
+            let at = |b: f64, delay: usize| {
+                AdmittanceWall {
+                    mass_kg: 2.0,
+                    damping_n_s_m: b,
+                    stiffness_n_m: 300.0,
+                    wall_n_m: ke,
+                    period_s: t,
+                    delay,
+                }
+                .spectral_radius()
+            };
+            assert!(at(0.8 * cs, 0) > 1.0, "{ke} {t}");
+            assert!(at(1.2 * cs, 0) < 1.0, "{ke} {t}");
+            assert!(at(1.5 * cs, 1) > 1.0, "{ke} {t}");
+            assert!(at(20.0 * cs, 1) < 1.0, "{ke} {t}");
+        }
+    }
 
     #[test]
     fn the_band_is_where_the_spectral_radius_is_below_one() {
@@ -129,16 +223,28 @@ mod tests {
                     continue;
                 }
                 let eps = 1e-6 * hi;
-                assert!(at(hi - eps) < 1.0 && at(hi + eps) > 1.0, "{substeps:?} {k} {t}");
+                assert!(
+                    at(hi - eps) < 1.0 && at(hi + eps) > 1.0,
+                    "{substeps:?} {k} {t}"
+                );
                 if lo > 0.0 {
-                    assert!(at(lo + eps) < 1.0 && at(lo - eps) > 1.0, "{substeps:?} {k} {t}");
+                    assert!(
+                        at(lo + eps) < 1.0 && at(lo - eps) > 1.0,
+                        "{substeps:?} {k} {t}"
+                    );
                 } else {
                     assert!(at(eps) < 1.0);
                 }
             }
         }
         // the exact plant's lower limit is Colgate–Schenkel's KT/2
-        assert_eq!(SampledRendering::lower_damping_n_s_m(2e5, 1e-3, None), 100.0);
-        assert_eq!(SampledRendering::lower_damping_n_s_m(2e5, 1e-3, Some(20)), 95.0);
+        assert_eq!(
+            SampledRendering::lower_damping_n_s_m(2e5, 1e-3, None),
+            100.0
+        );
+        assert_eq!(
+            SampledRendering::lower_damping_n_s_m(2e5, 1e-3, Some(20)),
+            95.0
+        );
     }
 }

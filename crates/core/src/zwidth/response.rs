@@ -34,7 +34,8 @@
 //! surface in the window while it moves by more than `decay_to` of the response's peak
 //! (RMS over the window): with the plan at rest, only the loop's own oscillation can do
 //! that); [`Verdict::Growing`] (the envelope's last quarter rises
-//! above its first, or `σ_r ≤ −min_decay_per_s`); [`Verdict::Restless`] (the baseline is
+//! above its first, or `σ_r ≤ −min_decay_per_s` while the tail is above `decay_to` of
+//! the peak); [`Verdict::Restless`] (the baseline is
 //! not at rest: an oscillation the pulse did not start); [`Verdict::Sustained`] (the
 //! response does not decay); else [`Verdict::Decaying`]. A point is stable when every
 //! window is [`Verdict::Decaying`] or [`Verdict::NotPressing`].
@@ -209,7 +210,10 @@ fn detrended(t: &[f64], x: &[f64]) -> Vec<f64> {
         return x.to_vec();
     }
     let t0 = t.iter().sum::<f64>() / n as f64;
-    let span = t.iter().fold(0.0f64, |m, ti| m.max((ti - t0).abs())).max(1e-12);
+    let span = t
+        .iter()
+        .fold(0.0f64, |m, ti| m.max((ti - t0).abs()))
+        .max(1e-12);
     // normal equations of a + b u + c u², u = (t − t0)/span ∈ [−1, 1]
     let mut m = nalgebra::Matrix3::<f64>::zeros();
     let mut rhs = Vector3::<f64>::zeros();
@@ -249,7 +253,12 @@ pub fn judge(
     let peak = env.iter().map(|e| e.1).fold(0.0, f64::max);
     let quarter = (env.len() / 4).max(1);
     let early = env.iter().take(quarter).map(|e| e.1).fold(0.0, f64::max);
-    let late = env.iter().rev().take(quarter).map(|e| e.1).fold(0.0, f64::max);
+    let late = env
+        .iter()
+        .rev()
+        .take(quarter)
+        .map(|e| e.1)
+        .fold(0.0, f64::max);
     // the tail: the second half, detrended
     let tail_from = t0_s + 0.5 * window_s;
     let idx: Vec<usize> = (0..t.len())
@@ -272,7 +281,9 @@ pub fn judge(
     };
     let decays = tail <= crit.decay_to || sigma_r >= crit.min_decay_per_s;
     let at_rest = rest <= REST_RATIO || sigma_b >= crit.min_decay_per_s;
-    let growing = late > early || sigma_r <= -crit.min_decay_per_s;
+    // a tail already below `decay_to` of the peak is the numerical floor: its fitted
+    // slope is noise, not growth
+    let growing = late > early || (sigma_r <= -crit.min_decay_per_s && tail > crit.decay_to);
     // the baseline's whole motion over the window, against the response's peak
     let moves = {
         let (mut s2, mut k) = (0.0, 0usize);
@@ -319,7 +330,11 @@ pub fn responses(
     press_force_n: Option<f64>,
 ) -> Vec<PulseResponse> {
     let n = base.t_s.len().min(pulsed.t_s.len());
-    let end = if n == 0 { f64::NEG_INFINITY } else { base.t_s[n - 1] };
+    let end = if n == 0 {
+        f64::NEG_INFINITY
+    } else {
+        base.t_s[n - 1]
+    };
     let a = p.direction;
     let t = &base.t_s[..n];
     let r: Vec<f64> = (0..n)
@@ -439,6 +454,24 @@ mod tests {
             };
             assert_eq!(j.verdict, want, "σ = {sigma}: {j:?}");
         }
+    }
+
+    #[test]
+    fn a_tail_at_the_floor_is_not_growing() {
+        let t = time();
+        let quiet = vec![0.0; t.len()];
+        // a fast decay to 1e-4 of the peak, then a faint rising ripple (σ = −4 /s)
+        let r: Vec<f64> = ringing(&t, 0.3, 60.0, 30.0)
+            .iter()
+            .zip(ringing(&t, 0.3, -4.0, 45.0))
+            .map(|(a, b)| a + 1e-5 * b)
+            .collect();
+        let j = judge(&t, &r, &quiet, false, 0.3, 0.4, false, CRIT);
+        assert!(
+            j.decay_per_s < -1.0 && j.tail_ratio < CRIT.decay_to,
+            "{j:?}"
+        );
+        assert_eq!(j.verdict, Verdict::Decaying, "{j:?}");
     }
 
     #[test]
