@@ -211,7 +211,9 @@ mod tests {
         assert!((p.force_n(1.2025) + 8.0 * (0.25 * std::f64::consts::PI).sin()).abs() < 1e-12);
         // the midpoint rule over the pulse integrates to the impulse 2·F·w/π
         let h = 1e-6;
-        let sum: f64 = (0..10_000).map(|i| p.force_n(0.45 + (i as f64 + 0.5) * h) * h).sum();
+        let sum: f64 = (0..10_000)
+            .map(|i| p.force_n(0.45 + (i as f64 + 0.5) * h) * h)
+            .sum();
         assert!((sum - p.impulse_n_s()).abs() < 1e-9, "{sum}");
         let r = Rotation3::from_euler_angles(0.2, 0.0, 0.0);
         let p = section().build(0.001, 2.0, r).unwrap();

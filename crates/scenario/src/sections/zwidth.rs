@@ -222,7 +222,10 @@ mod tests {
         bad(|s| s.resolution = 0.1, "zwidth.resolution");
         bad(|s| s.inner = vec!["pid".into()], "zwidth.inner");
         bad(|s| s.control_period_s = vec![], "zwidth.control_period_s");
-        bad(|s| s.table_stiffness_n_m = vec![-1.0], "zwidth.table_stiffness_n_m");
+        bad(
+            |s| s.table_stiffness_n_m = vec![-1.0],
+            "zwidth.table_stiffness_n_m",
+        );
         bad(
             |s| {
                 s.tuning.insert("joint_pd".into(), toml::Table::new());

@@ -188,13 +188,14 @@ where
                         Stopped
                     })?;
                     let text = csv_line(store::row(map, &p, true));
-                    let written = partial.lock().map_err(|_| "a worker crashed".to_string()).and_then(
-                        |mut f| {
+                    let written = partial
+                        .lock()
+                        .map_err(|_| "a worker crashed".to_string())
+                        .and_then(|mut f| {
                             f.write_all(text.as_bytes())
                                 .and_then(|()| f.flush())
                                 .map_err(|e| e.to_string())
-                        },
-                    );
+                        });
                     if let Err(e) = written {
                         if let Ok(mut f) = append_failed.lock() {
                             f.get_or_insert(e);
@@ -253,7 +254,11 @@ where
 /// # Errors
 /// No shard, shards of another map or count, or lines that no shard finished (named,
 /// with the command that runs them).
-pub fn merge_map(map: &Map, out_dir: &Path, break_lock: bool) -> Result<ZwidthOutcome, ZwidthError> {
+pub fn merge_map(
+    map: &Map,
+    out_dir: &Path,
+    break_lock: bool,
+) -> Result<ZwidthOutcome, ZwidthError> {
     let manifest = Manifest::of(map, None)?;
     let pulses = pulse_count(map);
     let mut cache = Cache::new();
@@ -283,9 +288,9 @@ pub fn merge_map(map: &Map, out_dir: &Path, break_lock: bool) -> Result<ZwidthOu
                 crate::manifest::short(&manifest.fingerprint)
             )));
         }
-        let s = m.shard.ok_or_else(|| {
-            ZwidthError::OtherMap(format!("{} is not a shard", d.display()))
-        })?;
+        let s = m
+            .shard
+            .ok_or_else(|| ZwidthError::OtherMap(format!("{} is not a shard", d.display())))?;
         if count.is_some_and(|c| c != s.count) {
             return Err(ZwidthError::OtherMap(format!(
                 "{} holds shards of different counts; merge one count at a time",
@@ -344,11 +349,7 @@ pub fn merge_map(map: &Map, out_dir: &Path, break_lock: bool) -> Result<ZwidthOu
     // the points of the map only (a shard may hold points a finished line no longer asks for)
     let used: Cache = traced
         .iter()
-        .flat_map(|(line, l)| {
-            l.points
-                .iter()
-                .map(move |(b, _)| (*line, b.to_bits()))
-        })
+        .flat_map(|(line, l)| l.points.iter().map(move |(b, _)| (*line, b.to_bits())))
         .filter_map(|k| cache.get(&k).map(|p| (k, p.clone())))
         .collect();
     store::write_points(map, out_dir, used.values(), pulses)?;
@@ -401,9 +402,7 @@ pub fn areas(map: &Map, traced: &[(usize, Line)], p: usize) -> Vec<f64> {
                     .map_or(f64::NAN, |l| l.regions[p].decades())
             };
             (0..nk - 1)
-                .map(|j| {
-                    0.5 * (len(j) + len(j + 1)) * (map.k_d[j + 1] / map.k_d[j]).log10()
-                })
+                .map(|j| 0.5 * (len(j) + len(j + 1)) * (map.k_d[j + 1] / map.k_d[j]).log10())
                 .sum()
         })
         .collect()
@@ -421,6 +420,31 @@ fn both_decades(a: &super::search::Region, b: &super::search::Region) -> f64 {
         }
     }
     s
+}
+
+/// The closed-form limits on B_d of a panel's loop at `k_d`, N·s/m (NaN: none), from
+/// the sampled virtual wall ([`implab_core::zwidth::closed_form`]): DB-IC renders
+/// `M_d ẍ = u_k` with the target impedance sampled every L and held, integrated in
+/// `n = L / timestep` steps (its free-space band); an admittance loop's filter sees
+/// the table as a sampled spring k_e, stable only above Colgate and Schenkel's
+/// `B_d > k_e·L/2` (with an ideal inner loop; no upper limit).
+#[must_use]
+pub fn closed_form(map: &Map, panel: &super::Panel, k_d: f64) -> Option<(f64, f64)> {
+    use implab_core::zwidth::closed_form::{AdmittanceWall, SampledRendering};
+    if panel.inner != "dbic" {
+        return Some((
+            AdmittanceWall::lower_damping_n_s_m(panel.table_stiffness_n_m, panel.control_period_s),
+            f64::NAN,
+        ));
+    }
+    let raw = &map.base().raw;
+    let m_d = raw.impedance.mass_kg[2];
+    let l = panel.control_period_s;
+    let n = ((l / raw.sim.timestep_s).round() as usize).max(1);
+    Some((
+        SampledRendering::lower_damping_n_s_m(k_d, l, Some(n)),
+        SampledRendering::upper_damping_n_s_m(m_d, k_d, l, Some(n)),
+    ))
 }
 
 /// Writes `boundary.csv` (a row per line: each predicate's intervals and limits) and
@@ -448,11 +472,24 @@ pub fn write_results(
     .map(String::from)
     .to_vec();
     for p in PREDICATES {
-        for f in ["intervals", "from_n_s_m", "to_n_s_m", "limits", "one_interval"] {
+        for f in [
+            "intervals",
+            "from_n_s_m",
+            "to_n_s_m",
+            "limits",
+            "one_interval",
+        ] {
             head.push(format!("{p}_{f}"));
         }
     }
-    head.push("contact_kept_points".into());
+    head.extend(
+        [
+            "contact_kept_points",
+            "closed_form_lower_n_s_m",
+            "closed_form_upper_n_s_m",
+        ]
+        .map(String::from),
+    );
     rows.push(head);
     let res = map.section.resolution;
     for (line, l) in traced {
@@ -499,13 +536,19 @@ pub fn write_results(
         let kept = l
             .points
             .iter()
-            .filter(|(b, _)| cache.get(&(*line, b.to_bits())).is_some_and(|p| p.contact_kept))
+            .filter(|(b, _)| {
+                cache
+                    .get(&(*line, b.to_bits()))
+                    .is_some_and(|p| p.contact_kept)
+            })
             .count();
         r.push(format!("{kept}/{}", l.points.len()));
-        debug_assert!(l.regions.iter().all(|g| g
-            .limits
+        let (lo, hi) = closed_form(map, pn, k_d).unwrap_or((f64::NAN, f64::NAN));
+        r.extend([num(lo), num(hi)]);
+        debug_assert!(l
+            .regions
             .iter()
-            .all(|x| x.hi / x.lo <= 1.0 + res + 1e-12)));
+            .all(|g| g.limits.iter().all(|x| x.hi / x.lo <= 1.0 + res + 1e-12)));
         rows.push(r);
     }
     implab_core::output::write_bytes(&dir.join("boundary.csv"), csv_text(rows))?;
@@ -532,7 +575,9 @@ pub fn write_results(
     .map(String::from)
     .to_vec()];
     for (i, pn) in map.panels.iter().enumerate() {
-        let lines: Vec<&Line> = (0..nk).filter_map(|j| by_line.get(&(i * nk + j)).copied()).collect();
+        let lines: Vec<&Line> = (0..nk)
+            .filter_map(|j| by_line.get(&(i * nk + j)).copied())
+            .collect();
         let both: f64 = (0..nk - 1)
             .map(|j| {
                 let d = |j: usize| {
@@ -559,7 +604,11 @@ pub fn write_results(
             format!("{both:.3}"),
             format!("{bracket:.3}"),
             odd.to_string(),
-            lines.iter().map(|l| l.points.len()).sum::<usize>().to_string(),
+            lines
+                .iter()
+                .map(|l| l.points.len())
+                .sum::<usize>()
+                .to_string(),
         ]);
     }
     implab_core::output::write_bytes(&dir.join("areas.csv"), csv_text(rows))?;

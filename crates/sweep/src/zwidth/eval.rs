@@ -59,7 +59,14 @@ where
     let (mut inner, mut outer) = (loops.0.clone(), loops.1.clone());
     let attempt = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let world = World::build(sc, model)?;
-        run::run_in_with_loops(sc, world, &RunOptions::default(), None, &mut inner, &mut outer)
+        run::run_in_with_loops(
+            sc,
+            world,
+            &RunOptions::default(),
+            None,
+            &mut inner,
+            &mut outer,
+        )
     }));
     match attempt {
         Ok(Ok(r)) => Ok(r),
@@ -110,10 +117,13 @@ where
             plan_s,
             pulsed.metrics_config.task_rot,
         )
-        .map_err(|(k, m)| {
-            implab_scenario::key_error(&pulsed_sc.path, &pulsed_sc.text, &k, m)
-        })?;
-    let pulses = response::responses(&base.trace, &pulsed.trace, &p, press_force(&pulsed_sc, &base.trace, &p));
+        .map_err(|(k, m)| implab_scenario::key_error(&pulsed_sc.path, &pulsed_sc.text, &k, m))?;
+    let pulses = response::responses(
+        &base.trace,
+        &pulsed.trace,
+        &p,
+        press_force(&pulsed_sc, &base.trace, &p),
+    );
     let m = &base.metrics;
     let diverged = base.divergence.is_some() || pulsed.divergence.is_some();
     let reason = [&base.divergence, &pulsed.divergence]
@@ -160,13 +170,10 @@ fn press_force(
     let [r, pch, y] = table.rpy_rad;
     let normal = nalgebra::Rotation3::from_euler_angles(r, pch, y) * nalgebra::Vector3::z();
     let surface = nalgebra::Vector3::from(table.position_m);
-    let t0 = *p
-        .at_s
-        .iter()
-        .find(|&&t| {
-            let k = base.t_s.partition_point(|&ti| ti < t - 1e-12);
-            base.planned_contact.get(k).copied().unwrap_or(false)
-        })?;
+    let t0 = *p.at_s.iter().find(|&&t| {
+        let k = base.t_s.partition_point(|&ti| ti < t - 1e-12);
+        base.planned_contact.get(k).copied().unwrap_or(false)
+    })?;
     let k = base.t_s.partition_point(|&ti| ti < t0 - 1e-12);
     let depth = normal.dot(&(surface - base.p_d_m.get(k)?));
     (depth > 0.0).then(|| k_d * k_e / (k_d + k_e) * depth)

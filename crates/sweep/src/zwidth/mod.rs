@@ -97,7 +97,11 @@ impl Panel {
         format!(
             "{}, {}, L = {} ms, k_e = {:.3e} N/m",
             self.loop_label(),
-            if self.joint_elastic { "elastic" } else { "rigid" },
+            if self.joint_elastic {
+                "elastic"
+            } else {
+                "rigid"
+            },
             self.control_period_s * 1e3,
             self.table_stiffness_n_m
         )
@@ -239,7 +243,10 @@ impl Map {
                 &sc.path,
                 &sc.text,
                 "zwidth",
-                format!("panel {} (K_d = {k_d}, B_d = {b_d}): `{key}`: {m}", p.label()),
+                format!(
+                    "panel {} (K_d = {k_d}, B_d = {b_d}): `{key}`: {m}",
+                    p.label()
+                ),
             )
         };
         let mut doc = sc.doc.clone();
@@ -250,10 +257,22 @@ impl Map {
             doc.remove("perturbation");
         }
         let mut set: Vec<(String, toml::Value)> = vec![
-            ("controller.inner".into(), toml::Value::String(p.inner.clone())),
-            ("world.joint_elastic".into(), toml::Value::Boolean(p.joint_elastic)),
-            ("sim.control_period_s".into(), toml::Value::Float(p.control_period_s)),
-            ("table.stiffness_n_m".into(), toml::Value::Float(p.table_stiffness_n_m)),
+            (
+                "controller.inner".into(),
+                toml::Value::String(p.inner.clone()),
+            ),
+            (
+                "world.joint_elastic".into(),
+                toml::Value::Boolean(p.joint_elastic),
+            ),
+            (
+                "sim.control_period_s".into(),
+                toml::Value::Float(p.control_period_s),
+            ),
+            (
+                "table.stiffness_n_m".into(),
+                toml::Value::Float(p.table_stiffness_n_m),
+            ),
             (ZWIDTH_K_D_KEY.into(), toml::Value::Float(k_d)),
             (ZWIDTH_B_D_KEY.into(), toml::Value::Float(b_d)),
         ];

@@ -72,20 +72,26 @@ pub struct Stopped;
 ///
 /// # Errors
 /// [`Stopped`] when `eval` stops.
-pub fn trace<F>(predicates: usize, scan: &[f64], resolution: f64, mut eval: F) -> Result<Line, Stopped>
+pub fn trace<F>(
+    predicates: usize,
+    scan: &[f64],
+    resolution: f64,
+    mut eval: F,
+) -> Result<Line, Stopped>
 where
     F: FnMut(f64) -> Result<Vec<bool>, Stopped>,
 {
     let mut seen: BTreeMap<u64, (f64, Vec<bool>)> = BTreeMap::new();
-    let mut ask = |b: f64, seen: &mut BTreeMap<u64, (f64, Vec<bool>)>| -> Result<Vec<bool>, Stopped> {
-        if let Some((_, v)) = seen.get(&b.to_bits()) {
-            return Ok(v.clone());
-        }
-        let v = eval(b)?;
-        debug_assert_eq!(v.len(), predicates);
-        seen.insert(b.to_bits(), (b, v.clone()));
-        Ok(v)
-    };
+    let mut ask =
+        |b: f64, seen: &mut BTreeMap<u64, (f64, Vec<bool>)>| -> Result<Vec<bool>, Stopped> {
+            if let Some((_, v)) = seen.get(&b.to_bits()) {
+                return Ok(v.clone());
+            }
+            let v = eval(b)?;
+            debug_assert_eq!(v.len(), predicates);
+            seen.insert(b.to_bits(), (b, v.clone()));
+            Ok(v)
+        };
     let coarse: Vec<Vec<bool>> = scan
         .iter()
         .map(|&b| ask(b, &mut seen))
@@ -143,11 +149,17 @@ mod tests {
     #[test]
     fn a_band_is_bisected_to_the_resolution() {
         // stable in (120, 4100); passive below 900
-        let line = trace(2, &scan(), 0.05, |b| Ok(vec![b > 120.0 && b < 4100.0, b < 900.0])).unwrap();
+        let line = trace(2, &scan(), 0.05, |b| {
+            Ok(vec![b > 120.0 && b < 4100.0, b < 900.0])
+        })
+        .unwrap();
         let st = &line.regions[0];
         assert_eq!(st.limits.len(), 2);
         for (l, truth) in st.limits.iter().zip([120.0, 4100.0]) {
-            assert!(l.lo <= truth && truth <= l.hi && l.hi / l.lo <= 1.05, "{l:?}");
+            assert!(
+                l.lo <= truth && truth <= l.hi && l.hi / l.lo <= 1.05,
+                "{l:?}"
+            );
         }
         assert!(st.is_interval());
         let (a, b) = st.intervals[0];

@@ -56,7 +56,10 @@ impl Manifest {
         for (k, v) in crate::manifest::flatten(&sc.doc) {
             h.update(format!("{k} = {v}\n").as_bytes());
         }
-        for (key, path) in [("robot.mjcf", &sc.scene_path), ("robot.urdf", &sc.urdf_path)] {
+        for (key, path) in [
+            ("robot.mjcf", &sc.scene_path),
+            ("robot.urdf", &sc.urdf_path),
+        ] {
             let bytes = std::fs::read(path)
                 .map_err(implab_core::output::OutputError::io("reading", path))?;
             let d: String = Sha256::digest(&bytes)
@@ -263,10 +266,14 @@ fn parse(rec: &csv::StringRecord, pulses: usize) -> Option<Point> {
 ///
 /// # Errors
 /// A file of another layout.
-pub fn read_points(dir: &Path, pulses: usize) -> Result<BTreeMap<(usize, u64), Point>, ZwidthError> {
+pub fn read_points(
+    dir: &Path,
+    pulses: usize,
+) -> Result<BTreeMap<(usize, u64), Point>, ZwidthError> {
     let mut out = BTreeMap::new();
     let partial = dir.join(PARTIAL);
-    let (path, timing): (PathBuf, Option<BTreeMap<(String, String), String>>) = if partial.exists() {
+    let (path, timing): (PathBuf, Option<BTreeMap<(String, String), String>>) = if partial.exists()
+    {
         (partial, None)
     } else if dir.join(POINTS).exists() {
         (dir.join(POINTS), Some(read_timing(dir)))
@@ -341,10 +348,15 @@ pub fn write_points<'a>(
     points: impl Iterator<Item = &'a Point> + Clone,
     pulses: usize,
 ) -> Result<(), ZwidthError> {
-    let rows = std::iter::once(header(pulses, false)).chain(points.clone().map(|p| row(map, p, false)));
+    let rows =
+        std::iter::once(header(pulses, false)).chain(points.clone().map(|p| row(map, p, false)));
     implab_core::output::write_bytes(&dir.join(POINTS), implab_core::record::csv_text(rows))?;
-    let rows = std::iter::once(vec!["line".to_string(), "b_d_n_s_m".into(), "wall_s".into()])
-        .chain(points.map(|p| vec![p.line.to_string(), num(p.b_d), num(p.wall_s)]));
+    let rows = std::iter::once(vec![
+        "line".to_string(),
+        "b_d_n_s_m".into(),
+        "wall_s".into(),
+    ])
+    .chain(points.map(|p| vec![p.line.to_string(), num(p.b_d), num(p.wall_s)]));
     implab_core::output::write_bytes(&dir.join(TIMING), implab_core::record::csv_text(rows))?;
     Ok(())
 }
