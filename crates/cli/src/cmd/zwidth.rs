@@ -49,7 +49,10 @@ fn with_overrides(sc: Scenario, set: &[String]) -> anyhow::Result<Scenario> {
         };
         let parsed: toml::Table = toml::from_str(&format!("v = {value}"))
             .with_context(|| format!("--set {s}: `{value}` is not a TOML value"))?;
-        let v = parsed.get("v").cloned().unwrap_or(toml::Value::Boolean(false));
+        let v = parsed
+            .get("v")
+            .cloned()
+            .unwrap_or(toml::Value::Boolean(false));
         implab_scenario::overrides::set_key(&mut doc, key.trim(), v)
             .map_err(|m| anyhow::anyhow!("--set {s}: {m}"))?;
     }
@@ -70,12 +73,16 @@ fn with_overrides(sc: Scenario, set: &[String]) -> anyhow::Result<Scenario> {
     })
 }
 
-/// The tuning file: a table per inner loop of dotted keys.
+/// The tuning file: a table per inner loop of dotted keys (`[tdc]`), or the
+/// `tuned.toml` of `implab tune` (`[tuned.tdc]`).
 fn read_tuning(path: &Path) -> anyhow::Result<BTreeMap<String, toml::Table>> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading the tuning {}", path.display()))?;
-    let t: toml::Table =
+    let mut t: toml::Table =
         toml::from_str(&text).with_context(|| format!("parsing the tuning {}", path.display()))?;
+    if let Some(toml::Value::Table(tuned)) = t.remove("tuned") {
+        t.extend(tuned);
+    }
     t.into_iter()
         .map(|(k, v)| match v {
             toml::Value::Table(keys) => Ok((k, keys)),
@@ -89,8 +96,12 @@ fn read_tuning(path: &Path) -> anyhow::Result<BTreeMap<String, toml::Table>> {
 
 /// Draws the maps of a whole map folder into `dir/plots/`.
 fn plots(dir: &Path) -> anyhow::Result<()> {
-    let written = implab_plot::sweep::zwidth_map::plot_map_dir(dir)
-        .with_context(|| format!("the map is saved in {}, but drawing it failed", dir.display()))?;
+    let written = implab_plot::sweep::zwidth_map::plot_map_dir(dir).with_context(|| {
+        format!(
+            "the map is saved in {}, but drawing it failed",
+            dir.display()
+        )
+    })?;
     eprintln!(
         "implab: wrote {} map files under {} (skip with --no-plots)",
         written.len(),
@@ -134,7 +145,9 @@ where
         "implab: {lines} lines ({} panels × {} K_d{}) of {} on {jobs} threads into {}",
         map.panels.len(),
         map.k_d.len(),
-        req.shard.map(|s| format!(", shard {s}")).unwrap_or_default(),
+        req.shard
+            .map(|s| format!(", shard {s}"))
+            .unwrap_or_default(),
         sc.raw.name,
         out_dir
             .join(req.shard.map(|s| s.dir_name()).unwrap_or_default())
