@@ -30,12 +30,12 @@
 //! impedance on the surface, `K_d·k_e/(K_d + k_e)·depth` (the metrics contract's
 //! oracle), or, where that is not known, it has not touched the surface at all: the
 //! reference has not reached the surface, which is the contact layer's business, so
-//! the window is not judged); [`Verdict::Bouncing`] (the pressing baseline lifts off the
-//! surface in the window while it moves by more than `decay_to` of the response's peak
+//! the window is not judged, unless the baseline lifts off the surface in the
+//! [`PRESS_WINDOW_S`] before the pulse: then it bounces, [`Verdict::Bouncing`]);
+//! [`Verdict::Bouncing`] (the pressing baseline lifts off the surface in the window while it moves by more than `decay_to` of the response's peak
 //! (RMS over the window): with the plan at rest, only the loop's own oscillation can do
-//! that); [`Verdict::Growing`] (the envelope's last quarter rises
-//! above its first, or `σ_r ≤ −min_decay_per_s` while the tail is above `decay_to` of
-//! the peak); [`Verdict::Restless`] (the baseline is
+//! that); [`Verdict::Growing`] (the tail has not fallen below `decay_to` of the peak,
+//! and the envelope's last quarter rises above its first or `σ_r ≤ −min_decay_per_s`); [`Verdict::Restless`] (the baseline is
 //! not at rest: an oscillation the pulse did not start); [`Verdict::Sustained`] (the
 //! response does not decay); else [`Verdict::Decaying`]. A point is stable when every
 //! window is [`Verdict::Decaying`] or [`Verdict::NotPressing`].
@@ -279,11 +279,13 @@ pub fn judge(
     } else {
         (0.0, 0.0)
     };
-    let decays = tail <= crit.decay_to || sigma_r >= crit.min_decay_per_s;
+    // a tail already below `decay_to` of the peak has decayed: what is left is the
+    // numerical floor or the slow creep the detrending leaves, and neither its fitted
+    // slope nor the raw envelope's (which holds the creep) is growth
+    let fallen = tail <= crit.decay_to;
+    let decays = fallen || sigma_r >= crit.min_decay_per_s;
     let at_rest = rest <= REST_RATIO || sigma_b >= crit.min_decay_per_s;
-    // a tail already below `decay_to` of the peak is the numerical floor: its fitted
-    // slope is noise, not growth
-    let growing = late > early || (sigma_r <= -crit.min_decay_per_s && tail > crit.decay_to);
+    let growing = !fallen && (late > early || sigma_r <= -crit.min_decay_per_s);
     // the baseline's whole motion over the window, against the response's peak
     let moves = {
         let (mut s2, mut k) = (0.0, 0usize);
@@ -362,8 +364,16 @@ pub fn responses(
                 None => touching(t, f_n, f64::NEG_INFINITY, t0),
             };
             if in_contact && !presses {
+                // touching and leaving the surface again just before the pulse, with
+                // the plan holding still: the contact bounces (an unstable contact's
+                // limit cycle); never touching: the reference has not reached it
+                let verdict = if lifts_off(t, f_n, t0 - PRESS_WINDOW_S, t0) {
+                    Verdict::Bouncing
+                } else {
+                    Verdict::NotPressing
+                };
                 return PulseResponse {
-                    verdict: Verdict::NotPressing,
+                    verdict,
                     ..PulseResponse::diverged(t0, in_contact)
                 };
             }
