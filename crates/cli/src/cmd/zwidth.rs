@@ -139,7 +139,7 @@ where
         return Ok(ExitCode::SUCCESS);
     }
     let lines = (0..map.lines())
-        .filter(|&i| req.shard.is_none_or(|s| s.contains(i)))
+        .filter(|&i| req.shard.map_or(true, |s| s.contains(i)))
         .count();
     eprintln!(
         "implab: {lines} lines ({} panels × {} K_d{}) of {} on {jobs} threads into {}",

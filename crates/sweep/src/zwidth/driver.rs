@@ -156,7 +156,7 @@ where
     let model = Model::from_xml(&map.base().scene_path)
         .map_err(|e| ZwidthError::OtherMap(format!("loading the scene: {e}")))?;
     let mine: Vec<usize> = (0..map.lines())
-        .filter(|&i| opts.shard.is_none_or(|s| s.contains(i)))
+        .filter(|&i| opts.shard.map_or(true, |s| s.contains(i)))
         .collect();
     let kept_n = kept.len();
     let cache = Mutex::new(kept);

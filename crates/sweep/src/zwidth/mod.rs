@@ -161,7 +161,7 @@ impl Map {
                 section.tuning.insert(name.clone(), keys.clone());
             }
             // the tuning is part of what the map is (its fingerprint)
-            let z = toml::Value::try_from(&tuning_table(&section.tuning))
+            let z = toml::Value::try_from(tuning_table(&section.tuning))
                 .map_err(|e| key_error(&sc.path, &sc.text, "zwidth", e.to_string()))?;
             if let Some(zt) = base.doc.get_mut("zwidth").and_then(|v| v.as_table_mut()) {
                 zt.insert("tuning".into(), z);

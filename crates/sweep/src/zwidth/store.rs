@@ -272,8 +272,7 @@ pub fn read_points(
 ) -> Result<BTreeMap<(usize, u64), Point>, ZwidthError> {
     let mut out = BTreeMap::new();
     let partial = dir.join(PARTIAL);
-    let (path, timing): (PathBuf, Option<BTreeMap<(String, String), String>>) = if partial.exists()
-    {
+    let (path, timing): (PathBuf, Option<Timing>) = if partial.exists() {
         (partial, None)
     } else if dir.join(POINTS).exists() {
         (dir.join(POINTS), Some(read_timing(dir)))
@@ -326,7 +325,10 @@ pub fn read_points(
     Ok(out)
 }
 
-fn read_timing(dir: &Path) -> BTreeMap<(String, String), String> {
+/// Wall times by (line, B_d) as written.
+type Timing = BTreeMap<(String, String), String>;
+
+fn read_timing(dir: &Path) -> Timing {
     let mut t = BTreeMap::new();
     if let Ok(mut rd) = csv::Reader::from_path(dir.join(TIMING)) {
         for rec in rd.records().filter_map(Result::ok) {
