@@ -242,6 +242,7 @@ impl MapFigure {
     #[allow(clippy::too_many_lines)] // one panel's layers in drawing order, as listed
     fn draw_panel<DB: DrawingBackend>(
         &self,
+        root: &DrawingArea<DB, Shift>,
         area: &DrawingArea<DB, Shift>,
         caption: String,
         p: &PanelData,
@@ -302,7 +303,7 @@ impl MapFigure {
                         xb = px1;
                     }
                     if xb > xa {
-                        area.draw(&PathElement::new(
+                        root.draw(&PathElement::new(
                             vec![(xa, ya), (xb, yb)],
                             PASSIVE_LINE.mix(0.45).stroke_width(2),
                         ))
@@ -325,15 +326,23 @@ impl MapFigure {
                 .map(|&(k, lo, hi)| (k, if side == 0 { lo } else { hi }))
                 .filter(|&(_, v)| v.is_finite() && v > y0 && v < y1)
                 .collect();
-            self.stroke(&chart, &pts, INK.stroke_width(3), Some((14, 6, 3)), format)?;
+            self.stroke(
+                root,
+                &chart,
+                &pts,
+                INK.stroke_width(3),
+                Some((14, 6, 3)),
+                format,
+            )?;
         }
         // the boundary curves
         for lower in [true, false] {
             for c in limit_curves(&p.lines, |l| &l.stable, lower, bracket) {
-                self.stroke(&chart, &c, STABLE_LINE.stroke_width(4), None, format)?;
+                self.stroke(root, &chart, &c, STABLE_LINE.stroke_width(4), None, format)?;
             }
             for c in limit_curves(&p.lines, |l| &l.passive, lower, bracket) {
                 self.stroke(
+                    root,
                     &chart,
                     &c,
                     PASSIVE_LINE.stroke_width(4),
@@ -346,15 +355,15 @@ impl MapFigure {
         for s in &p.samples {
             let at = plotting.map_coordinate(&(s.k_d, s.b_d));
             if s.stable {
-                area.draw(&Circle::new(at, 4, INK.filled())).map_err(e)?;
+                root.draw(&Circle::new(at, 4, INK.filled())).map_err(e)?;
             } else {
-                area.draw(&Circle::new(at, 4, INK.stroke_width(1)))
+                root.draw(&Circle::new(at, 4, INK.stroke_width(1)))
                     .map_err(e)?;
             }
             if !s.contact_kept {
                 let (x, y) = at;
                 for d in [(-6, -6, 6, 6), (-6, 6, 6, -6)] {
-                    area.draw(&PathElement::new(
+                    root.draw(&PathElement::new(
                         vec![(x + d.0, y + d.1), (x + d.2, y + d.3)],
                         LOST.stroke_width(2),
                     ))
@@ -371,8 +380,10 @@ impl MapFigure {
 
     /// Strokes `pts` (data coordinates), solid or with `(dash, gap, dot)` px (a dot
     /// after each dash when `dot` > 0).
+    #[allow(clippy::too_many_arguments)] // the root, the chart, the curve and its style
     fn stroke<DB: DrawingBackend, CT>(
         &self,
+        root: &DrawingArea<DB, Shift>,
         chart: &ChartContext<'_, DB, CT>,
         pts: &[(f64, f64)],
         style: ShapeStyle,
@@ -394,9 +405,7 @@ impl MapFigure {
         let pieces = crate::stroke_pieces(pts, to_px, pattern);
         for line in crate::polylines(pieces, format) {
             let px: Vec<(i32, i32)> = line.iter().map(|p| plotting.map_coordinate(p)).collect();
-            plotting
-                .strip_coord_spec()
-                .draw(&PathElement::new(px, style))
+            root.draw(&PathElement::new(px, style))
                 .map_err(|e| e.to_string())?;
         }
         Ok(())
@@ -502,7 +511,7 @@ impl Figure for MapFigure {
                     p.areas.0,
                     p.areas.1
                 );
-                self.draw_panel(area, caption, p, format)?;
+                self.draw_panel(root, area, caption, p, format)?;
             }
         }
         Ok(())
@@ -532,10 +541,17 @@ pub fn plot_map_dir(dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
         path: out.clone(),
         source,
     })?;
-    // the order of the map: inner loops as first met in boundary.csv
+    // the order of the map: inner loops as areas.csv lists the panels
     let mut inner: Vec<String> = Vec::new();
     let mut figures: Vec<(bool, u64)> = Vec::new();
     let mut k_es: Vec<u64> = Vec::new();
+    for r in read_rows(&dir.join("areas.csv"))? {
+        if let Some(name) = r.get("inner") {
+            if !inner.contains(name) {
+                inner.push(name.clone());
+            }
+        }
+    }
     for (name, el, l, ke) in panels.keys() {
         if !inner.contains(name) {
             inner.push(name.clone());
