@@ -64,14 +64,7 @@ where
             case,
             no_plots,
         } => {
-            let shard = match shard.as_deref() {
-                None => None,
-                Some("env") => Some(implab_sweep::shard::Shard::from_env(
-                    |v| std::env::var(v).ok(),
-                    shard_count,
-                )?),
-                Some(text) => Some(implab_sweep::shard::Shard::parse(text)?),
-            };
+            let shard = shard_of(shard.as_deref(), shard_count)?;
             let place = sweep::Placement {
                 out,
                 shard,
@@ -106,14 +99,7 @@ where
             break_lock,
             no_plots,
         } => {
-            let shard = match shard.as_deref() {
-                None => None,
-                Some("env") => Some(implab_sweep::shard::Shard::from_env(
-                    |v| std::env::var(v).ok(),
-                    shard_count,
-                )?),
-                Some(text) => Some(implab_sweep::shard::Shard::parse(text)?),
-            };
+            let shard = shard_of(shard.as_deref(), shard_count)?;
             zwidth::zwidth(
                 &scenario,
                 zwidth::Request {
@@ -192,5 +178,20 @@ fn runs_of(sc: Scenario) -> anyhow::Result<Vec<(Option<String>, Scenario)>> {
         vec![(None, sc)]
     } else {
         cases.into_iter().map(|(l, c)| (Some(l), c)).collect()
+    })
+}
+
+/// The shard of `--shard K/N|env` (with `--shard-count N` for `env`).
+fn shard_of(
+    shard: Option<&str>,
+    shard_count: Option<usize>,
+) -> anyhow::Result<Option<implab_sweep::shard::Shard>> {
+    Ok(match shard {
+        None => None,
+        Some("env") => Some(implab_sweep::shard::Shard::from_env(
+            |v| std::env::var(v).ok(),
+            shard_count,
+        )?),
+        Some(text) => Some(implab_sweep::shard::Shard::parse(text)?),
     })
 }
