@@ -7,8 +7,8 @@
 //!   limit) and stable with a soft table and a damped target far inside it;
 //! - DB-IC (the torque-based loop) is stable inside and unstable beyond the sampled
 //!   rendering's band `B_d < 2M_d/L − K_d·L/(2n)`, and `implab zwidth` traces that limit
-//!   within 10 % on a soft table (k_e = 1e3 N/m, where the table adds little to the
-//!   sampled loop), with shards merged and a resume that runs nothing.
+//!   of the free-space pulse within 10 %, with shards merged and a resume that runs
+//!   nothing.
 
 mod common;
 
@@ -46,7 +46,9 @@ fn admittance_loops_need_the_damping_of_the_sampled_wall() {
     let cs = AdmittanceWall::lower_damping_n_s_m(k_e, l);
     assert_eq!(cs, 500.0);
     for inner in ["tdc", "tdc_pid", "joint_pid", "joint_pd", "fuzzy_pd"] {
-        let below = point(inner, l, k_e, 300.0, 0.3 * cs);
+        // a stiff target presses 100 N: a soft one (1 N) leaves the surface instead,
+        // which the contact layer shows and the verdict does not judge
+        let below = point(inner, l, k_e, 10_000.0, 0.3 * cs);
         assert!(!below.stable, "{inner} below k_e·L/2: {below:?}");
         // the contact's verdict is the unstable one (free space is stable)
         assert!(below.pulses[0].verdict.stable(), "{inner}: {below:?}");
@@ -107,6 +109,9 @@ fn the_traced_dbic_limit_on_a_soft_table_is_the_closed_form() {
         "zwidth.k_d_steps=2",
         "--set",
         "zwidth.b_d_n_s_m=[1000.0, 4000.0]",
+        // the free-space pulse alone: the closed form is the free loop's
+        "--set",
+        "perturbation.at_s=[0.3]",
     ];
     // two shards of one line each, then the merge
     for shard in ["0/2", "1/2"] {
