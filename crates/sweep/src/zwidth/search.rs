@@ -173,7 +173,10 @@ mod tests {
 
     #[test]
     fn two_intervals_are_not_monotone_and_stopping_stops() {
-        let line = trace(1, &scan(), 0.05, |b| Ok(vec![!(50.0..=2000.0).contains(&b)])).unwrap();
+        let line = trace(1, &scan(), 0.05, |b| {
+            Ok(vec![!(50.0..=2000.0).contains(&b)])
+        })
+        .unwrap();
         assert_eq!(line.regions[0].intervals.len(), 2);
         assert!(!line.regions[0].is_interval());
         let all = trace(1, &scan(), 0.05, |_| Ok(vec![true])).unwrap();
