@@ -8,6 +8,7 @@ mod snapshot;
 mod sweep;
 mod tune;
 mod video;
+mod zwidth;
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -64,15 +65,7 @@ where
             case,
             no_plots,
         } => {
-            guards::shard_count_needs_env(shard.as_deref(), shard_count)?;
-            let shard = match shard.as_deref() {
-                None => None,
-                Some("env") => Some(implab_sweep::shard::Shard::from_env(
-                    |v| std::env::var(v).ok(),
-                    shard_count,
-                )?),
-                Some(text) => Some(implab_sweep::shard::Shard::parse(text)?),
-            };
+            let shard = shard_of(shard.as_deref(), shard_count)?;
             let place = sweep::Placement {
                 out,
                 shard,
@@ -94,6 +87,36 @@ where
             break_lock,
             no_plots,
         } => sweep::merge(&dirs, out.as_deref(), break_lock, !no_plots),
+        Command::Zwidth {
+            scenario,
+            out,
+            jobs,
+            resume,
+            shard,
+            shard_count,
+            merge,
+            tuning,
+            set,
+            break_lock,
+            no_plots,
+        } => {
+            let shard = shard_of(shard.as_deref(), shard_count)?;
+            zwidth::zwidth(
+                &scenario,
+                zwidth::Request {
+                    out,
+                    jobs,
+                    resume,
+                    shard,
+                    merge,
+                    tuning,
+                    set,
+                    break_lock,
+                    plots: !no_plots,
+                },
+                loops,
+            )
+        }
         Command::Video { command } => video::video(command, code),
         Command::Check { paths, yes } => check::check(&paths, yes, loops),
         Command::Tune {
@@ -156,5 +179,21 @@ fn runs_of(sc: Scenario) -> anyhow::Result<Vec<(Option<String>, Scenario)>> {
         vec![(None, sc)]
     } else {
         cases.into_iter().map(|(l, c)| (Some(l), c)).collect()
+    })
+}
+
+/// The shard of `--shard K/N|env` (with `--shard-count N` for `env`).
+fn shard_of(
+    shard: Option<&str>,
+    shard_count: Option<usize>,
+) -> anyhow::Result<Option<implab_sweep::shard::Shard>> {
+    guards::shard_count_needs_env(shard, shard_count)?;
+    Ok(match shard {
+        None => None,
+        Some("env") => Some(implab_sweep::shard::Shard::from_env(
+            |v| std::env::var(v).ok(),
+            shard_count,
+        )?),
+        Some(text) => Some(implab_sweep::shard::Shard::parse(text)?),
     })
 }
