@@ -23,9 +23,19 @@ pub struct ExcitationSection {
     /// Multisine: periods before the analysed ones (the first ramps in), ≥ 1.
     #[serde(default = "default_settle")]
     pub settle_periods: usize,
-    /// Multisine: number of excited lines (log-spaced DFT bins over the band).
+    /// Multisine: the most excited lines (`log`: log-spaced DFT bins over the
+    /// band; `odd`: the odd bins left excited, thinned log-uniformly when the
+    /// band holds more).
     #[serde(default = "default_lines")]
     pub lines: usize,
+    /// Multisine: which DFT bins are excited, `odd` (default: odd bins, the
+    /// middle one of every three consecutive odd bins and every even bin left
+    /// unexcited to detect nonlinear distortion) or `log` (log-spaced bins).
+    pub design: Option<String>,
+    /// A second excitation window right after the first, as long and of the
+    /// same lines, at this peak force, N: the linearity check
+    /// (`z_linearity_err_db`, `z_linearity_err_deg`).
+    pub linearity_amplitude_n: Option<f64>,
     /// Multisine: line spacing (1/period), Hz; default `band_hz[0]`.
     pub resolution_hz: Option<f64>,
     /// Chirp: Welch segment length, s; default `4 / band_hz[0]`.
