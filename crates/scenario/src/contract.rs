@@ -2,7 +2,7 @@
 //! output lists them (`metrics.csv`, the sweep summary, `[expect]` bounds).
 
 /// The per-run figures (`metrics.csv`), in their order.
-pub const NAMES: [&str; 32] = [
+pub const NAMES: [&str; 45] = [
     "free_track_rms_m",
     "imp_track_rms_m",
     "imp_track_max_m",
@@ -18,6 +18,19 @@ pub const NAMES: [&str; 32] = [
     "z_phase_err_deg_max",
     "z_band_hz",
     "z_coherence_min",
+    "z_distortion_db",
+    "z_linearity_err_db",
+    "z_linearity_err_deg",
+    "z_active_band_hz",
+    "z_re_min_n_s_m",
+    "z_condition_max",
+    "z_rel_err_max",
+    "z_periods_needed",
+    "z_pred_err_db_max",
+    "z_pred_err_deg_max",
+    "id_fit_residual_rel",
+    "id_band_lo_hz",
+    "id_band_hi_hz",
     "tdc_stability_margin_min",
     "force_err_rms_n",
     "force_ss_err_n",

@@ -212,6 +212,33 @@ pub struct Metrics {
     pub z_band_hz: Metric,
     /// Lowest magnitude-squared coherence over the band, dimensionless.
     pub z_coherence_min: Metric,
+    /// Power at the multisine's unexcited lines relative to the excited ones, dB
+    /// ([`crate::frf`]: above −30 dB the band and the identification are NaN).
+    pub z_distortion_db: Metric,
+    /// Largest change of |Z| between the two amplitudes of the linearity check, dB.
+    pub z_linearity_err_db: Metric,
+    /// Largest change of ∠Z between the two amplitudes, degrees.
+    pub z_linearity_err_deg: Metric,
+    /// Lowest coherent frequency where the rendering is active (Re(F/V) = Im Z/ω < 0), Hz.
+    pub z_active_band_hz: Metric,
+    /// Min over the coherent bins of Re(F/V) = Im Z/ω, the equivalent damping, N·s/m.
+    pub z_re_min_n_s_m: Metric,
+    /// Max over the coherent bins of |Z_hand|/|Z| (1 in free space), dimensionless.
+    pub z_condition_max: Metric,
+    /// Max over the coherent bins of the relative standard error of Z, dimensionless.
+    pub z_rel_err_max: Metric,
+    /// Periods the worst coherent bin needs for a 3 % standard error, count.
+    pub z_periods_needed: Metric,
+    /// Max over the coherent bins of |20 log10 |Z/Z_pred|| (the linear prediction), dB.
+    pub z_pred_err_db_max: Metric,
+    /// Max over the coherent bins of |∠Z − ∠Z_pred|, degrees.
+    pub z_pred_err_deg_max: Metric,
+    /// Normalised residual of the second-order fit of Z, dimensionless.
+    pub id_fit_residual_rel: Metric,
+    /// Lowest frequency of the second-order fit, Hz.
+    pub id_band_lo_hz: Metric,
+    /// Highest frequency of the second-order fit, Hz.
+    pub id_band_hi_hz: Metric,
     /// TDC loops: min over the run of 1 − ‖I − M(q)⁻¹M̄‖₂ with the true joint-space
     /// inertia, dimensionless (positive: the sufficient condition holds).
     pub tdc_stability_margin_min: Metric,
@@ -291,6 +318,19 @@ impl Metrics {
             m("z_phase_err_deg_max", &self.z_phase_err_deg_max),
             m("z_band_hz", &self.z_band_hz),
             m("z_coherence_min", &self.z_coherence_min),
+            m("z_distortion_db", &self.z_distortion_db),
+            m("z_linearity_err_db", &self.z_linearity_err_db),
+            m("z_linearity_err_deg", &self.z_linearity_err_deg),
+            m("z_active_band_hz", &self.z_active_band_hz),
+            m("z_re_min_n_s_m", &self.z_re_min_n_s_m),
+            m("z_condition_max", &self.z_condition_max),
+            m("z_rel_err_max", &self.z_rel_err_max),
+            m("z_periods_needed", &self.z_periods_needed),
+            m("z_pred_err_db_max", &self.z_pred_err_db_max),
+            m("z_pred_err_deg_max", &self.z_pred_err_deg_max),
+            m("id_fit_residual_rel", &self.id_fit_residual_rel),
+            m("id_band_lo_hz", &self.id_band_lo_hz),
+            m("id_band_hi_hz", &self.id_band_hi_hz),
             m("tdc_stability_margin_min", &self.tdc_stability_margin_min),
             m("force_err_rms_n", &self.force_err_rms_n),
             m("force_ss_err_n", &self.force_ss_err_n),
@@ -388,6 +428,19 @@ pub(crate) fn all_nan(
         z_phase_err_deg_max: nan.clone(),
         z_band_hz: nan.clone(),
         z_coherence_min: nan.clone(),
+        z_distortion_db: nan.clone(),
+        z_linearity_err_db: nan.clone(),
+        z_linearity_err_deg: nan.clone(),
+        z_active_band_hz: nan.clone(),
+        z_re_min_n_s_m: nan.clone(),
+        z_condition_max: nan.clone(),
+        z_rel_err_max: nan.clone(),
+        z_periods_needed: nan.clone(),
+        z_pred_err_db_max: nan.clone(),
+        z_pred_err_deg_max: nan.clone(),
+        id_fit_residual_rel: nan.clone(),
+        id_band_lo_hz: nan.clone(),
+        id_band_hi_hz: nan.clone(),
         tdc_stability_margin_min: nan.clone(),
         force_err_rms_n: nan.clone(),
         force_ss_err_n: nan.clone(),

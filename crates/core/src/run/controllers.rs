@@ -28,7 +28,7 @@ fn per_joint<const N: usize>(v: &[f64]) -> SVector<f64, N> {
 }
 
 /// The controller's nominal dynamic model from the URDF chain.
-fn nominal_model<const N: usize>(
+pub(crate) fn nominal_model<const N: usize>(
     sc: &Scenario,
     chain: &Chain<N>,
 ) -> Result<NominalModel<N>, RunError> {

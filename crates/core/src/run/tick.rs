@@ -122,6 +122,8 @@ pub(crate) fn run_joints<const N: usize>(
         plant.set_hand_force(Some(Box::new(move |t| ex.force_vec_n(t))));
     }
     let mut tdc_margin = crate::metrics::tdc_margin::Tracker::new(sc, &plant)?;
+    let builtin = make_inner.is_builtin() && make_outer.is_builtin();
+    let mut capture = crate::frf::Capture::new(excitation.as_ref(), builtin);
 
     let ctl = &r.controller;
     // the desired force of a force-tracking scenario (for a user's outer loop too)
@@ -269,6 +271,7 @@ pub(crate) fn run_joints<const N: usize>(
         // ---- ground truth, for the record only
         let record = prof.is_some().then(Instant::now);
         tdc_margin.sample(&plant);
+        capture.sample(&plant, t, period);
         let truth = plant.truth();
         let c = &truth.contact;
         let f_true = f_int_at_point(
@@ -422,7 +425,11 @@ pub(crate) fn run_joints<const N: usize>(
         }
     }
     let analysed = if opts.bounded { &window } else { &trace };
-    let frf = excitation.map(|ex| crate::frf::apply(analysed, &ex, &cfg, period, &mut metrics));
+    let frf = excitation.map(|ex| {
+        let model = capture.loop_model(sc, &chain, rows, &ex);
+        let model = model.as_ref().map_err(String::as_str);
+        crate::frf::apply(analysed, &ex, &cfg, period, model, &mut metrics)
+    });
     Ok(RunResult {
         trace,
         metrics,
