@@ -2,7 +2,7 @@
 //! staged set as its tables) and of a scenario's cases side by side.
 
 use implab_core::cases::CaseResult;
-use implab_core::frf::{CsvRow, Frf};
+use implab_core::frf::Frf;
 use implab_core::output::{OutputError, Staged};
 use implab_core::record::Trace;
 use implab_core::run::{RunFigures, RunResult};
@@ -62,20 +62,7 @@ impl RunFigures for RunPlots {
     }
 
     fn draw_frf(&self, set: &mut Staged, sc: &Scenario, frf: &Frf) -> Result<(), OutputError> {
-        let rows: Vec<CsvRow> = frf
-            .bins
-            .iter()
-            .map(|b| {
-                [
-                    b.f_hz,
-                    b.z.norm(),
-                    b.z.arg().to_degrees(),
-                    b.z_d.norm(),
-                    b.z_d.arg().to_degrees(),
-                    b.coherence,
-                ]
-            })
-            .collect();
+        let rows = frf.rows();
         let curves = [("rendered".to_owned(), rows)];
         for ext in ["png", "svg"] {
             set.write(&format!("{BODE}.{ext}"), |p| {
