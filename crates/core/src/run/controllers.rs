@@ -9,8 +9,9 @@ use implab_control::{
 };
 use nalgebra::{SVector, Vector3, Vector6};
 
+use super::dispatch::with_joints;
 use super::error::{invalid_key, RunError};
-use implab_scenario::{InnerLoopSpec, OuterLoopSpec, Scenario};
+use implab_scenario::{FrictionModel, InnerLoopSpec, OuterLoopSpec, Scenario};
 
 /// Half-width of the fuzzy impedance regulator's position-error universe, m.
 const FUZZY_E_RANGE_M: f64 = 0.005;
@@ -27,16 +28,64 @@ fn per_joint<const N: usize>(v: &[f64]) -> SVector<f64, N> {
     }
 }
 
+/// The controller's joint-space inertia `M̂(q)` (the URDF's links with the
+/// scenario's `[nominal]` armature, mass scale and payload) at the joint
+/// positions `q_rad`, as rows (kg·m²; kg for prismatic joints): what a
+/// tuning rule may scale M̄ or joint gains from, knowing only what the
+/// controller knows.
+///
+/// # Errors
+/// The URDF does not give the chain; `q_rad` is not one value per joint.
+pub fn nominal_inertia(sc: &Scenario, q_rad: &[f64]) -> Result<Vec<Vec<f64>>, RunError> {
+    fn of<const N: usize>(sc: &Scenario, q_rad: &[f64]) -> Result<Vec<Vec<f64>>, RunError> {
+        let rb = &sc.raw.robot;
+        let chain = Chain::<N>::from_urdf_file(&sc.urdf_path, &rb.base, &rb.tool_point).map_err(
+            |source| RunError::Urdf {
+                what: "",
+                path: sc.urdf_path.clone(),
+                source,
+            },
+        )?;
+        if q_rad.len() != N {
+            return Err(RunError::Joints(q_rad.len()));
+        }
+        let m = nominal_model(sc, &chain)?.mass_matrix(&SVector::from_column_slice(q_rad));
+        Ok((0..N)
+            .map(|i| (0..N).map(|j| m[(i, j)]).collect())
+            .collect())
+    }
+    with_joints!(sc.raw.robot.n_joints(), of(sc, q_rad))
+}
+
 /// The controller's nominal dynamic model from the URDF chain.
 pub(crate) fn nominal_model<const N: usize>(
     sc: &Scenario,
     chain: &Chain<N>,
 ) -> Result<NominalModel<N>, RunError> {
     let n = &sc.raw.nominal;
-    Ok(NominalModel::from_chain(chain)
+    let model = NominalModel::from_chain(chain)
         .with_armature(per_joint(&n.armature_kg_m2))?
         .with_mass_scale(n.mass_scale)?
-        .with_payload(Payload::point(n.payload_kg, Vector3::zeros()))?)
+        .with_payload(Payload::point(n.payload_kg, Vector3::zeros()))?;
+    Ok(match n.friction {
+        FrictionModel::None => model,
+        FrictionModel::Urdf => {
+            let robot =
+                implab_control::read_urdf(&sc.urdf_path).map_err(|source| RunError::Urdf {
+                    what: "the joint friction of ",
+                    path: sc.urdf_path.clone(),
+                    source,
+                })?;
+            let (viscous, coulomb) = implab_control::urdf_joint_friction(chain, &robot);
+            model
+                .with_viscous_friction(viscous)?
+                .with_coulomb_friction(
+                    coulomb,
+                    n.friction_slip_rad_s
+                        .unwrap_or(implab_control::dynamics::DEFAULT_COULOMB_SLIP),
+                )?
+        }
+    })
 }
 
 /// The inner loop a scenario names, behind one interface.
