@@ -105,7 +105,11 @@ struct Traced {
     coherence: Vec<f64>,
 }
 
-fn trace_of(rows: &[CsvRow], mag: impl Fn(&CsvRow) -> f64, phase: impl Fn(&CsvRow) -> f64) -> Traced {
+fn trace_of(
+    rows: &[CsvRow],
+    mag: impl Fn(&CsvRow) -> f64,
+    phase: impl Fn(&CsvRow) -> f64,
+) -> Traced {
     let target: Vec<f64> = rows.iter().map(|r| r.z_d_phase_deg).collect();
     let target = unwrap_deg(&target, f64::NAN);
     let raw: Vec<f64> = rows.iter().map(&phase).collect();
@@ -416,10 +420,15 @@ impl Figure for Bode<'_> {
         LEGEND.draw(&legend, &labels, &layout, 0, |area, k, (x, y)| {
             let (_, color, dash, width, marker) = entries[k];
             let style = color.stroke_width(width);
-            let pts = [(f64::from(x), f64::from(y)), (f64::from(x + LEGEND.line_px), f64::from(y))];
+            let pts = [
+                (f64::from(x), f64::from(y)),
+                (f64::from(x + LEGEND.line_px), f64::from(y)),
+            ];
             for piece in stroke_pieces(&pts, |p| *p, dash.pattern()) {
-                let line: Vec<(i32, i32)> =
-                    piece.iter().map(|p| (p.0.round() as i32, p.1.round() as i32)).collect();
+                let line: Vec<(i32, i32)> = piece
+                    .iter()
+                    .map(|p| (p.0.round() as i32, p.1.round() as i32))
+                    .collect();
                 area.draw(&PathElement::new(line, style))
                     .map_err(|e| e.to_string())?;
             }

@@ -144,7 +144,9 @@ pub fn read_csv(path: &Path) -> Result<Vec<CsvRow>, String> {
     let col = |name: &str| header.iter().position(|h| h == name);
     let required = REQUIRED
         .iter()
-        .map(|n| col(n).ok_or_else(|| format!("{}: not an frf.csv (no column {n})", path.display())))
+        .map(|n| {
+            col(n).ok_or_else(|| format!("{}: not an frf.csv (no column {n})", path.display()))
+        })
         .collect::<Result<Vec<usize>, String>>()?;
     let optional: Vec<Option<usize>> = OPTIONAL.iter().map(|n| col(n)).collect();
     rdr.records()

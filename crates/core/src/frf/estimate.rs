@@ -131,7 +131,13 @@ fn rel_std_err(w: &[Complex<f64>], x: &[Complex<f64>], f: &[Complex<f64>]) -> f6
         return f64::NAN;
     }
     let sw: Complex<f64> = w.iter().sum();
-    let z = w.iter().zip(x).zip(f).map(|((w, x), f)| w * f / x).sum::<Complex<f64>>() / sw;
+    let z = w
+        .iter()
+        .zip(x)
+        .zip(f)
+        .map(|((w, x), f)| w * f / x)
+        .sum::<Complex<f64>>()
+        / sw;
     let spread: f64 = w
         .iter()
         .zip(x)
@@ -369,7 +375,10 @@ mod tests {
     fn the_standard_error_of_equal_records_is_that_of_the_mean() {
         // Z_p = 1, 2, 3 with equal weights: mean 2, s = 1, standard error 1/√3
         let x = vec![Complex::new(1.0, 0.0); 3];
-        let f: Vec<Complex<f64>> = [1.0, 2.0, 3.0].iter().map(|&v| Complex::new(v, 0.0)).collect();
+        let f: Vec<Complex<f64>> = [1.0, 2.0, 3.0]
+            .iter()
+            .map(|&v| Complex::new(v, 0.0))
+            .collect();
         let e = rel_std_err(&x, &x, &f);
         assert!((e - 1.0 / 3f64.sqrt() / 2.0).abs() < 1e-12, "{e}");
         assert!(rel_std_err(&x[..2], &x[..2], &f[..2]).is_nan());

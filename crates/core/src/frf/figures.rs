@@ -33,9 +33,9 @@ use nalgebra::Complex;
 use super::estimate::WindowEstimate;
 use super::identify::{fit, Fit};
 use super::{
-    has_detection_lines, Bin, FrfMetrics, Target, BAND_MAG_DB, BAND_PHASE_DEG,
-    MAX_DISTORTION_DB, MAX_ID_RESIDUAL, MAX_LINEARITY_DB, MAX_LINEARITY_DEG, MAX_REL_ERR,
-    MIN_COHERENCE, MIN_SPREAD_PERIODS,
+    has_detection_lines, Bin, FrfMetrics, Target, BAND_MAG_DB, BAND_PHASE_DEG, MAX_DISTORTION_DB,
+    MAX_ID_RESIDUAL, MAX_LINEARITY_DB, MAX_LINEARITY_DEG, MAX_REL_ERR, MIN_COHERENCE,
+    MIN_SPREAD_PERIODS,
 };
 use crate::metrics::Metric;
 use implab_scenario::plan::excitation::Signal;
@@ -47,10 +47,7 @@ fn accuracy(
     coherent: &[&Bin],
     periods: usize,
 ) -> (Metric, Metric, Metric, Option<String>) {
-    let condition = all
-        .iter()
-        .map(|b| b.condition())
-        .fold(0.0_f64, f64::max);
+    let condition = all.iter().map(|b| b.condition()).fold(0.0_f64, f64::max);
     let z_condition_max = Metric::new(condition);
     if periods < MIN_SPREAD_PERIODS {
         let why = format!(
@@ -328,12 +325,7 @@ pub(super) fn prediction_errors(bins: &[Bin]) -> (Metric, Metric) {
         .iter()
         .filter(|b| b.judged())
         .filter_map(|b| b.z_pred.map(|p| b.z / p))
-        .map(|r: Complex<f64>| {
-            (
-                (20.0 * r.norm().log10()).abs(),
-                r.arg().to_degrees().abs(),
-            )
-        })
+        .map(|r: Complex<f64>| ((20.0 * r.norm().log10()).abs(), r.arg().to_degrees().abs()))
         .collect();
     if pairs.is_empty() {
         let why = "no judged bin with a prediction";

@@ -77,7 +77,10 @@ pub fn fit(bins: &[&Bin]) -> Result<Fit, String> {
         all += wt2 * bin.z.norm_sqr();
     }
     let lo = bins.iter().map(|b| b.f_hz).fold(f64::INFINITY, f64::min);
-    let hi = bins.iter().map(|b| b.f_hz).fold(f64::NEG_INFINITY, f64::max);
+    let hi = bins
+        .iter()
+        .map(|b| b.f_hz)
+        .fold(f64::NEG_INFINITY, f64::max);
     Ok(Fit {
         k,
         b,

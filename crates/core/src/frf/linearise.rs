@@ -190,12 +190,8 @@ fn arm_model(t: &Taken, period_s: f64) -> Result<(ArmModel, DVector<f64>), Strin
             .to_rotation_matrix()
             .into_inner();
         let i_c = r_i * Matrix3::from_diagonal(&Vector3::from(principal)) * r_i.transpose();
-        tool_inertia += spatial_inertia_about(
-            model.body_mass(b),
-            &Vector3::from(d.xipos(b)),
-            &i_c,
-            &p,
-        );
+        tool_inertia +=
+            spatial_inertia_about(model.body_mass(b), &Vector3::from(d.xipos(b)), &i_c, &p);
     }
     let damping = DVector::from_fn(n, |i, _| model.dof_damping()[t.dof_adr[i]]);
     let timestep_s = model.timestep();
@@ -259,9 +255,7 @@ fn controller_model<const N: usize>(
     let j_inv = j
         .try_inverse()
         .ok_or("the task Jacobian is singular at the excitation pose")?;
-    let select = DMatrix::from_fn(N, 6, |r, c| {
-        rows.select(&nalgebra::Vector6::ith(c, 1.0))[r]
-    });
+    let select = DMatrix::from_fn(N, 6, |r, c| rows.select(&nalgebra::Vector6::ith(c, 1.0))[r]);
     let tdc_gains = |t: &implab_scenario::TdcSection| {
         (
             DVector::from_column_slice(&t.m_bar),
@@ -334,9 +328,8 @@ fn outer_model(sc: &Scenario, period_s: f64, ex: &Excitation) -> Result<OuterMod
         return Err("the fuzzy impedance regulator changes B_d and K_d (not a linear loop)".into());
     }
     let imp = &sc.raw.impedance;
-    let stack = |a: [f64; 3], b: [f64; 3]| {
-        nalgebra::Vector6::new(a[0], a[1], a[2], b[0], b[1], b[2])
-    };
+    let stack =
+        |a: [f64; 3], b: [f64; 3]| nalgebra::Vector6::new(a[0], a[1], a[2], b[0], b[1], b[2]);
     let mut params = ImpedanceParams::new(
         stack(imp.mass_kg, imp.rot_inertia_kg_m2),
         stack(imp.damping(), imp.rot_damping_nm_s_rad),
@@ -360,7 +353,9 @@ fn outer_model(sc: &Scenario, period_s: f64, ex: &Excitation) -> Result<OuterMod
 /// The sensor between the tool and the controller.
 fn sensor_model(sc: &Scenario, period_s: f64) -> Result<SensorModel, String> {
     let s = &sc.raw.sensor;
-    let cfg = s.config(sc.raw.seed).map_err(|(k, m)| format!("{k}: {m}"))?;
+    let cfg = s
+        .config(sc.raw.seed)
+        .map_err(|(k, m)| format!("{k}: {m}"))?;
     if (cfg.rate_hz * period_s - 1.0).abs() > 1e-9 {
         return Err(format!(
             "the sensor's rate {} Hz is not the control rate {} Hz",

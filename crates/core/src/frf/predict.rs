@@ -322,7 +322,9 @@ impl LoopModel {
             if ok {
                 Ok(())
             } else {
-                Err(PredictError::Shape(format!("{what} does not fit {n} joints")))
+                Err(PredictError::Shape(format!(
+                    "{what} does not fit {n} joints"
+                )))
             }
         };
         let a = &self.arm;
@@ -378,9 +380,7 @@ impl LoopModel {
             .try_inverse()
             .ok_or(PredictError::Singular("joint-space inertia"))?;
         let mh = &a.inertia + DMatrix::from_diagonal(&(&a.damping * h));
-        let mh_inv = mh
-            .try_inverse()
-            .ok_or(PredictError::Singular("M + hD"))?;
+        let mh_inv = mh.try_inverse().ok_or(PredictError::Singular("M + hD"))?;
         let jp = a.jacobian.rows(0, 3);
         let hand_torque = jp.transpose() * DVector::from_column_slice(self.direction.as_slice());
         let c = &self.controller;
@@ -488,8 +488,7 @@ impl LoopModel {
             InnerModel::Tdc { k1, k2, .. } => {
                 let u_cmd = sel(&a_r) + k1.component_mul(&ed_task) + k2.component_mul(&e_task);
                 let xd = j * &v_meas;
-                let f = &p.task_mat * u_cmd + mem(0) - &p.task_mat * (&xd - mem(1)) / lp_l
-                    - mem(2)
+                let f = &p.task_mat * u_cmd + mem(0) - &p.task_mat * (&xd - mem(1)) / lp_l - mem(2)
                     + &fint;
                 put(&mut out, l.mem, &f);
                 put(&mut out, l.mem + n, &xd);
@@ -503,8 +502,7 @@ impl LoopModel {
                 ..
             } => {
                 let integral = mem(0) + &p.task_mat * k2.component_mul(&e_task);
-                let pid =
-                    &p.task_mat * (k1.component_mul(&e_task) + &ed_task) / lp_l + &integral;
+                let pid = &p.task_mat * (k1.component_mul(&e_task) + &ed_task) / lp_l + &integral;
                 let f_ref = match feedforward {
                     FintFeedforward::Increment => mem(1),
                     FintFeedforward::SinceStart => DVector::zeros(n),
@@ -523,8 +521,9 @@ impl LoopModel {
                 let q_r = &p.task_mat * sel(&x_r);
                 let qd_r = &p.task_mat * sel(&v_r);
                 let e_q = q_r - &q;
-                let mut tau =
-                    gravity_comp_stiffness * &q + kp.component_mul(&e_q) + kd.component_mul(&(qd_r - &v_meas));
+                let mut tau = gravity_comp_stiffness * &q
+                    + kp.component_mul(&e_q)
+                    + kd.component_mul(&(qd_r - &v_meas));
                 if let Some(ki) = ki {
                     let integral = mem(0) + &e_q * lp_l;
                     tau += ki.component_mul(&integral);
@@ -625,10 +624,9 @@ impl LoopModel {
                     }
                 });
                 let lhs = DMatrix::from_diagonal_element(ns, ns, z) - &ac;
-                let s = lhs
-                    .lu()
-                    .solve(&(&bc * u))
-                    .ok_or(PredictError::Singular("e^{jωL}I − A (a pole on the unit circle)"))?;
+                let s = lhs.lu().solve(&(&bc * u)).ok_or(PredictError::Singular(
+                    "e^{jωL}I − A (a pole on the unit circle)",
+                ))?;
                 let x: Complex<f64> = c.iter().zip(s.iter()).map(|(ci, si)| si * *ci).sum();
                 Ok(Complex::new(1.0, 0.0) / x)
             })
@@ -815,7 +813,9 @@ mod tests {
                 .iter()
                 .zip(&f)
                 .map(|(z, &fi)| db_deg(z / target(fi)))
-                .fold((0.0_f64, 0.0_f64), |(a, b), (d, p)| (a.max(d.abs()), b.max(p.abs())))
+                .fold((0.0_f64, 0.0_f64), |(a, b), (d, p)| {
+                    (a.max(d.abs()), b.max(p.abs()))
+                })
         };
         let (coarse, fine) = (worst(1e-3), worst(1e-4));
         assert!(fine.0 < 0.12 && fine.1 < 1.6, "{fine:?}");
@@ -846,12 +846,16 @@ mod tests {
                 let scalar =
                     1.0 + (1.0 - (-s * l).exp()) * s * s * 9.0 / (s * s + s * 40.0 + 400.0);
                 let (db, deg) = db_deg(b / a / scalar);
-                assert!(db.abs() < db_max && deg.abs() < deg_max, "L {l}, {fi} Hz: {db} dB {deg}°");
+                assert!(
+                    db.abs() < db_max && deg.abs() < deg_max,
+                    "L {l}, {fi} Hz: {db} dB {deg}°"
+                );
             }
         }
         // and the lag is there: at 30 Hz the rendered impedance is twice that of ρ = 0
         let (m0, m9) = (one_axis(8.0, 8.0, 2, 1e-3), one_axis(8.0, 0.8, 2, 1e-3));
-        let r = m9.rendered_impedance(&[30.0]).unwrap()[0] / m0.rendered_impedance(&[30.0]).unwrap()[0];
+        let r =
+            m9.rendered_impedance(&[30.0]).unwrap()[0] / m0.rendered_impedance(&[30.0]).unwrap()[0];
         assert!(r.norm() > 1.8, "{r}");
     }
 
@@ -873,7 +877,11 @@ mod tests {
         let a = DMatrix::from_row_slice(2, 2, &[0.9 * c, -0.9 * s, 0.9 * s, 0.9 * c]);
         assert!((spectral_radius(&a) - 0.9).abs() < 1e-9);
         let j = DMatrix::from_row_slice(2, 2, &[0.5, 100.0, 0.0, 0.5]);
-        assert!((spectral_radius(&j) - 0.5).abs() < 1e-9, "{}", spectral_radius(&j));
+        assert!(
+            (spectral_radius(&j) - 0.5).abs() < 1e-9,
+            "{}",
+            spectral_radius(&j)
+        );
         let n = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
         assert_eq!(spectral_radius(&n), 0.0);
         let u = DMatrix::from_row_slice(1, 1, &[1.01]);

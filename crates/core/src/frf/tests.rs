@@ -277,13 +277,29 @@ fn a_linear_second_order_plant_passes_every_validity_figure() {
     // measured −72 dB: the settling transient of the slow pole, not distortion
     assert!(fm.z_distortion_db.value < -60.0, "{:?}", fm.z_distortion_db);
     assert!(fm.z_band_hz.is_finite(), "{:?}", fm.z_band_hz);
-    assert!(fm.id_fit_residual_rel.value < 1e-3, "{:?}", fm.id_fit_residual_rel);
-    assert_eq!((fm.id_band_lo_hz.value, fm.id_band_hi_hz.value), (1.0, 29.0));
+    assert!(
+        fm.id_fit_residual_rel.value < 1e-3,
+        "{:?}",
+        fm.id_fit_residual_rel
+    );
+    assert_eq!(
+        (fm.id_band_lo_hz.value, fm.id_band_hi_hz.value),
+        (1.0, 29.0)
+    );
     assert!(fm.k_id_rel_err.value.abs() < 0.01, "{:?}", fm.k_id_rel_err);
     // passive: the equivalent damping is B_d at every bin
     assert!(fm.z_active_band_hz.value.is_nan());
-    assert!(fm.z_active_band_hz.reason.as_deref().unwrap().contains("passive"));
-    assert!((fm.z_re_min_n_s_m.value - 600.0).abs() < 6.0, "{:?}", fm.z_re_min_n_s_m);
+    assert!(fm
+        .z_active_band_hz
+        .reason
+        .as_deref()
+        .unwrap()
+        .contains("passive"));
+    assert!(
+        (fm.z_re_min_n_s_m.value - 600.0).abs() < 6.0,
+        "{:?}",
+        fm.z_re_min_n_s_m
+    );
     // free space: the hand feels the robot alone; noise-free: exact to rounding
     assert!((fm.z_condition_max.value - 1.0).abs() < 1e-9);
     assert!(fm.z_rel_err_max.value < 1e-3, "{:?}", fm.z_rel_err_max);
@@ -302,8 +318,17 @@ fn coulomb_friction_at_a_small_amplitude_is_distortion() {
         .unwrap()
         .metrics;
     assert!(fm.z_coherence_min.value > 0.99, "{:?}", fm.z_coherence_min);
-    assert!(fm.z_distortion_db.value > MAX_DISTORTION_DB, "{:?}", fm.z_distortion_db);
-    for m in [&fm.z_band_hz, &fm.k_id_rel_err, &fm.b_id_rel_err, &fm.m_id_rel_err] {
+    assert!(
+        fm.z_distortion_db.value > MAX_DISTORTION_DB,
+        "{:?}",
+        fm.z_distortion_db
+    );
+    for m in [
+        &fm.z_band_hz,
+        &fm.k_id_rel_err,
+        &fm.b_id_rel_err,
+        &fm.m_id_rel_err,
+    ] {
         assert!(m.value.is_nan(), "{m:?}");
         assert!(m.reason.as_deref().unwrap().contains("distortion"), "{m:?}");
     }
@@ -318,15 +343,27 @@ fn the_linearity_check_sees_an_amplitude_dependent_response() {
     // linear: the same Z at 5 N and 1 N
     let tr = Axis::msd(2.0, 600.0, 1000.0).trace(&ex, 18.6);
     let fm = estimate(&tr, &ex, &t, 1e-3).unwrap().metrics;
-    assert!(fm.z_linearity_err_db.value < 0.01, "{:?}", fm.z_linearity_err_db);
-    assert!(fm.z_linearity_err_deg.value < 0.1, "{:?}", fm.z_linearity_err_deg);
+    assert!(
+        fm.z_linearity_err_db.value < 0.01,
+        "{:?}",
+        fm.z_linearity_err_db
+    );
+    assert!(
+        fm.z_linearity_err_deg.value < 0.1,
+        "{:?}",
+        fm.z_linearity_err_deg
+    );
     assert!(fm.z_band_hz.is_finite());
     // friction: Z changes with the amplitude
     let mut axis = Axis::msd(2.0, 600.0, 1000.0);
     axis.coulomb_n = 0.5;
     let frf = estimate(&axis.trace(&ex, 18.6), &ex, &t, 1e-3).unwrap();
     let fm = &frf.metrics;
-    assert!(fm.z_linearity_err_db.value > MAX_LINEARITY_DB, "{:?}", fm.z_linearity_err_db);
+    assert!(
+        fm.z_linearity_err_db.value > MAX_LINEARITY_DB,
+        "{:?}",
+        fm.z_linearity_err_db
+    );
     assert!(fm.z_band_hz.value.is_nan());
     assert!(frf.bins.iter().all(|b| b.z_lin.is_some()));
 }
@@ -343,16 +380,25 @@ fn a_lagging_rendering_is_active_and_not_second_order() {
     let first = frf
         .bins
         .iter()
-        .find(|b| (b.z_d * Complex::from_polar(1.0, 2.0 * std::f64::consts::PI * b.f_hz * 0.01)).im < 0.0)
+        .find(|b| {
+            (b.z_d * Complex::from_polar(1.0, 2.0 * std::f64::consts::PI * b.f_hz * 0.01)).im < 0.0
+        })
         .unwrap()
         .f_hz;
     assert_eq!(fm.z_active_band_hz.value, first);
     assert!(fm.z_re_min_n_s_m.value < 0.0, "{:?}", fm.z_re_min_n_s_m);
     // not a second-order response: K̂, B̂, M̂ are NaN with the residual as the reason
-    assert!(fm.id_fit_residual_rel.value > MAX_ID_RESIDUAL, "{:?}", fm.id_fit_residual_rel);
+    assert!(
+        fm.id_fit_residual_rel.value > MAX_ID_RESIDUAL,
+        "{:?}",
+        fm.id_fit_residual_rel
+    );
     for m in [&fm.k_id_rel_err, &fm.b_id_rel_err, &fm.m_id_rel_err] {
         assert!(m.value.is_nan(), "{m:?}");
-        assert!(m.reason.as_deref().unwrap().contains("second-order"), "{m:?}");
+        assert!(
+            m.reason.as_deref().unwrap().contains("second-order"),
+            "{m:?}"
+        );
     }
     // the distortion figure does not mistake a lag for a nonlinearity
     assert!(fm.z_distortion_db.value < -60.0, "{:?}", fm.z_distortion_db);
@@ -367,8 +413,14 @@ fn a_stiff_contact_makes_the_estimate_ill_conditioned() {
     let t = target(2.0, 600.0, 1000.0);
     let mut axis = Axis::msd(2.0, 600.0, 1000.0);
     axis.noise_n = 0.2;
-    let free = estimate(&axis.trace(&ex, 9.6), &ex, &t, 1e-3).unwrap().metrics;
-    assert!(free.z_rel_err_max.value < MAX_REL_ERR, "{:?}", free.z_rel_err_max);
+    let free = estimate(&axis.trace(&ex, 9.6), &ex, &t, 1e-3)
+        .unwrap()
+        .metrics;
+    assert!(
+        free.z_rel_err_max.value < MAX_REL_ERR,
+        "{:?}",
+        free.z_rel_err_max
+    );
     assert!(free.z_band_hz.is_finite(), "{:?}", free.z_band_hz);
     assert!(free.z_mag_err_db_max.is_finite());
     axis.k_env = 1e5;
@@ -377,13 +429,21 @@ fn a_stiff_contact_makes_the_estimate_ill_conditioned() {
     let fm = &frf.metrics;
     assert!(frf.in_contact);
     assert!(fm.z_condition_max.value > 10.0, "{:?}", fm.z_condition_max);
-    assert!(fm.z_rel_err_max.value > MAX_REL_ERR, "{:?}", fm.z_rel_err_max);
+    assert!(
+        fm.z_rel_err_max.value > MAX_REL_ERR,
+        "{:?}",
+        fm.z_rel_err_max
+    );
     assert!(fm.z_periods_needed.value > 4.0, "{:?}", fm.z_periods_needed);
     // the band cannot be stated across the inaccurate low bins; the bins that remain
     // judged are the high ones, where the robot's inertia is most of what the hand feels
     assert!(fm.z_band_hz.value.is_nan(), "{:?}", fm.z_band_hz);
     assert!(
-        fm.z_band_hz.reason.as_deref().unwrap().contains("not accurate enough"),
+        fm.z_band_hz
+            .reason
+            .as_deref()
+            .unwrap()
+            .contains("not accurate enough"),
         "{:?}",
         fm.z_band_hz
     );
@@ -402,7 +462,10 @@ fn a_stiff_contact_makes_the_estimate_ill_conditioned() {
         &fm.z_re_min_n_s_m,
     ] {
         assert!(m.value.is_nan(), "{m:?}");
-        assert!(m.reason.as_deref().unwrap().contains("not accurate enough"), "{m:?}");
+        assert!(
+            m.reason.as_deref().unwrap().contains("not accurate enough"),
+            "{m:?}"
+        );
     }
     // and the prediction (of free space) is not held against a contact
     let mut frf = frf;

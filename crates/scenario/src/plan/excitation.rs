@@ -484,22 +484,23 @@ impl Excitation {
         if !(0.0..self.duration_s).contains(&tau) {
             return 0.0;
         }
-        scale * match self.signal {
-            Signal::Multisine => {
-                let ramp = if tau < self.period_s {
-                    0.5 * (1.0 - (PI * tau / self.period_s).cos())
-                } else {
-                    1.0
-                };
-                ramp * self.sum_of_lines(tau)
+        scale
+            * match self.signal {
+                Signal::Multisine => {
+                    let ramp = if tau < self.period_s {
+                        0.5 * (1.0 - (PI * tau / self.period_s).cos())
+                    } else {
+                        1.0
+                    };
+                    ramp * self.sum_of_lines(tau)
+                }
+                Signal::Chirp => {
+                    let [f0, f1] = self.band_hz;
+                    let r = (f1 / f0).ln();
+                    let t = self.duration_s;
+                    self.amplitude_n * (2.0 * PI * f0 * t / r * ((tau * r / t).exp() - 1.0)).sin()
+                }
             }
-            Signal::Chirp => {
-                let [f0, f1] = self.band_hz;
-                let r = (f1 / f0).ln();
-                let t = self.duration_s;
-                self.amplitude_n * (2.0 * PI * f0 * t / r * ((tau * r / t).exp() - 1.0)).sin()
-            }
-        }
     }
 
     /// The force vector in the base frame at `t_s`, N.
