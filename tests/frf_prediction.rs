@@ -121,6 +121,22 @@ fn joint_friction_at_a_small_amplitude_is_distortion() {
         m.z_distortion_db
     );
     assert!(m.z_band_hz.is_finite(), "{:?}", m.z_band_hz);
+    // the measured sensor's noise on the friction-free plant at 1 N puts power on the
+    // unexcited lines too (measured estimate −26.6 dB over four periods), but within
+    // two standard errors of the noise: not called distortion (the band is refused for
+    // its accuracy instead, 3.6 % at 1 Hz)
+    let (m, _) = run(&variant("tdc", &[amp, FRICTION_FREE]));
+    assert!(
+        m.z_distortion_db.value > MAX_DISTORTION_DB,
+        "{:?}",
+        m.z_distortion_db
+    );
+    let why = m.z_band_hz.reason.as_deref().unwrap_or("");
+    assert!(
+        !why.contains("distortion") && why.contains("accurate"),
+        "{:?}",
+        m.z_band_hz
+    );
 }
 
 #[test]

@@ -14,10 +14,20 @@ pub(super) struct WindowEstimate {
     pub bins: Vec<Bin>,
     /// Analysed periods (multisine) or segments (chirp).
     pub periods: usize,
-    /// The multisine's distortion level, dB (see [`distortion_db`]), or why there is none.
-    pub distortion_db: Result<f64, String>,
+    /// The multisine's distortion level (see [`distortion_db`]), or why there is none.
+    pub distortion_db: Result<Distortion, String>,
     /// Whether the force from outside differs from the hand's (a contact).
     pub in_contact: bool,
+}
+
+/// The distortion level of a multisine and how far the noise leaves it uncertain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Distortion {
+    /// The estimate, dB (`z_distortion_db`).
+    pub db: f64,
+    /// The estimate less two of its standard errors from the noise, dB: above the
+    /// stated level the distortion is there, not a noise draw.
+    pub lower_db: f64,
 }
 
 /// The analysed signals: hand force `h`, displacement `x`, external force `f`.
@@ -219,9 +229,10 @@ fn multisine(
         .collect();
     // the displacement's periodic power at every bin of the band: the power of its mean
     // spectrum over the periods less that mean's noise variance (estimated from the
-    // spread of the periods), so that noise does not pass for distortion
+    // spread of the periods), so that noise does not pass for distortion, and that
+    // variance
     let [lo, hi] = ex.band_bins;
-    let power: Vec<(usize, f64)> = (lo..=hi)
+    let power: Vec<(usize, f64, f64)> = (lo..=hi)
         .map(|k| {
             let xs = spec(1, k);
             let p = periods as f64;
@@ -231,7 +242,7 @@ fn multisine(
             } else {
                 0.0
             };
-            (k, (mean.norm_sqr() - noise).max(0.0))
+            (k, mean.norm_sqr() - noise, noise)
         })
         .collect();
     Ok(WindowEstimate {
@@ -242,26 +253,36 @@ fn multisine(
     })
 }
 
-/// The distortion level of a multisine, dB: `10 log10` of the mean over its unexcited
-/// bins `k` of `D_k/P_k`, where `D` is the displacement's periodic power at a bin,
-/// `|X̄_k|² − s_k²/P` (`X̄` its mean spectrum over the `P` periods, `s_k²` the periods'
-/// variance about it: a periodic distortion survives the averaging, the noise's share
-/// is taken out; clamped at 0), and `P_k` the mean of `D` at the nearest excited bin
-/// below and above `k` (the one there is at an end of the band): each detection line
-/// against the response around it, so that a response falling by orders of magnitude
-/// over the band weighs every part of it alike. The figure's floor is
-/// [`DISTORTION_FLOOR_DB`] (no power above the noise at any detection line).
-fn distortion_db(power: &[(usize, f64)], unexcited: &[usize]) -> Result<f64, String> {
+/// The distortion level of a multisine, dB: `10 log10` of the mean `r̄` over its
+/// unexcited bins `k` of `D_k/P_k`, where `D` is the displacement's periodic power at a
+/// bin, `|X̄_k|² − N_k` (`X̄` its mean spectrum over the `P` periods, `N_k = s_k²/P` the
+/// noise variance of that mean from the periods' spread `s_k²`: a periodic distortion
+/// survives the averaging, the noise's share is taken out, unbiased: not clamped per
+/// line), and `P_k` the mean of `D` at the nearest excited bin below and above `k` (the
+/// one there is at an end of the band): each detection line against the response
+/// around it, so that a response falling by orders of magnitude over the band weighs
+/// every part of it alike. Noise alone leaves `r̄` a draw of standard error
+/// `σ = √(Σ (N_k/P_k)²)/L` over the `L` lines (`|X̄_k|²` of noise alone is exponential,
+/// its standard deviation its mean `N_k`); the lower figure is `r̄ − 2σ`. Both are
+/// floored at [`DISTORTION_FLOOR_DB`] (no power above the noise).
+///
+/// `power` holds `(k, D_k, N_k)` for every bin of the band.
+fn distortion_db(power: &[(usize, f64, f64)], unexcited: &[usize]) -> Result<Distortion, String> {
     if unexcited.is_empty() {
         return Err("every bin of the band is excited: no line to detect distortion".into());
     }
     let excited: Vec<(usize, f64)> = power
         .iter()
-        .filter(|(k, _)| !unexcited.contains(k))
-        .copied()
+        .filter(|(k, _, _)| !unexcited.contains(k))
+        .map(|&(k, d, _)| (k, d))
         .collect();
-    let at = |k: usize| power.iter().find(|p| p.0 == k).map_or(0.0, |p| p.1);
-    let mut sum = 0.0;
+    let at = |k: usize| {
+        power
+            .iter()
+            .find(|p| p.0 == k)
+            .map_or((0.0, 0.0), |p| (p.1, p.2))
+    };
+    let (mut sum, mut var) = (0.0, 0.0);
     for &k in unexcited {
         let below = excited.iter().rev().find(|e| e.0 < k);
         let above = excited.iter().find(|e| e.0 > k);
@@ -273,9 +294,17 @@ fn distortion_db(power: &[(usize, f64)], unexcited: &[usize]) -> Result<f64, Str
         if reference <= 0.0 {
             return Err("no response at the excited lines".into());
         }
-        sum += at(k) / reference;
+        let (d, noise) = at(k);
+        sum += d / reference;
+        var += (noise / reference).powi(2);
     }
-    Ok((10.0 * (sum / unexcited.len() as f64).log10()).max(DISTORTION_FLOOR_DB))
+    let l = unexcited.len() as f64;
+    let (mean, se) = (sum / l, var.sqrt() / l);
+    let db = |r: f64| (10.0 * r.log10()).max(DISTORTION_FLOOR_DB);
+    Ok(Distortion {
+        db: db(mean),
+        lower_db: db(mean - 2.0 * se),
+    })
 }
 
 fn welch(
@@ -357,18 +386,36 @@ mod tests {
         // excited bins 1, 3, 5 with powers 100, 1, 0.01 (a response falling fast);
         // detection bins 2 and 4 at 1 % of their neighbours' mean
         let p = [
-            (1, 100.0),
-            (2, 0.01 * 50.5),
-            (3, 1.0),
-            (4, 0.01 * 0.505),
-            (5, 0.01),
+            (1, 100.0, 0.0),
+            (2, 0.01 * 50.5, 0.0),
+            (3, 1.0, 0.0),
+            (4, 0.01 * 0.505, 0.0),
+            (5, 0.01, 0.0),
         ];
         let d = distortion_db(&p, &[2, 4]).unwrap();
-        assert!((d + 20.0).abs() < 1e-9, "{d}");
+        assert!((d.db + 20.0).abs() < 1e-9, "{d:?}");
+        assert_eq!(d.db, d.lower_db);
         // a detection bin past the last excited one uses that one alone
-        let d = distortion_db(&[(1, 4.0), (2, 0.04)], &[2]).unwrap();
-        assert!((d + 20.0).abs() < 1e-9, "{d}");
+        let d = distortion_db(&[(1, 4.0, 0.0), (2, 0.04, 0.0)], &[2]).unwrap();
+        assert!((d.db + 20.0).abs() < 1e-9, "{d:?}");
         assert!(distortion_db(&p, &[]).is_err());
+        // noise at the detection lines: the estimate stays (unbiased), the lower figure
+        // falls by two standard errors (each line's noise 0.5 % of its reference: the
+        // mean's standard error 0.5 %/√2); noise above the estimate floors the lower one
+        let noisy = [
+            (1, 100.0, 0.0),
+            (2, 0.505, 0.2525),
+            (3, 1.0, 0.0),
+            (4, 0.00505, 0.002525),
+            (5, 0.01, 0.0),
+        ];
+        let d = distortion_db(&noisy, &[2, 4]).unwrap();
+        assert!((d.db + 20.0).abs() < 1e-9, "{d:?}");
+        let lower = 10.0 * (0.01 - 2.0 * 0.005 / 2f64.sqrt()).log10();
+        assert!((d.lower_db - lower).abs() < 1e-9, "{d:?} {lower}");
+        let noisy = [(1, 100.0, 0.0), (2, 0.505, 5.0), (3, 1.0, 0.0)];
+        let d = distortion_db(&noisy, &[2]).unwrap();
+        assert_eq!(d.lower_db, DISTORTION_FLOOR_DB);
     }
 
     #[test]

@@ -13,8 +13,9 @@
 //!   accuracy, every judging figure (`z_mag_err_db_max`, `z_phase_err_deg_max`,
 //!   `z_band_hz`, `z_active_band_hz`, `z_re_min_n_s_m`, the fit, the linearity and the
 //!   prediction's errors) is NaN with the reason.
-//! - **Distortion** (`z_distortion_db`, see the estimate): above [`MAX_DISTORTION_DB`]
-//!   `z_band_hz` and K̂/B̂/M̂ are NaN.
+//! - **Distortion** (`z_distortion_db`, see the estimate): where it exceeds
+//!   [`MAX_DISTORTION_DB`] by more than two standard errors of the noise at the
+//!   unexcited lines, `z_band_hz` and K̂/B̂/M̂ are NaN.
 //! - **Linearity** (`z_linearity_err_db`, `z_linearity_err_deg`): the largest change of
 //!   `Z` from the first window to the second (another amplitude) over the bins coherent
 //!   in both; beyond [`MAX_LINEARITY_DB`] or [`MAX_LINEARITY_DEG`] `z_band_hz` and
@@ -171,14 +172,18 @@ pub(super) fn figures(
     let judged: Vec<&Bin> = coherent.iter().copied().filter(|b| b.judged()).collect();
     let mut m = FrfMetrics::nan("no frequency bin in the band");
     m.z_distortion_db = match &main.distortion_db {
-        Ok(d) => Metric::new(*d),
+        Ok(d) => Metric::new(d.db),
         Err(why) => Metric::nan(why.clone()),
     };
-    let distorted = main.distortion_db.as_ref().ok().and_then(|&d| {
-        (has_detection_lines(signal) && d > MAX_DISTORTION_DB).then(|| {
+    // distortion is judged at two standard errors of the noise below its estimate:
+    // noise at the unexcited lines does not pass for a nonlinearity
+    let distorted = main.distortion_db.as_ref().ok().and_then(|d| {
+        (has_detection_lines(signal) && d.lower_db > MAX_DISTORTION_DB).then(|| {
             format!(
-                "nonlinear distortion: the unexcited lines carry {d:.1} dB of the excited \
-                 lines' power (above {MAX_DISTORTION_DB} dB)"
+                "nonlinear distortion: the unexcited lines carry {:.1} dB of the excited \
+                 lines' power ({:.1} dB less two standard errors of the noise; above \
+                 {MAX_DISTORTION_DB} dB)",
+                d.db, d.lower_db
             )
         })
     });
