@@ -360,7 +360,12 @@ impl LoopModel {
             }
         };
         shape("the gains", gains_ok)?;
-        if a.substeps == 0 || !(a.timestep_s > 0.0) || !(c.period_s > 0.0) {
+        if a.substeps == 0
+            || a.timestep_s.is_nan()
+            || a.timestep_s <= 0.0
+            || c.period_s.is_nan()
+            || c.period_s <= 0.0
+        {
             return Err(PredictError::Shape(
                 "the timestep, the substeps and the period must be positive".into(),
             ));
@@ -604,7 +609,7 @@ impl LoopModel {
     pub fn rendered_impedance(&self, f_hz: &[f64]) -> Result<Vec<Complex<f64>>, PredictError> {
         let (a, b) = self.lifted()?;
         let radius = spectral_radius(&a);
-        if !(radius < 1.0) {
+        if radius.is_nan() || radius >= 1.0 {
             return Err(PredictError::Unstable(radius));
         }
         let ns = a.nrows();
