@@ -222,22 +222,7 @@ fn report_md(bench: &Bench, loops: &[LoopTuning]) -> String {
 fn bode_rows(bench: &Bench, e: &Evaluation) -> Option<Vec<CsvRow>> {
     let keys = bench.keys(&e.candidate);
     let r = bench.run("free", &bench.variants[0].1, &keys).ok()?;
-    let frf = r.frf?;
-    Some(
-        frf.bins
-            .iter()
-            .map(|b| {
-                [
-                    b.f_hz,
-                    b.z.norm(),
-                    b.z.arg().to_degrees(),
-                    b.z_d.norm(),
-                    b.z_d.arg().to_degrees(),
-                    b.coherence,
-                ]
-            })
-            .collect(),
-    )
+    Some(r.frf?.rows())
 }
 
 /// Writes `tuned.toml`, `report.md` and the Bode plots into `dir`,

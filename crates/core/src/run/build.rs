@@ -54,6 +54,9 @@ pub(super) struct Rig<const N: usize> {
     pub(super) excitation: Option<Excitation>,
     /// TDC's stability margin along the path (ground truth, metrics only).
     pub(super) tdc_margin: Tracker<N>,
+    /// The simulator's state where the excitation starts, for the frequency
+    /// response's linear prediction (ground truth, metrics only).
+    pub(super) capture: crate::frf::Capture,
     /// The desired normal force where contact is planned, N (none: the outer
     /// loop tracks no force).
     pub(super) f_des_n: Option<f64>,
@@ -138,6 +141,8 @@ pub(super) fn build<const N: usize>(
     if !make_inner.is_builtin() {
         tdc_margin.disable();
     }
+    let builtin = make_inner.is_builtin() && make_outer.is_builtin();
+    let capture = crate::frf::Capture::new(excitation.as_ref(), builtin);
     let ctx = ControllerContext {
         scenario: sc,
         chain: &models.chain,
@@ -164,6 +169,7 @@ pub(super) fn build<const N: usize>(
         frame0,
         excitation,
         tdc_margin,
+        capture,
         f_des_n,
         dbic,
         outer,

@@ -122,6 +122,11 @@ impl Recording {
         })
     }
 
+    /// The control period, s.
+    pub(super) fn period_s(&self) -> f64 {
+        self.period_s
+    }
+
     /// Records the wall time of one controller update.
     pub(super) fn tick_time(&mut self, d: Duration) {
         let us = d.as_secs_f64() * 1e6;
@@ -247,8 +252,12 @@ impl Recording {
         } else {
             &self.trace
         };
+        let prediction = finish
+            .prediction
+            .unwrap_or_else(|| Err("no excitation".to_owned()));
+        let model = prediction.as_ref().map_err(String::as_str);
         let frf = finish.excitation.and_then(|ex| {
-            crate::frf::apply(analysed, &ex, &self.cfg, self.period_s, &mut metrics)
+            crate::frf::apply(analysed, &ex, &self.cfg, self.period_s, model, &mut metrics)
         });
         Ok(RunResult {
             trace: self.trace,
@@ -272,6 +281,9 @@ impl Recording {
 pub(super) struct Finish {
     /// TDC's stability margin along the path.
     pub(super) tdc_margin: Metric,
+    /// The linear loop the frequency response is predicted from, or why there
+    /// is none (none: no excitation).
+    pub(super) prediction: Option<Result<crate::frf::predict::LoopModel, String>>,
     /// Whether the task frame turned with the path.
     pub(super) turning: bool,
     /// The virtual hand's force, with `[excitation]`.
