@@ -13,6 +13,7 @@
 //! | [`sim`], [`mujoco`] | `implab-sim`, `implab-mujoco` | the plant: MuJoCo, the AFT200, the environment |
 //! | `plot` (feature `plot`) | `implab-plot` | figures |
 //! | `video` (feature `video`) | `implab-video` | films and stills |
+//! | `io` (feature `io`) | `implab-io` | Parquet tables beside the CSV, MCAP recordings |
 //! | `cli` (feature `cli`, default) | `implab-cli` | the command line, reusable from a user's `main` |
 //!
 //! A controller crate that needs neither the command line, nor plots, nor
@@ -32,6 +33,8 @@ pub use nalgebra as na;
 pub use implab_cli as cli;
 #[cfg(feature = "cli")]
 pub use implab_cli::bench;
+#[cfg(feature = "io")]
+pub use implab_io as io;
 #[cfg(feature = "plot")]
 pub use implab_plot as plot;
 #[cfg(feature = "video")]

@@ -30,6 +30,14 @@ pub enum Command {
         /// Run even if the run costs more than the budget (see the README's limits).
         #[arg(long)]
         yes: bool,
+        /// The formats of the tables: `csv`, `parquet` or `both`.
+        #[arg(long, value_enum, default_value_t)]
+        format: crate::formats::Format,
+        /// Also record the run as `run.mcap` (Foxglove, PlotJuggler): the
+        /// wrenches, the tool, the joints, the normal force and, with
+        /// `--video`, the frames.
+        #[arg(long)]
+        mcap: bool,
     },
     /// Write PNG stills of a scenario's scene at given simulated times.
     Snapshot {
@@ -100,6 +108,10 @@ pub enum Command {
         /// them later; a shard never draws them, its merge does).
         #[arg(long)]
         no_plots: bool,
+        /// The formats of the summary and of the runs' tables: `csv`,
+        /// `parquet` or `both`.
+        #[arg(long, value_enum, default_value_t)]
+        format: crate::formats::Format,
     },
     /// Join the shards of a sweep into one `summary.csv`, identical to the
     /// single-machine sweep's, and draw its plots.
@@ -116,6 +128,10 @@ pub enum Command {
         /// Do not draw the merged sweep's plots.
         #[arg(long)]
         no_plots: bool,
+        /// The formats of the merged summary: `csv`, `parquet` or `both`
+        /// (the shards' are read in either).
+        #[arg(long, value_enum, default_value_t)]
+        format: crate::formats::Format,
     },
     /// Re-draw the plots of a run folder or a sweep folder from its CSVs
     /// (PNG and SVG), without re-running.

@@ -10,6 +10,7 @@
 pub mod args;
 pub mod bench;
 mod cmd;
+pub mod formats;
 
 use std::process::ExitCode;
 

@@ -533,24 +533,34 @@ impl Frf {
     #[must_use]
     pub fn to_csv_string(&self) -> String {
         let header = CSV_HEADER.split(',').map(String::from).collect();
-        let rows = self.bins.iter().map(|b| {
-            [
-                b.f_hz,
-                b.z.norm(),
-                b.z.arg().to_degrees(),
-                b.z_d.norm(),
-                b.z_d.arg().to_degrees(),
-                b.mag_err_db(),
-                b.phase_err_deg(),
-                b.coherence,
-                b.z_hand.norm(),
-                b.z_hand.arg().to_degrees(),
-            ]
-            .iter()
-            .map(|v| format!("{v:?}"))
-            .collect::<Vec<_>>()
-        });
+        let rows = self
+            .rows()
+            .into_iter()
+            .map(|row| row.iter().map(|v| format!("{v:?}")).collect::<Vec<_>>());
         crate::record::csv_text(std::iter::once(header).chain(rows))
+    }
+
+    /// The bins as the numbers of the rows of `frf.csv`, in the order of
+    /// [`CSV_HEADER`].
+    #[must_use]
+    pub fn rows(&self) -> Vec<[f64; 10]> {
+        self.bins
+            .iter()
+            .map(|b| {
+                [
+                    b.f_hz,
+                    b.z.norm(),
+                    b.z.arg().to_degrees(),
+                    b.z_d.norm(),
+                    b.z_d.arg().to_degrees(),
+                    b.mag_err_db(),
+                    b.phase_err_deg(),
+                    b.coherence,
+                    b.z_hand.norm(),
+                    b.z_hand.arg().to_degrees(),
+                ]
+            })
+            .collect()
     }
 
     /// Writes [`Frf::to_csv_string`] to `path`.

@@ -21,6 +21,7 @@ pub mod metrics;
 pub mod output;
 pub mod record;
 pub mod run;
+pub mod tables;
 pub mod zwidth;
 
 /// Any error, boxed: what a writer of [`output::write_with`], a user's

@@ -15,6 +15,7 @@ pub mod lock;
 pub mod manifest;
 pub mod merge;
 pub mod shard;
+mod summary_rows;
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -538,6 +539,8 @@ pub struct SweepOptions {
     pub shard: Option<shard::Shard>,
     /// Take the folder over even if its lock names another holder.
     pub break_lock: bool,
+    /// The formats of the summary and of the runs' tables (default: CSV).
+    pub tables: implab_core::tables::Tables,
 }
 
 impl std::fmt::Debug for SweepOptions {
@@ -553,6 +556,7 @@ impl std::fmt::Debug for SweepOptions {
             .field("figures", &self.figures.is_some())
             .field("shard", &self.shard)
             .field("break_lock", &self.break_lock)
+            .field("tables", &self.tables)
             .finish_non_exhaustive()
     }
 }
@@ -573,6 +577,7 @@ impl SweepOptions {
             figures: None,
             shard: None,
             break_lock: false,
+            tables: implab_core::tables::Tables::default(),
         }
     }
 }
@@ -673,7 +678,7 @@ where
     let partial_path = dir.join("summary.partial.csv");
     let done = match opts.resume {
         true if partial_path.exists() => read_partial(&partial_path, &partial_header)?,
-        true => read_finished(&dir, &header)?,
+        true => read_finished(&dir, &header, &opts.tables)?,
         false => BTreeMap::new(),
     };
     // (re)start the partial file with the rows kept, so a truncated last line is dropped
@@ -697,7 +702,7 @@ where
     let resumed = kept.len();
     drop(done);
     // the summary of an earlier sweep in this folder is no longer its result
-    for stale in ["summary.csv", "timing.csv"] {
+    for stale in ["summary.csv", "summary.parquet", "timing.csv"] {
         match std::fs::remove_file(dir.join(stale)) {
             Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
                 return Err(OutputError::io("removing", &dir.join(stale))(e).into())
@@ -805,7 +810,10 @@ where
             why: e,
         });
     }
-    let summary = dir.join("summary.csv");
+    let summary = match opts.tables.other_name("summary") {
+        Some(name) if !opts.tables.csv => dir.join(name),
+        _ => dir.join("summary.csv"),
+    };
     let status: Vec<Option<Status>> = rows.iter().map(|r| r.as_ref().map(|f| f.0)).collect();
     let outcome = SweepOutcome {
         summary: summary.clone(),
@@ -822,8 +830,17 @@ where
         &header,
         &rows,
         &dir.join("timing.csv"),
-        &summary,
+        opts.tables.csv.then(|| dir.join("summary.csv")).as_deref(),
     )?;
+    if let (Some(o), Some(name)) = (
+        opts.tables.writes_other(),
+        opts.tables.other_name("summary"),
+    ) {
+        let partial = summary_rows::PartialRows::open(&partial_path, &header, &rows)?;
+        let path = dir.join(name);
+        o.write_table(&path, &partial, &summary_rows::metadata(sweep.scenario()))
+            .map_err(|source| OutputError::Write { path, source })?;
+    }
     let _ = std::fs::remove_file(&partial_path);
     Ok(outcome)
 }
@@ -839,42 +856,56 @@ fn write_summary(
     header: &[String],
     lines: &[Option<Line>],
     timing: &Path,
-    summary: &Path,
+    summary: Option<&Path>,
 ) -> Result<(), OutputError> {
     use std::io::BufWriter;
     use std::os::unix::fs::FileExt;
     let f = std::fs::File::open(partial).map_err(OutputError::io("opening", partial))?;
-    implab_core::output::write_with(timing, |timing_tmp| {
-        implab_core::output::write_with(
-            summary,
-            |summary_tmp| -> Result<(), implab_core::BoxError> {
-                let mut t =
-                    csv::Writer::from_writer(BufWriter::new(std::fs::File::create(timing_tmp)?));
-                let mut s =
-                    csv::Writer::from_writer(BufWriter::new(std::fs::File::create(summary_tmp)?));
-                t.write_record(TIMING_HEADER)?;
-                s.write_record(header)?;
-                let mut buf = Vec::new();
-                for &(_, at, len) in lines.iter().flatten() {
-                    buf.resize(len as usize, 0);
-                    f.read_exact_at(&mut buf, at)
-                        .map_err(OutputError::io("reading", partial))?;
-                    let rec = csv::ReaderBuilder::new()
-                        .has_headers(false)
-                        .from_reader(&buf[..])
-                        .records()
-                        .next()
-                        .transpose()?
-                        .ok_or_else(|| format!("{}: a run's line is empty", partial.display()))?;
-                    s.write_record(rec.iter().take(header.len()))?;
-                    let cell = |k: usize| rec.get(header.len() + k).unwrap_or("NaN");
-                    t.write_record([&rec[0], cell(0), cell(1)])?;
-                }
-                s.flush()?;
-                t.flush()?;
-                Ok(())
-            },
-        )
+    let write = |timing_tmp: &Path,
+                 summary_tmp: Option<&Path>|
+     -> Result<(), implab_core::BoxError> {
+        let mut t = csv::Writer::from_writer(BufWriter::new(std::fs::File::create(timing_tmp)?));
+        // without the CSV summary (another format alone) only the timing is written here
+        let mut s = match summary_tmp {
+            Some(p) => Some(csv::Writer::from_writer(BufWriter::new(
+                std::fs::File::create(p)?,
+            ))),
+            None => None,
+        };
+        t.write_record(TIMING_HEADER)?;
+        if let Some(s) = s.as_mut() {
+            s.write_record(header)?;
+        }
+        let mut buf = Vec::new();
+        for &(_, at, len) in lines.iter().flatten() {
+            buf.resize(len as usize, 0);
+            f.read_exact_at(&mut buf, at)
+                .map_err(OutputError::io("reading", partial))?;
+            let rec = csv::ReaderBuilder::new()
+                .has_headers(false)
+                .from_reader(&buf[..])
+                .records()
+                .next()
+                .transpose()?
+                .ok_or_else(|| format!("{}: a run's line is empty", partial.display()))?;
+            if let Some(s) = s.as_mut() {
+                s.write_record(rec.iter().take(header.len()))?;
+            }
+            let cell = |k: usize| rec.get(header.len() + k).unwrap_or("NaN");
+            t.write_record([&rec[0], cell(0), cell(1)])?;
+        }
+        if let Some(s) = s.as_mut() {
+            s.flush()?;
+        }
+        t.flush()?;
+        Ok(())
+    };
+    implab_core::output::write_with(timing, |timing_tmp| match summary {
+        Some(summary) => implab_core::output::write_with(summary, |summary_tmp| {
+            write(timing_tmp, Some(summary_tmp))
+        })
+        .map_err(implab_core::BoxError::from),
+        None => write(timing_tmp, None),
     })
 }
 
@@ -910,7 +941,7 @@ fn check_resume(
                 }
             }
             None => {
-                if ["summary.partial.csv", "summary.csv"]
+                if ["summary.partial.csv", "summary.csv", "summary.parquet"]
                     .iter()
                     .any(|f| dir.join(f).exists())
                 {
@@ -969,10 +1000,18 @@ fn check_siblings(now: &manifest::Manifest, opts: &SweepOptions) -> Result<(), S
 /// The rows of a finished sweep folder (`summary.csv` and `timing.csv`) in
 /// the partial file's layout, by run id: what `resume` keeps when there is
 /// no partial file.
-fn read_finished(dir: &Path, header: &[String]) -> Result<Rows, SweepError> {
+fn read_finished(
+    dir: &Path,
+    header: &[String],
+    tables: &implab_core::tables::Tables,
+) -> Result<Rows, SweepError> {
     let mut out = BTreeMap::new();
     let path = dir.join("summary.csv");
     if !path.exists() {
+        // a sweep that wrote its summary in another format alone
+        if let Some(other) = tables.find(dir, "summary") {
+            return read_finished_rows(dir, &other, header, tables);
+        }
         return Ok(out);
     }
     let csv_error = |source| SweepError::Csv {
@@ -989,14 +1028,7 @@ fn read_finished(dir: &Path, header: &[String]) -> Result<Rows, SweepError> {
     if found != header {
         return Err(other_columns(&path));
     }
-    let mut timing: BTreeMap<String, [String; 2]> = BTreeMap::new();
-    if let Ok(mut t) = csv::Reader::from_path(dir.join("timing.csv")) {
-        for rec in t.records().filter_map(Result::ok) {
-            if rec.len() == 3 {
-                timing.insert(rec[0].to_string(), [rec[1].to_string(), rec[2].to_string()]);
-            }
-        }
-    }
+    let mut timing = read_timing(dir);
     for rec in reader.records() {
         let rec = rec.map_err(csv_error)?;
         let mut row: Vec<String> = rec.iter().map(String::from).collect();
@@ -1005,6 +1037,43 @@ fn read_finished(dir: &Path, header: &[String]) -> Result<Rows, SweepError> {
         out.insert(row[0].clone(), row);
     }
     Ok(out)
+}
+
+/// [`read_finished`] of a summary in another format.
+fn read_finished_rows(
+    dir: &Path,
+    path: &Path,
+    header: &[String],
+    tables: &implab_core::tables::Tables,
+) -> Result<Rows, SweepError> {
+    let timing = read_timing(dir);
+    let mut out = BTreeMap::new();
+    let found = tables
+        .read_rows(path, &mut |cells| {
+            let mut row = cells.to_vec();
+            let t = timing.get(&row[0]).cloned();
+            row.extend(t.unwrap_or_else(|| ["NaN".to_string(), "NaN".to_string()]));
+            out.insert(row[0].clone(), row);
+            Ok(())
+        })
+        .map_err(|e| SweepError::OtherSweep(format!("{}: {e}", path.display())))?;
+    if found != header {
+        return Err(other_columns(path));
+    }
+    Ok(out)
+}
+
+/// A finished folder's `timing.csv` by run id (none where it is missing).
+fn read_timing(dir: &Path) -> BTreeMap<String, [String; 2]> {
+    let mut timing = BTreeMap::new();
+    if let Ok(mut t) = csv::Reader::from_path(dir.join("timing.csv")) {
+        for rec in t.records().filter_map(Result::ok) {
+            if rec.len() == 3 {
+                timing.insert(rec[0].to_string(), [rec[1].to_string(), rec[2].to_string()]);
+            }
+        }
+    }
+    timing
 }
 
 /// The finished rows of an interrupted sweep, by run id; lines that are not
@@ -1136,9 +1205,21 @@ fn one_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
         let world = World::build(&scenario, base)?;
         // memory flat in the run's duration; with --trace the trace streams
         // into the run's folder
+        let tables = &opts.tables;
         let run_opts = run::RunOptions {
             bounded: true,
-            trace_csv: opts.trace.then(|| dir.join(&r.id).join("trace.csv")),
+            trace_csv: (opts.trace && tables.csv).then(|| dir.join(&r.id).join("trace.csv")),
+            sinks: match (
+                opts.trace,
+                tables.writes_other(),
+                tables.other_name("trace"),
+            ) {
+                (true, Some(o), Some(name)) => vec![implab_core::record::SinkTo::new(
+                    o.clone(),
+                    dir.join(&r.id).join(name),
+                )],
+                _ => Vec::new(),
+            },
             ..run::RunOptions::default()
         };
         let film = match &opts.film {
@@ -1162,10 +1243,10 @@ fn one_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
         };
         let figures = opts.figures.as_deref();
         if opts.trace {
-            run::write_outputs(&scenario, &result, &dir.join(&r.id), figures)?;
+            run::write_outputs_as(&scenario, &result, &dir.join(&r.id), figures, tables)?;
         } else if let Some(frf) = &result.frf {
             // the frequency response is small: kept for every run (`implab plot`)
-            run::write_frf(&scenario, frf, &dir.join(&r.id), figures)?;
+            run::write_frf_as(&scenario, frf, &dir.join(&r.id), figures, tables)?;
         }
         Ok::<_, SweepError>(result)
     }));

@@ -110,6 +110,25 @@ struct Found {
 /// # Errors
 /// See [`MergeError`]; nothing is written unless every run is there once.
 pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<Merged, MergeError> {
+    merge_as(
+        dirs,
+        out,
+        break_lock,
+        &implab_core::tables::Tables::default(),
+    )
+}
+
+/// [`merge`] reading the shards' summaries in CSV or in `tables`' other
+/// format, and writing the merged summary in the formats of `tables`.
+///
+/// # Errors
+/// As [`merge`].
+pub fn merge_as(
+    dirs: &[PathBuf],
+    out: Option<&Path>,
+    break_lock: bool,
+    tables: &implab_core::tables::Tables,
+) -> Result<Merged, MergeError> {
     let mut folders = Vec::new();
     for d in dirs {
         let subs = shard_folders(d)?;
@@ -187,7 +206,9 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
             }
             continue;
         };
-        let summary = f.dir.join("summary.csv");
+        let summary = tables
+            .find(&f.dir, "summary")
+            .unwrap_or_else(|| f.dir.join("summary.csv"));
         if !summary.is_file() {
             if let Some(s) = m.shard {
                 unfinished.insert(s.index, f.dir.clone());
@@ -210,37 +231,39 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
             path: summary.clone(),
             why,
         };
-        let mut reader = csv::Reader::from_path(&summary).map_err(|e| bad(e.to_string()))?;
-        let found_header: Vec<String> = reader
-            .headers()
-            .map_err(|e| bad(e.to_string()))?
-            .iter()
-            .map(String::from)
-            .collect();
-        if found_header != header {
-            return Err(bad("its columns are not those of this sweep".into()));
-        }
         let expected = m.expected_ids();
         let mut count = 0;
-        for rec in reader.records() {
-            let rec = rec.map_err(|e| bad(e.to_string()))?;
-            let row: Vec<String> = rec.iter().map(String::from).collect();
-            let id = &row[0];
-            let i = manifest::run_index(id)
-                .filter(|&i| i < n && m.shard.map_or(true, |s| s.contains(i)))
-                .ok_or_else(|| bad(format!("{id} is not a run of this shard")))?;
-            match &rows[i] {
-                Some((_, first, _)) => duplicated.push(format!(
-                    "{id} is in {} and in {}",
-                    found[*first].dir.display(),
-                    f.dir.display()
-                )),
-                None => {
-                    let status = row.get(2).cloned().unwrap_or_default();
-                    rows[i] = Some((implab_core::record::csv_line(&row), k, status));
+        // the columns are checked before any row is taken (the first row's call)
+        let mut checked = false;
+        let found_header = tables
+            .read_rows(&summary, &mut |row| {
+                if !checked {
+                    checked = true;
+                    if row.len() != header.len() {
+                        return Err("its columns are not those of this sweep".into());
+                    }
                 }
-            }
-            count += 1;
+                let id = &row[0];
+                let i = manifest::run_index(id)
+                    .filter(|&i| i < n && m.shard.map_or(true, |s| s.contains(i)))
+                    .ok_or_else(|| format!("{id} is not a run of this shard"))?;
+                match &rows[i] {
+                    Some((_, first, _)) => duplicated.push(format!(
+                        "{id} is in {} and in {}",
+                        found[*first].dir.display(),
+                        f.dir.display()
+                    )),
+                    None => {
+                        let status = row.get(2).cloned().unwrap_or_default();
+                        rows[i] = Some((implab_core::record::csv_line(row), k, status));
+                    }
+                }
+                count += 1;
+                Ok(())
+            })
+            .map_err(|e| bad(e.to_string()))?;
+        if found_header != header {
+            return Err(bad("its columns are not those of this sweep".into()));
         }
         if count != expected.len() {
             return Err(bad(format!(
@@ -302,7 +325,25 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
     merged_from.sort_by_key(|m| m.shard.index);
     merged.merged_from = merged_from;
     implab_core::output::write_bytes(&out.join("timing.csv"), &times)?;
-    implab_core::output::write_bytes(&out.join("summary.csv"), &summary)?;
+    if let (Some(o), Some(name)) = (tables.writes_other(), tables.other_name("summary")) {
+        let lines = super::summary_rows::LineRows {
+            header: &header,
+            lines: rows.iter().flatten().map(|(l, _, _)| l.as_str()).collect(),
+        };
+        let path = out.join(name);
+        let meta = super::summary_rows::merged_metadata(&reference);
+        o.write_table(&path, &lines, &meta)
+            .map_err(|source| implab_core::output::OutputError::Write { path, source })?;
+    }
+    for stale in ["summary.csv", "summary.parquet"] {
+        let path = out.join(stale);
+        if !tables.names("summary").iter().any(|n| n == stale) && path.is_file() {
+            std::fs::remove_file(&path).map_err(io(&path))?;
+        }
+    }
+    if tables.csv {
+        implab_core::output::write_bytes(&out.join("summary.csv"), &summary)?;
+    }
     merged.write(&out)?;
     Ok(Merged {
         out,

@@ -194,7 +194,12 @@ pub struct Recorder {
     fps: f64,
     next: usize,
     sink: VideoSink,
+    tap: Option<FrameTap>,
 }
+
+/// What else takes every frame of a film as it is rendered, with its
+/// simulated time, s (an MCAP recording's image topic).
+pub type FrameTap = Box<dyn FnMut(f64, &Frame) -> Result<(), BoxError>>;
 
 impl Recorder {
     /// A recorder for a scenario's world, writing into `dir` (`video.mp4`,
@@ -229,7 +234,15 @@ impl Recorder {
             fps: v.fps,
             next: 0,
             sink,
+            tap: None,
         })
+    }
+
+    /// Hands every frame to `tap` too, as it is rendered.
+    #[must_use]
+    pub fn with_tap(mut self, tap: FrameTap) -> Self {
+        self.tap = Some(tap);
+        self
     }
 
     /// Closes the video (waits for ffmpeg) and says what was written.
@@ -255,6 +268,9 @@ impl TickObserver for Recorder {
             text.as_ref().map(|(a, b)| (a.as_str(), b.as_str())),
         )?;
         self.sink.push(&frame)?;
+        if let Some(tap) = self.tap.as_mut() {
+            tap(t_s, &frame)?;
+        }
         self.next += 1;
         // skip frames a late start made impossible (never more than one per tick)
         while self.start_s + self.next as f64 / self.fps <= t_s {

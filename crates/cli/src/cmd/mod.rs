@@ -29,7 +29,19 @@ where
             out,
             video,
             yes,
-        } => run::run(&scenario, out, video, yes, loops),
+            format,
+            mcap,
+        } => run::run(
+            &scenario,
+            out,
+            run::Records {
+                video,
+                mcap,
+                tables: format.tables(),
+            },
+            yes,
+            loops,
+        ),
         Command::Snapshot {
             scenario,
             at,
@@ -60,6 +72,7 @@ where
             video_runs,
             case,
             no_plots,
+            format,
         } => {
             let shard = match shard.as_deref() {
                 None => None,
@@ -75,6 +88,7 @@ where
                 break_lock,
                 plots: !no_plots,
                 case,
+                tables: format.tables(),
             };
             let video_runs = match video_runs {
                 Some(v) => implab_video::parse_runs(&v)?,
@@ -89,7 +103,14 @@ where
             out,
             break_lock,
             no_plots,
-        } => sweep::merge(&dirs, out.as_deref(), break_lock, !no_plots),
+            format,
+        } => sweep::merge(
+            &dirs,
+            out.as_deref(),
+            break_lock,
+            !no_plots,
+            &format.tables(),
+        ),
         Command::Check { paths, yes } => check::check(&paths, yes, loops),
         Command::Plot { dir } => plot::plot(&dir),
         Command::Bench {

@@ -3,9 +3,11 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
 
 use implab_core::cases::CaseResult;
 use implab_core::output::{check_targets, Staged, Streamed};
+use implab_core::record::SinkTo;
 use implab_core::run::{
     self, InnerLoopFactory, OuterLoopFactory, RunFigures, RunOptions, RunResult, World,
 };
@@ -16,12 +18,26 @@ use implab_video::Recorder;
 use super::{cost_of, load, within_budget};
 use crate::{Loops, EXIT_FAILED};
 
+/// What a run records beside its metrics: a film, an MCAP recording, its
+/// tables in which formats.
+pub(super) struct Records {
+    /// Film it (`video.mp4`).
+    pub(super) video: bool,
+    /// Record it as `run.mcap`.
+    pub(super) mcap: bool,
+    /// The formats of its tables.
+    pub(super) tables: implab_core::tables::Tables,
+}
+
+/// The MCAP recording of a run.
+const MCAP_FILE: &str = "run.mcap";
+
 /// Runs a scenario (each of its cases into `<dir>/<case>/`, then their
 /// comparison) into `out` (default: its `output_dir`), filmed with `video`.
 pub(super) fn run<I, O>(
     scenario: &Path,
     out: Option<PathBuf>,
-    video: bool,
+    records: Records,
     yes: bool,
     loops: &Loops<I, O>,
 ) -> anyhow::Result<ExitCode>
@@ -33,7 +49,7 @@ where
     let dir = out.unwrap_or_else(|| sc.raw.output_dir.clone());
     let cases = sc.cases()?;
     if cases.is_empty() {
-        return Ok(run_and_write(&sc, &dir, video, yes, loops)?.1);
+        return Ok(run_and_write(&sc, &dir, &records, yes, loops)?.1);
     }
     // every case on its own, into its own folder; then the comparison
     check_targets(
@@ -48,17 +64,17 @@ where
     for (label, case) in &cases {
         eprintln!("implab: case `{label}`");
         let case_dir = dir.join(label);
-        let (result, c) = run_and_write(case, &case_dir, video, yes, loops)?;
+        let (result, c) = run_and_write(case, &case_dir, &records, yes, loops)?;
         if c != ExitCode::SUCCESS {
             code = c;
         }
         let Some(result) = result else {
             continue;
         };
-        let (trace, _) = implab_core::record::read_csv_file_decimated(
-            &case_dir.join("trace.csv"),
-            run::PLOT_ROWS,
-        )?;
+        let tables = &records.tables;
+        let (trace, _) = tables
+            .read_trace_decimated(&tables.trace_file(&case_dir), run::PLOT_ROWS)
+            .map_err(|e| anyhow::anyhow!(e))?;
         results.push(CaseResult {
             label: label.clone(),
             metrics: result.metrics,
@@ -84,7 +100,7 @@ where
 fn run_and_write<I, O>(
     sc: &Scenario,
     dir: &Path,
-    video: bool,
+    records: &Records,
     yes: bool,
     loops: &Loops<I, O>,
 ) -> anyhow::Result<(Option<RunResult>, ExitCode)>
@@ -105,13 +121,28 @@ where
     // a folder in the way is refused before anything is written; a run that
     // fails takes its streamed trace (or the folder it created) with it
     let figures = RunPlots;
-    let mut names: Vec<String> = run::OUTPUT_FILES.iter().map(|s| s.to_string()).collect();
+    let tables = &records.tables;
+    let video = records.video;
+    let mut names = run::output_files(tables);
     names.extend(figures.files());
+    if records.mcap {
+        names.push(MCAP_FILE.into());
+    }
     check_targets(dir, &names.iter().map(String::as_str).collect::<Vec<_>>())?;
+    // the Parquet trace and the recording remove their own temporary files
     let streamed = Streamed::new(dir, &["trace.csv", "trace.csv.partial"]);
+    let mcap = records.mcap.then(implab_io::mcap::Mcap::new);
+    let mut sinks = Vec::new();
+    if let (Some(o), Some(name)) = (tables.writes_other(), tables.other_name("trace")) {
+        sinks.push(SinkTo::new(o.clone(), dir.join(name)));
+    }
+    if let Some(m) = &mcap {
+        sinks.push(SinkTo::new(Arc::new(m.clone()), dir.join(MCAP_FILE)));
+    }
     let opts = RunOptions {
-        trace_csv: Some(dir.join("trace.csv")),
+        trace_csv: tables.csv.then(|| dir.join("trace.csv")),
         bounded: true,
+        sinks,
         ..RunOptions::default()
     };
     // a MuJoCo fatal error (a panic) fails this run: one line, exit 1
@@ -125,6 +156,11 @@ where
                 )?);
             }
             let mut rec = Recorder::new(sc, &world, dir)?;
+            if let Some(m) = mcap.clone() {
+                rec = rec.with_tap(Box::new(move |t, frame| {
+                    m.push_image(t, frame.width, frame.height, &frame.rgba)
+                }));
+            }
             let result =
                 run::run_in_with_loops(sc, world, &opts, Some(&mut rec), &mut inner, &mut outer)?;
             eprintln!("implab: {}", rec.finish()?.message());
@@ -141,8 +177,11 @@ where
             return Ok((None, ExitCode::from(EXIT_FAILED)));
         }
     };
-    run::write_outputs(sc, &result, dir, Some(&figures))?;
+    run::write_outputs_as(sc, &result, dir, Some(&figures), tables)?;
     streamed.keep();
+    if records.mcap {
+        eprintln!("implab: recording in {}", dir.join(MCAP_FILE).display());
+    }
     if let Some(mib) = crate::bench::peak_rss_mib() {
         eprintln!("implab: peak memory {mib:.1} MiB");
     }

@@ -27,6 +27,8 @@ pub(super) struct Placement {
     pub(super) plots: bool,
     /// The case to sweep, of a scenario with `[cases]`.
     pub(super) case: Option<String>,
+    /// The formats of the summary and the runs' tables.
+    pub(super) tables: implab_core::tables::Tables,
 }
 
 /// Draws a finished sweep's plots into `dir/plots/`; a sweep with nothing to
@@ -58,15 +60,16 @@ pub(super) fn merge(
     out: Option<&Path>,
     break_lock: bool,
     plots: bool,
+    tables: &implab_core::tables::Tables,
 ) -> anyhow::Result<ExitCode> {
-    let m = sweeps::merge::merge(dirs, out, break_lock)?;
+    let m = sweeps::merge::merge_as(dirs, out, break_lock, tables)?;
     let status: Vec<String> = m.status.iter().map(|(s, n)| format!("{n} {s}")).collect();
     eprintln!(
         "implab: merged {} runs from {} shards ({}) into {}",
         m.runs,
         m.shards.len(),
         status.join(", "),
-        m.out.join("summary.csv").display()
+        m.out.join(tables.names("summary").join(" and ")).display()
     );
     if plots {
         sweep_plots(&m.out)?;
@@ -209,6 +212,7 @@ where
     opts.figures = Some(Arc::new(implab_plot::RunPlots));
     opts.shard = place.shard;
     opts.break_lock = place.break_lock;
+    opts.tables = place.tables;
     let outcome = sweeps::run_sweep_with(&runs, &opts, &loops.inner, &loops.outer)?;
     if let Some(h) = &outcome.took_over {
         eprintln!("implab: took over the stale lock of {h} (that process is gone)");

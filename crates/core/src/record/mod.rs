@@ -10,9 +10,13 @@ use std::io::Write;
 use std::path::Path;
 
 pub mod read;
+pub mod sink;
 pub mod trace;
 
-pub use read::{read_csv, read_csv_file, read_csv_file_decimated, TraceCsvError};
+pub use read::{
+    derivative, push_row, read_csv, read_csv_file, read_csv_file_decimated, TraceCsvError,
+};
+pub use sink::{SinkTo, TraceSink, TraceSinkMaker};
 pub use trace::{JointSeries, Trace};
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -172,6 +176,41 @@ fn write_row<W: Write>(
         cells.put(w, format_args!("{x:.6e}"))?;
     }
     Cells::end(w)
+}
+
+/// Sample `k` of a trace as the numbers of its CSV row, in the order of
+/// [`header`], at full precision (`planned_contact` as 0 or 1), into `out`
+/// (cleared first): what another format writes, unrounded.
+pub fn row_values(trace: &Trace, k: usize, out: &mut Vec<f64>) {
+    out.clear();
+    out.push(trace.t_s[k]);
+    for v in [
+        &trace.p_m[k],
+        &trace.p_d_m[k],
+        &trace.p_r_m[k],
+        &trace.v_m_s[k],
+        &trace.v_d_m_s[k],
+        &trace.rot_err_rad[k],
+    ] {
+        out.extend(v.iter());
+    }
+    for v in [
+        &trace.f_int_true[k],
+        &trace.f_int_meas[k],
+        &trace.ft_true[k],
+        &trace.ft_meas[k],
+    ] {
+        out.extend(v.iter());
+    }
+    out.extend([
+        trace.contact_normal_n[k],
+        trace.f_des_n[k],
+        trace.dish_force_n[k],
+        trace.dish_disp_m[k],
+        f64::from(u8::from(trace.planned_contact[k])),
+    ]);
+    out.extend(&trace.q_rad[k]);
+    out.extend(&trace.tau_nm[k]);
 }
 
 /// A trace CSV written row by row while the run goes, through a buffered

@@ -205,8 +205,11 @@ fn read_every(input: impl Read, path: &Path, stride: usize) -> Result<Trace, Tra
     Ok(tr)
 }
 
-/// Appends one row, `v` in the order of [`crate::record::header`].
-fn push_row(tr: &mut Trace, v: &[f64], n_joints: usize) {
+/// Appends one row, `v` in the order of [`crate::record::header`]
+/// (`planned_contact` nonzero for true): the inverse of
+/// [`crate::record::row_values`]. The accelerations are left to the caller
+/// ([`derivative`] of the velocities once every row is in).
+pub fn push_row(tr: &mut Trace, v: &[f64], n_joints: usize) {
     let v3 = |k: usize| Vector3::new(v[k], v[k + 1], v[k + 2]);
     let v6 = |k: usize| Vector6::from_column_slice(&v[k..k + 6]);
     tr.t_s.push(v[0]);

@@ -47,13 +47,21 @@ pub enum RunError {
         /// The CSV writer's error.
         source: csv::Error,
     },
+    /// A sink of [`super::RunOptions::sinks`] failed.
+    #[error("writing {}", path.display())]
+    Sink {
+        /// The file it writes.
+        path: PathBuf,
+        /// Its error.
+        source: crate::BoxError,
+    },
     /// The streamed trace could not be read back for the plots.
     #[error("reading {} back for the plots", path.display())]
     ReadBack {
         /// The trace file.
         path: PathBuf,
         /// What is wrong with it.
-        source: crate::record::TraceCsvError,
+        source: crate::BoxError,
     },
     /// The scenario could not be written as it was run.
     #[error("writing the scenario as run")]

@@ -28,7 +28,10 @@ pub use entry::{
 };
 pub use error::RunError;
 pub use observer::{Film, FilmMaker, TickObserver};
-pub use outputs::{rerunnable_doc, write_frf, write_outputs, RunFigures, OUTPUT_FILES, PLOT_ROWS};
+pub use outputs::{
+    output_files, rerunnable_doc, write_frf, write_frf_as, write_outputs, write_outputs_as,
+    RunFigures, OUTPUT_FILES, PLOT_ROWS,
+};
 pub use plan::duration_s;
 pub use result::{LoopProfile, RunOptions, RunResult};
 pub use world::World;

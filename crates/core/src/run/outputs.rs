@@ -9,6 +9,7 @@ use crate::frf::Frf;
 use crate::output::OutputError;
 use crate::output::Staged;
 use crate::record::Trace;
+use crate::tables::{TableFormat, Tables};
 use implab_scenario::Scenario;
 
 /// At most this many samples of a bounded run's streamed trace are read back
@@ -66,8 +67,27 @@ pub fn write_frf(
     dir: &Path,
     figures: Option<&dyn RunFigures>,
 ) -> Result<(), OutputError> {
+    write_frf_as(sc, frf, dir, figures, &Tables::default())
+}
+
+/// [`write_frf`] in the formats of `tables` (`frf.csv`, `frf.parquet`).
+///
+/// # Errors
+/// I/O errors naming the file.
+pub fn write_frf_as(
+    sc: &Scenario,
+    frf: &Frf,
+    dir: &Path,
+    figures: Option<&dyn RunFigures>,
+    tables: &Tables,
+) -> Result<(), OutputError> {
     let mut set = Staged::new(dir)?;
-    set.write("frf.csv", |p| frf.write_csv(p))?;
+    if tables.csv {
+        set.write("frf.csv", |p| frf.write_csv(p))?;
+    }
+    if let (Some(o), Some(name)) = (tables.writes_other(), tables.other_name("frf")) {
+        set.write(&name, |p| o.write_frf(sc, frf, p))?;
+    }
     if let Some(figures) = figures {
         figures.draw_frf(&mut set, sc, frf)?;
     }
@@ -92,41 +112,101 @@ pub fn write_outputs(
     dir: &Path,
     figures: Option<&dyn RunFigures>,
 ) -> Result<(), RunError> {
+    write_outputs_as(sc, result, dir, figures, &Tables::default())
+}
+
+/// [`write_outputs`] with the tables in the formats of `tables`: CSV,
+/// another format (`trace.parquet`, `metrics.parquet`, `frf.parquet`;
+/// `metrics.json` and `scenario.toml` always) or both. A trace streamed
+/// into `dir` while the run went ([`RunResult::trace_csv`],
+/// [`RunResult::streamed`]) is in place already.
+///
+/// # Errors
+/// I/O errors naming the file.
+pub fn write_outputs_as(
+    sc: &Scenario,
+    result: &RunResult,
+    dir: &Path,
+    figures: Option<&dyn RunFigures>,
+    tables: &Tables,
+) -> Result<(), RunError> {
     let mut set = Staged::new(dir)?;
     // a streamed trace is in place already (renamed when the run ended)
-    if result.trace_csv.as_deref() != Some(dir.join("trace.csv").as_path()) {
+    if tables.csv && result.trace_csv.as_deref() != Some(dir.join("trace.csv").as_path()) {
         set.write("trace.csv", |p| {
             crate::record::write_csv_file(&result.trace, p)
         })?;
     }
-    set.write("metrics.csv", |p| result.metrics.write_csv(p))?;
+    if tables.csv {
+        set.write("metrics.csv", |p| result.metrics.write_csv(p))?;
+    }
     set.write("metrics.json", |p| result.metrics.write_json(p))?;
-    if let Some(frf) = &result.frf {
-        set.write("frf.csv", |p| frf.write_csv(p))?;
+    if let (Some(o), Some(name)) = (tables.writes_other(), tables.other_name("metrics")) {
+        let trace = dir.join(tables.other_name("trace").unwrap_or_default());
+        if !result.streamed.contains(&trace) {
+            let name = tables.other_name("trace").unwrap_or_default();
+            set.write(&name, |p| {
+                write_trace_with(o.as_ref(), sc, &result.trace, p)
+            })?;
+        }
+        set.write(&name, |p| o.write_metrics(sc, &result.metrics, p))?;
+        if let Some(frf) = &result.frf {
+            let name = tables.other_name("frf").unwrap_or_default();
+            set.write(&name, |p| o.write_frf(sc, frf, p))?;
+        }
+    }
+    if tables.csv {
+        if let Some(frf) = &result.frf {
+            set.write("frf.csv", |p| frf.write_csv(p))?;
+        }
     }
     if let Some(figures) = figures {
         // a bounded run kept no trace: its figures read the streamed one back
         let read_back;
-        let tr = match (
-            &result.trace_csv,
-            result.trace.is_empty() && result.ticks > 0,
-        ) {
-            (Some(p), true) => {
-                read_back = crate::record::read_csv_file_decimated(p, PLOT_ROWS)
-                    .map_err(|source| RunError::ReadBack {
-                        path: p.clone(),
-                        source,
-                    })?
-                    .0;
-                &read_back
-            }
-            _ => &result.trace,
+        let tr = if result.trace.is_empty() && result.ticks > 0 {
+            let path = tables.trace_file(dir);
+            read_back = tables
+                .read_trace_decimated(&path, PLOT_ROWS)
+                .map_err(|source| RunError::ReadBack { path, source })?
+                .0;
+            &read_back
+        } else {
+            &result.trace
         };
         figures.draw(&mut set, sc, result, tr)?;
     }
     let text = toml::to_string(&rerunnable_doc(sc)).map_err(RunError::Rerunnable)?;
     set.write("scenario.toml", |p| std::fs::write(p, text))?;
     Ok(set.commit()?)
+}
+
+/// Writes a whole trace through a format's streaming sink.
+fn write_trace_with(
+    format: &dyn TableFormat,
+    sc: &Scenario,
+    trace: &Trace,
+    path: &Path,
+) -> Result<(), crate::BoxError> {
+    let mut sink = format.start(sc, path)?;
+    for k in 0..trace.len() {
+        sink.push(trace, k)?;
+    }
+    sink.finish()
+}
+
+/// The file names a run's outputs in the formats of `tables` may take in
+/// its folder ([`OUTPUT_FILES`] for CSV), checked before the run.
+#[must_use]
+pub fn output_files(tables: &Tables) -> Vec<String> {
+    let mut v: Vec<String> = if tables.csv {
+        OUTPUT_FILES.iter().map(|s| s.to_string()).collect()
+    } else {
+        vec!["metrics.json".into(), "scenario.toml".into()]
+    };
+    for stem in ["trace", "metrics", "frf"] {
+        v.extend(tables.other_name(stem));
+    }
+    v
 }
 
 /// The scenario document with its model files as absolute paths (a run's

@@ -34,6 +34,8 @@ pub struct RunResult {
     pub ticks: usize,
     /// Simulation time of the last tick, s (0 without a tick).
     pub end_s: f64,
+    /// The files of [`RunOptions::sinks`], written and in place.
+    pub streamed: Vec<PathBuf>,
 }
 
 /// How a run is carried out, beyond its scenario.
@@ -54,6 +56,9 @@ pub struct RunOptions {
     pub bounded: bool,
     /// How dishes sleep when `[sim] sleep` is on.
     pub sleep: SleepParams,
+    /// Where else every tick goes as it is recorded (a Parquet trace, an
+    /// MCAP recording), each file complete only when the run ends.
+    pub sinks: Vec<crate::record::SinkTo>,
 }
 
 /// Where the wall time of a run's loop went, µs summed over the run.

@@ -195,6 +195,7 @@ pub(crate) fn run_joints<const N: usize>(
         }
         None => None,
     };
+    let mut sinks = start_sinks(sc, opts)?;
     let mut prof = opts.profile.then(LoopProfile::default);
     if prof.is_some() {
         plant.enable_profile();
@@ -341,6 +342,13 @@ pub(crate) fn run_joints<const N: usize>(
                     source,
                 })?;
         }
+        for (s, path) in &mut sinks {
+            s.push(&trace, trace.len() - 1)
+                .map_err(|source| RunError::Sink {
+                    path: path.clone(),
+                    source,
+                })?;
+        }
         ticks += 1;
         end_s = t;
         if let Some((st, cd, _)) = stream.as_mut() {
@@ -374,6 +382,14 @@ pub(crate) fn run_joints<const N: usize>(
             path: opts.trace_csv.clone().unwrap_or_default(),
             source,
         })?;
+    }
+    let mut streamed = Vec::new();
+    for (s, path) in sinks {
+        s.finish().map_err(|source| RunError::Sink {
+            path: path.clone(),
+            source,
+        })?;
+        streamed.push(path);
     }
     if let Some(p) = prof.as_mut() {
         p.wall_us = wall_s * 1e6;
@@ -436,7 +452,32 @@ pub(crate) fn run_joints<const N: usize>(
         frf: frf.flatten(),
         ticks,
         end_s,
+        streamed,
     })
+}
+
+/// The sinks of [`RunOptions::sinks`], started (their folders created), each
+/// with the file it writes.
+fn start_sinks(
+    sc: &Scenario,
+    opts: &RunOptions,
+) -> Result<Vec<(Box<dyn crate::record::TraceSink>, std::path::PathBuf)>, RunError> {
+    opts.sinks
+        .iter()
+        .map(|s| {
+            if let Some(dir) = s.path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir).map_err(OutputError::io("creating", dir))?;
+            }
+            let sink = s
+                .maker
+                .start(sc, &s.path)
+                .map_err(|source| RunError::Sink {
+                    path: s.path.clone(),
+                    source,
+                })?;
+            Ok((sink, s.path.clone()))
+        })
+        .collect()
 }
 
 /// The target impedance and task frame the metrics judge a run against.

@@ -22,14 +22,10 @@ pub fn plot_sweep_bode(
     let inner = names.iter().position(|n| n == "controller.inner");
     let mut groups: Vec<(String, Vec<Curve>)> = Vec::new();
     for run in summary.runs() {
-        let path = dir.join(&run.run_id).join("frf.csv");
-        if !path.is_file() {
+        let Some(path) = super::files::table_file(&dir.join(&run.run_id), "frf") else {
             continue;
-        }
-        let rows = implab_core::frf::read_csv(&path).map_err(|msg| PlotSweepError::Format {
-            path: path.clone(),
-            msg,
-        })?;
+        };
+        let rows = super::files::read_frf(&path)?;
         let key: Vec<String> = names
             .iter()
             .zip(&run.params)

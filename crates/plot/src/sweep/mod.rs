@@ -46,10 +46,11 @@ use plotters::prelude::*;
 
 use crate::{ImageFormat, PlotError};
 use implab_core::metrics::MetricsConfig;
-use implab_core::record::read::{self, TraceCsvError};
+use implab_core::record::read::TraceCsvError;
 
 mod axis;
 mod bode;
+pub mod files;
 mod heatmap;
 mod line;
 mod style;
@@ -341,7 +342,8 @@ fn impedance_target(doc: &toml::Table) -> Option<MetricsConfig> {
 /// [`PlotSweepError::Trace`] when `trace.csv` cannot be read, [`PlotSweepError::Plot`]
 /// when a plot cannot be written.
 pub fn replot_run(run_dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
-    let trace = read::read_csv_file(&run_dir.join("trace.csv"))?;
+    let path = files::table_file(run_dir, "trace").unwrap_or_else(|| run_dir.join("trace.csv"));
+    let trace = files::read_trace(&path)?;
     let doc: Option<toml::Table> = std::fs::read_to_string(run_dir.join("scenario.toml"))
         .ok()
         .and_then(|t| t.parse().ok());
@@ -391,14 +393,14 @@ pub fn plot_dir(dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
     let mut written = Vec::new();
     // a summary with nothing to plot is an error unless the runs' traces are there
     let mut nothing = None;
-    if dir.join("summary.csv").is_file() {
+    if files::table_file(dir, "summary").is_some() {
         match plot_sweep_dir(dir) {
             Ok(w) => written.extend(w),
             Err(e @ PlotSweepError::Nothing { .. }) => nothing = Some(e),
             Err(e) => return Err(e),
         }
     }
-    if dir.join("trace.csv").is_file() {
+    if files::table_file(dir, "trace").is_some() {
         written.extend(replot_run(dir)?);
     }
     let io = |source| PlotSweepError::Io {
@@ -409,7 +411,7 @@ pub fn plot_dir(dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
         .map_err(io)?
         .filter_map(Result::ok)
         .map(|e| e.path())
-        .filter(|p| p.join("trace.csv").is_file())
+        .filter(|p| files::table_file(p, "trace").is_some())
         .collect();
     subs.sort();
     for s in subs {
@@ -429,7 +431,7 @@ pub fn plot_dir(dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
 /// [`PlotSweepError::Nothing`] when no figure can be drawn (the sweep varies nothing
 /// numeric), or reading the summary or writing a plot.
 pub fn plot_sweep_dir(dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
-    let summary = dir.join("summary.csv");
+    let summary = files::table_file(dir, "summary").unwrap_or_else(|| dir.join("summary.csv"));
     let plots = dir.join("plots");
     let mut written = Vec::new();
     let mut nothing = None;

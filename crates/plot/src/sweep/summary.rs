@@ -109,10 +109,7 @@ pub struct Summary {
 /// CSV, [`PlotSweepError::Format`] when a column is missing (`run_id`, `seed`, `status`,
 /// [`FIRST_METRIC`]) or a seed or status cannot be read.
 pub fn read_summary(path: &Path) -> Result<Summary, PlotSweepError> {
-    let text = std::fs::read_to_string(path).map_err(|source| PlotSweepError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
+    let text = super::files::summary_text(path)?;
     Summary::parse(&text, path)
 }
 
