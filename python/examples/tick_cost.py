@@ -41,11 +41,14 @@ class PassThrough:
 
 
 class TaskPd:
-    """τ = Jᵀ(Kp e + Kd (v_r − J q̇)) + g with numpy."""
+    """τ = Jᵀ(Kp e + Kd (v_r − J q̇)) + g with numpy (python/tests' gains)."""
+
+    kp = np.array([4.0e4] * 3 + [100.0] * 3)
+    kd = np.array([600.0] * 3 + [5.0] * 3)
 
     def update(self, t):
         j = np.asarray(t.task_jacobian)
-        f = 4.0e4 * np.asarray(t.e) + 600.0 * (np.asarray(t.v_r) - j @ np.asarray(t.qd_rad_s))
+        f = self.kp * np.asarray(t.e) + self.kd * (np.asarray(t.v_r) - j @ np.asarray(t.qd_rad_s))
         return (j.T @ f + np.asarray(t.gravity_nm)).tolist()
 
 

@@ -150,10 +150,12 @@ def test_a_python_outer_loop_holds_the_force_of_its_own_stiffness():
 
 
 class TaskPd:
-    """A task-space PD with gravity compensation: τ = Jᵀ(Kp e + Kd (v_r − J q̇)) + g."""
+    """A task-space PD with gravity compensation: τ = Jᵀ(Kp e + Kd (v_r − J q̇)) + g,
+    stiff on the position rows (N/m, N·s/m), soft on the rotation rows
+    (N·m/rad, N·m·s/rad) where the wrist's small inertia needs it."""
 
-    def __init__(self, kp, kd):
-        self.kp, self.kd = kp, kd
+    def __init__(self, kp=(4.0e4,) * 3 + (100.0,) * 3, kd=(600.0,) * 3 + (5.0,) * 3):
+        self.kp, self.kd = np.asarray(kp), np.asarray(kd)
 
     def update(self, t):
         j = np.asarray(t.task_jacobian)
@@ -163,7 +165,7 @@ class TaskPd:
 
 
 def test_a_python_inner_loop_drives_the_arm():
-    r = implab.run(PRESS, SHORT, inner=TaskPd(4.0e4, 600.0), pandas=False)
+    r = implab.run(PRESS, SHORT, inner=TaskPd(), pandas=False)
     assert r.diverged is None
     # it tracks the free motion to within a millimetre and presses the table
     assert r.metrics["free_track_rms_m"] < 1e-3

@@ -28,6 +28,13 @@ pub trait Rows {
     /// # Errors
     /// The rows cannot be read, or `row`'s error.
     fn each(&self, row: &mut dyn FnMut(&[&str]) -> Result<(), BoxError>) -> Result<(), BoxError>;
+
+    /// The columns of integers (a sweep's `seed`); every other numeric
+    /// column is of floats, whatever its cells, so that a table's types do
+    /// not change with its values.
+    fn integer_columns(&self) -> &[&str] {
+        &[]
+    }
 }
 
 /// A table format beside CSV: what writes and reads a run's trace, metrics
@@ -61,9 +68,9 @@ pub trait TableFormat: TraceSinkMaker {
     fn write_frf(&self, sc: &Scenario, frf: &Frf, path: &Path) -> Result<(), BoxError>;
 
     /// Writes a table of text cells (a sweep's summary) with typed columns:
-    /// a column whose every cell reads back as the same text as a number
-    /// (or a boolean) is stored as one; `meta` goes into the file's
-    /// key-value metadata.
+    /// a column whose every cell reads back as the same text as a float (an
+    /// integer, for [`Rows::integer_columns`]) or a boolean is stored as
+    /// one, else as text; `meta` goes into the file's key-value metadata.
     ///
     /// # Errors
     /// The rows cannot be read or the file written.

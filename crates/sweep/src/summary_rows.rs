@@ -81,6 +81,10 @@ impl Rows for PartialRows<'_> {
         }
         Ok(())
     }
+
+    fn integer_columns(&self) -> &[&str] {
+        &["seed"]
+    }
 }
 
 /// Summary rows held as CSV lines (a merge's), in run order.
@@ -99,6 +103,10 @@ impl Rows for LineRows<'_> {
             each_cell(line.as_bytes(), self.header.len(), row)?;
         }
         Ok(())
+    }
+
+    fn integer_columns(&self) -> &[&str] {
+        &["seed"]
     }
 }
 

@@ -1,10 +1,13 @@
 //! A table of text cells (a sweep's `summary.csv`) as a typed Parquet file,
 //! and back to the same text.
 //!
-//! Each column gets the narrowest type whose every cell reads back as the
-//! same text: a signed or unsigned integer, a float (printed as the summary
-//! prints it, [`implab_scenario::num`]), a boolean (`true`/`false`), else
-//! text. An empty cell of a typed column is a null. So the table read back
+//! Each column gets the first type whose every cell reads back as the same
+//! text: a float (printed as the summary prints it, [`implab_scenario::num`];
+//! a signed, else unsigned integer for the columns the table names as
+//! integers, a sweep's `seed`), a boolean (`true`/`false`), else text. So a
+//! column's type depends on what it holds (numbers, flags, words), never on
+//! the values (a figure that is 0 in every run is still a float). An empty
+//! cell of a typed column is a null. So the table read back
 //! ([`read_table`]) is the CSV's text cell for cell, and a float column's
 //! values are the bits the CSV's shortest round-trip digits denote.
 
@@ -122,13 +125,20 @@ pub fn write_table(
     meta: &[(String, String)],
 ) -> Result<(), BoxError> {
     let header = rows.header().to_vec();
-    // the types that still hold every cell seen, per column
-    const TRIED: [Kind; 4] = [Kind::Int, Kind::UInt, Kind::Float, Kind::Bool];
-    let mut holding = vec![[true; 4]; header.len()];
+    // the types that still hold every cell seen, per column, in the order tried
+    let integers = rows.integer_columns();
+    let tried: Vec<[Kind; 2]> = header
+        .iter()
+        .map(|h| match integers.contains(&h.as_str()) {
+            true => [Kind::Int, Kind::UInt],
+            false => [Kind::Float, Kind::Bool],
+        })
+        .collect();
+    let mut holding = vec![[true; 2]; header.len()];
     rows.each(&mut |cells| {
-        for (hold, cell) in holding.iter_mut().zip(cells) {
+        for ((hold, cell), tried) in holding.iter_mut().zip(cells).zip(&tried) {
             if !cell.is_empty() {
-                for (h, kind) in hold.iter_mut().zip(TRIED) {
+                for (h, kind) in hold.iter_mut().zip(tried) {
                     *h = *h && kind.holds(cell);
                 }
             }
@@ -137,8 +147,9 @@ pub fn write_table(
     })?;
     let kinds: Vec<Kind> = holding
         .iter()
-        .map(|hold| {
-            TRIED
+        .zip(&tried)
+        .map(|(hold, tried)| {
+            tried
                 .iter()
                 .zip(hold)
                 .find(|(_, &h)| h)
@@ -159,9 +170,13 @@ pub fn write_table(
         })
         .collect();
     let schema = Arc::new(Schema::new(fields));
+    let mut meta = meta.to_vec();
+    if !meta.iter().any(|(k, _)| k == "implab.version") {
+        meta.push(("implab.version".into(), crate::code_version()));
+    }
     implab_core::output::write_with(path, |tmp| -> Result<(), BoxError> {
         let f = std::fs::File::create(tmp).map_err(ParquetError::io("creating", path))?;
-        let props = properties(TABLE_GROUP_ROWS, meta, true);
+        let props = properties(TABLE_GROUP_ROWS, &meta, true);
         let mut w = ArrowWriter::try_new(std::io::BufWriter::new(f), schema.clone(), Some(props))
             .map_err(ParquetError::parquet(path))?;
         let mut builders: Vec<Builder> = kinds.iter().map(|&k| Builder::new(k)).collect();
