@@ -159,6 +159,13 @@ fn every_parquet_table_of_a_run_is_its_csv_bit_for_bit() {
         assert_eq!(&row[0], n);
         assert!(same_bits(csv_f64(&row[1]), *v), "{n}: {} vs {v:?}", row[1]);
     }
+    // the code version: the last row of both, and every file's metadata
+    let code = &rows.last().unwrap()[2];
+    assert_eq!(names.last().unwrap(), "code_version");
+    let notes = b.last().unwrap().column_by_name("note").unwrap();
+    let notes = notes.as_any().downcast_ref::<StringArray>().unwrap();
+    assert_eq!(notes.value(notes.len() - 1), code);
+    assert_eq!(&kv["implab.version"], code);
     let (header, rows) = csv_rows(&out.join("frf.csv"));
     let (b, _) = batches(&out.join("frf.parquet"));
     assert!(!rows.is_empty(), "the excited run has bins");

@@ -22,13 +22,29 @@ pub mod units;
 
 pub use parquet::{Parquet, ParquetError};
 
-/// The version of the code that writes a file: the package version and the
-/// git revision it was built from.
+/// The code version set by [`set_code_version`].
+static CODE_VERSION: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+
+/// Names the code version every file written from now on records (the
+/// command line's `implab_core::BuildInfo::code_version`, the one its
+/// CSV, JSON and manifests record); the first call wins.
+pub fn set_code_version(code: &str) {
+    if !code.is_empty() {
+        let _ = CODE_VERSION.set(code.to_owned());
+    }
+}
+
+/// The version of the code that writes a file: the one set by
+/// [`set_code_version`], else the package version and the git revision
+/// this crate was built from (`0.1.0 (1a2b3c4d5e6f)`, whether the source
+/// was dirty not known).
 #[must_use]
 pub fn code_version() -> String {
-    format!(
-        "{} ({})",
-        env!("CARGO_PKG_VERSION"),
-        env!("IMPLAB_GIT_HASH")
-    )
+    CODE_VERSION.get().cloned().unwrap_or_else(|| {
+        format!(
+            "{} ({})",
+            env!("CARGO_PKG_VERSION"),
+            env!("IMPLAB_GIT_HASH")
+        )
+    })
 }

@@ -541,6 +541,10 @@ pub struct SweepOptions {
     pub break_lock: bool,
     /// The formats of the summary and of the runs' tables (default: CSV).
     pub tables: implab_core::tables::Tables,
+    /// The code version the manifest and every run's outputs record
+    /// (`implab_core::BuildInfo::code_version`; empty: `unknown`). Resuming a
+    /// folder, or merging shards, of another code version is refused.
+    pub code_version: String,
 }
 
 impl std::fmt::Debug for SweepOptions {
@@ -557,6 +561,7 @@ impl std::fmt::Debug for SweepOptions {
             .field("shard", &self.shard)
             .field("break_lock", &self.break_lock)
             .field("tables", &self.tables)
+            .field("code_version", &self.code_version)
             .finish_non_exhaustive()
     }
 }
@@ -578,6 +583,7 @@ impl SweepOptions {
             shard: None,
             break_lock: false,
             tables: implab_core::tables::Tables::default(),
+            code_version: String::new(),
         }
     }
 }
@@ -659,7 +665,8 @@ where
     // each run's MuJoCo buffers go back to the system when it ends (else the
     // heap fragments and the sweep's memory grows with its number of runs)
     implab_mujoco::alloc::fix_mmap_threshold(128 * 1024);
-    let manifest = manifest::Manifest::build(sweep, opts.shard)?;
+    let mut manifest = manifest::Manifest::build(sweep, opts.shard)?;
+    manifest.code_version = implab_core::provenance::or_unknown(&opts.code_version).to_owned();
     // before the shard's folder exists, so a refused shard leaves nothing behind
     check_siblings(&manifest, opts)?;
     std::fs::create_dir_all(&dir).map_err(OutputError::io("creating", &dir))?;
@@ -931,7 +938,7 @@ fn check_resume(
                 let d = m.differences(now);
                 if !d.is_empty() {
                     return Err(SweepError::OtherSweep(format!(
-                        "{} holds a sweep of a different scenario than {scenario}; \
+                        "{} holds a sweep of a different scenario (or code) than {scenario}; \
                          --resume would mix their rows:{}\n\
                          resume with the scenario it was started with, or run without \
                          --resume (or into another --out) to start afresh",
@@ -985,7 +992,7 @@ fn check_siblings(now: &manifest::Manifest, opts: &SweepOptions) -> Result<(), S
             let d = m.differences(now);
             if !d.is_empty() {
                 return Err(SweepError::OtherSweep(format!(
-                    "{} holds a sweep of a different scenario than {scenario}, and shard {shard} \
+                    "{} holds a sweep of a different scenario (or code) than {scenario}, and shard {shard} \
                      would go next to it:{}\n\
                      run the shards of one sweep into one --out, and another sweep into another",
                     other.display(),
@@ -1220,6 +1227,7 @@ fn one_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
                 )],
                 _ => Vec::new(),
             },
+            code_version: opts.code_version.clone(),
             ..run::RunOptions::default()
         };
         let film = match &opts.film {

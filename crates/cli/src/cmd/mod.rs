@@ -5,6 +5,8 @@ mod plot;
 mod run;
 mod snapshot;
 mod sweep;
+mod tune;
+mod video;
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -17,8 +19,8 @@ use implab_scenario::Scenario;
 use crate::args::{Cli, Command};
 use crate::Loops;
 
-/// Runs one command.
-pub(crate) fn dispatch<I, O>(cli: Cli, loops: &Loops<I, O>) -> anyhow::Result<ExitCode>
+/// Runs one command; `code` is the code version its outputs record.
+pub(crate) fn dispatch<I, O>(cli: Cli, loops: &Loops<I, O>, code: &str) -> anyhow::Result<ExitCode>
 where
     I: InnerLoopFactory + Clone + Send + Sync,
     O: OuterLoopFactory + Clone + Send + Sync,
@@ -41,6 +43,7 @@ where
             },
             yes,
             loops,
+            code,
         ),
         Command::Snapshot {
             scenario,
@@ -95,7 +98,7 @@ where
                 None => Vec::new(),
             };
             sweep::sweep(
-                &scenario, place, jobs, trace, yes, resume, video_runs, loops,
+                &scenario, place, jobs, trace, yes, resume, video_runs, loops, code,
             )
         }
         Command::Merge {
@@ -111,7 +114,15 @@ where
             !no_plots,
             &format.tables(),
         ),
+        Command::Video { command } => video::video(command, code),
         Command::Check { paths, yes } => check::check(&paths, yes, loops),
+        Command::Tune {
+            scenario,
+            out,
+            jobs,
+            resume,
+            loops,
+        } => tune::tune(&scenario, out, jobs, resume, loops.as_deref()),
         Command::Plot { dir } => plot::plot(&dir),
         Command::Bench {
             scenario,

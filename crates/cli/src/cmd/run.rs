@@ -40,6 +40,7 @@ pub(super) fn run<I, O>(
     records: Records,
     yes: bool,
     loops: &Loops<I, O>,
+    code_version: &str,
 ) -> anyhow::Result<ExitCode>
 where
     I: InnerLoopFactory + Clone,
@@ -49,7 +50,7 @@ where
     let dir = out.unwrap_or_else(|| sc.raw.output_dir.clone());
     let cases = sc.cases()?;
     if cases.is_empty() {
-        return Ok(run_and_write(&sc, &dir, &records, yes, loops)?.1);
+        return Ok(run_and_write(&sc, &dir, &records, yes, loops, code_version)?.1);
     }
     // every case on its own, into its own folder; then the comparison
     check_targets(
@@ -64,7 +65,7 @@ where
     for (label, case) in &cases {
         eprintln!("implab: case `{label}`");
         let case_dir = dir.join(label);
-        let (result, c) = run_and_write(case, &case_dir, &records, yes, loops)?;
+        let (result, c) = run_and_write(case, &case_dir, &records, yes, loops, code_version)?;
         if c != ExitCode::SUCCESS {
             code = c;
         }
@@ -80,6 +81,9 @@ where
             metrics: result.metrics,
             trace,
         });
+    }
+    if records.video && cases.len() > 1 {
+        super::video::compose_cases(&sc, &dir, &cases, code_version);
     }
     if !results.is_empty() {
         let mut set = Staged::new(&dir)?;
@@ -103,6 +107,7 @@ fn run_and_write<I, O>(
     records: &Records,
     yes: bool,
     loops: &Loops<I, O>,
+    code: &str,
 ) -> anyhow::Result<(Option<RunResult>, ExitCode)>
 where
     I: InnerLoopFactory + Clone,
@@ -143,6 +148,7 @@ where
         trace_csv: tables.csv.then(|| dir.join("trace.csv")),
         bounded: true,
         sinks,
+        code_version: code.to_owned(),
         ..RunOptions::default()
     };
     // a MuJoCo fatal error (a panic) fails this run: one line, exit 1
@@ -155,7 +161,7 @@ where
                     sc, world, &opts, None, &mut inner, &mut outer,
                 )?);
             }
-            let mut rec = Recorder::new(sc, &world, dir)?;
+            let mut rec = Recorder::with_code_version(sc, &world, dir, code)?;
             if let Some(m) = mcap.clone() {
                 rec = rec.with_tap(Box::new(move |t, frame| {
                     m.push_image(t, frame.width, frame.height, &frame.rgba)

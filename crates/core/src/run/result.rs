@@ -36,6 +36,8 @@ pub struct RunResult {
     pub end_s: f64,
     /// The files of [`RunOptions::sinks`], written and in place.
     pub streamed: Vec<PathBuf>,
+    /// The code that ran it ([`RunOptions::code_version`]), recorded in its outputs.
+    pub code_version: String,
 }
 
 /// How a run is carried out, beyond its scenario.
@@ -59,6 +61,9 @@ pub struct RunOptions {
     /// Where else every tick goes as it is recorded (a Parquet trace, an
     /// MCAP recording), each file complete only when the run ends.
     pub sinks: Vec<crate::record::SinkTo>,
+    /// The code version to record in the outputs
+    /// ([`crate::BuildInfo::code_version`]; empty: `unknown`).
+    pub code_version: String,
 }
 
 /// Where the wall time of a run's loop went, µs summed over the run.

@@ -171,7 +171,7 @@ fn write_batch(
 
 /// Writes a run's figures as `metrics.parquet`: the columns of `metrics.csv`
 /// (`metric` text, `value` float, `note` text, null where the CSV's is
-/// empty), each figure's unit in the key-value metadata `implab.units` (a
+/// empty; its last row `code_version`, [`crate::code_version`]), each figure's unit in the key-value metadata `implab.units` (a
 /// JSON object by figure name).
 ///
 /// # Errors
@@ -181,7 +181,7 @@ pub fn write_metrics(
     metrics: &Metrics,
     path: &Path,
 ) -> Result<(), ParquetError> {
-    let rows = metrics.to_rows();
+    let rows = metrics.to_rows_with_code_version(&crate::code_version());
     let names: Vec<&str> = rows.iter().map(|r| r.0).collect();
     let values: Vec<f64> = rows.iter().map(|r| r.1).collect();
     let notes: Vec<Option<&str>> = rows.iter().map(|r| r.2.as_deref()).collect();
