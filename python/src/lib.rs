@@ -212,8 +212,8 @@ fn result_dict<'py>(py: Python<'py>, r: &RunResult) -> PyResult<Bound<'py, PyDic
 /// `run(path, overrides=None, inner=None, outer=None)`: runs a scenario,
 /// with a Python inner or outer loop in place of the scenario's where given.
 #[pyfunction]
-#[pyo3(signature = (path, overrides=None, inner=None, outer=None))]
-fn run<'py>(
+#[pyo3(name = "run", signature = (path, overrides=None, inner=None, outer=None))]
+fn run_scenario<'py>(
     py: Python<'py>,
     path: PathBuf,
     overrides: Option<&Bound<'py, PyDict>>,
@@ -341,7 +341,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("ImplabError", py.get_type::<ImplabError>())?;
     m.add("ScenarioError", py.get_type::<ScenarioErrorPy>())?;
-    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(metric_names, m)?)?;

@@ -24,6 +24,9 @@ type Stream = (
     metrics::streaming::TickStats,
 );
 
+/// A started sink of [`RunOptions::sinks`] and the file it writes.
+type Sink = (Box<dyn TraceSink>, PathBuf);
+
 /// Everything a run records.
 pub(super) struct Recording {
     /// The trace: every tick, or (bounded) the current tick only.
@@ -38,7 +41,7 @@ pub(super) struct Recording {
     writer: Option<TraceWriter>,
     /// The other files every tick goes to ([`RunOptions::sinks`]), each
     /// with its path.
-    sinks: Vec<(Box<dyn TraceSink>, PathBuf)>,
+    sinks: Vec<Sink>,
     /// Where the time went, with [`RunOptions::profile`].
     pub(super) profile: Option<LoopProfile>,
     ticks: usize,
@@ -292,10 +295,7 @@ impl Recording {
 
 /// The sinks of [`RunOptions::sinks`], started (their folders created), each
 /// with the file it writes.
-fn start_sinks(
-    sc: &Scenario,
-    opts: &RunOptions,
-) -> Result<Vec<(Box<dyn TraceSink>, PathBuf)>, RunError> {
+fn start_sinks(sc: &Scenario, opts: &RunOptions) -> Result<Vec<Sink>, RunError> {
     opts.sinks
         .iter()
         .map(|s| {
