@@ -130,6 +130,43 @@ impl Cells {
     }
 }
 
+/// Sample `k`'s motion vectors in the order of [`header`]: tool position,
+/// desired and reference position (m), velocity and desired velocity (m/s),
+/// rotation error (rad), base frame.
+fn motion(trace: &Trace, k: usize) -> [&nalgebra::Vector3<f64>; 6] {
+    [
+        &trace.p_m[k],
+        &trace.p_d_m[k],
+        &trace.p_r_m[k],
+        &trace.v_m_s[k],
+        &trace.v_d_m_s[k],
+        &trace.rot_err_rad[k],
+    ]
+}
+
+/// Sample `k`'s wrenches in the order of [`header`]: F_int true and
+/// measured (base frame), the sensor's true and measured reading (sensor
+/// frame); N and N·m.
+fn wrenches(trace: &Trace, k: usize) -> [&nalgebra::Vector6<f64>; 4] {
+    [
+        &trace.f_int_true[k],
+        &trace.f_int_meas[k],
+        &trace.ft_true[k],
+        &trace.ft_meas[k],
+    ]
+}
+
+/// Sample `k`'s normal force, desired normal force (N), dish force (N) and
+/// dish displacement (m).
+fn forces(trace: &Trace, k: usize) -> [f64; 4] {
+    [
+        trace.contact_normal_n[k],
+        trace.f_des_n[k],
+        trace.dish_force_n[k],
+        trace.dish_disp_m[k],
+    ]
+}
+
 /// Writes sample `k` of a trace as one CSV record.
 fn write_row<W: Write>(
     w: &mut csv::Writer<W>,
@@ -138,34 +175,17 @@ fn write_row<W: Write>(
     k: usize,
 ) -> csv::Result<()> {
     cells.put(w, format_args!("{:.6}", trace.t_s[k]))?;
-    for v in [
-        &trace.p_m[k],
-        &trace.p_d_m[k],
-        &trace.p_r_m[k],
-        &trace.v_m_s[k],
-        &trace.v_d_m_s[k],
-        &trace.rot_err_rad[k],
-    ] {
+    for v in motion(trace, k) {
         for x in v.iter() {
             cells.put(w, format_args!("{x:.9e}"))?;
         }
     }
-    for v in [
-        &trace.f_int_true[k],
-        &trace.f_int_meas[k],
-        &trace.ft_true[k],
-        &trace.ft_meas[k],
-    ] {
+    for v in wrenches(trace, k) {
         for x in v.iter() {
             cells.put(w, format_args!("{x:.6e}"))?;
         }
     }
-    for x in [
-        trace.contact_normal_n[k],
-        trace.f_des_n[k],
-        trace.dish_force_n[k],
-        trace.dish_disp_m[k],
-    ] {
+    for x in forces(trace, k) {
         cells.put(w, format_args!("{x:.6e}"))?;
     }
     cells.put(w, format_args!("{}", u8::from(trace.planned_contact[k])))?;
@@ -184,31 +204,14 @@ fn write_row<W: Write>(
 pub fn row_values(trace: &Trace, k: usize, out: &mut Vec<f64>) {
     out.clear();
     out.push(trace.t_s[k]);
-    for v in [
-        &trace.p_m[k],
-        &trace.p_d_m[k],
-        &trace.p_r_m[k],
-        &trace.v_m_s[k],
-        &trace.v_d_m_s[k],
-        &trace.rot_err_rad[k],
-    ] {
+    for v in motion(trace, k) {
         out.extend(v.iter());
     }
-    for v in [
-        &trace.f_int_true[k],
-        &trace.f_int_meas[k],
-        &trace.ft_true[k],
-        &trace.ft_meas[k],
-    ] {
+    for v in wrenches(trace, k) {
         out.extend(v.iter());
     }
-    out.extend([
-        trace.contact_normal_n[k],
-        trace.f_des_n[k],
-        trace.dish_force_n[k],
-        trace.dish_disp_m[k],
-        f64::from(u8::from(trace.planned_contact[k])),
-    ]);
+    out.extend(forces(trace, k));
+    out.push(f64::from(u8::from(trace.planned_contact[k])));
     out.extend(&trace.q_rad[k]);
     out.extend(&trace.tau_nm[k]);
 }

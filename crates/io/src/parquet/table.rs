@@ -194,12 +194,12 @@ pub fn write_table(
                 b.push(cell);
             }
             n += 1;
-            if n % TABLE_GROUP_ROWS == 0 {
+            if n.is_multiple_of(TABLE_GROUP_ROWS) {
                 flush(&mut builders, &mut w)?;
             }
             Ok(())
         })?;
-        if n % TABLE_GROUP_ROWS != 0 || n == 0 {
+        if !n.is_multiple_of(TABLE_GROUP_ROWS) || n == 0 {
             flush(&mut builders, &mut w)?;
         }
         w.close().map_err(ParquetError::parquet(path))?;

@@ -284,7 +284,7 @@ fn read_every(path: &Path, stride: usize) -> Result<Trace, ParquetError> {
             .and_then(|a| a.as_any().downcast_ref::<BooleanArray>())
             .ok_or_else(|| ParquetError::format(path, "no boolean column `planned_contact`"))?;
         for r in 0..batch.num_rows() {
-            if row % stride == 0 {
+            if row.is_multiple_of(stride) {
                 vals.clear();
                 vals.extend(floats.iter().map(|c| match c {
                     Some(c) => c.value(r),
