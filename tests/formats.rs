@@ -222,7 +222,7 @@ fn check_mcap(path: &Path) -> BTreeMap<String, usize> {
         assert_eq!(ns, m.log_time, "{}", m.channel.topic);
         // simulated time, in order on each topic
         let prev = last.insert(m.channel.topic.clone(), m.log_time);
-        assert!(prev.is_none_or(|p| p < m.log_time), "{}", m.channel.topic);
+        assert!(prev.map_or(true, |p| p < m.log_time), "{}", m.channel.topic);
         *counts.entry(m.channel.topic.clone()).or_default() += 1;
     }
     let stats = summary.stats.expect("statistics");
