@@ -13,6 +13,7 @@
 //! | [`sim`], [`mujoco`] | `implab-sim`, `implab-mujoco` | the plant: MuJoCo, the AFT200, the environment |
 //! | `plot` (feature `plot`) | `implab-plot` | figures |
 //! | `video` (feature `video`) | `implab-video` | films and stills |
+//! | `io` (feature `io`) | `implab-io` | Parquet tables beside the CSV, MCAP recordings |
 //! | `cli` (feature `cli`, default) | `implab-cli` | the command line, reusable from a user's `main` |
 //! | `tune` (feature `cli`) | `implab-tune` | one stated tuning procedure for every inner loop |
 //!
@@ -61,6 +62,8 @@ pub mod cli {
 }
 #[cfg(feature = "cli")]
 pub use implab_cli::bench;
+#[cfg(feature = "io")]
+pub use implab_io as io;
 #[cfg(feature = "plot")]
 pub use implab_plot as plot;
 #[cfg(feature = "cli")]

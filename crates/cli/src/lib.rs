@@ -10,6 +10,7 @@
 pub mod args;
 pub mod bench;
 mod cmd;
+pub mod formats;
 
 use std::process::ExitCode;
 
@@ -112,6 +113,8 @@ where
     O: OuterLoopFactory + Clone + Send + Sync,
 {
     let code = build.code_version();
+    // the Parquet tables and MCAP recordings record it too
+    implab_io::set_code_version(&code);
     quiet_panics();
     // MuJoCo's large buffers are mappings of their own, freed to the system:
     // a run's and a sweep's peak memory do not depend on the heap's history

@@ -23,6 +23,7 @@ pub mod provenance;
 pub mod record;
 pub mod run;
 pub mod stale;
+pub mod tables;
 pub mod zwidth;
 
 pub use provenance::BuildInfo;

@@ -150,9 +150,14 @@ pub struct Recorder {
     step_s: f64,
     next: usize,
     sink: VideoSink,
+    tap: Option<FrameTap>,
     /// Whether the last tick rendered a frame.
     rendered: bool,
 }
+
+/// What else takes every frame of a film as it is rendered, with its
+/// simulated time, s (an MCAP recording's image topic).
+pub type FrameTap = Box<dyn FnMut(f64, &Frame) -> Result<(), BoxError>>;
 
 impl Recorder {
     /// A recorder for a scenario's world, writing into `dir` (`video.mp4`,
@@ -205,8 +210,16 @@ impl Recorder {
             step_s: v.playback_speed / v.fps,
             next: 0,
             sink,
+            tap: None,
             rendered: false,
         })
+    }
+
+    /// Hands every frame to `tap` too, as it is rendered.
+    #[must_use]
+    pub fn with_tap(mut self, tap: FrameTap) -> Self {
+        self.tap = Some(tap);
+        self
     }
 
     /// Closes the video (waits for ffmpeg) and says what was written.
@@ -255,6 +268,9 @@ impl TickObserver for Recorder {
         let shot = &self.shot;
         let frame = self.renderer.compose(state, &layout, &|d| shot.arrows(d))?;
         self.sink.push(&frame)?;
+        if let Some(tap) = self.tap.as_mut() {
+            tap(t_s, &frame)?;
+        }
         self.rendered = true;
         self.next += 1;
         // skip frames a late start made impossible (never more than one per tick)

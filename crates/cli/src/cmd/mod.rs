@@ -33,7 +33,20 @@ where
             out,
             video,
             yes,
-        } => run::run(&scenario, out, video, yes, loops, code),
+            format,
+            mcap,
+        } => run::run(
+            &scenario,
+            out,
+            run::Records {
+                video,
+                mcap,
+                tables: format.tables(),
+            },
+            yes,
+            loops,
+            code,
+        ),
         Command::Snapshot {
             scenario,
             at,
@@ -64,6 +77,7 @@ where
             video_runs,
             case,
             no_plots,
+            format,
         } => {
             let shard = shard_of(shard.as_deref(), shard_count)?;
             let place = sweep::Placement {
@@ -72,6 +86,7 @@ where
                 break_lock,
                 plots: !no_plots,
                 case,
+                tables: format.tables(),
             };
             let video_runs = match video_runs {
                 Some(v) => implab_video::parse_runs(&v)?,
@@ -86,7 +101,14 @@ where
             out,
             break_lock,
             no_plots,
-        } => sweep::merge(&dirs, out.as_deref(), break_lock, !no_plots),
+            format,
+        } => sweep::merge(
+            &dirs,
+            out.as_deref(),
+            break_lock,
+            !no_plots,
+            &format.tables(),
+        ),
         Command::Zwidth {
             scenario,
             out,

@@ -2,6 +2,7 @@
 //! window; the frequency response's samples; the tick times and profile) and
 //! the figures it turns into when the run ends.
 
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use implab_scenario::plan::excitation::Excitation;
@@ -13,7 +14,7 @@ use super::error::RunError;
 use super::result::{LoopProfile, RunOptions, RunResult};
 use crate::metrics::{self, Metric, Metrics, MetricsConfig};
 use crate::output::OutputError;
-use crate::record::{Trace, TraceWriter};
+use crate::record::{Trace, TraceSink, TraceWriter};
 
 /// The streaming metrics of a bounded run, with the acceleration they need
 /// and the tick times' statistics.
@@ -22,6 +23,9 @@ type Stream = (
     metrics::streaming::CentralDifference,
     metrics::streaming::TickStats,
 );
+
+/// A started sink of [`RunOptions::sinks`] and the file it writes.
+type Sink = (Box<dyn TraceSink>, PathBuf);
 
 /// Everything a run records.
 pub(super) struct Recording {
@@ -35,6 +39,9 @@ pub(super) struct Recording {
     /// Its samples (a bounded run keeps only these).
     window: Trace,
     writer: Option<TraceWriter>,
+    /// The other files every tick goes to ([`RunOptions::sinks`]), each
+    /// with its path.
+    sinks: Vec<Sink>,
     /// Where the time went, with [`RunOptions::profile`].
     pub(super) profile: Option<LoopProfile>,
     ticks: usize,
@@ -102,6 +109,7 @@ impl Recording {
             }
             None => None,
         };
+        let sinks = start_sinks(sc, opts)?;
         Ok(Recording {
             // nothing is reserved up front: a long scenario grows its buffers as it goes
             trace: Trace::default(),
@@ -111,6 +119,7 @@ impl Recording {
             frf_window: excitation.map(crate::frf::window_s),
             window: Trace::default(),
             writer,
+            sinks,
             profile: opts.profile.then(LoopProfile::default),
             ticks: 0,
             end_s: 0.0,
@@ -178,6 +187,13 @@ impl Recording {
                     source,
                 })?;
         }
+        for (s, path) in &mut self.sinks {
+            s.push(trace, trace.len() - 1)
+                .map_err(|source| RunError::Sink {
+                    path: path.clone(),
+                    source,
+                })?;
+        }
         self.ticks += 1;
         self.end_s = t_s;
         if let Some((st, cd, _)) = self.stream.as_mut() {
@@ -214,6 +230,14 @@ impl Recording {
                 path: opts.trace_csv.clone().unwrap_or_default(),
                 source,
             })?;
+        }
+        let mut streamed = Vec::new();
+        for (s, path) in std::mem::take(&mut self.sinks) {
+            s.finish().map_err(|source| RunError::Sink {
+                path: path.clone(),
+                source,
+            })?;
+            streamed.push(path);
         }
         let divergence = self.divergence.clone();
         let mut metrics = match self.stream.take() {
@@ -273,8 +297,30 @@ impl Recording {
             ticks: self.ticks,
             end_s: self.end_s,
             code_version: opts.code_version.clone(),
+            streamed,
         })
     }
+}
+
+/// The sinks of [`RunOptions::sinks`], started (their folders created), each
+/// with the file it writes.
+fn start_sinks(sc: &Scenario, opts: &RunOptions) -> Result<Vec<Sink>, RunError> {
+    opts.sinks
+        .iter()
+        .map(|s| {
+            if let Some(dir) = s.path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir).map_err(OutputError::io("creating", dir))?;
+            }
+            let sink = s
+                .maker
+                .start(sc, &s.path)
+                .map_err(|source| RunError::Sink {
+                    path: s.path.clone(),
+                    source,
+                })?;
+            Ok((sink, s.path.clone()))
+        })
+        .collect()
 }
 
 /// What the end of a run gives its figures beside the recording.
