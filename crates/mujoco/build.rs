@@ -32,6 +32,11 @@ use std::path::{Path, PathBuf};
 
 const DEFAULT_INCLUDE_DIRS: &[&str] = &["/usr/include", "/usr/local/include"];
 
+// the decoding of `mjVERSION_HEADER`, shared with the crate (and tested there)
+#[allow(dead_code)]
+#[path = "src/version.rs"]
+mod version;
+
 /// A MuJoCo release, decoded from `mjVERSION_HEADER`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Version {
@@ -41,21 +46,13 @@ struct Version {
 }
 
 impl Version {
-    /// Decodes `mjVERSION_HEADER`: `222` for 2.2.2 (up to 3.3, one digit per
-    /// part), `4002000` for 4.2.0 (later releases, three digits per part).
+    /// Decodes `mjVERSION_HEADER` ([`version::decode`]).
     fn from_header(v: u32) -> Self {
-        if v < 1000 {
-            Version {
-                major: v / 100,
-                minor: (v / 10) % 10,
-                patch: v % 10,
-            }
-        } else {
-            Version {
-                major: v / 1_000_000,
-                minor: (v / 1000) % 1000,
-                patch: v % 1000,
-            }
+        let (major, minor, patch) = version::decode(v);
+        Version {
+            major,
+            minor,
+            patch,
         }
     }
 }
@@ -70,6 +67,7 @@ fn main() {
     println!("cargo:rerun-if-env-changed=MUJOCO_INCLUDE_DIR");
     println!("cargo:rerun-if-env-changed=MUJOCO_LIB_DIR");
     println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed=src/version.rs");
     println!("cargo::rustc-check-cfg=cfg(mujoco_v4)");
 
     let include_dir = find_include_dir();

@@ -32,6 +32,7 @@ pub mod handlers;
 mod model;
 pub mod profile;
 pub mod sys;
+mod version;
 
 pub use data::{total_warnings, Contact, Data, WarningCounts, WARNING_NAMES};
 pub use engine::{engine, Engine};
