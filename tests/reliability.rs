@@ -216,6 +216,26 @@ fn a_bench_on_a_diverging_scenario_says_so_and_fails() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The scratch memory, bytes, with which the table scene compiles but its
+/// first step overflows MuJoCo's stack (a fatal error), on this engine: 2.2
+/// sizes the stack alone (2300 mjtNums); 4.x's arena also holds the step's
+/// contacts, and compiling needs about 4.9 kB of it, while the first step
+/// with the dishes' contacts overflows below about 5.6 kB (measured on
+/// 4.2.0), so the middle of that window; a larger arena only warns that it
+/// drops contacts.
+fn tiny_stack_size() -> String {
+    let e = implab_mujoco::engine();
+    let bytes = match e.scratch_size_attribute {
+        "nstack" => 2300 * 8,
+        _ => 5300,
+    };
+    format!(
+        "<size {}=\"{}\"/>",
+        e.scratch_size_attribute,
+        bytes / e.scratch_size_unit_bytes
+    )
+}
+
 /// The scene with a MuJoCo stack big enough to compile but too small to step,
 /// written into `dir`.
 fn tiny_stack_scene(dir: &Path) -> std::path::PathBuf {
@@ -232,7 +252,7 @@ fn tiny_stack_scene(dir: &Path) -> std::path::PathBuf {
             "<include file=\"m1013.xml\"/>",
             &format!("<include file=\"{robot}\"/>"),
         )
-        .replacen("<option ", "<size nstack=\"2300\"/>\n  <option ", 1);
+        .replacen("<option ", &format!("{}\n  <option ", tiny_stack_size()), 1);
     let bad = dir.join("tiny_stack.xml");
     std::fs::write(&bad, scene).unwrap();
     bad
@@ -508,7 +528,7 @@ fn a_mujoco_fatal_error_fails_only_its_own_run() {
     let dir = temp_dir("fatal");
     let root = common::root();
     // the scene with a MuJoCo stack big enough to compile but too small to step:
-    // mj_stackAlloc raises a fatal error in the first steps (2300 mjtNums, MuJoCo 2.2.2)
+    // mj_stackAlloc raises a fatal error in the first steps (tiny_stack_size)
     let bad = tiny_stack_scene(&dir);
     let good = root.join("assets/doosan_m1013/scene_table.xml");
     let sweep = short_scenario_text()

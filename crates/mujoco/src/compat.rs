@@ -26,9 +26,12 @@
 //!   opaque);
 //! - `mjv_makeConnector(g, type, width, a0, a1, a2, b0, b1, b2)` was removed
 //!   for `mjv_connector(g, type, width, from, to)`;
+//! - the MJCF attribute of that size: `<size nstack=…>` (mjtNums) became
+//!   `<size memory=…>` (bytes; 4.x ignores `nstack`);
 //! - native sleeping of resting kinematic trees (`mjENBL_SLEEP`) exists only
 //!   on 4.x;
-//! - `mjVERSION_HEADER`'s encoding: `222` for 2.2.2, `4002000` for 4.2.0.
+//! - `mjVERSION_HEADER`'s encoding: `222` for 2.2.2, `4002000` for 4.2.0
+//!   (decoded by magnitude, without a cfg, in `version.rs`).
 //!
 //! Boolean arrays of the model (`jnt_limited`) are `mjtByte` in 2.2 and
 //! `mjtBool` (C `_Bool`) in 4.x; both are one byte holding 0 or 1 and are
@@ -51,18 +54,16 @@ pub use sys::{
     mjtWarning_ as warning,
 };
 
-/// `(major, minor, patch)` of a version number as `mj_version()` and
-/// `mjVERSION_HEADER` encode it.
-#[must_use]
-pub(crate) fn decode_version(v: u32) -> (u32, u32, u32) {
-    #[cfg(not(mujoco_v4))]
-    return (v / 100, (v / 10) % 10, v % 10);
-    #[cfg(mujoco_v4)]
-    return (v / 1_000_000, (v / 1000) % 1000, v % 1000);
-}
-
 /// Whether the engine puts resting kinematic trees to sleep by itself.
 pub(crate) const NATIVE_SLEEP: bool = cfg!(mujoco_v4);
+
+/// The MJCF `<size>` attribute that sizes the scratch memory of a step:
+/// 2.2's `nstack` (mjtNums); 4.x's `memory` (bytes of the arena, which also
+/// holds the contacts and constraints; 4.x ignores `nstack`).
+#[cfg(not(mujoco_v4))]
+pub(crate) const SCRATCH_SIZE: (&str, usize) = ("nstack", std::mem::size_of::<f64>());
+#[cfg(mujoco_v4)]
+pub(crate) const SCRATCH_SIZE: (&str, usize) = ("memory", 1);
 
 /// The `mjModel.opt.enableflags` bit of native sleeping, on an engine that has it.
 pub(crate) fn sleep_enable_bit() -> Option<i32> {

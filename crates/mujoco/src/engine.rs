@@ -3,7 +3,7 @@
 
 use std::ffi::CStr;
 
-use crate::{compat, sys};
+use crate::{compat, sys, version};
 
 /// The MuJoCo engine this build binds and links.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -19,16 +19,24 @@ pub struct Engine {
     /// (MuJoCo 4.x's `mjENBL_SLEEP`; MuJoCo 2.2 has no sleeping): see
     /// [`crate::Model::set_native_sleep`].
     pub native_sleep: bool,
+    /// The MJCF attribute of `<size>` that sizes the scratch memory of a
+    /// step (MuJoCo's stack): `"nstack"` on 2.2, `"memory"` on 4.x (where
+    /// the same arena also holds the step's contacts and constraints).
+    pub scratch_size_attribute: &'static str,
+    /// Bytes per unit of [`Engine::scratch_size_attribute`]: 8 (`nstack`
+    /// counts mjtNums) or 1 (`memory` counts bytes).
+    pub scratch_size_unit_bytes: usize,
 }
 
 /// The engine this build runs on.
 #[must_use]
 pub fn engine() -> Engine {
-    let (major, minor, patch) = compat::decode_version(sys::mjVERSION_HEADER);
     Engine {
         version: library_version(),
-        header_version: format!("{major}.{minor}.{patch}"),
+        header_version: version::display(sys::mjVERSION_HEADER),
         native_sleep: compat::NATIVE_SLEEP,
+        scratch_size_attribute: compat::SCRATCH_SIZE.0,
+        scratch_size_unit_bytes: compat::SCRATCH_SIZE.1,
     }
 }
 
