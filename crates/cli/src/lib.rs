@@ -81,7 +81,15 @@ pub fn command_of(build: &BuildInfo) -> clap::Command {
         build.version,
         build.describe(),
         // the simulation engine: the library this binary runs on
-        format_args!("engine: MuJoCo {}", implab_mujoco::version_string())
+        format_args!(
+            "engine: MuJoCo {} (native sleeping: {})",
+            implab_mujoco::version_string(),
+            if implab_mujoco::engine().native_sleep {
+                "yes"
+            } else {
+                "no"
+            }
+        )
     );
     // clap keeps 'static texts; a process makes its command once
     let short: &'static str = Box::leak(build.code_version().into_boxed_str());
