@@ -115,6 +115,11 @@ pub struct PointForce {
 /// (two Gauss points per cell and direction: 64 points for 4 cells).
 pub const PATCH_CELLS: usize = 4;
 
+/// Height above the surface, m, beyond which a face's lowest corner is
+/// certainly clear of it at every quadrature point (far above the rounding of
+/// the points' heights, which are of order 1e-17 m at a table's scale).
+const FREE_CLEARANCE_M: f64 = 1e-12;
+
 /// The resultant of the surface pressure over a contact face.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PatchForce {
@@ -194,6 +199,18 @@ impl Surface {
         let local_c = self.frame.inverse_transform_point(&Point3::from(*c)).coords;
         let (arm_u, arm_w) = (ex * half_m[0], ey * half_m[1]);
         let (local_u, local_w) = (rt * arm_u, rt * arm_w);
+        // the face's lowest point is a corner (z is affine in u, w, and every
+        // quadrature offset lies inside [-1, 1]): a face clear of the surface
+        // by more than rounding touches it nowhere, and its resultant is the
+        // loop's over no point (the same zeros, signs included)
+        if local_c.z - local_u.z.abs() - local_w.z.abs() > FREE_CLEARANCE_M {
+            let zero = Vector3::zeros();
+            return PatchForce {
+                force_n: zero,
+                moment_nm: arm_u.cross(&zero) + arm_w.cross(&zero),
+                normal_n: 0.0,
+            };
+        }
         let (vel_u, vel_w) = (omega.cross(&arm_u), omega.cross(&arm_w));
         // per unit share: k_e·δ + b_e·δ̇, with δ = −z_local and δ̇ = −n·v
         let pressure =
@@ -336,6 +353,40 @@ mod tests {
             checked += usize::from(slow.normal_n > 0.0);
         }
         assert!(checked >= 4, "most cases must press");
+    }
+
+    /// The shortcut for a face clear of the surface: a tilted face whose
+    /// lowest quadrature point is a hair above feels nothing; lowered until
+    /// only its lowest corner's points dip in, it presses.
+    #[test]
+    fn a_face_clear_of_the_surface_feels_nothing_and_one_corner_in_presses() {
+        let s = surface();
+        let r = nalgebra::UnitQuaternion::from_euler_angles(0.1, -0.07, 0.3);
+        let (ex, ey) = (r * Vector3::x(), r * Vector3::y());
+        let half = [0.03, 0.02];
+        let (v, w) = (Vector3::new(0.1, 0.0, -0.01), Vector3::new(0.0, 0.2, 0.0));
+        // the height of the lowest corner above the surface for centre height h
+        let lowest = |h: f64| h - (ex * half[0]).z.abs() - (ey * half[1]).z.abs();
+        let at = |h: f64| s.patch_force(&Vector3::new(0.8, 0.0, 0.1 + h), &ex, &ey, half, &v, &w);
+        let h_touch = -lowest(0.0);
+        for gap in [1e-9, 1e-3] {
+            let f = at(h_touch + gap);
+            assert_eq!(f.normal_n, 0.0);
+            assert_eq!(f.force_n, Vector3::zeros());
+        }
+        // the corner points sit inside the face: lower it by a cell's depth
+        let f = at(h_touch - 2e-3);
+        assert!(f.normal_n > 0.0, "{f:?}");
+        let p = patch_force_by_points(
+            &s,
+            &Vector3::new(0.8, 0.0, 0.1 + h_touch - 2e-3),
+            &ex,
+            &ey,
+            half,
+            &v,
+            &w,
+        );
+        assert!((f.normal_n - p.normal_n).abs() <= 1e-12 * p.normal_n);
     }
 
     fn surface() -> Surface {
