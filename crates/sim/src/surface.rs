@@ -363,7 +363,7 @@ mod tests {
         let s = surface();
         let r = nalgebra::UnitQuaternion::from_euler_angles(0.1, -0.07, 0.3);
         let (ex, ey) = (r * Vector3::x(), r * Vector3::y());
-        let half = [0.03, 0.02];
+        let half: [f64; 2] = [0.03, 0.02];
         let (v, w) = (Vector3::new(0.1, 0.0, -0.01), Vector3::new(0.0, 0.2, 0.0));
         // the height of the lowest corner above the surface for centre height h
         let lowest = |h: f64| h - (ex * half[0]).z.abs() - (ey * half[1]).z.abs();
