@@ -65,8 +65,8 @@ fn resting_dishes_carry_their_weight_on_any_contact_set() {
 /// The default scenario once: the steady press force against the impedance
 /// oracle `K_d·k_e/(K_d + k_e)·(s − z_d)` (within 2 %, on either engine); the
 /// sensor's reading against the true wrench in free space (its noise σ is
-/// the preset's, whatever the engine: within 10 %); the gravity the sensor
-/// sees at rest (the tool's weight); and the metrics of the README table.
+/// the preset's, whatever the engine: within 10 %); and the metrics of the
+/// README table.
 #[test]
 fn the_default_scenario_meets_its_oracles_on_this_engine() {
     let path = common::root().join("scenarios/press_and_wipe.toml");
@@ -101,9 +101,6 @@ fn the_default_scenario_meets_its_oracles_on_this_engine() {
     let sigma = mean(err_z.iter().map(|e| (e - mu).powi(2)).collect()).sqrt();
     // the scenario's preset `measured`: σ_z 0.24 N
     assert!((sigma - 0.24).abs() < 0.024, "σ_z {sigma} N");
-    // the tool's weight in the sensor frame, the arm at rest at t = 0
-    let ft0 = t.ft_true[0];
-    let weight = (ft0[0].powi(2) + ft0[1].powi(2) + ft0[2].powi(2)).sqrt();
     let rows = result.metrics.to_rows();
     let metric = |name: &str| {
         rows.iter()
@@ -112,8 +109,7 @@ fn the_default_scenario_meets_its_oracles_on_this_engine() {
             .unwrap_or_else(|| panic!("no metric {name}"))
     };
     eprintln!(
-        "engine {}: press {press:.4} N (oracle {oracle:.4} N, {:+.3} %), free-space σ_z {sigma:.4} N, \
-         |F| at rest {weight:.4} N; free_track_rms_m {:.3e}, imp_track_rms_m {:.3e}, \
+        "engine {}: press {press:.4} N (oracle {oracle:.4} N, {:+.3} %), free-space σ_z {sigma:.4} N; free_track_rms_m {:.3e}, imp_track_rms_m {:.3e}, \
          imp_resid_rel {:.4}, impact_peak_n {:.2}, contact_loss_frac {:.4}, force_err_rms_n {:.4}",
         engine(),
         100.0 * (press - oracle) / oracle,

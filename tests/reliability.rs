@@ -218,16 +218,15 @@ fn a_bench_on_a_diverging_scenario_says_so_and_fails() {
 
 /// The scratch memory, bytes, with which the table scene compiles but its
 /// first step overflows MuJoCo's stack (a fatal error), on this engine: 2.2
-/// sizes the stack alone (2300 mjtNums); 4.x's arena also holds the step's
-/// contacts, and compiling needs about 4.9 kB of it, while the first step
-/// with the dishes' contacts overflows below about 5.6 kB (measured on
-/// 4.2.0), so the middle of that window; a larger arena only warns that it
-/// drops contacts.
+/// sizes the stack alone (2300 mjtNums). 4.x's arena also holds the step's
+/// contacts: a bare `mj_step` of the scene overflows at 5.0–5.5 kB (4.2.0),
+/// but in implab's run MuJoCo first warns that it dropped constraints, which
+/// ends the run as diverged before the overflow: these tests fail on 4.x.
 fn tiny_stack_size() -> String {
     let e = implab_mujoco::engine();
     let bytes = match e.scratch_size_attribute {
         "nstack" => 2300 * 8,
-        _ => 5300,
+        _ => 5000,
     };
     format!(
         "<size {}=\"{}\"/>",
