@@ -293,7 +293,11 @@ impl Films {
 }
 
 impl FilmMaker for Films {
+    /// An OpenGL context can be made (EGL is there); the `[video]` times
+    /// were checked against the run when the scenario was read. Without
+    /// ffmpeg a film is PNG frames, so ffmpeg is no prerequisite.
     fn preflight(&self, _sc: &Scenario) -> Result<(), BoxError> {
+        implab_render::GlContext::new()?;
         Ok(())
     }
 
@@ -338,9 +342,11 @@ impl Snapshots {
         let end = implab_core::run::duration_s(sc);
         let mut times: Vec<f64> = times_s.to_vec();
         times.sort_by(f64::total_cmp);
+        // the run's last tick is in it (the segments may sum to a hair less)
+        let period = sc.raw.sim.control_period_s;
         if let Some(t) = times
             .iter()
-            .find(|t| !t.is_finite() || **t < 0.0 || **t > end)
+            .find(|t| !implab_scenario::windows::in_run(**t, end, period))
         {
             return Err(VideoError::Times(format!(
                 "{}: --at {} s lies outside the run (0 to {} s)",
@@ -395,11 +401,21 @@ impl TickObserver for Snapshots {
     }
 }
 
+/// Most stills one `implab snapshot` takes.
+pub const MAX_STILLS: usize = 1000;
+
 /// Parses `--at 3.5,6.0` into times, s.
 ///
 /// # Errors
 /// A value that is not a number.
 pub fn parse_times(s: &str) -> Result<Vec<f64>, VideoError> {
+    // each still is a render and a file: the count is bounded before the run
+    let n = s.split(',').count();
+    if n > MAX_STILLS {
+        return Err(VideoError::Times(format!(
+            "--at names {n} times; at most {MAX_STILLS} stills a snapshot"
+        )));
+    }
     s.split(',')
         .map(|v| {
             v.trim().parse::<f64>().map_err(|e| VideoError::Parse {
@@ -446,6 +462,8 @@ mod tests {
         assert!(parse_runs("a").is_err());
         assert_eq!(parse_times("3.5,6").unwrap(), vec![3.5, 6.0]);
         assert!(parse_times("3.5,x").is_err());
+        assert!(parse_times(&vec!["1"; MAX_STILLS].join(",")).is_ok());
+        assert!(parse_times(&vec!["1"; MAX_STILLS + 1].join(",")).is_err());
         assert_eq!(snapshot_name(3.5), "snapshot_3.500s.png");
     }
 }
