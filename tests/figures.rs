@@ -75,7 +75,10 @@ fn difference(file: &Path, made: &Path, compare: &str) -> Option<String> {
     }
     let diffs: Vec<u8> = a.iter().zip(&b).map(|(x, y)| x.abs_diff(*y)).collect();
     let mean = diffs.iter().map(|&d| f64::from(d)).sum::<f64>() / diffs.len() as f64;
-    let far = diffs.chunks(4).filter(|p| p.iter().any(|&d| d > 32)).count() as f64
+    let far = diffs
+        .chunks(4)
+        .filter(|p| p.iter().any(|&d| d > 32))
+        .count() as f64
         / f64::from(w0 * h0);
     match compare {
         "exact" if diffs.iter().any(|&d| d > 0) => Some(format!(
@@ -136,7 +139,10 @@ fn every_figure_the_docs_show_has_its_command() {
     if let Ok(rd) = std::fs::read_dir(root().join("docs/src")) {
         docs.extend(rd.filter_map(Result::ok).map(|e| e.path()));
     }
-    for doc in docs.iter().filter(|p| p.extension().is_some_and(|e| e == "md")) {
+    for doc in docs
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "md"))
+    {
         let text = std::fs::read_to_string(doc).unwrap();
         for target in text.split("](").skip(1).filter_map(|s| s.split(')').next()) {
             if !(target.ends_with(".png") || target.ends_with(".gif") || target.ends_with(".svg")) {
@@ -145,7 +151,9 @@ fn every_figure_the_docs_show_has_its_command() {
             let file = doc.parent().unwrap().join(target);
             let file = file.canonicalize().unwrap_or(file);
             assert!(
-                listed.iter().any(|l| l.canonicalize().is_ok_and(|l| l == file)),
+                listed
+                    .iter()
+                    .any(|l| l.canonicalize().is_ok_and(|l| l == file)),
                 "{} shows {target}, which docs/figures.toml does not make",
                 doc.display()
             );

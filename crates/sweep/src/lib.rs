@@ -15,8 +15,8 @@ pub mod lock;
 pub mod manifest;
 pub mod merge;
 pub mod shard;
-pub mod zwidth;
 mod summary_rows;
+pub mod zwidth;
 
 use std::collections::BTreeMap;
 use std::io::Write;
