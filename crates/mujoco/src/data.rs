@@ -446,7 +446,7 @@ impl Data {
         unsafe { sys::mj_fullM(self.m(), out.as_mut_ptr(), self.raw().qM) };
     }
 
-    fn reals(&self, p: *mut f64, len: usize) -> &[f64] {
+    pub(crate) fn reals(&self, p: *mut f64, len: usize) -> &[f64] {
         if len == 0 {
             return &[];
         }

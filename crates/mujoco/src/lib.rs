@@ -22,12 +22,14 @@ pub mod alloc;
 mod data;
 mod error;
 pub mod handlers;
+mod inspect;
 mod model;
 pub mod profile;
 pub mod sys;
 
 pub use data::{total_warnings, Contact, Data, WarningCounts, WARNING_NAMES};
 pub use error::MjError;
+pub use inspect::JointType;
 pub use model::{
     check_version, version_string, ActuatorId, BodyId, CameraId, GeomId, JointId, KeyId, Model,
     SensorId, SiteId,

@@ -288,7 +288,7 @@ impl Model {
     }
 
     /// The name of an object of the given kind (`mj_id2name`), if it has one.
-    fn id2name(&self, obj: sys::mjtObj, id: usize) -> Option<String> {
+    pub(crate) fn id2name(&self, obj: sys::mjtObj, id: usize) -> Option<String> {
         // SAFETY: the model is valid; MuJoCo returns null for a bad id or no name.
         let p = unsafe { sys::mj_id2name(self.as_ptr(), obj as i32, id as i32) };
         if p.is_null() {
@@ -728,7 +728,7 @@ impl Model {
         &self.reals(self.raw().key_qpos, nq * self.nkey())[nq * k.0..nq * (k.0 + 1)]
     }
 
-    fn reals(&self, p: *mut f64, len: usize) -> &[f64] {
+    pub(crate) fn reals(&self, p: *mut f64, len: usize) -> &[f64] {
         if len == 0 {
             return &[];
         }
@@ -750,7 +750,7 @@ impl Model {
         // SAFETY: as `ints`; &mut self makes the access exclusive.
         unsafe { std::slice::from_raw_parts_mut(p, len) }
     }
-    fn ints(&self, p: *mut i32, len: usize) -> &[i32] {
+    pub(crate) fn ints(&self, p: *mut i32, len: usize) -> &[i32] {
         if len == 0 {
             return &[];
         }
