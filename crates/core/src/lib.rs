@@ -20,6 +20,7 @@ pub mod frf;
 pub mod metrics;
 pub mod output;
 pub mod record;
+pub mod robot;
 pub mod run;
 pub mod zwidth;
 

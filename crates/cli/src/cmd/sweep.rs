@@ -182,6 +182,9 @@ where
     }
     let cost = runs.cost();
     within_budget(scenario, cost, yes)?;
+    // a robot whose models disagree is refused before the sweep writes anything
+    // (each run checks its own robot too, once per distinct one)
+    implab_core::robot::ensure_fit(&sc, &implab_mujoco::Model::from_xml(&sc.scene_path)?)?;
     let out_dir = place.out.unwrap_or_else(|| sc.raw.output_dir.clone());
     let (mine, of) = match place.shard {
         Some(s) => (

@@ -40,8 +40,13 @@ impl World {
     /// loaded scene model (sweeps load each scene once).
     ///
     /// # Errors
-    /// Scene errors.
+    /// A robot whose MJCF and URDF do not describe one arm, or whose names
+    /// are not what they claim to be ([`crate::robot::ensure_fit`]); scene
+    /// errors.
     pub fn build(sc: &Scenario, base: &Model) -> Result<Self, RunError> {
+        // the two models of the robot must describe one arm (checked once per
+        // distinct files and names in a process)
+        crate::robot::ensure_fit(sc, base)?;
         let env = sc.raw.environment_spec().map_err(invalid_key(sc))?;
         let spec = match env {
             EnvironmentSpec::Table(t) => EnvSpec::Table(TableSpec {
