@@ -26,11 +26,13 @@ pub(crate) fn plan_of(sc: &Scenario, start: Isometry3<f64>) -> Result<Plan, RunE
     let on_table =
         || table.ok_or_else(|| invalid(sc, "`task`: the task is planned on a table".into()));
     let rpy = |a: [f64; 3]| UnitQuaternion::from_euler_angles(a[0], a[1], a[2]);
+    let twist_free = |surface: &Isometry3<f64>| twist_is_free(sc, surface);
     Ok(match sc.raw.task_spec().map_err(invalid_key(sc))? {
         TaskSpec::PressAndWipe(tr) => Plan::Moves(Trajectory::press_and_wipe(
             start,
             &PressAndWipe {
                 surface: on_table()?.isometry(),
+                twist_from_start: twist_free(&on_table()?.isometry()),
                 approach_height_m: tr.approach_height_m,
                 press_depth_m: tr.press_depth_m,
                 wipe_start_m: tr.wipe_start_m,
@@ -49,6 +51,7 @@ pub(crate) fn plan_of(sc: &Scenario, start: Isometry3<f64>) -> Result<Plan, RunE
             start,
             &PressAndWipe {
                 surface: on_table()?.isometry(),
+                twist_from_start: twist_free(&on_table()?.isometry()),
                 approach_height_m: h.approach_height_m,
                 press_depth_m: h.press_depth_m,
                 wipe_start_m: h.point_m,
@@ -81,6 +84,21 @@ pub(crate) fn plan_of(sc: &Scenario, start: Isometry3<f64>) -> Result<Plan, RunE
             ))
         }
     })
+}
+
+/// Whether the arm leaves the rotation about the planned surface's normal
+/// free: the normal has a component on a rotation axis `robot.task_axes`
+/// does not regulate. The press tasks then keep the start pose's turn about
+/// the normal instead of turning the tool's x to the table's x: a rotation
+/// the arm does not regulate is not the plan's to set (asked for, half a turn
+/// away, it would leave the regulated rotation error undefined).
+fn twist_is_free(sc: &Scenario, surface: &Isometry3<f64>) -> bool {
+    use implab_scenario::TaskAxis;
+    let n = surface.rotation * Vector3::z();
+    [TaskAxis::Rx, TaskAxis::Ry, TaskAxis::Rz]
+        .iter()
+        .zip(n.iter())
+        .any(|(a, c)| !sc.raw.robot.task_axes.contains(a) && c.abs() > 1e-9)
 }
 
 /// The circle of a `[circle]` section, the tool held at the start pose's
@@ -201,6 +219,20 @@ pub(crate) fn check_reach<const N: usize>(
         }
         let (dp, dr) = (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm());
         if dp > 1e-4 || dr > 1e-3 {
+            // the task axes the arm falls short on, and by how much
+            let short: Vec<String> = e
+                .iter()
+                .enumerate()
+                .filter(|&(k, v)| v.abs() > if k < 3 { 1e-4 } else { 1e-3 })
+                .map(|(k, v)| {
+                    let axis = crate::robot::start::AXIS_NAMES[k];
+                    if k < 3 {
+                        format!("{axis} by {:.1} mm", v.abs() * 1e3)
+                    } else {
+                        format!("{axis} by {:.1} mrad", v.abs() * 1e3)
+                    }
+                })
+                .collect();
             let p = pose.translation.vector;
             let (what, keys) = if named {
                 (
@@ -218,11 +250,13 @@ pub(crate) fn check_reach<const N: usize>(
                 sc,
                 format!(
                     "the {what} pose ({:.3}, {:.3}, {:.3}) m, set by {keys}, \
-                     is out of the arm's reach \
-                     (closest: {:.1} mm and {:.1} mrad away; IK residual {residual:.2e})",
+                     is out of the arm's reach on {} (closest: {:.1} mm and {:.1} mrad \
+                     away; IK residual {residual:.2e}; the robot's own models passed \
+                     `implab robot check`)",
                     p.x,
                     p.y,
                     p.z,
+                    short.join(", "),
                     dp * 1e3,
                     dr * 1e3
                 ),

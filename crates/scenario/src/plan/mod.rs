@@ -87,15 +87,42 @@ pub struct PressAndWipe {
     pub wipe_end_m: [f64; 2],
     /// Segment durations, s: approach, descend, press, wipe, hold, retract.
     pub durations_s: [f64; 6],
+    /// The tool's turn about the surface normal while it presses: `false`,
+    /// its x along the planned table's x (an arm that regulates the rotation
+    /// about the normal turns its tool there on the approach); `true`, the
+    /// start pose's, the tool only swung until its z points along −normal
+    /// (an arm that does not regulate that rotation: the plan then asks
+    /// nothing of it, whichever way the tool frame is turned about it).
+    pub twist_from_start: bool,
+}
+
+/// The tool's orientation while it presses: z along −normal of the planned
+/// surface, x along the surface's x or (`twist_from_start`) the start
+/// orientation swung by the least rotation that turns its z there.
+fn pressing_orientation(
+    start: &UnitQuaternion<f64>,
+    task: &PressAndWipe,
+) -> UnitQuaternion<f64> {
+    let s = &task.surface.rotation;
+    let table_x = s * UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
+    if !task.twist_from_start {
+        return table_x;
+    }
+    let down = -(s * Vector3::z());
+    match UnitQuaternion::rotation_between(&(start * Vector3::z()), &down) {
+        Some(swing) => swing * start,
+        // the tool points straight up: half a turn about the surface's x
+        None => UnitQuaternion::from_axis_angle(&(s * Vector3::x_axis()), std::f64::consts::PI) * start,
+    }
 }
 
 impl Trajectory {
     /// The press-and-wipe trajectory from a start pose. The tool points along
-    /// −normal of the planned surface from the approach point on.
+    /// −normal of the planned surface from the approach point on, turned about
+    /// the normal as [`PressAndWipe::twist_from_start`] says.
     #[must_use]
     pub fn press_and_wipe(start: Isometry3<f64>, task: &PressAndWipe) -> Self {
-        let tool_down = task.surface.rotation
-            * UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
+        let tool_down = pressing_orientation(&start.rotation, task);
         let at = |xy: [f64; 2], h: f64| {
             let p = task.surface * Point3::new(xy[0], xy[1], h);
             Isometry3::from_parts(p.coords.into(), tool_down)
@@ -379,7 +406,36 @@ mod tests {
             wipe_start_m: [-0.2, 0.0],
             wipe_end_m: [0.2, 0.0],
             durations_s: [2.0, 1.0, 1.0, 3.0, 1.0, 1.0],
+            twist_from_start: false,
         }
+    }
+
+    #[test]
+    fn a_free_twist_keeps_the_start_turn_about_the_normal() {
+        // the tool tilted by 0.1 rad and turned half a turn about the normal
+        let start = Isometry3::from_parts(
+            Vector3::new(0.7, 0.0, 0.4).into(),
+            UnitQuaternion::from_euler_angles(0.1, 0.0, 0.0)
+                * UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, std::f64::consts::PI),
+        );
+        let fixed = Trajectory::press_and_wipe(start, &task()).at(3.5).rot;
+        let free = Trajectory::press_and_wipe(
+            start,
+            &PressAndWipe {
+                twist_from_start: true,
+                ..task()
+            },
+        )
+        .at(3.5)
+        .rot;
+        for r in [fixed, free] {
+            assert_relative_eq!(r * Vector3::z(), -Vector3::z(), epsilon = 1e-12);
+        }
+        // fixed: x along the table's x; free: the start's x, only swung
+        assert_relative_eq!(fixed * Vector3::x(), Vector3::x(), epsilon = 1e-12);
+        assert!((free * Vector3::x() + Vector3::x()).norm() < 1e-12, "{}", free * Vector3::x());
+        let swing = UnitQuaternion::from_rotation_matrix(&free) * start.rotation.inverse();
+        assert_relative_eq!(swing.angle(), 0.1, epsilon = 1e-12);
     }
 
     #[test]
