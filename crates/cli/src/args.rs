@@ -137,6 +137,14 @@ pub enum Command {
         #[arg(long, conflicts_with = "no_memory")]
         memory_only: bool,
     },
+    /// Check a robot: its MJCF and URDF against each other and every name
+    /// against what it claims to be (`robot check`), or write a template
+    /// robot to start from (`robot new`).
+    Robot {
+        /// What to do.
+        #[command(subcommand)]
+        action: RobotCommand,
+    },
     /// Run scenarios with an `[expect]` section and fail naming each figure
     /// that misses its bound.
     Check {
@@ -146,5 +154,26 @@ pub enum Command {
         /// Run even if a scenario costs more than the budget.
         #[arg(long)]
         yes: bool,
+    },
+}
+
+/// What `implab robot` does.
+#[derive(Debug, Subcommand)]
+pub enum RobotCommand {
+    /// Check a robot description (`robot.toml`), or a scenario's robot and
+    /// task: one line per check, exit 2 on a mismatch.
+    Check {
+        /// A robot description or a scenario file (TOML).
+        file: PathBuf,
+    },
+    /// Write a minimal working robot folder `<DIR>/<NAME>/` (a four-joint
+    /// arm with the AFT200 and a pad at a table: MJCF, URDF, robot.toml and
+    /// a press-and-hold scenario) that runs and passes `robot check`.
+    New {
+        /// The robot's name (letters, digits, `_` and `-`): its folder and model name.
+        name: String,
+        /// The folder to write it in.
+        #[arg(long, default_value = ".")]
+        dir: PathBuf,
     },
 }

@@ -2,6 +2,7 @@
 
 mod check;
 mod plot;
+mod robot;
 mod run;
 mod snapshot;
 mod sweep;
@@ -91,6 +92,7 @@ where
             no_plots,
         } => sweep::merge(&dirs, out.as_deref(), break_lock, !no_plots),
         Command::Check { paths, yes } => check::check(&paths, yes, loops),
+        Command::Robot { action } => robot::robot(action),
         Command::Plot { dir } => plot::plot(&dir),
         Command::Bench {
             scenario,
