@@ -4,8 +4,8 @@
 //! the joint axes and the bodies' inertial frames in the world.
 
 use crate::data::Data;
-use crate::model::{BodyId, GeomId, JointId, Model, SensorId, SiteId};
-use crate::sys;
+use crate::model::{ActuatorId, BodyId, GeomId, JointId, Model, SensorId, SiteId};
+use crate::compat;
 
 /// The kind of a MuJoCo joint (`mjtJoint`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -31,45 +31,47 @@ impl std::fmt::Display for JointType {
     }
 }
 
-/// The MJCF element name of each sensor type, in `mjtSensor` order.
-const SENSOR_NAMES: [&str; 37] = [
-    "touch",
-    "accelerometer",
-    "velocimeter",
-    "gyro",
-    "force",
-    "torque",
-    "magnetometer",
-    "rangefinder",
-    "jointpos",
-    "jointvel",
-    "tendonpos",
-    "tendonvel",
-    "actuatorpos",
-    "actuatorvel",
-    "actuatorfrc",
-    "ballquat",
-    "ballangvel",
-    "jointlimitpos",
-    "jointlimitvel",
-    "jointlimitfrc",
-    "tendonlimitpos",
-    "tendonlimitvel",
-    "tendonlimitfrc",
-    "framepos",
-    "framequat",
-    "framexaxis",
-    "frameyaxis",
-    "framezaxis",
-    "framelinvel",
-    "frameangvel",
-    "framelinacc",
-    "frameangacc",
-    "subtreecom",
-    "subtreelinvel",
-    "subtreeangmom",
-    "clock",
-    "user",
+/// The MJCF element name of each sensor type MuJoCo 2.2 has, by its
+/// `mjtSensor` value (looked up by constant: the values differ between
+/// engines).
+const SENSOR_NAMES: [(compat::sensor::Type, &str); 37] = [
+    (compat::sensor::mjSENS_TOUCH, "touch"),
+    (compat::sensor::mjSENS_ACCELEROMETER, "accelerometer"),
+    (compat::sensor::mjSENS_VELOCIMETER, "velocimeter"),
+    (compat::sensor::mjSENS_GYRO, "gyro"),
+    (compat::sensor::mjSENS_FORCE, "force"),
+    (compat::sensor::mjSENS_TORQUE, "torque"),
+    (compat::sensor::mjSENS_MAGNETOMETER, "magnetometer"),
+    (compat::sensor::mjSENS_RANGEFINDER, "rangefinder"),
+    (compat::sensor::mjSENS_JOINTPOS, "jointpos"),
+    (compat::sensor::mjSENS_JOINTVEL, "jointvel"),
+    (compat::sensor::mjSENS_TENDONPOS, "tendonpos"),
+    (compat::sensor::mjSENS_TENDONVEL, "tendonvel"),
+    (compat::sensor::mjSENS_ACTUATORPOS, "actuatorpos"),
+    (compat::sensor::mjSENS_ACTUATORVEL, "actuatorvel"),
+    (compat::sensor::mjSENS_ACTUATORFRC, "actuatorfrc"),
+    (compat::sensor::mjSENS_BALLQUAT, "ballquat"),
+    (compat::sensor::mjSENS_BALLANGVEL, "ballangvel"),
+    (compat::sensor::mjSENS_JOINTLIMITPOS, "jointlimitpos"),
+    (compat::sensor::mjSENS_JOINTLIMITVEL, "jointlimitvel"),
+    (compat::sensor::mjSENS_JOINTLIMITFRC, "jointlimitfrc"),
+    (compat::sensor::mjSENS_TENDONLIMITPOS, "tendonlimitpos"),
+    (compat::sensor::mjSENS_TENDONLIMITVEL, "tendonlimitvel"),
+    (compat::sensor::mjSENS_TENDONLIMITFRC, "tendonlimitfrc"),
+    (compat::sensor::mjSENS_FRAMEPOS, "framepos"),
+    (compat::sensor::mjSENS_FRAMEQUAT, "framequat"),
+    (compat::sensor::mjSENS_FRAMEXAXIS, "framexaxis"),
+    (compat::sensor::mjSENS_FRAMEYAXIS, "frameyaxis"),
+    (compat::sensor::mjSENS_FRAMEZAXIS, "framezaxis"),
+    (compat::sensor::mjSENS_FRAMELINVEL, "framelinvel"),
+    (compat::sensor::mjSENS_FRAMEANGVEL, "frameangvel"),
+    (compat::sensor::mjSENS_FRAMELINACC, "framelinacc"),
+    (compat::sensor::mjSENS_FRAMEANGACC, "frameangacc"),
+    (compat::sensor::mjSENS_SUBTREECOM, "subtreecom"),
+    (compat::sensor::mjSENS_SUBTREELINVEL, "subtreelinvel"),
+    (compat::sensor::mjSENS_SUBTREEANGMOM, "subtreeangmom"),
+    (compat::sensor::mjSENS_CLOCK, "clock"),
+    (compat::sensor::mjSENS_USER, "user"),
 ];
 
 /// The MJCF `type` of each geom type, in `mjtGeom` order.
@@ -89,9 +91,9 @@ impl Model {
     #[must_use]
     pub fn jnt_type(&self, j: JointId) -> JointType {
         match self.ints(self.raw().jnt_type, self.njnt())[j.0] as u32 {
-            sys::mjtJoint_::mjJNT_FREE => JointType::Free,
-            sys::mjtJoint_::mjJNT_BALL => JointType::Ball,
-            sys::mjtJoint_::mjJNT_SLIDE => JointType::Slide,
+            compat::joint::mjJNT_FREE => JointType::Free,
+            compat::joint::mjJNT_BALL => JointType::Ball,
+            compat::joint::mjJNT_SLIDE => JointType::Slide,
             _ => JointType::Hinge,
         }
     }
@@ -107,7 +109,7 @@ impl Model {
     /// The name of a site.
     #[must_use]
     pub fn site_name(&self, s: SiteId) -> Option<String> {
-        self.id2name(sys::mjtObj_::mjOBJ_SITE, s.0)
+        self.id2name(compat::obj::mjOBJ_SITE, s.0)
     }
 
     /// All sites.
@@ -115,10 +117,22 @@ impl Model {
         (0..self.nsite()).map(SiteId)
     }
 
+    /// The name of an actuator.
+    #[must_use]
+    pub fn actuator_name(&self, a: ActuatorId) -> Option<String> {
+        self.id2name(compat::obj::mjOBJ_ACTUATOR, a.0)
+    }
+
+    /// The name of keyframe `k` (`0..nkey`).
+    #[must_use]
+    pub fn key_name(&self, k: usize) -> Option<String> {
+        self.id2name(compat::obj::mjOBJ_KEY, k)
+    }
+
     /// The name of a sensor.
     #[must_use]
     pub fn sensor_name(&self, s: SensorId) -> Option<String> {
-        self.id2name(sys::mjtObj_::mjOBJ_SENSOR, s.0)
+        self.id2name(compat::obj::mjOBJ_SENSOR, s.0)
     }
 
     /// All sensors.
@@ -131,11 +145,10 @@ impl Model {
     #[must_use]
     pub fn sensor_type_name(&self, s: SensorId) -> &'static str {
         let t = self.ints(self.raw().sensor_type, self.nsensor())[s.0];
-        usize::try_from(t)
-            .ok()
-            .and_then(|t| SENSOR_NAMES.get(t))
-            .copied()
-            .unwrap_or("unknown")
+        SENSOR_NAMES
+            .iter()
+            .find(|&&(ty, _)| i64::from(ty) == i64::from(t))
+            .map_or("unknown", |&(_, name)| name)
     }
 
     /// The site a sensor is attached to, if it is attached to a site.
@@ -144,7 +157,7 @@ impl Model {
         let n = self.nsensor();
         let obj = self.ints(self.raw().sensor_objtype, n)[s.0];
         let id = self.ints(self.raw().sensor_objid, n)[s.0];
-        (obj == sys::mjtObj_::mjOBJ_SITE as i32 && id >= 0).then_some(SiteId(id as usize))
+        (obj == compat::obj::mjOBJ_SITE as i32 && id >= 0).then_some(SiteId(id as usize))
     }
 
     /// A geom's type as its MJCF `type` attribute names it (`box`,
@@ -185,7 +198,7 @@ impl Model {
     /// (`<flag filterparent="enable">`, the default).
     #[must_use]
     pub fn filters_parent(&self) -> bool {
-        self.raw().opt.disableflags & sys::mjtDisableBit_::mjDSBL_FILTERPARENT as i32 == 0
+        self.raw().opt.disableflags & compat::disable::mjDSBL_FILTERPARENT as i32 == 0
     }
 }
 
