@@ -5,9 +5,11 @@
 //!
 //! One line per check, each to a stated tolerance (the constants below),
 //! naming the first joint, link, sensor or geom that differs and by how much:
-//! - [`names`]: every name is in both files and of the right kind (the
-//!   `force`/`torque` sensors on the sensing site, the tool pad a box of the
-//!   tool, the tool point on the tool, the joints the URDF's and the MJCF's
+//! - [`names`]: every name is in both files and of the right kind (a name of
+//!   another kind is named with the kind it is; the `force`/`torque` sensors
+//!   on the sensing site, the flange the body the last joint moves with the
+//!   tool mounted below it, the tool pad a box of the tool with the tool
+//!   point at the centre of its face, the joints the URDF's and the MJCF's
 //!   movable joints from the base to the tool point, in order);
 //! - [`joints`]: joint types, axes (world frame, at the zero pose) and limits;
 //! - [`kinematics`]: the base frame, and the flange, the sensing frame and the
@@ -33,6 +35,9 @@ pub mod joints;
 pub mod kinematics;
 pub mod names;
 pub mod start;
+
+/// The URDF parser whose [`urdf_rs::Robot`] a [`Subject`] holds.
+pub use urdf_rs;
 
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};

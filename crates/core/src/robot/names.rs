@@ -19,14 +19,41 @@ fn listed(names: impl Iterator<Item = String>) -> String {
     s
 }
 
-/// Every named object of one kind the MJCF must hold, with its key.
+/// The kinds of MuJoCo object a name is in a model (`site`, `sensor`, …):
+/// MuJoCo keeps one namespace per kind, so a name may be several.
+#[must_use]
+pub fn kinds_of(m: &Model, name: &str) -> Vec<&'static str> {
+    [
+        ("joint", m.joint(name).is_ok()),
+        ("actuator", m.actuator(name).is_ok()),
+        ("body", m.body(name).is_ok()),
+        ("site", m.site(name).is_ok()),
+        ("sensor", m.sensor(name).is_ok()),
+        ("geom", m.geom(name).is_ok()),
+        ("keyframe", m.key(name).is_ok()),
+        ("camera", m.camera(name).is_ok()),
+    ]
+    .into_iter()
+    .filter_map(|(k, found)| found.then_some(k))
+    .collect()
+}
+
+/// Every named object of one kind the MJCF must hold, with its key: a name
+/// that is not of that kind is named with the kinds it is.
 fn missing_in_mjcf(s: &Subject<'_>) -> Vec<String> {
     let (m, r) = (&*s.model, s.robot);
     let mut wrong = Vec::new();
     let mut need = |key: String, kind: &str, name: &str, found: bool, have: String| {
         if !found {
+            let is = kinds_of(m, name);
+            let is = if is.is_empty() {
+                String::new()
+            } else {
+                format!(" (`{name}` is a {} there)", is.join(" and a "))
+            };
             wrong.push(format!(
-                "`robot.{key}` = `{name}`: {} has no {kind} of that name (its {kind}s: {have})",
+                "`robot.{key}` = `{name}`: {} has no {kind} of that name{is} (its {kind}s: \
+                 {have})",
                 s.mjcf_name()
             ));
         }
@@ -40,7 +67,8 @@ fn missing_in_mjcf(s: &Subject<'_>) -> Vec<String> {
     }
     for (i, a) in r.actuators.iter().enumerate() {
         let ok = m.actuator(a).is_ok();
-        need(format!("actuators[{i}]"), "actuator", a, ok, "—".into());
+        let actuators = listed(m.actuators().filter_map(|x| m.actuator_name(x)));
+        need(format!("actuators[{i}]"), "actuator", a, ok, actuators);
     }
     for (key, name) in [
         ("base", &r.base),
@@ -63,7 +91,8 @@ fn missing_in_mjcf(s: &Subject<'_>) -> Vec<String> {
         need("tool_pad".into(), "geom", p, m.geom(p).is_ok(), geoms());
     }
     let key_ok = m.key(&r.keyframe).is_ok();
-    need("keyframe".into(), "keyframe", &r.keyframe, key_ok, "—".into());
+    let keys = listed((0..m.nkey()).filter_map(|k| m.key_name(k)));
+    need("keyframe".into(), "keyframe", &r.keyframe, key_ok, keys);
     wrong
 }
 
@@ -278,7 +307,7 @@ pub fn sensors_and_tool(s: &Subject<'_>, lines: &mut Vec<CheckLine>) {
     lines.push(sensor_line(s, "force_sensor", "force sensor", "force"));
     lines.push(sensor_line(s, "torque_sensor", "torque sensor", "torque"));
     let Ok(tool) = m.body(&r.tool_body) else {
-        for c in ["sensor site", "tool point", "tool pad"] {
+        for c in ["sensor site", "flange", "tool point", "tool pad"] {
             lines.push(CheckLine::skip(c, "no tool body (above)".into()));
         }
         return;
@@ -308,6 +337,7 @@ pub fn sensors_and_tool(s: &Subject<'_>, lines: &mut Vec<CheckLine>) {
             ),
         ),
     });
+    lines.push(flange_line(s, tool));
     lines.push(match m.site(&r.tool_point) {
         Err(_) => CheckLine::skip("tool point", "missing (above)".into()),
         Ok(tcp) => {
@@ -331,7 +361,106 @@ pub fn sensors_and_tool(s: &Subject<'_>, lines: &mut Vec<CheckLine>) {
     lines.push(pad_line(s, tool));
 }
 
-/// `tool pad`: a box geom of the tool (required at a table).
+/// `flange`: the body the tool is mounted on: the tool body is it or below
+/// it with no joint between them, and the arm's last joint is the last
+/// joint that moves it.
+fn flange_line(s: &Subject<'_>, tool: BodyId) -> CheckLine {
+    const CHECK: &str = "flange";
+    let (m, r) = (&*s.model, s.robot);
+    let Ok(flange) = m.body(&r.flange) else {
+        return CheckLine::skip(CHECK, "missing (above)".into());
+    };
+    let name = |b: BodyId| m.body_name(b).unwrap_or_default();
+    let joint_names = |b: BodyId| -> Vec<String> {
+        m.body_joints(b).filter_map(|j| m.joint_name(j)).collect()
+    };
+    if tool == flange || !m.body_in_subtree(tool, flange) {
+        return CheckLine::fail(
+            CHECK,
+            format!(
+                "`robot.flange` = `{}`: the tool `{}` is not mounted on it (not a body below it)",
+                r.flange, r.tool_body
+            ),
+        );
+    }
+    let mut b = tool;
+    while b != flange {
+        let j = joint_names(b);
+        if !j.is_empty() {
+            return CheckLine::fail(
+                CHECK,
+                format!(
+                    "`robot.flange` = `{}`: joint `{}` of body `{}` lies between it and the tool \
+                     `{}`: the flange is the last body the arm's joints move",
+                    r.flange,
+                    j.join("`, `"),
+                    name(b),
+                    r.tool_body
+                ),
+            );
+        }
+        b = m.body_parent(b);
+    }
+    let mut at = flange;
+    while at.index() != 0 && m.body_joints(at).next().is_none() {
+        at = m.body_parent(at);
+    }
+    let last = joint_names(at).pop();
+    match (last, r.joints.last()) {
+        (Some(j), Some(want)) if &j == want => CheckLine::ok(
+            CHECK,
+            format!(
+                "`{}`: moved last by `{j}`, the tool `{}` mounted on it",
+                r.flange, r.tool_body
+            ),
+        ),
+        (found, want) => CheckLine::fail(
+            CHECK,
+            format!(
+                "`robot.flange` = `{}` is moved last by {}, not by the arm's last joint `{}`",
+                r.flange,
+                found.map_or_else(|| "no joint".into(), |j| format!("`{j}`")),
+                want.cloned().unwrap_or_default()
+            ),
+        ),
+    }
+}
+
+/// Where the tool point is off the centre of every face of the pad (a box
+/// of half-sizes `h`, m): the plan presses the tool point to the surface and
+/// the surface law acts on the pad, so the two must meet. `None` if it is at
+/// the centre of a face, to [`super::POS_TOL_M`].
+fn tool_point_off_pad(s: &Subject<'_>, g: implab_mujoco::GeomId, h: [f64; 3]) -> Option<String> {
+    let m = &*s.model;
+    let tcp = m.site(&s.robot.tool_point).ok()?;
+    let mut data = implab_mujoco::Data::new(s.model.clone()).ok()?;
+    data.reset();
+    data.kinematics();
+    let pad = super::kinematics::isometry(data.geom_xpos(g), data.geom_xmat(g));
+    let p = pad.inverse_transform_point(&data.site_xpos(tcp).into());
+    // the face whose normal axis the tool point lies farthest along
+    let k = (0..3)
+        .max_by(|&a, &b| (p[a].abs() / h[a]).total_cmp(&(p[b].abs() / h[b])))
+        .unwrap_or(2);
+    let mut face = nalgebra::Vector3::zeros();
+    face[k] = h[k].copysign(p[k]);
+    let d = (p.coords - face).norm();
+    (d > super::POS_TOL_M).then(|| {
+        format!(
+            "{:.3} mm from the centre of its nearest face (the tool point `{}` at ({:.2}, {:.2}, \
+             {:.2}) mm in the pad's frame): the plan presses the tool point to the surface, the \
+             surface law acts on the pad's face, so the tool point belongs at the face's centre",
+            d * 1e3,
+            s.robot.tool_point,
+            p.x * 1e3,
+            p.y * 1e3,
+            p.z * 1e3
+        )
+    })
+}
+
+/// `tool pad`: a box geom of the tool (required at a table), the tool point
+/// at the centre of its face.
 fn pad_line(s: &Subject<'_>, tool: BodyId) -> CheckLine {
     const CHECK: &str = "tool pad";
     let (m, r) = (&*s.model, s.robot);
@@ -366,8 +495,13 @@ fn pad_line(s: &Subject<'_>, tool: BodyId) -> CheckLine {
             r.tool_body
         ));
     }
+    let h = m.geom_size(g);
     if wrong.is_empty() {
-        let h = m.geom_size(g);
+        if let Some(off) = tool_point_off_pad(s, g, h) {
+            wrong.push(off);
+        }
+    }
+    if wrong.is_empty() {
         CheckLine::ok(
             CHECK,
             format!(
