@@ -43,7 +43,7 @@ fn the_shipped_robots_and_the_template_pass_every_check() {
         let file = common::root().join("assets").join(robot).join("robot.toml");
         let (code, out, err) = robot_check(&file);
         assert_eq!(code, Some(0), "{robot}:\n{out}{err}");
-        assert!(out.contains("all 19 checks passed"), "{robot}:\n{out}");
+        assert!(out.contains("all 20 checks passed"), "{robot}:\n{out}");
         assert!(!out.contains("FAIL"), "{robot}:\n{out}");
     }
     // a scenario: its robot, then its task's reach
@@ -238,9 +238,11 @@ const CASES: &[Case] = &[
     Case {
         tag: "scara-mass",
         robot: "scara",
+        // link_2 10 % heavier: the body joint_2 moves is link_2 with the
+        // quill welded to it, 10.8 kg against 10 kg
         edits: &[("scara.xml", r#"mass="8""#, r#"mass="8.8""#)],
         check: "inertials",
-        names: &["`joint_2`", "`link_2`", "+10.00 %"],
+        names: &["`joint_2`", "`link_2` + `quill`", "+8.00 %"],
     },
 ];
 
@@ -365,4 +367,301 @@ fn a_robot_written_by_robot_new_passes_its_check_and_runs() {
     assert_eq!(o.status.code(), Some(2));
     let o = common::implab(&["robot", "new", "../up", "--dir", dir.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
+}
+
+/// The report of a robot description whose `[robot]` section is edited in
+/// memory and whose URDF is given (parsed, perhaps edited).
+fn report_of(
+    dir: &Path,
+    edit_robot: impl FnOnce(&mut implab::scenario::RobotSection),
+    edit_urdf: impl FnOnce(&mut implab::robot::urdf_rs::Robot),
+) -> implab::robot::Report {
+    use implab::robot;
+    let (mut section, mjcf, urdf_path) = robot::read_description(&dir.join("robot.toml")).unwrap();
+    edit_robot(&mut section);
+    let model = std::sync::Arc::new(implab::mujoco::Model::from_xml(&mjcf).unwrap());
+    let mut urdf = robot::urdf_rs::read_file(&urdf_path).unwrap();
+    edit_urdf(&mut urdf);
+    let env = robot::scene_environment(&model);
+    robot::check(&robot::Subject {
+        robot: &section,
+        model,
+        mjcf: &mjcf,
+        urdf_path: &urdf_path,
+        urdf,
+        env,
+    })
+}
+
+/// The failed lines of a report, one string each (`check: detail`).
+fn failed(r: &implab::robot::Report) -> Vec<String> {
+    r.failures()
+        .map(|l| format!("{}: {}", l.check, l.detail))
+        .collect()
+}
+
+/// Every role of `[robot]` that names a MuJoCo object, given a name of every
+/// other kind the M1013's model holds (a joint, an actuator, bodies, sites,
+/// sensors of the wrong type, geoms, the keyframe) or of the right kind but
+/// the wrong object: refused, a failed line naming the name given.
+#[test]
+fn every_role_given_a_wrong_kind_of_object_is_refused_naming_it() {
+    type Role = (&'static str, fn(&mut implab::scenario::RobotSection, &str));
+    let roles: [Role; 11] = [
+        ("force_sensor", |r, n| r.force_sensor = n.into()),
+        ("torque_sensor", |r, n| r.torque_sensor = n.into()),
+        ("sensor_site", |r, n| r.sensor_site = n.into()),
+        ("tool_point", |r, n| r.tool_point = n.into()),
+        ("tool_pad", |r, n| r.tool_pad = Some(n.into())),
+        ("tool_body", |r, n| r.tool_body = n.into()),
+        ("flange", |r, n| r.flange = n.into()),
+        ("base", |r, n| r.base = n.into()),
+        ("keyframe", |r, n| r.keyframe = n.into()),
+        ("joints[2]", |r, n| r.joints[2] = n.into()),
+        ("actuators[2]", |r, n| r.actuators[2] = n.into()),
+    ];
+    // joint, actuator, bodies (a link, the robot-side sensor half, the tool),
+    // sites (the sensing frame, the tool point), sensors (force, torque, a
+    // position), geoms (a link's, the tool's cylinder, the pad, the table),
+    // the keyframe
+    let names = [
+        "joint_4",
+        "act_4",
+        "link_5",
+        "link_6",
+        "aft200",
+        "wiper",
+        "ft_sensor",
+        "tcp",
+        "ft_force",
+        "ft_torque",
+        "tcp_pos",
+        "link_6_c0",
+        "tool_adapter",
+        "tool_pad",
+        "table_plane",
+        "home",
+    ];
+    let dir = common::root().join("assets/doosan_m1013");
+    let right = implab::robot::read_description(&dir.join("robot.toml")).unwrap().0;
+    // the name the description gives a role
+    let right_of = |key: &str| -> String {
+        match key {
+            "force_sensor" => right.force_sensor.clone(),
+            "torque_sensor" => right.torque_sensor.clone(),
+            "sensor_site" => right.sensor_site.clone(),
+            "tool_point" => right.tool_point.clone(),
+            "tool_pad" => right.tool_pad.clone().unwrap_or_default(),
+            "tool_body" => right.tool_body.clone(),
+            "flange" => right.flange.clone(),
+            "base" => right.base.clone(),
+            "keyframe" => right.keyframe.clone(),
+            "joints[2]" => right.joints[2].clone(),
+            _ => right.actuators[2].clone(),
+        }
+    };
+    assert!(report_of(&dir, |_| {}, |_| {}).passed());
+    let mut tried = 0;
+    for (key, set) in &roles {
+        let right_name = right_of(key);
+        for name in names {
+            // the one right answer, and the one other that is right too: a
+            // body welded between the last joint and the tool is a flange
+            // (the robot-side half of the sensor here, a fixed `flange` link
+            // in other robots' files)
+            if name == right_name || (*key, name) == ("flange", "aft200") {
+                continue;
+            }
+            let r = report_of(&dir, |r| set(r, name), |_| {});
+            let fails = failed(&r);
+            let quoted = format!("`{name}`");
+            assert!(
+                fails.iter().any(|l| l.contains(&quoted)),
+                "`robot.{key}` = `{name}` not refused naming it:\n{r}"
+            );
+            tried += 1;
+        }
+    }
+    assert_eq!(tried, 16 * 11 - 9, "{tried}");
+}
+
+/// Which joint of a robot a perturbation is at, and what the failed line
+/// must say: the joint's name, or (a position past the last joint) a
+/// forward-kinematics line.
+fn named(fails: &[String], joint: &str, last: bool) -> bool {
+    let quoted = format!("`{joint}`");
+    fails
+        .first()
+        .is_some_and(|l| l.contains(&quoted) || (last && l.starts_with("fk ")))
+}
+
+/// Every joint property perturbed in the URDF alone (name, type, axis
+/// flipped or tilted, origin moved or turned, either limit, its body's mass,
+/// centre of mass and inertia), on every joint of every shipped robot and the
+/// template: refused, the first failed line naming the joint.
+#[test]
+fn every_joint_property_perturbed_in_the_urdf_is_caught_and_named() {
+    use implab::na::{Rotation3, Vector3};
+    use implab::robot::urdf_rs::{JointType, Robot};
+    type Perturb = (&'static str, fn(&mut Robot, usize));
+    let joint_of = |u: &Robot, name: &str| u.joints.iter().position(|j| j.name == name).unwrap();
+    // a unit vector perpendicular to a joint's axis, in its parent's frame
+    fn perpendicular(u: &Robot, k: usize) -> (Vector3<f64>, Vector3<f64>) {
+        let j = &u.joints[k];
+        let r = Rotation3::from_euler_angles(j.origin.rpy[0], j.origin.rpy[1], j.origin.rpy[2]);
+        let a = r * Vector3::from(j.axis.xyz.0).normalize();
+        let p = a.cross(&Vector3::x());
+        let p = if p.norm() < 0.1 { a.cross(&Vector3::y()) } else { p };
+        (a, p.normalize())
+    }
+    fn child_link(u: &mut Robot, k: usize) -> &mut implab::robot::urdf_rs::Link {
+        let c = u.joints[k].child.link.clone();
+        u.links.iter_mut().find(|l| l.name == c).unwrap()
+    }
+    let perturbs: [Perturb; 11] = [
+        ("renamed", |u, k| u.joints[k].name.push_str("_renamed")),
+        ("prismatic", |u, k| u.joints[k].joint_type = JointType::Prismatic),
+        ("axis flipped", |u, k| {
+            let a = &mut u.joints[k].axis.xyz.0;
+            *a = [-a[0], -a[1], -a[2]];
+        }),
+        ("axis tilted", |u, k| {
+            let a = Vector3::from(u.joints[k].axis.xyz.0);
+            let p = a.cross(&Vector3::x());
+            let p = if p.norm() < 0.1 { a.cross(&Vector3::y()) } else { p };
+            let t = Rotation3::new(p.normalize() * 0.01) * a;
+            u.joints[k].axis.xyz.0 = [t.x, t.y, t.z];
+        }),
+        ("origin moved", |u, k| {
+            let (_, p) = perpendicular(u, k);
+            let o = &mut u.joints[k].origin.xyz.0;
+            for (i, v) in o.iter_mut().enumerate() {
+                *v += 0.002 * p[i];
+            }
+        }),
+        ("origin turned", |u, k| {
+            let j = &u.joints[k];
+            let r = Rotation3::from_euler_angles(j.origin.rpy[0], j.origin.rpy[1], j.origin.rpy[2]);
+            let a = Vector3::from(j.axis.xyz.0).normalize();
+            let p = a.cross(&Vector3::x());
+            let p = if p.norm() < 0.1 { a.cross(&Vector3::y()) } else { p };
+            let (x, y, z) = (r * Rotation3::new(p.normalize() * 0.01)).euler_angles();
+            u.joints[k].origin.rpy.0 = [x, y, z];
+        }),
+        ("lower limit", |u, k| u.joints[k].limit.lower -= 0.01),
+        ("upper limit", |u, k| u.joints[k].limit.upper += 0.01),
+        ("mass", |u, k| child_link(u, k).inertial.mass.value *= 1.1),
+        ("centre of mass", |u, k| child_link(u, k).inertial.origin.xyz.0[0] += 0.002),
+        ("inertia", |u, k| {
+            let i = &mut child_link(u, k).inertial.inertia;
+            i.ixx += 0.01 * (i.ixx + i.iyy + i.izz);
+        }),
+    ];
+    let mut tried = 0;
+    for robot in ["doosan_m1013", "scara", "franka_panda", "template"] {
+        let dir = common::root().join("assets").join(robot);
+        let joints = implab::robot::read_description(&dir.join("robot.toml")).unwrap().0.joints;
+        for (i, name) in joints.iter().enumerate() {
+            for (what, perturb) in &perturbs {
+                let r = report_of(&dir, |_| {}, |u| {
+                    let k = joint_of(u, name);
+                    perturb(u, k);
+                });
+                let fails = failed(&r);
+                let last = i + 1 == joints.len();
+                assert!(
+                    named(&fails, name, last),
+                    "{robot}: `{name}` {what} in the URDF not caught naming it:\n{r}"
+                );
+                tried += 1;
+            }
+        }
+    }
+    assert_eq!(tried, 11 * (6 + 2 + 7 + 4));
+}
+
+/// The file of a robot folder that defines joint `joint` (the arm's MJCF).
+fn mjcf_defining(dir: &Path, joint: &str) -> String {
+    let tag = format!("<joint name=\"{joint}\"");
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|f| f.unwrap().path())
+        .find(|f| f.extension().is_some_and(|e| e == "xml")
+            && std::fs::read_to_string(f).unwrap().contains(&tag))
+        .map(|f| f.file_name().unwrap().to_string_lossy().into_owned())
+        .unwrap()
+}
+
+/// `text` with the value of attribute `attr` of the element that starts at
+/// byte `at` replaced by `f(value)`.
+fn with_attr(text: &str, at: usize, attr: &str, f: impl Fn(&[f64]) -> String) -> String {
+    let end = at + text[at..].find('>').unwrap();
+    let key = format!(" {attr}=\"");
+    let k = at + text[at..end].find(&key).unwrap_or_else(|| panic!("no {attr}: {}", &text[at..end]));
+    let v0 = k + key.len();
+    let v1 = v0 + text[v0..].find('"').unwrap();
+    let v: Vec<f64> = text[v0..v1].split_whitespace().map(|x| x.parse().unwrap()).collect();
+    format!("{}{}{}", &text[..v0], f(&v), &text[v1..])
+}
+
+/// Numbers for an attribute.
+fn nums(v: &[f64]) -> String {
+    v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ")
+}
+
+/// Every joint property perturbed in the MJCF alone (name, type, axis
+/// flipped, the joint's body moved, either end of its range, its body's
+/// mass), on every joint of every shipped robot and the template: refused,
+/// the first failed line naming the joint.
+#[test]
+fn every_joint_property_perturbed_in_the_mjcf_is_caught_and_named() {
+    type Perturb = (&'static str, fn(&str, usize, &str) -> String);
+    let perturbs: [Perturb; 7] = [
+        ("renamed", |t, _, j| {
+            t.replace(&format!("name=\"{j}\""), &format!("name=\"{j}_renamed\""))
+                .replace(&format!("joint=\"{j}\""), &format!("joint=\"{j}_renamed\""))
+        }),
+        ("slide", |t, at, _| {
+            let end = at + t[at..].find('>').unwrap();
+            let tag = t[at..end].replacen("type=\"hinge\"", "type=\"slide\"", 1);
+            format!("{}{tag}{}", &t[..at], &t[end..])
+        }),
+        ("axis flipped", |t, at, _| with_attr(t, at, "axis", |v| nums(&[-v[0], -v[1], -v[2]]))),
+        ("lower limit", |t, at, _| with_attr(t, at, "range", |v| nums(&[v[0] - 0.01, v[1]]))),
+        ("upper limit", |t, at, _| with_attr(t, at, "range", |v| nums(&[v[0], v[1] + 0.01]))),
+        ("body moved", |t, at, _| {
+            let b = t[..at].rfind("<body ").unwrap();
+            with_attr(t, b, "pos", |v| nums(&[v[0] + 0.002, v[1] + 0.002, v[2] + 0.002]))
+        }),
+        ("mass", |t, at, _| {
+            let b = t[..at].rfind("<body ").unwrap();
+            let i = b + t[b..].find("<inertial ").unwrap();
+            with_attr(t, i, "mass", |v| nums(&[v[0] * 1.1]))
+        }),
+    ];
+    let mut tried = 0;
+    for robot in ["doosan_m1013", "scara", "franka_panda", "template"] {
+        let src = common::root().join("assets").join(robot);
+        let joints = implab::robot::read_description(&src.join("robot.toml")).unwrap().0.joints;
+        let file = mjcf_defining(&src, &joints[0]);
+        for (i, name) in joints.iter().enumerate() {
+            for (what, perturb) in &perturbs {
+                let dir = copy_robot(robot, &format!("mjcf-{robot}-{i}"));
+                let text = std::fs::read_to_string(dir.join(&file)).unwrap();
+                let at = text.find(&format!("<joint name=\"{name}\"")).unwrap();
+                let edited = perturb(&text, at, name);
+                assert_ne!(edited, text, "{robot} {name} {what}");
+                std::fs::write(dir.join(&file), edited).unwrap();
+                let r = report_of(&dir, |_| {}, |_| {});
+                let fails = failed(&r);
+                assert!(
+                    named(&fails, name, i + 1 == joints.len()),
+                    "{robot}: `{name}` {what} in the MJCF not caught naming it:\n{r}"
+                );
+                let _ = std::fs::remove_dir_all(&dir);
+                tried += 1;
+            }
+        }
+    }
+    assert_eq!(tried, 7 * (6 + 2 + 7 + 4));
 }
