@@ -3,9 +3,9 @@
 //! (contact exclusions, explicit pairs, the parent filter), and, of a state,
 //! the joint axes and the bodies' inertial frames in the world.
 
+use crate::compat;
 use crate::data::Data;
 use crate::model::{ActuatorId, BodyId, GeomId, JointId, Model, SensorId, SiteId};
-use crate::compat;
 
 /// The kind of a MuJoCo joint (`mjtJoint`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -178,7 +178,13 @@ impl Model {
         let n = self.raw().nexclude.max(0) as usize;
         self.ints(self.raw().exclude_signature, n)
             .iter()
-            .map(|&s| (BodyId((s >> 16) as usize), BodyId((s & 0xFFFF) as usize)))
+            // (body1 + 1) << 16 | (body2 + 1)
+            .map(|&s| {
+                (
+                    BodyId(((s >> 16) - 1).max(0) as usize),
+                    BodyId(((s & 0xFFFF) - 1).max(0) as usize),
+                )
+            })
             .collect()
     }
 

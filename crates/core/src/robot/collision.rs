@@ -110,13 +110,8 @@ pub fn pad_collisions(s: &Subject<'_>, scene: Option<&Scene>, lines: &mut Vec<Ch
             let Some(why) = collides(m, a, b) else {
                 continue;
             };
-            let bits = |g: GeomId| {
-                format!(
-                    "contype {}, conaffinity {}",
-                    ty[g.index()],
-                    af[g.index()]
-                )
-            };
+            let bits =
+                |g: GeomId| format!("contype {}, conaffinity {}", ty[g.index()], af[g.index()]);
             let fix = match why {
                 Collides::Pair => format!(
                     "an explicit <contact><pair geom1=\"{}\" geom2=\"{}\"/> makes them collide: \
@@ -174,8 +169,9 @@ mod tests {
     use super::*;
     use std::sync::Arc;
 
-    /// A pad resting 1 mm deep in a table top, with the pad's and the
-    /// table's attributes `pad`, `top`, and the model's extra `tail`.
+    /// A pad resting 1 mm deep in a table top, on a body of its own (a joint:
+    /// not welded to its parent `arm`), with the pad's and the table's
+    /// attributes `pad`, `top`, and the model's extra `tail`.
     fn model(pad: &str, top: &str, tail: &str) -> Model {
         let xml = format!(
             r#"<mujoco>
@@ -186,7 +182,8 @@ mod tests {
                 <body name="arm" pos="0 0 0.5">
                   <joint name="j" type="slide" axis="0 0 1"/>
                   <geom name="link" type="capsule" size="0.02 0.1" {pad}/>
-                  <body name="tool" pos="0 0 -0.494">
+                  <body name="tool" pos="0 0 -0.496">
+                    <joint name="k" type="slide" axis="1 0 0"/>
                     <geom name="pad" type="box" size="0.03 0.03 0.005" {pad}/>
                   </body>
                 </body>
@@ -203,31 +200,57 @@ mod tests {
         let (pad, top) = (m.geom("pad").unwrap(), m.geom("top").unwrap());
         let mut d = implab_mujoco::Data::new(m.clone()).unwrap();
         d.forward();
-        d.contacts()
-            .any(|c| (c.geom1, c.geom2) == (pad, top) || (c.geom1, c.geom2) == (top, pad))
+        let found = d
+            .contacts()
+            .any(|c| (c.geom1, c.geom2) == (pad, top) || (c.geom1, c.geom2) == (top, pad));
+        found
     }
 
     #[test]
     fn the_rules_predict_mujocos_own_contacts() {
         let cases = [
             ("", "", "", true),
-            (r#"contype="2" conaffinity="0""#, r#"contype="1" conaffinity="1""#, "", false),
-            (r#"contype="2" conaffinity="0""#, r#"contype="1" conaffinity="3""#, "", true),
-            ("", "", r#"<contact><exclude body1="tool" body2="table"/></contact>"#, false),
+            (
+                r#"contype="2" conaffinity="0""#,
+                r#"contype="1" conaffinity="1""#,
+                "",
+                false,
+            ),
+            (
+                r#"contype="2" conaffinity="0""#,
+                r#"contype="1" conaffinity="3""#,
+                "",
+                true,
+            ),
+            (
+                "",
+                "",
+                r#"<contact><exclude body1="tool" body2="table"/></contact>"#,
+                false,
+            ),
             (
                 r#"contype="0" conaffinity="0""#,
                 r#"contype="0" conaffinity="0""#,
                 r#"<contact><pair geom1="pad" geom2="top"/></contact>"#,
                 true,
             ),
-            ("", "", r#"<option><flag contact="disable"/></option>"#, false),
+            (
+                "",
+                "",
+                r#"<option><flag contact="disable"/></option>"#,
+                false,
+            ),
         ];
         for (pad, top, tail, expected) in cases {
             let m = model(pad, top, tail);
             let (a, b) = (m.geom("pad").unwrap(), m.geom("top").unwrap());
             let predicted = collides(&m, a, b).is_some();
             assert_eq!(predicted, expected, "{pad} | {top} | {tail}");
-            assert_eq!(mujoco_contact(m), expected, "MuJoCo: {pad} | {top} | {tail}");
+            assert_eq!(
+                mujoco_contact(m),
+                expected,
+                "MuJoCo: {pad} | {top} | {tail}"
+            );
         }
     }
 
