@@ -21,8 +21,7 @@
 
 pub use implab_control as control;
 pub use implab_core::{
-    cases, check, frf, metrics, output, provenance, record, robot, run, zwidth, BoxError,
-    BuildInfo,
+    cases, check, frf, metrics, output, provenance, record, robot, run, zwidth, BoxError, BuildInfo,
 };
 pub use implab_mujoco as mujoco;
 pub use implab_scenario as scenario;

@@ -137,7 +137,12 @@ const CASES: &[Case] = &[
             r#"size="0.03 0.03 0.005" contype="1" conaffinity="1""#,
         )],
         check: "pad collisions",
-        names: &["`tool_pad`", "`table_plane`", "contype=\"2\" conaffinity=\"0\"", "exclude"],
+        names: &[
+            "`tool_pad`",
+            "`table_plane`",
+            "contype=\"2\" conaffinity=\"0\"",
+            "exclude",
+        ],
     },
     Case {
         tag: "sensor-type",
@@ -199,7 +204,11 @@ const CASES: &[Case] = &[
             r#"<joint name="elbow" type="revolute">"#,
         )],
         check: "urdf names",
-        names: &["`robot.joints[2]` = `joint_3`", "no joint of that name", "elbow"],
+        names: &[
+            "`robot.joints[2]` = `joint_3`",
+            "no joint of that name",
+            "elbow",
+        ],
     },
     Case {
         tag: "pad-a-link",
@@ -306,8 +315,15 @@ fn a_run_of_such_a_robot_is_refused_before_anything_is_written() {
             };
             let err = String::from_utf8_lossy(&o.stderr);
             assert_eq!(o.status.code(), Some(2), "{tag} {command}: {err}");
-            assert!(err.contains("robot fails its checks"), "{tag} {command}: {err}");
-            assert!(!out.exists(), "{tag} {command}: {} was written", out.display());
+            assert!(
+                err.contains("robot fails its checks"),
+                "{tag} {command}: {err}"
+            );
+            assert!(
+                !out.exists(),
+                "{tag} {command}: {} was written",
+                out.display()
+            );
         }
         let err = String::from_utf8_lossy(
             &common::implab_on("run", &dir.join("press_and_hold.toml"), &out, &[]).stderr,
@@ -443,7 +459,9 @@ fn every_role_given_a_wrong_kind_of_object_is_refused_naming_it() {
         "home",
     ];
     let dir = common::root().join("assets/doosan_m1013");
-    let right = implab::robot::read_description(&dir.join("robot.toml")).unwrap().0;
+    let right = implab::robot::read_description(&dir.join("robot.toml"))
+        .unwrap()
+        .0;
     // the name the description gives a role
     let right_of = |key: &str| -> String {
         match key {
@@ -511,7 +529,11 @@ fn every_joint_property_perturbed_in_the_urdf_is_caught_and_named() {
         let r = Rotation3::from_euler_angles(j.origin.rpy[0], j.origin.rpy[1], j.origin.rpy[2]);
         let a = r * Vector3::from(j.axis.xyz.0).normalize();
         let p = a.cross(&Vector3::x());
-        let p = if p.norm() < 0.1 { a.cross(&Vector3::y()) } else { p };
+        let p = if p.norm() < 0.1 {
+            a.cross(&Vector3::y())
+        } else {
+            p
+        };
         (a, p.normalize())
     }
     fn child_link(u: &mut Robot, k: usize) -> &mut implab::robot::urdf_rs::Link {
@@ -520,7 +542,9 @@ fn every_joint_property_perturbed_in_the_urdf_is_caught_and_named() {
     }
     let perturbs: [Perturb; 11] = [
         ("renamed", |u, k| u.joints[k].name.push_str("_renamed")),
-        ("prismatic", |u, k| u.joints[k].joint_type = JointType::Prismatic),
+        ("prismatic", |u, k| {
+            u.joints[k].joint_type = JointType::Prismatic
+        }),
         ("axis flipped", |u, k| {
             let a = &mut u.joints[k].axis.xyz.0;
             *a = [-a[0], -a[1], -a[2]];
@@ -528,7 +552,11 @@ fn every_joint_property_perturbed_in_the_urdf_is_caught_and_named() {
         ("axis tilted", |u, k| {
             let a = Vector3::from(u.joints[k].axis.xyz.0);
             let p = a.cross(&Vector3::x());
-            let p = if p.norm() < 0.1 { a.cross(&Vector3::y()) } else { p };
+            let p = if p.norm() < 0.1 {
+                a.cross(&Vector3::y())
+            } else {
+                p
+            };
             let t = Rotation3::new(p.normalize() * 0.01) * a;
             u.joints[k].axis.xyz.0 = [t.x, t.y, t.z];
         }),
@@ -544,14 +572,20 @@ fn every_joint_property_perturbed_in_the_urdf_is_caught_and_named() {
             let r = Rotation3::from_euler_angles(j.origin.rpy[0], j.origin.rpy[1], j.origin.rpy[2]);
             let a = Vector3::from(j.axis.xyz.0).normalize();
             let p = a.cross(&Vector3::x());
-            let p = if p.norm() < 0.1 { a.cross(&Vector3::y()) } else { p };
+            let p = if p.norm() < 0.1 {
+                a.cross(&Vector3::y())
+            } else {
+                p
+            };
             let (x, y, z) = (r * Rotation3::new(p.normalize() * 0.01)).euler_angles();
             u.joints[k].origin.rpy.0 = [x, y, z];
         }),
         ("lower limit", |u, k| u.joints[k].limit.lower -= 0.01),
         ("upper limit", |u, k| u.joints[k].limit.upper += 0.01),
         ("mass", |u, k| child_link(u, k).inertial.mass.value *= 1.1),
-        ("centre of mass", |u, k| child_link(u, k).inertial.origin.xyz.0[0] += 0.002),
+        ("centre of mass", |u, k| {
+            child_link(u, k).inertial.origin.xyz.0[0] += 0.002
+        }),
         ("inertia", |u, k| {
             let i = &mut child_link(u, k).inertial.inertia;
             i.ixx += 0.01 * (i.ixx + i.iyy + i.izz);
@@ -560,13 +594,20 @@ fn every_joint_property_perturbed_in_the_urdf_is_caught_and_named() {
     let mut tried = 0;
     for robot in ["doosan_m1013", "scara", "franka_panda", "template"] {
         let dir = common::root().join("assets").join(robot);
-        let joints = implab::robot::read_description(&dir.join("robot.toml")).unwrap().0.joints;
+        let joints = implab::robot::read_description(&dir.join("robot.toml"))
+            .unwrap()
+            .0
+            .joints;
         for (i, name) in joints.iter().enumerate() {
             for (what, perturb) in &perturbs {
-                let r = report_of(&dir, |_| {}, |u| {
-                    let k = joint_of(u, name);
-                    perturb(u, k);
-                });
+                let r = report_of(
+                    &dir,
+                    |_| {},
+                    |u| {
+                        let k = joint_of(u, name);
+                        perturb(u, k);
+                    },
+                );
                 let fails = failed(&r);
                 let last = i + 1 == joints.len();
                 assert!(
@@ -586,8 +627,10 @@ fn mjcf_defining(dir: &Path, joint: &str) -> String {
     std::fs::read_dir(dir)
         .unwrap()
         .map(|f| f.unwrap().path())
-        .find(|f| f.extension().is_some_and(|e| e == "xml")
-            && std::fs::read_to_string(f).unwrap().contains(&tag))
+        .find(|f| {
+            f.extension().is_some_and(|e| e == "xml")
+                && std::fs::read_to_string(f).unwrap().contains(&tag)
+        })
         .map(|f| f.file_name().unwrap().to_string_lossy().into_owned())
         .unwrap()
 }
@@ -597,16 +640,25 @@ fn mjcf_defining(dir: &Path, joint: &str) -> String {
 fn with_attr(text: &str, at: usize, attr: &str, f: impl Fn(&[f64]) -> String) -> String {
     let end = at + text[at..].find('>').unwrap();
     let key = format!(" {attr}=\"");
-    let k = at + text[at..end].find(&key).unwrap_or_else(|| panic!("no {attr}: {}", &text[at..end]));
+    let k = at
+        + text[at..end]
+            .find(&key)
+            .unwrap_or_else(|| panic!("no {attr}: {}", &text[at..end]));
     let v0 = k + key.len();
     let v1 = v0 + text[v0..].find('"').unwrap();
-    let v: Vec<f64> = text[v0..v1].split_whitespace().map(|x| x.parse().unwrap()).collect();
+    let v: Vec<f64> = text[v0..v1]
+        .split_whitespace()
+        .map(|x| x.parse().unwrap())
+        .collect();
     format!("{}{}{}", &text[..v0], f(&v), &text[v1..])
 }
 
 /// Numbers for an attribute.
 fn nums(v: &[f64]) -> String {
-    v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ")
+    v.iter()
+        .map(|x| format!("{x:?}"))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// Every joint property perturbed in the MJCF alone (name, type, axis
@@ -626,12 +678,20 @@ fn every_joint_property_perturbed_in_the_mjcf_is_caught_and_named() {
             let tag = t[at..end].replacen("type=\"hinge\"", "type=\"slide\"", 1);
             format!("{}{tag}{}", &t[..at], &t[end..])
         }),
-        ("axis flipped", |t, at, _| with_attr(t, at, "axis", |v| nums(&[-v[0], -v[1], -v[2]]))),
-        ("lower limit", |t, at, _| with_attr(t, at, "range", |v| nums(&[v[0] - 0.01, v[1]]))),
-        ("upper limit", |t, at, _| with_attr(t, at, "range", |v| nums(&[v[0], v[1] + 0.01]))),
+        ("axis flipped", |t, at, _| {
+            with_attr(t, at, "axis", |v| nums(&[-v[0], -v[1], -v[2]]))
+        }),
+        ("lower limit", |t, at, _| {
+            with_attr(t, at, "range", |v| nums(&[v[0] - 0.01, v[1]]))
+        }),
+        ("upper limit", |t, at, _| {
+            with_attr(t, at, "range", |v| nums(&[v[0], v[1] + 0.01]))
+        }),
         ("body moved", |t, at, _| {
             let b = t[..at].rfind("<body ").unwrap();
-            with_attr(t, b, "pos", |v| nums(&[v[0] + 0.002, v[1] + 0.002, v[2] + 0.002]))
+            with_attr(t, b, "pos", |v| {
+                nums(&[v[0] + 0.002, v[1] + 0.002, v[2] + 0.002])
+            })
         }),
         ("mass", |t, at, _| {
             let b = t[..at].rfind("<body ").unwrap();
@@ -642,7 +702,10 @@ fn every_joint_property_perturbed_in_the_mjcf_is_caught_and_named() {
     let mut tried = 0;
     for robot in ["doosan_m1013", "scara", "franka_panda", "template"] {
         let src = common::root().join("assets").join(robot);
-        let joints = implab::robot::read_description(&src.join("robot.toml")).unwrap().0.joints;
+        let joints = implab::robot::read_description(&src.join("robot.toml"))
+            .unwrap()
+            .0
+            .joints;
         let file = mjcf_defining(&src, &joints[0]);
         for (i, name) in joints.iter().enumerate() {
             for (what, perturb) in &perturbs {

@@ -38,7 +38,10 @@ fn scenario(dir: &Path, inner: &str, wipe: bool) -> Scenario {
     let mut text =
         std::fs::read_to_string(common::root().join("assets/template/press_and_hold.toml"))
             .unwrap()
-            .replace("[tdc]", &format!("[controller]\ninner = \"{inner}\"\n\n[tdc]"));
+            .replace(
+                "[tdc]",
+                &format!("[controller]\ninner = \"{inner}\"\n\n[tdc]"),
+            );
     if wipe {
         text = text
             .replace("wipe_start_m = [0.0, 0.0]", "wipe_start_m = [-0.1, 0.0]")
@@ -89,10 +92,18 @@ fn a_tool_frame_turned_about_the_free_axis_presses_alike_under_every_inner_loop(
             .collect();
         for (k, inner) in ["tdc", "tdc_pid", "dbic", "joint_pid"].iter().enumerate() {
             let ((f0, t0), (f1, t1)) = (runs[0][k], runs[1][k]);
-            eprintln!("wipe {wipe} {inner:10} force {f0:.4} / {f1:.4} N, tilt {t0:.2e} / {t1:.2e} rad");
+            eprintln!(
+                "wipe {wipe} {inner:10} force {f0:.4} / {f1:.4} N, tilt {t0:.2e} / {t1:.2e} rad"
+            );
             assert!(f0 > 5.0, "{inner}: {f0} N");
-            assert!((f1 - f0).abs() < 1e-3 * f0, "{inner} wipe {wipe}: {f0} N, turned {f1} N");
-            assert!((t1 - t0).abs() < 1e-3, "{inner} wipe {wipe}: tilt {t0}, turned {t1} rad");
+            assert!(
+                (f1 - f0).abs() < 1e-3 * f0,
+                "{inner} wipe {wipe}: {f0} N, turned {f1} N"
+            );
+            assert!(
+                (t1 - t0).abs() < 1e-3,
+                "{inner} wipe {wipe}: tilt {t0}, turned {t1} rad"
+            );
         }
     }
 }

@@ -13,18 +13,30 @@ use crate::EXIT_ERROR;
 
 /// The template robot's files (`assets/template/`): name and text.
 const TEMPLATE: [(&str, &str); 6] = [
-    ("arm.xml", include_str!("../../../../assets/template/arm.xml")),
+    (
+        "arm.xml",
+        include_str!("../../../../assets/template/arm.xml"),
+    ),
     (
         "scene_table.xml",
         include_str!("../../../../assets/template/scene_table.xml"),
     ),
-    ("arm.urdf", include_str!("../../../../assets/template/arm.urdf")),
-    ("robot.toml", include_str!("../../../../assets/template/robot.toml")),
+    (
+        "arm.urdf",
+        include_str!("../../../../assets/template/arm.urdf"),
+    ),
+    (
+        "robot.toml",
+        include_str!("../../../../assets/template/robot.toml"),
+    ),
     (
         "press_and_hold.toml",
         include_str!("../../../../assets/template/press_and_hold.toml"),
     ),
-    ("README.md", include_str!("../../../../assets/template/README.md")),
+    (
+        "README.md",
+        include_str!("../../../../assets/template/README.md"),
+    ),
 ];
 
 /// Runs `implab robot …`.
@@ -38,8 +50,8 @@ pub(super) fn robot(action: RobotCommand) -> anyhow::Result<ExitCode> {
 /// Checks a robot description or a scenario's robot; exit 2 on a mismatch.
 fn check(file: &Path) -> anyhow::Result<ExitCode> {
     let text = implab_scenario::document::read_text(file)?;
-    let doc: toml::Table = toml::from_str(&text)
-        .map_err(|e| implab_scenario::error::toml_error(file, &text, &e))?;
+    let doc: toml::Table =
+        toml::from_str(&text).map_err(|e| implab_scenario::error::toml_error(file, &text, &e))?;
     let report = if robot::is_description(&doc) {
         robot::check_description(file)?
     } else {

@@ -130,14 +130,14 @@ fn bodies<const N: usize>(
     for q in random_poses(chain, INERTIA_POSES) {
         pose(data, scene, &q);
         let urdf = urdf_frames(chain, &q);
-        for i in 0..N {
+        for (i, (body_frame, _, _)) in urdf.iter().enumerate() {
             let parts: Vec<LinkInertial> = m
                 .bodies()
                 .filter(|b| group[b.index()] == Some(i))
                 .map(|b| mjcf_body(m, data, scene, b))
                 .collect();
             let mj = LinkInertial::merge(&parts);
-            let ur = chain.inertials()[i].transformed(&urdf[i].0);
+            let ur = chain.inertials()[i].transformed(body_frame);
             let (dm, dc, di_rel, di) = deviation(&mj, &ur);
             worst = (worst.0.max(dm), worst.1.max(dc), worst.2.max(di_rel));
             let bad_i = di_rel > INERTIA_TOL_REL && di > INERTIA_TOL_KG_M2;

@@ -6,7 +6,7 @@ use implab_mujoco::{Data, Model};
 use implab_sim::Scene;
 use nalgebra::{Isometry3, Matrix3, Rotation3, SVector, Translation3, UnitQuaternion, Vector3};
 
-use super::{pose, random_poses, CheckLine, Chains, Subject, POSES, POS_TOL_M, ROT_TOL_RAD};
+use super::{pose, random_poses, Chains, CheckLine, Subject, POSES, POS_TOL_M, ROT_TOL_RAD};
 
 /// A pose from MuJoCo's position and row-major rotation matrix.
 pub(crate) fn isometry(p: [f64; 3], r: [f64; 9]) -> Isometry3<f64> {
@@ -92,7 +92,12 @@ pub fn frames<const N: usize>(
         },
     )];
     // the frames: (check, what, the MJCF's frame at the current state, chain)
-    type Frame<'a, const N: usize> = (&'static str, String, Box<dyn Fn(&Data) -> Isometry3<f64> + 'a>, &'a Chain<N>);
+    type Frame<'a, const N: usize> = (
+        &'static str,
+        String,
+        Box<dyn Fn(&Data) -> Isometry3<f64> + 'a>,
+        &'a Chain<N>,
+    );
     let (Ok(flange), Ok(ft), Ok(tcp)) = (
         m.body(&r.flange),
         m.site(&r.sensor_site),

@@ -242,8 +242,8 @@ pub enum RobotCheckError {
 /// `[robot]`, a key of the wrong type or missing.
 pub fn read_description(path: &Path) -> Result<(RobotSection, PathBuf, PathBuf), ScenarioError> {
     let text = implab_scenario::document::read_text(path)?;
-    let doc: toml::Table = toml::from_str(&text)
-        .map_err(|e| implab_scenario::error::toml_error(path, &text, &e))?;
+    let doc: toml::Table =
+        toml::from_str(&text).map_err(|e| implab_scenario::error::toml_error(path, &text, &e))?;
     let robot = doc
         .get("robot")
         .and_then(toml::Value::as_table)
@@ -260,12 +260,8 @@ pub fn read_description(path: &Path) -> Result<(RobotSection, PathBuf, PathBuf),
     }
     let w: Wrapped = implab_scenario::deserialize_doc(&wrapped)
         .map_err(|(k, m)| implab_scenario::key_error(path, &text, &k, m))?;
-    let (mjcf, urdf) = implab_scenario::document::model_files(
-        path,
-        &text,
-        &w.robot.mjcf,
-        &w.robot.urdf,
-    )?;
+    let (mjcf, urdf) =
+        implab_scenario::document::model_files(path, &text, &w.robot.mjcf, &w.robot.urdf)?;
     Ok((w.robot, mjcf, urdf))
 }
 
@@ -433,7 +429,11 @@ pub struct Chains<const N: usize> {
 fn arm_checks<const N: usize>(s: &Subject<'_>, scene: &Scene) -> Vec<CheckLine> {
     let r = s.robot;
     let chain = |tip: &str| Chain::<N>::from_robot(&s.urdf, &r.base, tip);
-    let chains = match (chain(&r.tool_point), chain(&r.sensor_site), chain(&r.flange)) {
+    let chains = match (
+        chain(&r.tool_point),
+        chain(&r.sensor_site),
+        chain(&r.flange),
+    ) {
         (Ok(tool), Ok(sensor), Ok(flange)) => Chains {
             tool,
             sensor,

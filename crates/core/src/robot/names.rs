@@ -63,7 +63,13 @@ fn missing_in_mjcf(s: &Subject<'_>) -> Vec<String> {
     let sites = || listed(m.sites().filter_map(|x| m.site_name(x)));
     let sensors = || listed(m.sensors().filter_map(|x| m.sensor_name(x)));
     for (i, j) in r.joints.iter().enumerate() {
-        need(format!("joints[{i}]"), "joint", j, m.joint(j).is_ok(), joints());
+        need(
+            format!("joints[{i}]"),
+            "joint",
+            j,
+            m.joint(j).is_ok(),
+            joints(),
+        );
     }
     for (i, a) in r.actuators.iter().enumerate() {
         let ok = m.actuator(a).is_ok();
@@ -77,14 +83,23 @@ fn missing_in_mjcf(s: &Subject<'_>) -> Vec<String> {
     ] {
         need(key.into(), "body", name, m.body(name).is_ok(), bodies());
     }
-    for (key, name) in [("sensor_site", &r.sensor_site), ("tool_point", &r.tool_point)] {
+    for (key, name) in [
+        ("sensor_site", &r.sensor_site),
+        ("tool_point", &r.tool_point),
+    ] {
         need(key.into(), "site", name, m.site(name).is_ok(), sites());
     }
     for (key, name) in [
         ("force_sensor", &r.force_sensor),
         ("torque_sensor", &r.torque_sensor),
     ] {
-        need(key.into(), "sensor", name, m.sensor(name).is_ok(), sensors());
+        need(
+            key.into(),
+            "sensor",
+            name,
+            m.sensor(name).is_ok(),
+            sensors(),
+        );
     }
     if let Some(p) = &r.tool_pad {
         let geoms = || listed(m.geoms().filter_map(|g| m.geom_name(g)));
@@ -234,14 +249,18 @@ pub fn urdf_names(s: &Subject<'_>, lines: &mut Vec<CheckLine>) -> bool {
 
 /// The sensors of the model of a type, with their sites, for messages.
 fn sensors_of(m: &Model, ty: &str) -> String {
-    listed(m.sensors().filter(|&x| m.sensor_type_name(x) == ty).map(|x| {
-        let site = m.sensor_site(x).and_then(|st| m.site_name(st));
-        format!(
-            "`{}` on site `{}`",
-            m.sensor_name(x).unwrap_or_default(),
-            site.unwrap_or_default()
-        )
-    }))
+    listed(
+        m.sensors()
+            .filter(|&x| m.sensor_type_name(x) == ty)
+            .map(|x| {
+                let site = m.sensor_site(x).and_then(|st| m.site_name(st));
+                format!(
+                    "`{}` on site `{}`",
+                    m.sensor_name(x).unwrap_or_default(),
+                    site.unwrap_or_default()
+                )
+            }),
+    )
 }
 
 /// One of the F/T sensors: of type `ty` and on the sensing site.
@@ -261,7 +280,11 @@ fn sensor_line(s: &Subject<'_>, key: &'static str, check: &'static str, ty: &str
     } else {
         &r.force_sensor
     };
-    let swapped = m.sensor(other).ok().map(|o: SensorId| m.sensor_type_name(o)) == Some(ty);
+    let swapped = m
+        .sensor(other)
+        .ok()
+        .map(|o: SensorId| m.sensor_type_name(o))
+        == Some(ty);
     if found != ty {
         return CheckLine::fail(
             check,
@@ -280,7 +303,10 @@ fn sensor_line(s: &Subject<'_>, key: &'static str, check: &'static str, ty: &str
     match m.sensor_site(id) {
         Some(at) if at == site => CheckLine::ok(
             check,
-            format!("`{name}`: a `{ty}` sensor on the sensing site `{}`", r.sensor_site),
+            format!(
+                "`{name}`: a `{ty}` sensor on the sensing site `{}`",
+                r.sensor_site
+            ),
         ),
         at => CheckLine::fail(
             check,
@@ -371,9 +397,8 @@ fn flange_line(s: &Subject<'_>, tool: BodyId) -> CheckLine {
         return CheckLine::skip(CHECK, "missing (above)".into());
     };
     let name = |b: BodyId| m.body_name(b).unwrap_or_default();
-    let joint_names = |b: BodyId| -> Vec<String> {
-        m.body_joints(b).filter_map(|j| m.joint_name(j)).collect()
-    };
+    let joint_names =
+        |b: BodyId| -> Vec<String> { m.body_joints(b).filter_map(|j| m.joint_name(j)).collect() };
     if tool == flange || !m.body_in_subtree(tool, flange) {
         return CheckLine::fail(
             CHECK,
@@ -472,10 +497,7 @@ fn pad_line(s: &Subject<'_>, tool: BodyId) -> CheckLine {
                  the tool)"
                     .into(),
             ),
-            _ => CheckLine::skip(
-                CHECK,
-                format!("none: the {} acts on the tool point", s.env),
-            ),
+            _ => CheckLine::skip(CHECK, format!("none: the {} acts on the tool point", s.env)),
         };
     };
     let Ok(g) = m.geom(name) else {

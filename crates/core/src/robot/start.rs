@@ -157,7 +157,10 @@ pub fn task_reach(sc: &Scenario) -> CheckLine {
     match r {
         Ok(k) => CheckLine::ok(
             "task reach",
-            format!("{k} planned poses of the `{}` task within reach", sc.raw.task.key()),
+            format!(
+                "{k} planned poses of the `{}` task within reach",
+                sc.raw.task.key()
+            ),
         ),
         Err(e) => CheckLine::fail("task reach", e),
     }
@@ -171,7 +174,10 @@ fn reach<const N: usize>(sc: &Scenario) -> Result<usize, String> {
     let model = implab_mujoco::Model::from_xml(&sc.scene_path).map_err(|e| e.to_string())?;
     let key = model.key(&rb.keyframe).map_err(|e| e.to_string())?;
     let q0: [f64; N] = match &rb.start_q_rad {
-        Some(q) => q.as_slice().try_into().map_err(|_| "start_q_rad".to_string())?,
+        Some(q) => q
+            .as_slice()
+            .try_into()
+            .map_err(|_| "start_q_rad".to_string())?,
         None => {
             let qpos = model.key_qpos(key);
             let mut q = [0.0; N];

@@ -99,10 +99,7 @@ pub struct PressAndWipe {
 /// The tool's orientation while it presses: z along −normal of the planned
 /// surface, x along the surface's x or (`twist_from_start`) the start
 /// orientation swung by the least rotation that turns its z there.
-fn pressing_orientation(
-    start: &UnitQuaternion<f64>,
-    task: &PressAndWipe,
-) -> UnitQuaternion<f64> {
+fn pressing_orientation(start: &UnitQuaternion<f64>, task: &PressAndWipe) -> UnitQuaternion<f64> {
     let s = &task.surface.rotation;
     let table_x = s * UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
     if !task.twist_from_start {
@@ -112,7 +109,9 @@ fn pressing_orientation(
     match UnitQuaternion::rotation_between(&(start * Vector3::z()), &down) {
         Some(swing) => swing * start,
         // the tool points straight up: half a turn about the surface's x
-        None => UnitQuaternion::from_axis_angle(&(s * Vector3::x_axis()), std::f64::consts::PI) * start,
+        None => {
+            UnitQuaternion::from_axis_angle(&(s * Vector3::x_axis()), std::f64::consts::PI) * start
+        }
     }
 }
 
@@ -416,7 +415,11 @@ mod tests {
         let start = Isometry3::from_parts(
             Vector3::new(0.7, 0.0, 0.4).into(),
             UnitQuaternion::from_euler_angles(0.1, 0.0, 0.0)
-                * UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, std::f64::consts::PI),
+                * UnitQuaternion::from_euler_angles(
+                    std::f64::consts::PI,
+                    0.0,
+                    std::f64::consts::PI,
+                ),
         );
         let fixed = Trajectory::press_and_wipe(start, &task()).at(3.5).rot;
         let free = Trajectory::press_and_wipe(
@@ -433,7 +436,11 @@ mod tests {
         }
         // fixed: x along the table's x; free: the start's x, only swung
         assert_relative_eq!(fixed * Vector3::x(), Vector3::x(), epsilon = 1e-12);
-        assert!((free * Vector3::x() + Vector3::x()).norm() < 1e-12, "{}", free * Vector3::x());
+        assert!(
+            (free * Vector3::x() + Vector3::x()).norm() < 1e-12,
+            "{}",
+            free * Vector3::x()
+        );
         let swing = UnitQuaternion::from_rotation_matrix(&free) * start.rotation.inverse();
         assert_relative_eq!(swing.angle(), 0.1, epsilon = 1e-12);
     }
