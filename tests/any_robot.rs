@@ -293,9 +293,11 @@ fn a_five_joint_arm_holds_the_oracle_force_and_leaves_its_free_rotation_free() {
     five_joint_arm(&dir);
     // measured 9.922 N against the oracle's 9.901 N
     let result = holds_the_oracle_force(&dir, "m_bar = [1.0, 1.0, 0.5, 0.1, 0.1]", "tdc", 5);
-    // the rotation about the tool axis is the kinematics': on the way to the
-    // press point it turns by about 3 rad from the plan's, and the regulated
-    // tilt stays on the plan (measured |rx|, |ry| below 1e-4 rad in the press)
+    // the rotation about the tool axis is the kinematics': the plan keeps the
+    // start's turn about the table's normal (the arm does not regulate it),
+    // and on the way to the press point the tool turns away from it by about
+    // 0.1 rad (measured 0.107 rad), two orders above the regulated tilt, which
+    // stays on the plan (measured |rx|, |ry| below 1e-4 rad in the press)
     let tr = &result.trace;
     let last = tr.len() - 1;
     let press = (0..tr.len()).filter(|&k| (1.75..2.0).contains(&tr.t_s[k]));
@@ -304,7 +306,7 @@ fn a_five_joint_arm_holds_the_oracle_force_and_leaves_its_free_rotation_free() {
         .fold(0.0, f64::max);
     assert!(tilt < 1e-3, "tilt error {tilt} rad");
     assert!(
-        tr.rot_err_rad[last].z.abs() > 0.5,
+        tr.rot_err_rad[last].z.abs() > 2e-2,
         "{}",
         tr.rot_err_rad[last]
     );

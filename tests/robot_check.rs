@@ -523,18 +523,21 @@ fn every_joint_property_perturbed_in_the_urdf_is_caught_and_named() {
     use implab::robot::urdf_rs::{JointType, Robot};
     type Perturb = (&'static str, fn(&mut Robot, usize));
     let joint_of = |u: &Robot, name: &str| u.joints.iter().position(|j| j.name == name).unwrap();
-    // a unit vector perpendicular to a joint's axis, in its parent's frame
-    fn perpendicular(u: &Robot, k: usize) -> (Vector3<f64>, Vector3<f64>) {
-        let j = &u.joints[k];
-        let r = Rotation3::from_euler_angles(j.origin.rpy[0], j.origin.rpy[1], j.origin.rpy[2]);
-        let a = r * Vector3::from(j.axis.xyz.0).normalize();
+    // a unit vector normal to `a`
+    fn normal_to(a: &Vector3<f64>) -> Vector3<f64> {
         let p = a.cross(&Vector3::x());
         let p = if p.norm() < 0.1 {
             a.cross(&Vector3::y())
         } else {
             p
         };
-        (a, p.normalize())
+        p.normalize()
+    }
+    // a joint's origin rotation and its axis in its own frame
+    fn frame(u: &Robot, k: usize) -> (Rotation3<f64>, Vector3<f64>) {
+        let j = &u.joints[k];
+        let r = Rotation3::from_euler_angles(j.origin.rpy[0], j.origin.rpy[1], j.origin.rpy[2]);
+        (r, Vector3::from(j.axis.xyz.0).normalize())
     }
     fn child_link(u: &mut Robot, k: usize) -> &mut implab::robot::urdf_rs::Link {
         let c = u.joints[k].child.link.clone();
@@ -550,34 +553,23 @@ fn every_joint_property_perturbed_in_the_urdf_is_caught_and_named() {
             *a = [-a[0], -a[1], -a[2]];
         }),
         ("axis tilted", |u, k| {
-            let a = Vector3::from(u.joints[k].axis.xyz.0);
-            let p = a.cross(&Vector3::x());
-            let p = if p.norm() < 0.1 {
-                a.cross(&Vector3::y())
-            } else {
-                p
-            };
-            let t = Rotation3::new(p.normalize() * 0.01) * a;
+            let a = frame(u, k).1;
+            let t = Rotation3::new(normal_to(&a) * 0.01) * a;
             u.joints[k].axis.xyz.0 = [t.x, t.y, t.z];
         }),
         ("origin moved", |u, k| {
-            let (_, p) = perpendicular(u, k);
+            // normal to the axis in the parent's frame: the joint's line moves
+            let (r, a) = frame(u, k);
+            let p = normal_to(&(r * a));
             let o = &mut u.joints[k].origin.xyz.0;
             for (i, v) in o.iter_mut().enumerate() {
                 *v += 0.002 * p[i];
             }
         }),
         ("origin turned", |u, k| {
-            let j = &u.joints[k];
-            let r = Rotation3::from_euler_angles(j.origin.rpy[0], j.origin.rpy[1], j.origin.rpy[2]);
-            let a = Vector3::from(j.axis.xyz.0).normalize();
-            let p = a.cross(&Vector3::x());
-            let p = if p.norm() < 0.1 {
-                a.cross(&Vector3::y())
-            } else {
-                p
-            };
-            let (x, y, z) = (r * Rotation3::new(p.normalize() * 0.01)).euler_angles();
+            // about a normal of the axis: the joint's axis turns
+            let (r, a) = frame(u, k);
+            let (x, y, z) = (r * Rotation3::new(normal_to(&a) * 0.01)).euler_angles();
             u.joints[k].origin.rpy.0 = [x, y, z];
         }),
         ("lower limit", |u, k| u.joints[k].limit.lower -= 0.01),
