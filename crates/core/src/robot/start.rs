@@ -87,6 +87,11 @@ pub fn start_pose<const N: usize>(s: &Subject<'_>, scene: &Scene, chain: &Chain<
     let m = &*s.model;
     for (i, (&j, l)) in scene.joints.iter().zip(chain.joint_limits()).enumerate() {
         let name = &s.robot.joints[i];
+        // the key that sets this joint's start
+        let from = match &s.robot.start_q_rad {
+            Some(q) if q.len() == N => format!("`robot.start_q_rad[{i}]`"),
+            _ => from.clone(),
+        };
         if let Some((lo, hi)) = m.jnt_range(j) {
             if !(lo..=hi).contains(&q[i]) {
                 return CheckLine::fail(
