@@ -23,6 +23,7 @@ pub mod provenance;
 pub mod record;
 pub mod robot;
 pub mod run;
+pub mod stale;
 pub mod zwidth;
 
 pub use provenance::BuildInfo;

@@ -125,7 +125,7 @@ fn swept(scenario: &Path, case: Option<&str>) -> anyhow::Result<Scenario> {
 /// Ctrl-C (or SIGTERM, as a batch system's time limit sends it, or SIGHUP):
 /// finish the runs in flight, start no new one, keep every row, release the
 /// lock; a second one leaves at once (the finished rows are on disk already).
-fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
+pub(super) fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     ctrlc::set_handler(move || {
@@ -167,9 +167,10 @@ where
     }
     if n > sw.max_runs && !yes {
         bail!(
-            "{}: the sweep expands to {n} runs, more than its max_runs = {}; \
+            "{}: the sweep expands to {}, more than its max_runs = {}; \
              pass --yes to run them all or raise sweep.max_runs",
             scenario.display(),
+            sweeps::runs_text(n),
             sw.max_runs
         );
     }
