@@ -21,6 +21,7 @@ pub mod metrics;
 pub mod output;
 pub mod provenance;
 pub mod record;
+pub mod robot;
 pub mod run;
 pub mod stale;
 pub mod tables;

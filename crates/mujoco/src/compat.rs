@@ -11,8 +11,9 @@
 //!
 //! - enum modules are named after the enum tag, which lost its trailing
 //!   underscore (`mjtObj_` → `mjtObj`, likewise `mjtGeom`, `mjtTimer`,
-//!   `mjtWarning`, `mjtDisableBit`, `mjtEnableBit`): re-exported as
-//!   [`obj`], [`geom`], [`timer`], [`warning`], [`disable`];
+//!   `mjtWarning`, `mjtDisableBit`, `mjtEnableBit`, `mjtJoint`, `mjtSensor`):
+//!   re-exported as [`obj`], [`geom`], [`timer`], [`warning`], [`disable`],
+//!   [`joint`], [`sensor`];
 //! - `mjtWarning` lost `mjWARN_VGEOMFULL` (8 → 7 counters): implab keeps the
 //!   eight kinds of 2.2 and maps the engine's counters onto them;
 //! - `mjtTimer` lost `mjTIMER_ACCELERATION` and gained `mjTIMER_ADVANCE`
@@ -45,13 +46,13 @@ use crate::sys;
 
 #[cfg(mujoco_v4)]
 pub use sys::{
-    mjtDisableBit as disable, mjtGeom as geom, mjtObj as obj, mjtTimer as timer,
-    mjtWarning as warning,
+    mjtDisableBit as disable, mjtGeom as geom, mjtJoint as joint, mjtObj as obj,
+    mjtSensor as sensor, mjtTimer as timer, mjtWarning as warning,
 };
 #[cfg(not(mujoco_v4))]
 pub use sys::{
-    mjtDisableBit_ as disable, mjtGeom_ as geom, mjtObj_ as obj, mjtTimer_ as timer,
-    mjtWarning_ as warning,
+    mjtDisableBit_ as disable, mjtGeom_ as geom, mjtJoint_ as joint, mjtObj_ as obj,
+    mjtSensor_ as sensor, mjtTimer_ as timer, mjtWarning_ as warning,
 };
 
 /// Whether the engine puts resting kinematic trees to sleep by itself.

@@ -29,6 +29,7 @@ mod data;
 mod engine;
 mod error;
 pub mod handlers;
+mod inspect;
 mod model;
 pub mod profile;
 pub mod sys;
@@ -37,6 +38,7 @@ mod version;
 pub use data::{total_warnings, Contact, Data, WarningCounts, WARNING_NAMES};
 pub use engine::{engine, Engine};
 pub use error::MjError;
+pub use inspect::JointType;
 pub use model::{
     check_version, version_string, ActuatorId, BodyId, CameraId, GeomId, JointId, KeyId, Model,
     SensorId, SiteId,

@@ -3,6 +3,7 @@
 mod check;
 mod guards;
 mod plot;
+mod robot;
 mod run;
 mod snapshot;
 mod sweep;
@@ -141,6 +142,7 @@ where
         }
         Command::Video { command } => video::video(command, code),
         Command::Check { paths, yes } => check::check(&paths, yes, loops),
+        Command::Robot { action } => robot::robot(action),
         Command::Tune {
             scenario,
             out,
