@@ -81,10 +81,17 @@ fn a_missed_bound_fails_and_names_figure_value_and_bound() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(root.join("scenarios/press_and_hold.toml")).unwrap();
     // an impossible accuracy: the run is what it is, the bound must catch it
-    let text = text.replace(
-        "imp_track_rms_m = \"< 6.3e-5\"",
-        "imp_track_rms_m = \"< 1e-9\"",
-    );
+    assert!(text.contains("\nimp_track_rms_m = \""));
+    let text: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("imp_track_rms_m = ") {
+                "imp_track_rms_m = \"< 1e-9\"\n".to_string()
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
     let dir = std::env::temp_dir().join(format!("implab-check-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     // keep the relative scene paths valid: write next to the shipped scenarios' assets

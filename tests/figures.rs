@@ -12,9 +12,14 @@ use common::{root, temp_dir};
 /// One entry of `docs/figures.toml`.
 struct Figure {
     file: PathBuf,
+    /// implab's arguments (empty with `shell`).
     command: Vec<String>,
+    /// A shell command run from the repository root instead.
+    shell: Option<String>,
     take: String,
     compare: String,
+    /// Compared by the test (else only remade by `scripts/figures.sh`).
+    ci: bool,
 }
 
 fn figures() -> Vec<Figure> {
@@ -25,16 +30,26 @@ fn figures() -> Vec<Figure> {
     list.iter()
         .map(|f| {
             let s = |k: &str| f[k].as_str().unwrap_or_else(|| panic!("{k}")).to_string();
+            let ci = f.get("ci").and_then(toml::Value::as_bool).unwrap_or(true);
+            assert!(
+                ci || f.get("why").and_then(toml::Value::as_str).is_some(),
+                "{}: ci = false needs its reason in `why`",
+                s("file")
+            );
             Figure {
                 file: root().join(s("file")),
-                command: f["command"]
-                    .as_array()
-                    .unwrap()
-                    .iter()
-                    .map(|a| a.as_str().unwrap().to_string())
-                    .collect(),
+                command: f
+                    .get("command")
+                    .and_then(toml::Value::as_array)
+                    .map(|a| a.iter().map(|a| a.as_str().unwrap().to_string()).collect())
+                    .unwrap_or_default(),
+                shell: f
+                    .get("shell")
+                    .and_then(toml::Value::as_str)
+                    .map(String::from),
                 take: s("take"),
                 compare: s("compare"),
+                ci,
             }
         })
         .collect()
@@ -96,25 +111,39 @@ fn difference(file: &Path, made: &Path, compare: &str) -> Option<String> {
 
 #[test]
 fn committed_figures_are_what_their_commands_make() {
-    let write = std::env::var_os("IMPLAB_FIGURES_WRITE").is_some();
+    // `IMPLAB_FIGURES_WRITE=1` writes every figure, `=ci` the ones CI checks
+    let write = std::env::var("IMPLAB_FIGURES_WRITE").ok();
+    let only_ci = write.as_deref() == Some("ci");
+    let write = write.is_some();
     let mut wrong = Vec::new();
     for (i, f) in figures().iter().enumerate() {
+        if !f.ci && (!write || only_ci) {
+            continue;
+        }
         let out = temp_dir(&format!("figure-{i}"));
-        let args: Vec<String> = f
-            .command
-            .iter()
-            .map(|a| a.replace("{out}", out.to_str().unwrap()))
-            .collect();
-        let o = Command::new(env!("CARGO_BIN_EXE_implab"))
-            .args(&args)
-            .current_dir(root())
-            .output()
-            .unwrap();
+        let o = out.to_str().unwrap();
+        let (what, output) = match &f.shell {
+            Some(sh) => {
+                let sh = sh.replace("{out}", o);
+                let run = Command::new("sh")
+                    .args(["-c", &sh])
+                    .current_dir(root())
+                    .output();
+                (sh, run.unwrap())
+            }
+            None => {
+                let args: Vec<String> = f.command.iter().map(|a| a.replace("{out}", o)).collect();
+                let run = Command::new(env!("CARGO_BIN_EXE_implab"))
+                    .args(&args)
+                    .current_dir(root())
+                    .output();
+                (format!("implab {}", args.join(" ")), run.unwrap())
+            }
+        };
         assert!(
-            o.status.success(),
-            "implab {}: {}",
-            args.join(" "),
-            String::from_utf8_lossy(&o.stderr)
+            output.status.success(),
+            "{what}: {}",
+            String::from_utf8_lossy(&output.stderr)
         );
         let made = out.join(&f.take);
         if write {
@@ -122,9 +151,8 @@ fn committed_figures_are_what_their_commands_make() {
             eprintln!("wrote {}", f.file.display());
         } else if let Some(why) = difference(&f.file, &made, &f.compare) {
             wrong.push(format!(
-                "{} is not what `implab {}` makes today: {why} (scripts/figures.sh remakes it)",
-                f.file.display(),
-                f.command.join(" ")
+                "{} is not what `{what}` makes today: {why} (scripts/figures.sh remakes it)",
+                f.file.display()
             ));
         }
         let _ = std::fs::remove_dir_all(&out);

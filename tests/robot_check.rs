@@ -14,7 +14,10 @@ fn copy_robot(robot: &str, tag: &str) -> PathBuf {
     let dir = common::temp_dir(&format!("robot-check-{tag}"));
     for f in std::fs::read_dir(common::root().join("assets").join(robot)).unwrap() {
         let f = f.unwrap().path();
-        std::fs::copy(&f, dir.join(f.file_name().unwrap())).unwrap();
+        // the model files (not the folders beside them, e.g. a tuning's report)
+        if f.is_file() {
+            std::fs::copy(&f, dir.join(f.file_name().unwrap())).unwrap();
+        }
     }
     dir
 }

@@ -443,7 +443,10 @@ fn a_start_offset_is_from_the_circle_whatever_lead_in_follows() {
     // onto it: the robot starts at (0.80, 0.28) m, not beside its own pose
     let text = std::fs::read_to_string(scenario_path())
         .unwrap()
-        .replace("duration_s = 10.0", "duration_s = 0.5\nlead_in_s = 0.5");
+        .replace("duration_s = 10.0", "duration_s = 0.5\nlead_in_s = 0.5")
+        // the final window within the shortened run
+        .replace("late_window_s = 2.0", "late_window_s = 0.5")
+        .replace("contact_from_s = 1.5", "contact_from_s = 0.5");
     let sc = Scenario::parse(&scenario_path(), &text).unwrap();
     let (_, pd) = sc
         .cases()

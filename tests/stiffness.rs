@@ -12,6 +12,8 @@
 //!    window is below [`MAX_CHATTER`] of its mean (a chattering contact can
 //!    have the right mean).
 
+mod common;
+
 use std::path::Path;
 use std::sync::Arc;
 
@@ -111,8 +113,13 @@ fn realised_surface_stiffness_is_the_set_value_in_n_per_m() {
 
 #[test]
 fn pure_impedance_steady_force_follows_the_series_stiffness_oracle() {
+    // TDC's own [tdc] values: the tuned ones (tuned on the 1e5 N/m table)
+    // chatter at 1e6 N/m even with this damping (force std 1.8 N over 10 N;
+    // the table-uncertainty study: contact lost 15 % there), and the oracle
+    // is about the impedance's series stiffness, not that limit
     let path = root().join("scenarios/press_and_hold.toml");
-    let base = Scenario::load(&path).unwrap();
+    let text = common::without_tuned(&std::fs::read_to_string(&path).unwrap());
+    let base = Scenario::parse(&path, &text).unwrap();
     for k_e in STIFFNESSES_N_M {
         let mut sc = base.clone();
         sc.raw.table.as_mut().unwrap().stiffness_n_m = k_e;

@@ -31,6 +31,9 @@ pub fn short_scenario_text() -> String {
         text = text.replace(from, to);
     }
     let text = text.replace("../assets/", &format!("{}/assets/", root().display()));
+    // the loops' own sections, not the tuned values the shipped file includes
+    // (a test that edits `[tdc]` or `[joint]` would otherwise edit nothing)
+    let text = without_tuned(&text);
     // the shipped bounds belong to the full-length scenario
     text.split("\n[expect]").next().unwrap().to_string()
 }
@@ -61,4 +64,13 @@ pub fn implab_on(command: &str, file: &Path, out: &Path, extra: &[&str]) -> Outp
     ];
     args.extend_from_slice(extra);
     implab(&args)
+}
+
+/// `text` without its `include` of the tuned values
+/// (`assets/doosan_m1013/tuned.toml`), so the loops run their own sections.
+pub fn without_tuned(text: &str) -> String {
+    text.lines()
+        .filter(|l| !(l.starts_with("include = ") && l.contains("tuned.toml")))
+        .map(|l| format!("{l}\n"))
+        .collect()
 }

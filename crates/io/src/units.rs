@@ -30,8 +30,11 @@ const SUFFIXES: [(&str, &str); 19] = [
 
 /// Names of figures without a unit (the metrics contract's ratios, fractions
 /// and flags), by their ending.
-const DIMENSIONLESS: [&str; 8] = [
+const DIMENSIONLESS: [&str; 11] = [
     "_rel",
+    "_rel_err_max",
+    "_condition_max",
+    "_periods_needed",
     "_rel_err",
     "_rel_steady",
     "_frac",

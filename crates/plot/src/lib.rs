@@ -741,7 +741,7 @@ pub fn plot_position(trace: &Trace, path: &Path, title: &str) -> Result<(), Plot
 /// [`PlotError`] when the font cannot be registered or the image cannot be drawn
 /// or written.
 pub fn plot_force(trace: &Trace, path: &Path, title: &str) -> Result<(), PlotError> {
-    let panel = Panel {
+    let mut panel = Panel {
         y_desc: "normal force (N)".to_owned(),
         x_desc: true,
         // Drawn in this order: the (noisy) measurement underneath.
@@ -764,14 +764,17 @@ pub fn plot_force(trace: &Trace, path: &Path, title: &str) -> Result<(), PlotErr
                 Dash::Short,
                 xy(trace, &trace.f_int_true, |w| -w[2]),
             ),
-            Series::new(
-                "F_des (desired)",
-                INK,
-                Dash::Dotted,
-                xy(trace, &trace.f_des_n, |&f| f),
-            ),
         ],
     };
+    // the desired force only where the run has one (force tracking)
+    if trace.f_des_n.iter().any(|f| f.is_finite()) {
+        panel.series.push(Series::new(
+            "F_des (desired)",
+            INK,
+            Dash::Dotted,
+            xy(trace, &trace.f_des_n, |&f| f),
+        ));
+    }
     draw_figure(trace, path, title, (1, 1), &[panel])
 }
 
@@ -806,12 +809,14 @@ pub fn plot_cases(cases: &[(&str, &Trace)], path: &Path, title: &str) -> Result<
             )
         })
         .collect();
-    force.push(Series::new(
-        "F_des (desired)",
-        INK,
-        Dash::Dotted,
-        xy(first, &first.f_des_n, |&f| f),
-    ));
+    if first.f_des_n.iter().any(|f| f.is_finite()) {
+        force.push(Series::new(
+            "F_des (desired)",
+            INK,
+            Dash::Dotted,
+            xy(first, &first.f_des_n, |&f| f),
+        ));
+    }
     let error = cases
         .iter()
         .enumerate()

@@ -173,6 +173,19 @@ impl Bench {
             set_key(doc, key, v).map_err(|m| TuneError::Variant(format!("`{key}`: {m}")))
         };
         let mut free = base.clone();
+        // the plan keeps the table where it was: only the true one drops, so
+        // the tool is held 10 mm below a surface that is not there
+        if !free.contains_key("plan") {
+            if let Some(t) = sc.raw.table.as_ref() {
+                let arr = |v: &[f64]| {
+                    toml::Value::Array(v.iter().map(|&x| toml::Value::Float(x)).collect())
+                };
+                let mut plan = toml::Table::new();
+                plan.insert("table_position_m".into(), arr(&t.position_m));
+                plan.insert("table_rpy_rad".into(), arr(&t.rpy_rad));
+                free.insert("plan".into(), toml::Value::Table(plan));
+            }
+        }
         set(
             &mut free,
             "table.position_m[2]",

@@ -9,6 +9,8 @@ use super::Frf;
 pub const CSV_HEADER: &str = "f_hz,z_mag_n_m,z_phase_deg,z_d_mag_n_m,z_d_phase_deg,mag_err_db,\
 phase_err_deg,coherence,z_hand_mag_n_m,z_hand_phase_deg,z_rel_err,z_pred_mag_n_m,\
 z_pred_phase_deg,z_lin_mag_n_m,z_lin_phase_deg";
+/// The number of columns of `frf.csv`.
+pub const CSV_COLUMNS: usize = 15;
 
 /// The columns a reader needs; the later ones are optional (an `frf.csv` written before
 /// them reads with NaN there).
@@ -55,38 +57,68 @@ pub struct CsvRow {
     pub rel_err: f64,
 }
 
+impl CsvRow {
+    /// The row of `frf.csv`'s numbers `v` (columns [`CSV_HEADER`]).
+    #[must_use]
+    pub fn from_values(v: &[f64; CSV_COLUMNS]) -> Self {
+        CsvRow {
+            f_hz: v[0],
+            z_mag: v[1],
+            z_phase_deg: v[2],
+            z_d_mag: v[3],
+            z_d_phase_deg: v[4],
+            coherence: v[7],
+            rel_err: v[10],
+            z_pred_mag: v[11],
+            z_pred_phase_deg: v[12],
+            z_lin_mag: v[13],
+            z_lin_phase_deg: v[14],
+        }
+    }
+}
+
 impl Frf {
+    /// The numbers of `frf.csv`'s rows, one array per bin in the order of
+    /// [`CSV_HEADER`] (what the CSV and the Parquet table hold).
+    #[must_use]
+    pub fn csv_values(&self) -> Vec<[f64; CSV_COLUMNS]> {
+        let polar = |z: Option<nalgebra::Complex<f64>>| {
+            z.map_or([f64::NAN; 2], |z| [z.norm(), z.arg().to_degrees()])
+        };
+        self.bins
+            .iter()
+            .map(|b| {
+                let [pm, pp] = polar(b.z_pred);
+                let [lm, lp] = polar(b.z_lin);
+                [
+                    b.f_hz,
+                    b.z.norm(),
+                    b.z.arg().to_degrees(),
+                    b.z_d.norm(),
+                    b.z_d.arg().to_degrees(),
+                    b.mag_err_db(),
+                    b.phase_err_deg(),
+                    b.coherence,
+                    b.z_hand.norm(),
+                    b.z_hand.arg().to_degrees(),
+                    b.rel_err,
+                    pm,
+                    pp,
+                    lm,
+                    lp,
+                ]
+            })
+            .collect()
+    }
+
     /// The bins as CSV, columns [`CSV_HEADER`].
     #[must_use]
     pub fn to_csv_string(&self) -> String {
         let header = CSV_HEADER.split(',').map(String::from).collect();
-        let polar = |z: Option<nalgebra::Complex<f64>>| {
-            z.map_or([f64::NAN; 2], |z| [z.norm(), z.arg().to_degrees()])
-        };
-        let rows = self.bins.iter().map(|b| {
-            let [pm, pp] = polar(b.z_pred);
-            let [lm, lp] = polar(b.z_lin);
-            [
-                b.f_hz,
-                b.z.norm(),
-                b.z.arg().to_degrees(),
-                b.z_d.norm(),
-                b.z_d.arg().to_degrees(),
-                b.mag_err_db(),
-                b.phase_err_deg(),
-                b.coherence,
-                b.z_hand.norm(),
-                b.z_hand.arg().to_degrees(),
-                b.rel_err,
-                pm,
-                pp,
-                lm,
-                lp,
-            ]
-            .iter()
-            .map(|v| format!("{v:?}"))
-            .collect::<Vec<_>>()
-        });
+        let rows = self
+            .csv_values()
+            .into_iter()
+            .map(|row| row.iter().map(|v| format!("{v:?}")).collect::<Vec<_>>());
         crate::record::csv_text(std::iter::once(header).chain(rows))
     }
 

@@ -69,7 +69,7 @@ pub mod identify;
 pub mod linearise;
 pub mod predict;
 
-pub use csv::{read_csv, CsvRow, CSV_HEADER};
+pub use csv::{read_csv, CsvRow, CSV_COLUMNS, CSV_HEADER};
 pub use estimate::DISTORTION_FLOOR_DB;
 pub use identify::Fit;
 pub use linearise::Capture;

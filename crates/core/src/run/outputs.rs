@@ -234,5 +234,17 @@ pub fn rerunnable_doc(sc: &Scenario) -> toml::Table {
             robot.insert(key.into(), toml::Value::String(abs.display().to_string()));
         }
     }
+    // a default that does nothing in this run (a robot description's drive
+    // stiffness on rigid joints) is not written: read back, it would be a
+    // setting the file writes and the run ignores, which is refused
+    for (key, _, applies, _) in implab_scenario::settings::CONDITIONAL {
+        if !applies(&sc.raw) {
+            if let Some((section, name)) = key.split_once('.') {
+                if let Some(t) = doc.get_mut(section).and_then(|s| s.as_table_mut()) {
+                    t.remove(name);
+                }
+            }
+        }
+    }
     doc
 }

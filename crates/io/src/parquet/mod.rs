@@ -208,13 +208,13 @@ pub fn write_metrics(
     write_batch(path, &batch, &kv)
 }
 
-/// Writes a run's frequency response as `frf.parquet`: the ten float
+/// Writes a run's frequency response as `frf.parquet`: the float
 /// columns of `frf.csv` ([`implab_core::frf::CSV_HEADER`]), each with its unit.
 ///
 /// # Errors
 /// The file cannot be written.
 pub fn write_frf(sc: Option<&Scenario>, frf: &Frf, path: &Path) -> Result<(), ParquetError> {
-    let rows = frf.rows();
+    let rows = frf.csv_values();
     let names: Vec<&str> = implab_core::frf::CSV_HEADER.split(',').collect();
     let fields: Vec<Field> = names.iter().map(|n| float_field(n, false, &[])).collect();
     let cols: Vec<ArrayRef> = (0..names.len())
@@ -226,12 +226,12 @@ pub fn write_frf(sc: Option<&Scenario>, frf: &Frf, path: &Path) -> Result<(), Pa
 }
 
 /// Reads `frf.parquet` back as the rows `frf.csv` holds (the inverse of
-/// [`write_frf`]): one `[f64; 10]` per bin, in the order of
+/// [`write_frf`]): one array per bin, in the order of
 /// [`implab_core::frf::CSV_HEADER`].
 ///
 /// # Errors
 /// The file cannot be read, or lacks a column.
-pub fn read_frf(path: &Path) -> Result<Vec<[f64; 10]>, ParquetError> {
+pub fn read_frf(path: &Path) -> Result<Vec<[f64; implab_core::frf::CSV_COLUMNS]>, ParquetError> {
     let names: Vec<&str> = implab_core::frf::CSV_HEADER.split(',').collect();
     let mut out = Vec::new();
     trace::for_each_batch(path, 1024, |batch| {

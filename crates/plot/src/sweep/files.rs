@@ -85,7 +85,7 @@ pub(super) fn read_frf(path: &Path) -> Result<Vec<implab_core::frf::CsvRow>, Plo
         let rows = implab_io::parquet::read_frf(path).map_err(|e| format(e.to_string()))?;
         Ok(rows
             .iter()
-            .map(|r| [r[0], r[1], r[2], r[3], r[4], r[7]])
+            .map(implab_core::frf::CsvRow::from_values)
             .collect())
     }
     #[cfg(not(feature = "parquet"))]
