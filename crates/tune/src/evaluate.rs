@@ -557,7 +557,8 @@ impl Bench {
             let mean = rows.iter().map(|r| r[j]).sum::<f64>() / k;
             let rms = (rows.iter().map(|r| (r[j] - mean).powi(2)).sum::<f64>() / k).sqrt();
             let frac = rms / self.tau_max_nm[j];
-            if !(frac <= ev.noise_frac) {
+            // a NaN (no figure yet, or none computable) gives way, and is kept
+            if ev.noise_frac.is_nan() || frac.is_nan() || frac > ev.noise_frac {
                 ev.noise_frac = frac;
                 ev.noise_joint = j;
             }
