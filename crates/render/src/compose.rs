@@ -8,8 +8,8 @@
 //! geometry it belongs to (a force on a tool is drawn over the tool, where a
 //! 3D arrow would vanish inside it).
 
+use crate::camera::Camera;
 use crate::frame::Frame;
-use crate::renderer::Camera;
 
 /// A rectangle of the frame, px, from its top-left corner.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

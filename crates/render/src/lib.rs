@@ -20,6 +20,7 @@
 //! block carries a `// SAFETY:` line.
 #![deny(clippy::undocumented_unsafe_blocks)]
 
+mod camera;
 mod compose;
 mod egl;
 mod error;

@@ -9,8 +9,7 @@ use nalgebra::{DMatrix, SMatrix, SVector};
 use super::kinematics::q_text;
 use super::{CheckLine, Subject, COND_MAX};
 
-/// The names of the Cartesian task rows.
-pub const AXIS_NAMES: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
+pub use crate::run::plan::AXIS_NAMES;
 
 /// The name of a task row: its axis, or the posture of its joint.
 fn row_name(row: &TaskRow, joints: &[String]) -> String {

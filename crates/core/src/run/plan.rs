@@ -10,6 +10,9 @@ use super::error::{invalid, invalid_key, RunError};
 use implab_scenario::plan::{Circle, Plan, PressAndWipe, Trajectory};
 use implab_scenario::{CircleContact, Scenario, TaskSpec, WaypointFrame};
 
+/// The names of the Cartesian task rows.
+pub const AXIS_NAMES: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
+
 /// The table pose the controller plans on (none without a table).
 fn planned_table(sc: &Scenario) -> Option<TablePose> {
     let (t, p) = (sc.raw.table()?, &sc.raw.plan);
@@ -225,7 +228,7 @@ pub(crate) fn check_reach<const N: usize>(
                 .enumerate()
                 .filter(|&(k, v)| v.abs() > if k < 3 { 1e-4 } else { 1e-3 })
                 .map(|(k, v)| {
-                    let axis = crate::robot::start::AXIS_NAMES[k];
+                    let axis = AXIS_NAMES[k];
                     if k < 3 {
                         format!("{axis} by {:.1} mm", v.abs() * 1e3)
                     } else {
