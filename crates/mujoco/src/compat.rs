@@ -22,6 +22,8 @@
 //!   `mj_fullM(m, d, dst)` (the sparse `qM` is gone; `mjData.M` is CSR);
 //! - the size of `mjData`'s scratch memory: `nstack` (mjtNums) became
 //!   `narena` (bytes, stack included), and every size became `mjtSize` (i64);
+//! - `exclude_signature` holds the body ids of an `<exclude>` pair as they
+//!   are on 4.x, each plus one on 2.2 ([`EXCLUDE_SIGNATURE_OFFSET`]);
 //! - the virtual file system: `mj_makeEmptyFileVFS` plus a copy into
 //!   `filedata[nfile - 1]` became `mj_addBufferVFS` (the `mjVFS` struct is
 //!   opaque);
@@ -57,6 +59,10 @@ pub use sys::{
 
 /// Whether the engine puts resting kinematic trees to sleep by itself.
 pub(crate) const NATIVE_SLEEP: bool = cfg!(mujoco_v4);
+
+/// What `mjModel.exclude_signature` adds to each body id of an
+/// `<exclude>` pair (`(body1 + o) << 16 | (body2 + o)`): 1 on 2.2, 0 on 4.x.
+pub(crate) const EXCLUDE_SIGNATURE_OFFSET: i32 = if cfg!(mujoco_v4) { 0 } else { 1 };
 
 /// The MJCF `<size>` attribute that sizes the scratch memory of a step:
 /// 2.2's `nstack` (mjtNums); 4.x's `memory` (bytes of the arena, which also

@@ -178,11 +178,12 @@ impl Model {
         let n = self.raw().nexclude.max(0) as usize;
         self.ints(self.raw().exclude_signature, n)
             .iter()
-            // (body1 + 1) << 16 | (body2 + 1)
+            // (body1 + o) << 16 | (body2 + o), o per engine (compat)
             .map(|&s| {
+                let o = crate::compat::EXCLUDE_SIGNATURE_OFFSET;
                 (
-                    BodyId(((s >> 16) - 1).max(0) as usize),
-                    BodyId(((s & 0xFFFF) - 1).max(0) as usize),
+                    BodyId(((s >> 16) - o).max(0) as usize),
+                    BodyId(((s & 0xFFFF) - o).max(0) as usize),
                 )
             })
             .collect()
