@@ -12,24 +12,6 @@ use common::root;
 /// The README's length limit, lines (what fits on a few screens).
 const README_MAX_LINES: usize = 250;
 
-/// The markdown files: the README and every chapter of the book.
-fn documents() -> Vec<PathBuf> {
-    let mut docs = vec![root().join("README.md")];
-    let mut stack = vec![root().join("docs/src")];
-    while let Some(dir) = stack.pop() {
-        for e in std::fs::read_dir(&dir).unwrap().filter_map(Result::ok) {
-            let p = e.path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if p.extension().is_some_and(|x| x == "md") {
-                docs.push(p);
-            }
-        }
-    }
-    docs.sort();
-    docs
-}
-
 /// The text outside fenced code blocks.
 fn prose(text: &str) -> String {
     let mut out = String::new();
@@ -127,7 +109,7 @@ fn check_link(doc: &Path, target: &str) -> Result<(), String> {
 #[test]
 fn every_link_and_anchor_resolves() {
     let mut broken = Vec::new();
-    for doc in documents() {
+    for doc in common::markdown_documents() {
         let text = std::fs::read_to_string(&doc).unwrap();
         for target in links(&prose(&text)) {
             if let Err(why) = check_link(&doc, &target) {
@@ -143,7 +125,7 @@ fn every_chapter_is_in_the_summary() {
     let src = root().join("docs/src");
     let summary = std::fs::read_to_string(src.join("SUMMARY.md")).unwrap();
     let listed: BTreeSet<PathBuf> = links(&summary).iter().map(|l| src.join(l)).collect();
-    for doc in documents() {
+    for doc in common::markdown_documents() {
         if doc.starts_with(&src) && !doc.ends_with("SUMMARY.md") {
             assert!(
                 listed.contains(&doc),

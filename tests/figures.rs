@@ -163,14 +163,7 @@ fn committed_figures_are_what_their_commands_make() {
 #[test]
 fn every_figure_the_docs_show_has_its_command() {
     let listed: Vec<PathBuf> = figures().into_iter().map(|f| f.file).collect();
-    let mut docs = vec![root().join("README.md")];
-    if let Ok(rd) = std::fs::read_dir(root().join("docs/src")) {
-        docs.extend(rd.filter_map(Result::ok).map(|e| e.path()));
-    }
-    for doc in docs
-        .iter()
-        .filter(|p| p.extension().is_some_and(|e| e == "md"))
-    {
+    for doc in &common::markdown_documents() {
         let text = std::fs::read_to_string(doc).unwrap();
         for target in text.split("](").skip(1).filter_map(|s| s.split(')').next()) {
             if !(target.ends_with(".png") || target.ends_with(".gif") || target.ends_with(".svg")) {

@@ -74,3 +74,22 @@ pub fn without_tuned(text: &str) -> String {
         .map(|l| format!("{l}\n"))
         .collect()
 }
+
+/// The markdown files: the README and every chapter of the book
+/// (`docs/src`, its subfolders too), sorted.
+pub fn markdown_documents() -> Vec<PathBuf> {
+    let mut docs = vec![root().join("README.md")];
+    let mut stack = vec![root().join("docs/src")];
+    while let Some(dir) = stack.pop() {
+        for e in std::fs::read_dir(&dir).unwrap().filter_map(Result::ok) {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "md") {
+                docs.push(p);
+            }
+        }
+    }
+    docs.sort();
+    docs
+}
