@@ -194,7 +194,7 @@ fn result_dict<'py>(py: Python<'py>, r: &RunResult) -> PyResult<Bound<'py, PyDic
     match &r.frf {
         Some(frf) => {
             let f = PyDict::new(py);
-            let rows = frf.rows();
+            let rows = frf.csv_values();
             for (c, name) in implab_core::frf::CSV_HEADER.split(',').enumerate() {
                 f.set_item(name, rows.iter().map(|row| row[c]).collect::<Vec<f64>>())?;
             }
