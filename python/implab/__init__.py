@@ -82,6 +82,9 @@ class RunResult:
     wall_s: float
     #: None, or (time s, reason) where the run diverged.
     diverged: Optional[tuple] = None
+    #: The code that ran it (``0.1.0+<git revision>[.dirty.<digest>]``), as
+    #: the command line's outputs record it.
+    code_version: str = ""
 
 
 @dataclass
@@ -140,6 +143,7 @@ def run(
         end_s=r["end_s"],
         wall_s=r["wall_s"],
         diverged=r["diverged"],
+        code_version=r["code_version"],
     )
 
 
@@ -148,7 +152,10 @@ def _read_summary(path: str, pandas: Optional[bool]):
         try:
             import pandas as pd  # noqa: PLC0415
 
-            return pd.read_csv(path, float_precision="round_trip")
+            # every float exactly as written: pandas 3 parses so by default
+            # and deprecates the option that earlier versions need
+            exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+            return pd.read_csv(path, **exact)
         except ImportError:
             if pandas:
                 raise
@@ -158,6 +165,13 @@ def _read_summary(path: str, pandas: Optional[bool]):
     out: Dict[str, np.ndarray] = {}
     for k, name in enumerate(header):
         cells = [r[k] for r in body]
+        try:
+            # whole numbers (the 63-bit seeds) exactly, as pandas reads them:
+            # a float64 would round a seed to another run's
+            out[name] = np.array([int(c) for c in cells], dtype=np.int64)
+            continue
+        except ValueError:
+            pass
         try:
             out[name] = np.array([float(c) if c else np.nan for c in cells])
         except ValueError:

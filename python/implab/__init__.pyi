@@ -34,6 +34,7 @@ class RunResult:
     end_s: float
     wall_s: float
     diverged: Optional[Tuple[float, str]] = ...
+    code_version: str = ...
 
 @dataclass
 class SweepResult:

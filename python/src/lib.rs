@@ -20,6 +20,17 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 
 mod loops;
 
+// `BUILD`: this build's version, git revision and dirty flag (build.rs)
+include!(concat!(env!("OUT_DIR"), "/build_info.rs"));
+
+/// The options of a run or sweep from Python: this build's code version recorded.
+fn run_options() -> run::RunOptions {
+    run::RunOptions {
+        code_version: BUILD.code_version(),
+        ..run::RunOptions::default()
+    }
+}
+
 create_exception!(
     _native,
     ImplabError,
@@ -202,6 +213,7 @@ fn result_dict<'py>(py: Python<'py>, r: &RunResult) -> PyResult<Bound<'py, PyDic
         }
         None => d.set_item("frf", py.None())?,
     }
+    d.set_item("code_version", &r.code_version)?;
     d.set_item("ticks", r.ticks)?;
     d.set_item("end_s", r.end_s)?;
     d.set_item("wall_s", r.wall_s)?;
@@ -226,11 +238,17 @@ fn run_scenario<'py>(
         let mut make_inner = inner.map(|o| loops::PyInner::new(o, failure.clone()));
         let mut make_outer = outer.map(|o| loops::PyOuter::new(o, failure.clone()));
         // the loop runs without the GIL; a Python loop takes it for its call
-        py.detach(|| match (make_inner.as_mut(), make_outer.as_mut()) {
-            (None, None) => run::run_with_loops(&sc, &mut Builtin, &mut Builtin),
-            (Some(i), None) => run::run_with_loops(&sc, i, &mut Builtin),
-            (None, Some(o)) => run::run_with_loops(&sc, &mut Builtin, o),
-            (Some(i), Some(o)) => run::run_with_loops(&sc, i, o),
+        py.detach(|| {
+            let world = run::World::load(&sc)?;
+            let opts = run_options();
+            match (make_inner.as_mut(), make_outer.as_mut()) {
+                (None, None) => {
+                    run::run_in_with_loops(&sc, world, &opts, None, &mut Builtin, &mut Builtin)
+                }
+                (Some(i), None) => run::run_in_with_loops(&sc, world, &opts, None, i, &mut Builtin),
+                (None, Some(o)) => run::run_in_with_loops(&sc, world, &opts, None, &mut Builtin, o),
+                (Some(i), Some(o)) => run::run_in_with_loops(&sc, world, &opts, None, i, o),
+            }
         })
     };
     if let Some(e) = failure.take() {
@@ -311,7 +329,8 @@ fn sweep<'py>(
             .map(usize::from)
             .unwrap_or(1)
     });
-    let opts = implab_sweep::SweepOptions::new(jobs, out);
+    let mut opts = implab_sweep::SweepOptions::new(jobs, out);
+    opts.code_version = BUILD.code_version();
     let outcome = py
         .detach(|| implab_sweep::run_sweep(&runs, &opts))
         .map_err(|e| run_err(py, &e))?;

@@ -2,7 +2,9 @@
 loops, held against the physics of press_and_hold (the steady force of two
 springs in series) and against the Rust loop's own figures."""
 
+import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -100,22 +102,30 @@ def test_a_bad_override_names_its_key():
         implab.run(PRESS, {"table.stiffness_n_m": object()})
 
 
-# Since the merge of main's split run loop the sweep's run of the same scenario
-# and seed differs from the single run in the fourth digit (2.5774e-4 against
-# 2.5765e-4 m); a single run is deterministic and an override gives the file's
-# run bit for bit, so the difference is between the sweep's world and the
-# run's: open, not loosened.
-@pytest.mark.xfail(strict=True, reason="a sweep's run is not yet the single run bit for bit")
-def test_a_sweep_gives_its_summary(tmp_path):
+@pytest.mark.parametrize("pandas", [False, True])
+def test_a_sweep_gives_its_summary(tmp_path, pandas):
+    if pandas:
+        pytest.importorskip("pandas")
     grid = {"seeds": 1, "grid": [{"key": "table.stiffness_n_m", "values": [1.0e4, 1.0e5]}]}
-    s = implab.sweep(PRESS, tmp_path / "sw", {**SHORT, "sweep": grid}, jobs=2, pandas=False)
+    s = implab.sweep(PRESS, tmp_path / "sw", {**SHORT, "sweep": grid}, jobs=2, pandas=pandas)
     assert s.status == {"ok": 2, "diverged": 0, "failed": 0}
     assert list(s.summary["table.stiffness_n_m"]) == [1.0e4, 1.0e5]
     assert list(s.summary["status"]) == ["ok", "ok"]
-    # the figures are the single runs' bit for bit (a sweep reproduces a run)
-    one = implab.run(PRESS, {**SHORT, "table.stiffness_n_m": 1.0e5, "seed": int(s.summary["seed"][1])},
-                     pandas=False)
+    # the seeds exactly (63 bits: not through a float), and the figures the
+    # single runs' bit for bit (a sweep reproduces a run)
+    seed = int(s.summary["seed"][1])
+    assert str(seed) == Path(s.path).read_text().splitlines()[2].split(",")[1]
+    one = implab.run(PRESS, {**SHORT, "table.stiffness_n_m": 1.0e5, "seed": seed}, pandas=False)
     assert s.summary["imp_track_rms_m"][1] == one.metrics["imp_track_rms_m"]
+
+
+def test_runs_and_sweeps_record_the_build(base, tmp_path):
+    # the git revision of the checkout built (never "unknown" from a clone)
+    assert re.fullmatch(r"\d+\.\d+\.\d+\+[0-9a-f]{12}(\.dirty(\.[0-9a-f]{8})?)?", base.code_version)
+    grid = {"seeds": 1, "grid": [{"key": "table.stiffness_n_m", "values": [1.0e5]}]}
+    implab.sweep(PRESS, tmp_path / "sw", {**SHORT, "sweep": grid}, jobs=1, pandas=False)
+    manifest = json.loads((tmp_path / "sw" / "manifest.json").read_text())
+    assert manifest["code_version"] == base.code_version
 
 
 def test_check_holds_the_bounds():
@@ -170,15 +180,20 @@ class TaskPd:
         return list(j.T @ f + np.asarray(t.gravity_nm))
 
 
-# Since the merge of main's split run loop this PD tracks the free motion to
-# 2.9 mm rms, not within 1 mm: not understood yet, so the bound is kept.
-@pytest.mark.xfail(strict=True, reason="free-motion tracking 2.9 mm rms since the merge")
 def test_a_python_inner_loop_drives_the_arm():
     r = implab.run(PRESS, SHORT, inner=TaskPd(), pandas=False)
     assert r.diverged is None
-    # it tracks the free motion to within a millimetre and presses the table
-    assert r.metrics["free_track_rms_m"] < 1e-3
-    assert held_force(r) > 1.0
+    # pressed, the PD's position stiffness is a third spring in series with the
+    # impedance's K_d and the table's k_e
+    kp = TaskPd().kp[2]
+    assert held_force(r) == pytest.approx(1.0 / (1.0 / K_D + 1.0 / kp + 1.0 / K_E) * DEPTH, rel=0.01)
+    # in free motion a PD without the arm's inertia lags by about M·a/Kp (2.5 mm
+    # at 4e4 N/m on the M1013's fast short approach): four times the stiffness
+    # (twice the damping) tracks at least 2.5 times closer
+    stiff = TaskPd(kp=(1.6e5,) * 3 + (400.0,) * 3, kd=(1200.0,) * 3 + (10.0,) * 3)
+    r4 = implab.run(PRESS, SHORT, inner=stiff, pandas=False)
+    assert r4.diverged is None
+    assert r4.metrics["free_track_rms_m"] < r.metrics["free_track_rms_m"] / 2.5
 
 
 def test_an_exception_in_a_python_loop_is_raised():

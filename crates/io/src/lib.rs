@@ -35,16 +35,12 @@ pub fn set_code_version(code: &str) {
 }
 
 /// The version of the code that writes a file: the one set by
-/// [`set_code_version`], else the package version and the git revision
-/// this crate was built from (`0.1.0 (1a2b3c4d5e6f)`, whether the source
-/// was dirty not known).
+/// [`set_code_version`], else `0.1.0+unknown`
+/// ([`implab_core::BuildInfo::UNKNOWN`]: a library build knows no revision).
 #[must_use]
 pub fn code_version() -> String {
-    CODE_VERSION.get().cloned().unwrap_or_else(|| {
-        format!(
-            "{} ({})",
-            env!("CARGO_PKG_VERSION"),
-            env!("IMPLAB_GIT_HASH")
-        )
-    })
+    CODE_VERSION
+        .get()
+        .cloned()
+        .unwrap_or_else(|| implab_core::BuildInfo::UNKNOWN.code_version())
 }
