@@ -65,6 +65,15 @@ pub enum PlotError {
         /// The plotters error.
         msg: String,
     },
+    /// Writing the image failed: the system's error (a full disk, a folder
+    /// in the way) as the system gives it.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The image being written.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
 }
 
 /// The file format of a plot.
@@ -133,6 +142,8 @@ pub(crate) fn render(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result
 }
 
 /// Draws `fig` into `file` (named `path` in errors), as PNG or SVG by `path`'s extension.
+/// The picture is drawn in memory and written here (the PNG by the `png` crate), so that
+/// a failed write is the system's own error ([`PlotError::Write`]).
 fn render_to(
     file: &Path,
     path: &Path,
@@ -143,19 +154,41 @@ fn render_to(
         path: path.to_owned(),
         msg,
     };
+    let write = |source: std::io::Error| PlotError::Write {
+        path: path.to_owned(),
+        source,
+    };
     let format = ImageFormat::from_path(path);
     match format {
         ImageFormat::Png => {
-            let root = BitMapBackend::new(file, size).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-            fig.draw(&root, format).map_err(err)?;
-            root.present().map_err(|e| err(e.to_string()))
+            let mut rgb = vec![0u8; 3 * size.0 as usize * size.1 as usize];
+            {
+                let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+                root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+                fig.draw(&root, format).map_err(err)?;
+                root.present().map_err(|e| err(e.to_string()))?;
+            }
+            let f = std::fs::File::create(file).map_err(write)?;
+            let mut enc = png::Encoder::new(std::io::BufWriter::new(f), size.0, size.1);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            let png_err = |e: png::EncodingError| match e {
+                png::EncodingError::IoError(io) => write(io),
+                other => err(other.to_string()),
+            };
+            let mut w = enc.write_header().map_err(png_err)?;
+            w.write_image_data(&rgb).map_err(png_err)?;
+            w.finish().map_err(png_err)
         }
         ImageFormat::Svg => {
-            let root = SVGBackend::new(file, size).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-            fig.draw(&root, format).map_err(err)?;
-            root.present().map_err(|e| err(e.to_string()))
+            let mut text = String::new();
+            {
+                let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+                root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+                fig.draw(&root, format).map_err(err)?;
+                root.present().map_err(|e| err(e.to_string()))?;
+            }
+            std::fs::write(file, text).map_err(write)
         }
     }
 }
@@ -1191,12 +1224,24 @@ mod tests {
     }
 
     #[test]
-    fn missing_directory_is_an_error() {
-        let p = std::env::temp_dir()
-            .join("implab-no-such-dir-for-plot-test")
-            .join("x.png");
-        let e = plot_position(&synthetic(), &p, "x").unwrap_err();
-        assert!(matches!(e, PlotError::Draw { .. }), "{e}");
+    fn a_failed_write_is_the_systems_error_in_both_formats() {
+        let dir = std::env::temp_dir().join("implab-no-such-dir-for-plot-test");
+        for name in ["x.png", "x.svg"] {
+            let p = dir.join(name);
+            let e = plot_position(&synthetic(), &p, "x").unwrap_err();
+            let PlotError::Write { path, source } = &e else {
+                panic!("{name}: {e}");
+            };
+            assert_eq!(path, &p);
+            assert_eq!(source.kind(), std::io::ErrorKind::NotFound, "{e}");
+            // the system's words, once, and no debug formatting
+            let text = e.to_string();
+            assert!(text.contains("os error"), "{text}");
+            assert!(
+                !text.contains("Custom {") && !text.contains("IoError("),
+                "{text}"
+            );
+        }
     }
 
     #[test]

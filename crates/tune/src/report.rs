@@ -113,7 +113,7 @@ fn overlay(bench: &Bench, loops: &[LoopTuning]) -> String {
          # payload {:?} kg × link mass {:?}), the sensing noise's torque at most {} % of\n\
          # every joint's limit, no torque at its limit; {} candidates per loop, seed {}.\n\
          # Include it with `include = \"<path to this file>\"`: a loop's values apply\n\
-         # when that loop runs. The procedure: crates/tune (the README's \"Tuning\").",
+         # when that loop runs. The procedure: crates/tune (the book's \"Tuning\", docs/src/tuning.md).",
         sc.path
             .file_name()
             .map_or_else(String::new, |f| f.to_string_lossy().into_owned()),
