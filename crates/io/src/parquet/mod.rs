@@ -24,7 +24,7 @@ use implab_scenario::Scenario;
 use parquet::arrow::ArrowWriter;
 use parquet::basic::Compression;
 use parquet::file::metadata::KeyValue;
-use parquet::file::properties::WriterProperties;
+use parquet::file::properties::{EnabledStatistics, WriterProperties};
 
 pub mod table;
 pub mod trace;
@@ -136,7 +136,11 @@ pub(crate) fn float_field(name: &str, nullable: bool, extra: &[(&str, &str)]) ->
 }
 
 /// Writer settings: Snappy, no dictionaries for floats, at most `rows` rows
-/// a row group, the key-value metadata `kv`.
+/// a row group, the key-value metadata `kv`. Data pages of
+/// [`trace::BATCH_ROWS`] rows with statistics per column chunk and no page
+/// index: what the writer keeps until the footer then grows by about 6 MB
+/// an hour of a 1 kHz trace (0.56 MB serialised), and a reader decodes a
+/// page of each column at a time.
 pub(crate) fn properties(
     rows: usize,
     kv: &[(String, String)],
@@ -146,6 +150,9 @@ pub(crate) fn properties(
         .set_compression(Compression::SNAPPY)
         .set_dictionary_enabled(dictionary)
         .set_max_row_group_row_count(Some(rows))
+        .set_data_page_row_count_limit(trace::BATCH_ROWS)
+        .set_statistics_enabled(EnabledStatistics::Chunk)
+        .set_offset_index_disabled(true)
         .set_key_value_metadata(Some(
             kv.iter()
                 .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))

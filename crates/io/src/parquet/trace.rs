@@ -16,10 +16,14 @@ use parquet::arrow::ArrowWriter;
 
 use super::{float_field, properties, ParquetError};
 
-/// Rows a row group holds: the most a writer keeps in memory (about 16 MiB
-/// for a 7-joint arm's 62 columns), whatever the run's duration; an hour at
-/// 1 kHz is 110 row groups.
+/// Rows a row group holds (an hour at 1 kHz is 110 row groups). The writer
+/// keeps the row group being written encoded and compressed in memory (about
+/// 10 MB for the M1013's columns), whatever the run's duration.
 pub const ROW_GROUP_ROWS: usize = 32_768;
+
+/// Rows gathered before they go to the Parquet writer as one batch (and the
+/// rows of a data page, so that a reader decodes about as little at a time).
+pub const BATCH_ROWS: usize = 1024;
 
 /// The column of `planned_contact` in [`header`].
 const CONTACT: usize = 47;
@@ -97,9 +101,9 @@ impl TraceWriter {
         )
         .map_err(ParquetError::parquet(&self.dest))?;
         self.columns = (0..schema.fields().len())
-            .map(|_| Vec::with_capacity(ROW_GROUP_ROWS))
+            .map(|_| Vec::with_capacity(BATCH_ROWS))
             .collect();
-        self.contact = Vec::with_capacity(ROW_GROUP_ROWS);
+        self.contact = Vec::with_capacity(BATCH_ROWS);
         self.writer = Some((w, schema));
         Ok(())
     }
@@ -113,13 +117,14 @@ impl TraceWriter {
                 self.columns[c].push(*v);
             }
         }
-        if self.contact.len() >= ROW_GROUP_ROWS {
+        if self.contact.len() >= BATCH_ROWS {
             self.flush()?;
         }
         Ok(())
     }
 
-    /// Writes the gathered rows as one row group.
+    /// Hands the gathered rows to the writer as one batch (which ends a row
+    /// group every [`ROW_GROUP_ROWS`] rows by itself).
     fn flush(&mut self) -> Result<(), ParquetError> {
         let Some((w, schema)) = self.writer.as_mut() else {
             return Ok(());
@@ -135,16 +140,15 @@ impl TraceWriter {
                 if c == CONTACT {
                     Arc::new(BooleanArray::from(std::mem::take(&mut self.contact))) as ArrayRef
                 } else {
-                    let v = std::mem::replace(col, Vec::with_capacity(ROW_GROUP_ROWS));
+                    let v = std::mem::replace(col, Vec::with_capacity(BATCH_ROWS));
                     Arc::new(Float64Array::from(v)) as ArrayRef
                 }
             })
             .collect();
-        self.contact = Vec::with_capacity(ROW_GROUP_ROWS);
+        self.contact = Vec::with_capacity(BATCH_ROWS);
         let batch =
             RecordBatch::try_new(schema.clone(), cols).map_err(ParquetError::arrow(&self.dest))?;
         w.write(&batch).map_err(ParquetError::parquet(&self.dest))?;
-        w.flush().map_err(ParquetError::parquet(&self.dest))?;
         Ok(())
     }
 
@@ -265,7 +269,7 @@ fn read_every(path: &Path, stride: usize) -> Result<Trace, ParquetError> {
     let mut tr = Trace::default();
     let mut row = 0usize;
     let mut vals = Vec::new();
-    for_each_batch(path, 8192, |batch| {
+    for_each_batch(path, BATCH_ROWS, |batch| {
         let schema = batch.schema();
         let n_joints = (1..)
             .take_while(|i| schema.column_with_name(&format!("q{i}_rad")).is_some())
