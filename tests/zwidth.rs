@@ -142,6 +142,37 @@ fn the_traced_dbic_limit_on_a_soft_table_is_the_closed_form() {
     let areas = rows(&out.join("areas.csv"));
     assert_eq!(areas.len(), 1);
     assert_eq!(areas[0]["loop"], "DB-IC");
+    // every folder names the code that wrote it; shards of another build do not
+    // merge and a folder of another build is not resumed, each said by name
+    let stamped = |path: &Path, code: &str| {
+        let text = std::fs::read_to_string(path).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let mine = v["code_version"].as_str().unwrap().to_owned();
+        assert!(
+            mine.starts_with("0.") && !mine.contains("unknown"),
+            "{mine}"
+        );
+        std::fs::write(
+            path,
+            text.replace(&format!("\"{mine}\""), &format!("\"{code}\"")),
+        )
+        .unwrap();
+        (text, mine)
+    };
+    let other = "0.0.0+000000000000";
+    for (name, mut args) in [
+        ("shard_1_of_2/zwidth.json", vec!["--merge"]),
+        ("zwidth.json", vec!["--no-plots", "--resume"]),
+    ] {
+        let path = out.join(name);
+        let (text, mine) = stamped(&path, other);
+        args.extend(set);
+        let o = common::implab_on("zwidth", &file, &out, &args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{name}: {err}");
+        assert!(err.contains(other) && err.contains(&mine), "{name}: {err}");
+        std::fs::write(&path, text).unwrap();
+    }
     // the whole map again with --resume: every point is on disk, none runs
     let mut args = vec!["--no-plots", "--resume"];
     args.extend(set);

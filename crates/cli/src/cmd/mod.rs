@@ -136,6 +136,7 @@ where
                     set,
                     break_lock,
                     plots: !no_plots,
+                    code_version: code.to_owned(),
                 },
                 loops,
             )

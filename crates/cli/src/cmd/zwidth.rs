@@ -35,6 +35,8 @@ pub(super) struct Request {
     pub(super) break_lock: bool,
     /// Draw the maps when the map is whole.
     pub(super) plots: bool,
+    /// The code version the map's folder records.
+    pub(super) code_version: String,
 }
 
 /// The scenario with the `--set` overrides, validated again.
@@ -160,6 +162,7 @@ where
     opts.shard = req.shard;
     opts.break_lock = req.break_lock;
     opts.progress = true;
+    opts.code_version = req.code_version.clone();
     let o = zwidth::run_map(&map, &opts, &loops.inner, &loops.outer)?;
     if let Some(h) = &o.took_over {
         eprintln!("implab: took over the stale lock of {h} (that process is gone)");

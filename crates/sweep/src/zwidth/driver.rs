@@ -42,6 +42,10 @@ pub struct ZwidthOptions {
     pub break_lock: bool,
     /// Show a progress bar (over lines).
     pub progress: bool,
+    /// The code version `zwidth.json` records
+    /// (`implab_core::BuildInfo::code_version`; empty: `unknown`): a folder
+    /// of another build is not resumed, shards of different builds not merged.
+    pub code_version: String,
 }
 
 impl ZwidthOptions {
@@ -56,6 +60,7 @@ impl ZwidthOptions {
             shard: None,
             break_lock: false,
             progress: false,
+            code_version: String::new(),
         }
     }
 }
@@ -112,7 +117,7 @@ where
         None => opts.out_dir.clone(),
     };
     implab_mujoco::alloc::fix_mmap_threshold(128 * 1024);
-    let manifest = Manifest::of(map, opts.shard)?;
+    let manifest = Manifest::of(map, opts.shard, &opts.code_version)?;
     std::fs::create_dir_all(&dir).map_err(OutputError::io("creating", &dir))?;
     let lock = crate::lock::Lock::acquire(&dir, opts.break_lock)?;
     let pulses = pulse_count(map);
@@ -120,13 +125,15 @@ where
         if let Some(m) = Manifest::read(&dir)? {
             if !m.same_map(&manifest) {
                 return Err(ZwidthError::OtherMap(format!(
-                    "{} holds another map ({} of implab {}, fingerprint {}; now {}): \
-                     --resume would mix their points; run without --resume or into \
-                     another --out",
+                    "{} holds another map ({} of implab {}, code {}, fingerprint {}; now \
+                     code {}, fingerprint {}): --resume would mix their points; run \
+                     without --resume or into another --out",
                     dir.display(),
                     m.scenario_file,
                     m.implab_version,
+                    m.code_version,
                     crate::manifest::short(&m.fingerprint),
+                    manifest.code_version,
                     crate::manifest::short(&manifest.fingerprint)
                 )));
             }
@@ -259,7 +266,8 @@ pub fn merge_map(
     out_dir: &Path,
     break_lock: bool,
 ) -> Result<ZwidthOutcome, ZwidthError> {
-    let manifest = Manifest::of(map, None)?;
+    let mut manifest = Manifest::of(map, None, "")?;
+    let mut code: Option<(String, PathBuf)> = None;
     let pulses = pulse_count(map);
     let mut cache = Cache::new();
     let mut count = None;
@@ -280,7 +288,22 @@ pub fn merge_map(
         let Some(m) = Manifest::read(d)? else {
             continue;
         };
-        if !m.same_map(&manifest) {
+        match &code {
+            Some((c, first)) if *c != m.code_version => {
+                return Err(ZwidthError::OtherMap(format!(
+                    "{} was written by code {} and {} by code {}: shards of different \
+                     builds do not merge; run the shards of one of them again with the \
+                     other's build",
+                    first.display(),
+                    c,
+                    d.display(),
+                    m.code_version
+                )));
+            }
+            Some(_) => {}
+            None => code = Some((m.code_version.clone(), d.clone())),
+        }
+        if m.fingerprint != manifest.fingerprint || m.implab_version != manifest.implab_version {
             return Err(ZwidthError::OtherMap(format!(
                 "{} is a shard of another map (fingerprint {}, this map's {})",
                 d.display(),
@@ -345,6 +368,10 @@ pub fn merge_map(
         )));
     }
     let _lock = crate::lock::Lock::acquire(out_dir, break_lock)?;
+    // the whole map's code is its shards' one
+    if let Some((c, _)) = code {
+        manifest.code_version = c;
+    }
     manifest.write(out_dir)?;
     // the points of the map only (a shard may hold points a finished line no longer asks for)
     let used: Cache = traced

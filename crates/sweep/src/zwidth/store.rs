@@ -42,14 +42,27 @@ pub struct Manifest {
     pub shard: Option<Shard>,
     /// The host that wrote it.
     pub host: String,
+    /// The code that wrote it (`implab_core::BuildInfo::code_version`;
+    /// `unknown` when not known, and for a folder written before code versions
+    /// were recorded).
+    #[serde(default = "unknown_code")]
+    pub code_version: String,
+}
+
+fn unknown_code() -> String {
+    implab_core::provenance::UNKNOWN.into()
 }
 
 impl Manifest {
-    /// The manifest of `map` for `shard`.
+    /// The manifest of `map` for `shard`, written by code `code_version`.
     ///
     /// # Errors
     /// A model file that cannot be read.
-    pub fn of(map: &Map, shard: Option<Shard>) -> Result<Manifest, ZwidthError> {
+    pub fn of(
+        map: &Map,
+        shard: Option<Shard>,
+        code_version: &str,
+    ) -> Result<Manifest, ZwidthError> {
         let sc = map.base();
         let mut h = Sha256::new();
         h.update(b"implab zwidth fingerprint v1\n");
@@ -76,6 +89,7 @@ impl Manifest {
             lines: map.lines(),
             shard,
             host: crate::lock::host_name(),
+            code_version: implab_core::provenance::or_unknown(code_version).to_owned(),
         })
     }
 
@@ -107,10 +121,13 @@ impl Manifest {
         Ok(())
     }
 
-    /// Whether `other` is the same map (fingerprint and version).
+    /// Whether `other` is the same map by the same code (fingerprint, version
+    /// and code version).
     #[must_use]
     pub fn same_map(&self, other: &Manifest) -> bool {
-        self.fingerprint == other.fingerprint && self.implab_version == other.implab_version
+        self.fingerprint == other.fingerprint
+            && self.implab_version == other.implab_version
+            && self.code_version == other.code_version
     }
 }
 
