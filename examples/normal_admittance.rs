@@ -3,17 +3,20 @@
 //!
 //! ```text
 //! cargo run --release --example normal_admittance -- run scenarios/press_and_hold.toml
-//! cargo run --release --example normal_admittance -- sweep scenarios/press_and_hold_force_tracking.toml --jobs 2
+//! cargo run --release --example normal_admittance -- sweep scenarios/study_table_uncertainty.toml --jobs 2
 //! ```
 //!
 //! implab builds the world, the plan, the sensor and the inner loop
 //! (`controller.inner`) from the scenario; this file brings only the outer
 //! loop: an [`implab::OuterLoop`] that turns the desired motion x_d, the task
-//! frame and the measured interaction wrench into the reference x_r.
+//! frame and the measured interaction wrench into the reference x_r. The loop
+//! is called `normal_admittance` (a scenario that names no outer loop runs
+//! it; `controller.outer = "normal_admittance"` names it, and it then takes
+//! `controller.f_des_n` as its desired force), and its gains are the section
+//! `[normal_admittance]` (`k_n_m`, `b_n_s_m`).
 
-use implab::run::{ControllerContext, OuterLoopFactory, RunError};
-use implab::{CartesianState, OuterInput, OuterLoop};
-use nalgebra::Vector3;
+use implab::prelude::*;
+use serde::{Deserialize, Serialize};
 
 /// A massless admittance on the task frame's z (the planned contact's
 /// outward normal), rigid on every other axis:
@@ -103,45 +106,73 @@ impl OuterLoop for NormalAdmittance {
     }
 }
 
-/// The factory implab calls once per run, with the law's own gains (the
+/// The law's gains, the scenario's `[normal_admittance]` section (the
 /// scenario's `[impedance]` stays the target its metrics judge against).
-#[derive(Debug, Clone, Copy)]
-pub struct Factory {
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Gains {
     /// Stiffness K, N/m.
     pub k_n_m: f64,
     /// Damping B, N·s/m.
     pub b_n_s_m: f64,
 }
 
-impl Default for Factory {
+impl LoopSettings for Gains {
+    const SECTION: &'static str = "normal_admittance";
+
+    fn validate(&self) -> Result<(), (String, String)> {
+        for (key, v) in [("k_n_m", self.k_n_m), ("b_n_s_m", self.b_n_s_m)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((key.into(), format!("must be finite and > 0, got {v}")));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Default for Gains {
     /// K = 2000 N/m; B = 2·10⁴ N·s/m: on a table of k_e = 1e5 N/m the loop
     /// through the table crosses over at k_e/B = 5 rad/s, a quarter of the
     /// inner loop's 20 rad/s (TDC's), which leaves it a phase margin of about
     /// 60° (at 10 rad/s, B = 10⁴, it rings); in free space the offset has no
     /// force to follow.
     fn default() -> Self {
-        Factory {
+        Gains {
             k_n_m: 2000.0,
             b_n_s_m: 2.0e4,
         }
     }
 }
 
+/// The factory implab calls once per run, with the gains of the run's
+/// `[normal_admittance]`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Factory;
+
 impl OuterLoopFactory for Factory {
+    fn name(&self) -> &str {
+        "normal_admittance"
+    }
+
+    fn settings(&self) -> Option<SettingsSection> {
+        Some(SettingsSection::of::<Gains>())
+    }
+
     fn build<const N: usize>(
         &mut self,
         ctx: &ControllerContext<'_, N>,
     ) -> Result<Box<dyn OuterLoop>, RunError> {
+        let g: Gains = ctx.settings()?;
         Ok(Box::new(NormalAdmittance::new(
-            self.k_n_m,
-            self.b_n_s_m,
+            g.k_n_m,
+            g.b_n_s_m,
             ctx.period_s,
         )?))
     }
 }
 
-/// `run`, `sweep` and `check` with this outer loop over the scenario's inner one.
+/// implab's whole command line with this outer loop over the scenario's inner one.
 #[cfg(not(test))]
 fn main() -> std::process::ExitCode {
-    implab::cli::main_with(implab::run::Builtin, Factory::default())
+    implab::cli::main_with(Builtin, Factory)
 }

@@ -14,6 +14,7 @@
 //! | `plot` (feature `plot`) | `implab-plot` | figures |
 //! | `video` (feature `video`) | `implab-video` | films and stills |
 //! | `cli` (feature `cli`, default) | `implab-cli` | the command line, reusable from a user's `main` |
+//! | `testing` (feature `testing`) | | test helpers for a user's loops (no allocation per tick) |
 //!
 //! A controller crate that needs neither the command line, nor plots, nor
 //! rendering depends on `implab` with `default-features = false`.
@@ -36,6 +37,13 @@ pub use implab_cli::bench;
 pub use implab_plot as plot;
 #[cfg(feature = "video")]
 pub use implab_video as video;
+/// serde, for a user loop's settings type (`#[derive(serde::Deserialize,
+/// serde::Serialize)]` with `#[serde(crate = "implab::serde")]` needs no
+/// dependency of its own).
+pub use serde;
+
+#[cfg(feature = "testing")]
+pub mod testing;
 
 /// What a user's own inner loop ([`run::run_with_inner_loop`]) or outer loop
 /// ([`run::run_with_outer_loop`]) implements and works with.
@@ -50,7 +58,7 @@ pub mod prelude {
     pub use crate::run::{
         Builtin, ControllerContext, InnerLoopFactory, OuterLoopFactory, RunError, RunResult,
     };
-    pub use crate::scenario::Scenario;
+    pub use crate::scenario::{LoopSettings, Scenario, SettingsSection};
     pub use crate::{
         pose_err, rot_err, CartesianState, Chain, InnerLoop, InnerOutput, JointMeasurement,
         NominalModel, OuterInput, OuterLoop, TaskRow, TaskRows, TaskTarget,

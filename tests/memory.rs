@@ -164,7 +164,7 @@ fn ticks_allocate_nothing_asleep_or_awake() {
         let (mut short, mut long) = (press_and_hold(0.2), press_and_hold(2.2));
         for s in [&mut short, &mut long] {
             s.raw.sim.sleep = sleep;
-            s.raw.controller.inner = inner;
+            s.raw.controller.inner = inner.into();
         }
         let ((a, sa), (b, sb)) = (allocations(&short), allocations(&long));
         eprintln!("{inner}, sleep {sleep}: {a} allocations over 2.3 s, {b} over 4.3 s; {sb:?}");

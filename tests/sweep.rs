@@ -144,7 +144,9 @@ fn summary_is_bit_identical_with_one_and_two_threads() {
     );
     let text = String::from_utf8(texts.remove(0)).unwrap();
     let header = text.lines().next().unwrap();
-    assert!(header
-        .starts_with("run_id,seed,status,controller.inner,table.stiffness_n_m,free_track_rms_m"));
+    assert!(header.starts_with(
+        "run_id,seed,status,inner_loop,outer_loop,controller.inner,table.stiffness_n_m,\
+         free_track_rms_m"
+    ));
     assert_eq!(text.lines().count(), 9);
 }

@@ -289,12 +289,25 @@ fn loop_rate(result: &RunResult, substeps: usize) -> f64 {
 /// scenario that diverges or runs no tick.
 pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, BenchError> {
     let sc = Scenario::load(scenario)?;
-    let mut rows = Vec::new();
     let substeps = implab_sim::substeps(sc.raw.sim.control_period_s, sc.raw.sim.timestep_s)?;
     // side by side: the loop without and with sleeping dinnerware, each timed
     // in alternation with the bare engine on the scene it steps
     let awake = paired(&sc, false, substeps)?;
     let asleep = paired(&sc, true, substeps)?;
+    let mut rows = loop_rows(&sc, &awake, &asleep);
+    rows.extend(profile_rows(&sc)?);
+    rows.extend(inner_loop_rows(&sc, &asleep, substeps)?);
+    rows.extend(video_rows(&sc)?);
+    rows.push(sweep_row(&sc)?);
+    if memory {
+        rows.extend(memory_rows(&sc, exe)?);
+    }
+    Ok(rows)
+}
+
+/// The closed loop's rates against the bare engine's, sleep off and on.
+fn loop_rows(sc: &Scenario, awake: &Paired, asleep: &Paired) -> Vec<Row> {
+    let mut rows = Vec::new();
     let bare_asleep = asleep.bare_asleep.unwrap_or(f64::NAN);
     let slept = asleep.result.sleep.unwrap_or_default();
     rows.push(Row {
@@ -346,6 +359,13 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
         target: "≥ 2.5×".into(),
     });
 
+    rows
+}
+
+/// The per-step profile of the loop's parts, sleep off and on, and
+/// MuJoCo's share of the loop.
+fn profile_rows(sc: &Scenario) -> Result<Vec<Row>, BenchError> {
+    let mut rows = Vec::new();
     // the per-step profile, in separate runs (the clock reads cost a little);
     // the fastest of the repetitions counts
     implab_mujoco::profile::enable();
@@ -395,9 +415,19 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
         target: "≥ 0.9".into(),
     });
 
+    Ok(rows)
+}
+
+/// Every inner loop the scenario has gains for: its rate and tick times.
+fn inner_loop_rows(
+    sc: &Scenario,
+    asleep: &Paired,
+    substeps: usize,
+) -> Result<Vec<Row>, BenchError> {
+    let mut rows = Vec::new();
     for &inner in INNER_LOOPS {
         let mut s = sc.clone();
-        s.raw.controller.inner = inner;
+        s.raw.controller.inner = inner.into();
         if s.raw.inner_loop().is_err() {
             // a loop whose gains the scenario does not give (no `[tdc]`)
             rows.push(Row {
@@ -409,8 +439,8 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
         }
         // the scenario's own loop was timed above
         let fresh;
-        let p = if inner == sc.raw.controller.inner {
-            &asleep
+        let p = if sc.raw.controller.inner == inner {
+            asleep
         } else {
             fresh = paired(&s, true, substeps)?;
             &fresh
@@ -443,7 +473,11 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
             target: "p99 < 10 µs".into(),
         });
     }
-    rows.extend(video_rows(&sc)?);
+    Ok(rows)
+}
+
+/// A sweep of 4 runs per core, on one thread and on all: the parallel efficiency.
+fn sweep_row(sc: &Scenario) -> Result<Row, BenchError> {
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     let runs = seeds_sweep(&sc, 4 * cores)?;
     let mut times = Vec::new();
@@ -454,7 +488,7 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
         times.push(start.elapsed().as_secs_f64());
         std::fs::remove_dir_all(&dir).ok();
     }
-    rows.push(Row {
+    Ok(Row {
         what: format!("sweep of {} runs", runs.len()),
         value: format!(
             "--jobs 1: {:.2} s, --jobs {cores}: {:.2} s, parallel efficiency {:.2}",
@@ -463,11 +497,7 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
             times[0] / (cores as f64 * times[1])
         ),
         target: "efficiency ≥ 0.9".into(),
-    });
-    if memory {
-        rows.extend(memory_rows(&sc, exe)?);
-    }
-    Ok(rows)
+    })
 }
 
 /// Peak resident memory of child processes: sweeps of 100, 1 000 and 10 000

@@ -35,6 +35,19 @@ pub struct Loops<I, O> {
     pub outer: O,
 }
 
+impl<I: InnerLoopFactory, O: OuterLoopFactory> Loops<I, O> {
+    /// The user loops these factories bring, for reading scenarios that
+    /// name them ([`implab_core::run::registry`]).
+    ///
+    /// # Errors
+    /// A loop's name or section that cannot be registered.
+    pub fn registry(
+        &self,
+    ) -> Result<implab_scenario::Registry, implab_scenario::registry::RegistryError> {
+        implab_core::run::registry(&self.inner, &self.outer)
+    }
+}
+
 /// `implab` with the scenario's own controllers: parses the process's
 /// arguments, runs the command and returns its exit code.
 #[must_use]

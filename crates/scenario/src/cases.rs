@@ -1,6 +1,6 @@
 //! A scenario's `[cases]`: named variants, each a scenario of its own.
 
-use crate::document::{check_doc, model_files, Scenario};
+use crate::document::{check_doc_with, model_files, Scenario};
 use crate::error::{key_error, ScenarioError};
 use crate::overrides::{drop_unused_outer_keys, set_key};
 
@@ -87,7 +87,7 @@ impl Scenario {
                 .map_err(|(key, msg)| err(&key, msg))?;
                 doc.insert("expect".into(), b.clone());
             }
-            let raw = check_doc(&doc)
+            let raw = check_doc_with(&doc, &self.registry)
                 .map_err(|(key, msg)| err(&here, format!("case `{label}`: `{key}`: {msg}")))?;
             let (scene_path, urdf_path) =
                 model_files(&self.path, &self.text, &raw.robot.mjcf, &raw.robot.urdf)?;
@@ -100,6 +100,7 @@ impl Scenario {
                     raw,
                     scene_path,
                     urdf_path,
+                    registry: self.registry.clone(),
                 },
             ));
         }

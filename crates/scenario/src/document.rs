@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{key_error, toml_error, Invalid, ScenarioError};
 use crate::raw::RawScenario;
+use crate::registry::{Registry, Role};
 use crate::validate::validate;
 
 /// A validated scenario with resolved paths.
@@ -22,6 +23,9 @@ pub struct Scenario {
     pub scene_path: PathBuf,
     /// URDF file, resolved.
     pub urdf_path: PathBuf,
+    /// The user loops it was read with (what its cases and a sweep's runs
+    /// are checked with too).
+    pub registry: Registry,
 }
 
 /// The sections a robot description file may give defaults for.
@@ -112,7 +116,21 @@ pub fn merge_description(
 /// # Errors
 /// `(key, message)` of the first bad value.
 pub fn check_doc(doc: &toml::Table) -> Result<RawScenario, Invalid> {
-    let raw: RawScenario = deserialize_doc(doc)?;
+    check_doc_with(doc, &Registry::new())
+}
+
+/// [`check_doc`] for a program with user loops: the loops may be named, and
+/// their sections are read into their settings types
+/// ([`RawScenario::user`]).
+///
+/// # Errors
+/// `(key, message)` of the first bad value.
+pub fn check_doc_with(doc: &toml::Table, registry: &Registry) -> Result<RawScenario, Invalid> {
+    let (rest, user) = registry.split(doc)?;
+    let mut raw: RawScenario = deserialize_doc(&rest)?;
+    registry.check_choice(Role::Inner, &raw.controller.inner)?;
+    registry.check_choice(Role::Outer, &raw.controller.outer)?;
+    raw.user = user;
     validate(&raw)?;
     crate::limits::ceiling(doc)?;
     Ok(raw)

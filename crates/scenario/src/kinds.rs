@@ -9,6 +9,34 @@
 
 use std::fmt;
 
+/// What every setting enum offers: its variants, each with its file spelling
+/// and its display label (the scenario schema names a setting's values
+/// through this, [`crate::schema`]).
+pub trait Setting: Copy + Eq + fmt::Debug + Send + Sync + 'static {
+    /// Every variant, in the order the documentation lists them.
+    fn all() -> &'static [Self];
+    /// The spelling in a scenario file (and in a sweep's CSV).
+    fn key(self) -> &'static str;
+    /// The name figures, legends and summaries show.
+    fn label(self) -> &'static str;
+}
+
+/// The display label of the variant of `T` spelt `key`, if any.
+#[must_use]
+pub fn label_in<T: Setting>(key: &str) -> Option<&'static str> {
+    T::all().iter().find(|v| v.key() == key).map(|v| v.label())
+}
+
+/// The accepted spellings of `T`, comma-separated (for error messages).
+#[must_use]
+pub fn keys_of<T: Setting>() -> String {
+    T::all()
+        .iter()
+        .map(|v| v.key())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// Defines a setting enum with its file spelling, its display label, the list of
 /// every variant and parsing from the file spelling.
 macro_rules! setting {
@@ -59,6 +87,18 @@ macro_rules! setting {
         impl fmt::Display for $name {
             fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
                 f.write_str(self.label())
+            }
+        }
+
+        impl Setting for $name {
+            fn all() -> &'static [Self] {
+                Self::ALL
+            }
+            fn key(self) -> &'static str {
+                $name::key(self)
+            }
+            fn label(self) -> &'static str {
+                $name::label(self)
             }
         }
 
@@ -228,17 +268,110 @@ impl Quantisation {
 }
 
 /// The display label of a scenario value of `key` (`controller.inner = "tdc_pid"` →
-/// `TDC-PID`), or `None` when `key` is no enum setting or the value is none of its
-/// spellings. Figures that show a swept setting name it through this.
+/// `TDC-PID`), or `None` when `key` is no setting or the value is none of its
+/// spellings (a user's loop is shown by its own name). Figures that show a
+/// swept setting name it through this; the choices come from the schema
+/// ([`crate::schema::FIELDS`]).
 #[must_use]
 pub fn label_of(key: &str, value: &str) -> Option<&'static str> {
-    match key {
-        "controller.inner" => InnerLoopKind::from_key(value).map(InnerLoopKind::label),
-        "controller.outer" => OuterLoopKind::from_key(value).map(OuterLoopKind::label),
-        "sensor.mode" => SensorMode::from_key(value).map(SensorMode::label),
-        "sensor.preset" => SensorPreset::from_key(value).map(SensorPreset::label),
-        "sensor.quantisation" => Quantisation::from_key(value).map(Quantisation::label),
-        _ => None,
+    crate::schema::field(key).and_then(|f| f.value_label(value))
+}
+
+/// `controller.inner` or `controller.outer` as written: one of the built-in
+/// loops (`K`: [`InnerLoopKind`] or [`OuterLoopKind`]) or a user's loop by
+/// the name its factory registers (see [`crate::registry`]).
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum LoopChoice<K> {
+    /// A built-in loop.
+    Builtin(K),
+    /// A user's loop, by its registered name.
+    User(String),
+}
+
+/// `controller.inner`: a built-in inner loop or a user's.
+pub type InnerLoopChoice = LoopChoice<InnerLoopKind>;
+/// `controller.outer`: a built-in outer loop or a user's.
+pub type OuterLoopChoice = LoopChoice<OuterLoopKind>;
+
+impl<K: Setting> LoopChoice<K> {
+    /// The spelling in a scenario file: the built-in loop's key or the user
+    /// loop's name.
+    #[must_use]
+    pub fn key(&self) -> &str {
+        match self {
+            LoopChoice::Builtin(k) => k.key(),
+            LoopChoice::User(n) => n,
+        }
+    }
+
+    /// The name figures and legends show: the built-in loop's label, or the
+    /// user loop's name.
+    #[must_use]
+    pub fn label(&self) -> &str {
+        match self {
+            LoopChoice::Builtin(k) => k.label(),
+            LoopChoice::User(n) => n,
+        }
+    }
+
+    /// The built-in loop, if it is one.
+    #[must_use]
+    pub fn builtin(&self) -> Option<K> {
+        match self {
+            LoopChoice::Builtin(k) => Some(*k),
+            LoopChoice::User(_) => None,
+        }
+    }
+
+    /// The user loop's name, if it is one.
+    #[must_use]
+    pub fn user(&self) -> Option<&str> {
+        match self {
+            LoopChoice::Builtin(_) => None,
+            LoopChoice::User(n) => Some(n),
+        }
+    }
+
+    /// A written value: the built-in loop it spells, else a user's loop of
+    /// that name (whether one is registered is checked with the scenario,
+    /// [`crate::registry::Registry`]).
+    #[must_use]
+    pub fn from_text(text: &str) -> Self {
+        K::all().iter().find(|k| k.key() == text).map_or_else(
+            || LoopChoice::User(text.to_owned()),
+            |&k| LoopChoice::Builtin(k),
+        )
+    }
+}
+
+impl<K> From<K> for LoopChoice<K> {
+    fn from(k: K) -> Self {
+        LoopChoice::Builtin(k)
+    }
+}
+
+impl<K: PartialEq> PartialEq<K> for LoopChoice<K> {
+    fn eq(&self, other: &K) -> bool {
+        matches!(self, LoopChoice::Builtin(k) if k == other)
+    }
+}
+
+impl<K: Setting> fmt::Display for LoopChoice<K> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.label())
+    }
+}
+
+impl<K: Setting> serde::Serialize for LoopChoice<K> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.key())
+    }
+}
+
+impl<'de, K: Setting> serde::Deserialize<'de> for LoopChoice<K> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        Ok(LoopChoice::from_text(&text))
     }
 }
 

@@ -8,9 +8,11 @@
 //!    the names of its settings;
 //! 2. [`spec`] are the typed views a run is built from (the chosen task,
 //!    environment, inner and outer loop with their sections);
-//! 3. [`validate`] checks every value ([`rules`], [`limits`]: physical
-//!    ranges, timing, cost), [`expect`] the `[expect]` bounds on the
-//!    figures of the metrics [`contract`];
+//! 3. [`schema`] describes every key once (unit, range, sign, label,
+//!    sweepable); [`validate`] checks every value against it ([`rules`],
+//!    [`limits`]: timing, cost), [`expect`] the `[expect]` bounds on the
+//!    figures of the metrics [`contract`]; [`registry`] holds the user's
+//!    own loops a scenario may name, with their settings sections;
 //! 4. [`document::Scenario`] is a validated file with its resolved model
 //!    files ([`load`]: reading, a robot description merged in; [`cases`]:
 //!    its named variants, set through [`overrides`]);
@@ -32,19 +34,22 @@ pub mod number;
 pub mod overrides;
 pub mod plan;
 pub mod raw;
+pub mod registry;
 pub mod rules;
+pub mod schema;
 pub mod sections;
 pub mod spec;
 pub mod text;
 pub mod validate;
 
-pub use document::{check_doc, deserialize_doc, Scenario};
+pub use document::{check_doc, check_doc_with, deserialize_doc, Scenario};
 pub use error::{key_error, Invalid, ScenarioError};
 pub use kinds::{
-    CircleContact, EnvironmentKind, InnerLoopKind, OuterLoopKind, Quantisation, SensorMode,
-    SensorPreset, TaskKind, WaypointFrame,
+    CircleContact, EnvironmentKind, InnerLoopChoice, InnerLoopKind, LoopChoice, OuterLoopChoice,
+    OuterLoopKind, Quantisation, SensorMode, SensorPreset, TaskKind, WaypointFrame,
 };
 pub use number::num;
 pub use raw::RawScenario;
+pub use registry::{LoopSettings, Registry, Role, SettingsSection, UserLoop};
 pub use sections::*;
 pub use spec::{EnvironmentSpec, InnerLoopSpec, OuterLoopSpec, TaskSpec};

@@ -8,8 +8,9 @@
 //! 1. [`ceiling`]: every number in a scenario document (outside `seed`,
 //!    `[sweep]` and `[expect]`) is finite and at most [`MAX_ABS`] in
 //!    magnitude, whatever key it sits in, so a key added later is covered too;
-//! 2. [`check`]: each field's own physical range ([`RANGES`] and the timing
-//!    rules), naming the key and, for arrays, the element;
+//! 2. each field's own physical range and sign rule, from its description
+//!    ([`crate::schema::FIELDS`]), and [`check`]: the timing rules, naming
+//!    the key and, for arrays, the element;
 //! 3. [`Cost`]: ticks and physics steps counted with checked arithmetic before
 //!    a run starts; above [`BUDGET_STEPS`] or [`BUDGET_TICKS`] a run needs
 //!    `--yes`, and nothing beyond [`MAX_DURATION_S`] is accepted at all.
@@ -54,82 +55,6 @@ pub const MAX_SCENARIO_BYTES: u64 = 16 * 1024 * 1024;
 /// Most worker threads of a sweep.
 pub const MAX_JOBS: usize = 1024;
 
-/// The physical range of one numeric field: `(key, low, high, unit)`, both
-/// ends included (whether 0 itself is allowed is the sign rule's business).
-pub type Range = (&'static str, f64, f64, &'static str);
-
-/// The physical range of every numeric scenario field (each element of an
-/// array field). Sign rules (positive, non-negative) are checked by
-/// [`crate::validate`] first; these are the magnitudes.
-pub const RANGES: &[Range] = &[
-    ("robot.start_q_rad", -7.0, 7.0, "rad"),
-    ("robot.posture_q_rad", -7.0, 7.0, "rad"),
-    ("table.position_m", -3.0, 3.0, "m"),
-    ("table.rpy_rad", -7.0, 7.0, "rad"),
-    ("table.stiffness_n_m", 0.0, 1e9, "N/m"),
-    ("table.damping_n_s_m", 0.0, 1e7, "N·s/m"),
-    ("table.friction", 0.0, 10.0, ""),
-    ("table.slip_speed_m_s", 0.0, 10.0, "m/s"),
-    ("plan.table_position_m", -3.0, 3.0, "m"),
-    ("plan.table_rpy_rad", -7.0, 7.0, "rad"),
-    ("trajectory.approach_height_m", 0.0, 2.0, "m"),
-    ("trajectory.press_depth_m", 0.0, 0.5, "m"),
-    ("trajectory.wipe_start_m", -3.0, 3.0, "m"),
-    ("trajectory.wipe_end_m", -3.0, 3.0, "m"),
-    ("press_and_hold.approach_height_m", 0.0, 2.0, "m"),
-    ("press_and_hold.press_depth_m", 0.0, 0.5, "m"),
-    ("press_and_hold.point_m", -3.0, 3.0, "m"),
-    ("ring.centre_m", -3.0, 3.0, "m"),
-    ("ring.radius_m", 0.0, 3.0, "m"),
-    ("ring.half_height_m", 0.0, 3.0, "m"),
-    ("ring.stiffness_n_m", 0.0, 1e9, "N/m"),
-    ("ring.damping_n_s_m", 0.0, 1e7, "N·s/m"),
-    ("ring.friction", 0.0, 10.0, ""),
-    ("ring.slip_speed_m_s", 0.0, 10.0, "m/s"),
-    ("circle.centre_m", -3.0, 3.0, "m"),
-    ("circle.radius_m", 0.0, 3.0, "m"),
-    ("circle.omega_rad_s", -1e3, 1e3, "rad/s"),
-    ("circle.start_offset_m", -3.0, 3.0, "m"),
-    ("circle.rpy_rad", -7.0, 7.0, "rad"),
-    ("metrics.pos_band_m", 0.0, 10.0, "m"),
-    ("metrics.force_band_n", 0.0, 1e4, "N"),
-    ("impedance.mass_kg", 0.0, 1e4, "kg"),
-    ("impedance.damping_n_s_m", 0.0, 1e7, "N·s/m"),
-    ("impedance.damping_ratio", 0.0, 100.0, "1"),
-    ("impedance.damping_ratio_env_stiffness_n_m", 0.0, 1e9, "N/m"),
-    ("impedance.stiffness_n_m", 0.0, 1e9, "N/m"),
-    ("impedance.rot_inertia_kg_m2", 0.0, 1e3, "kg·m²"),
-    ("impedance.rot_damping_nm_s_rad", 0.0, 1e6, "N·m·s/rad"),
-    ("impedance.rot_stiffness_nm_rad", 0.0, 1e7, "N·m/rad"),
-    ("tdc.m_bar", 0.0, 1e4, "kg·m²"),
-    ("tdc.k1", 0.0, 1e6, "1/s"),
-    ("tdc.k2", 0.0, 1e12, "1/s²"),
-    ("dbic.k1", 0.0, 1e6, "1/s"),
-    ("dbic.k2", 0.0, 1e12, "1/s²"),
-    ("tdc.posture_k1", 0.0, 1e6, "1/s"),
-    ("tdc.posture_k2", 0.0, 1e12, "1/s²"),
-    ("dbic.posture_k1", 0.0, 1e6, "1/s"),
-    ("dbic.posture_k2", 0.0, 1e12, "1/s²"),
-    ("controller.f_des_n", 0.0, 1e4, "N"),
-    ("controller.tool_mass_kg", 0.0, 100.0, "kg"),
-    ("controller.tool_com_m", -1.0, 1.0, "m"),
-    ("joint.kp_nm_rad", 0.0, 1e8, "N·m/rad"),
-    ("joint.ki_nm_rad_s", 0.0, 1e9, "N·m/(rad·s)"),
-    ("joint.kd_nm_s_rad", 0.0, 1e6, "N·m·s/rad"),
-    ("joint.fuzzy_e_range_rad", 0.0, 10.0, "rad"),
-    ("joint.fuzzy_ed_range_rad_s", 0.0, 100.0, "rad/s"),
-    ("nominal.armature_kg_m2", 0.0, 100.0, "kg·m²"),
-    ("nominal.mass_scale", 0.01, 100.0, ""),
-    ("nominal.payload_kg", 0.0, 100.0, "kg"),
-    ("world.payload_kg", 0.0, 100.0, "kg"),
-    ("world.link_mass_scale", 0.01, 100.0, ""),
-    ("world.armature_scale", 0.0, 100.0, ""),
-    ("world.joint_frictionloss_nm", 0.0, 1e3, "N·m"),
-    ("world.joint_damping_nm_s_rad", 0.0, 1e4, "N·m·s/rad"),
-    ("sensor.noise_scale", 0.0, 1e3, ""),
-    ("sensor.lowpass_cutoff_hz", 0.0, 1e4, "Hz"),
-];
-
 /// Bias and drift of the sensor: at most ten times the assumed rated range
 /// (±200 N, ±10 N·m) per axis (forces, then torques), N and N·m (per minute
 /// for the drift).
@@ -161,103 +86,6 @@ pub fn within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), Inv
         Ok(())
     } else {
         Err(out_of_range(key, v, lo, hi, unit))
-    }
-}
-
-/// Every element of `v` within `[lo, hi]`; the key names the element.
-fn all_within(key: &str, v: &[f64], lo: f64, hi: f64, unit: &str) -> Result<(), Invalid> {
-    for (i, &x) in v.iter().enumerate() {
-        if !(x.is_finite() && (lo..=hi).contains(&x)) {
-            let key = if v.len() > 1 {
-                format!("{key}[{i}]")
-            } else {
-                key.to_string()
-            };
-            return Err(out_of_range(&key, x, lo, hi, unit));
-        }
-    }
-    Ok(())
-}
-
-/// The values `f` reads of an optional section (none without it).
-fn of<T>(section: &Option<T>, f: impl FnOnce(&T) -> Vec<f64>) -> Vec<f64> {
-    section.as_ref().map(f).unwrap_or_default()
-}
-
-/// The values of a numeric field of a parsed scenario, by its dotted key.
-fn values(r: &RawScenario, key: &str) -> Vec<f64> {
-    let (i, c, j, n, w) = (&r.impedance, &r.controller, &r.joint, &r.nominal, &r.world);
-    let opt = |v: Option<f64>| v.into_iter().collect::<Vec<_>>();
-    match key {
-        "robot.start_q_rad" => r.robot.start_q_rad.clone().unwrap_or_default(),
-        "robot.posture_q_rad" => r.robot.posture_q_rad.clone().unwrap_or_default(),
-        "table.position_m" => of(&r.table, |t| t.position_m.to_vec()),
-        "table.rpy_rad" => of(&r.table, |t| t.rpy_rad.to_vec()),
-        "table.stiffness_n_m" => of(&r.table, |t| vec![t.stiffness_n_m]),
-        "table.damping_n_s_m" => of(&r.table, |t| vec![t.damping_n_s_m]),
-        "table.friction" => of(&r.table, |t| vec![t.friction]),
-        "table.slip_speed_m_s" => of(&r.table, |t| vec![t.slip_speed_m_s]),
-        "plan.table_position_m" => r.plan.table_position_m.map(Vec::from).unwrap_or_default(),
-        "plan.table_rpy_rad" => r.plan.table_rpy_rad.map(Vec::from).unwrap_or_default(),
-        "trajectory.approach_height_m" => of(&r.trajectory, |t| vec![t.approach_height_m]),
-        "trajectory.press_depth_m" => of(&r.trajectory, |t| vec![t.press_depth_m]),
-        "trajectory.wipe_start_m" => of(&r.trajectory, |t| t.wipe_start_m.to_vec()),
-        "trajectory.wipe_end_m" => of(&r.trajectory, |t| t.wipe_end_m.to_vec()),
-        "press_and_hold.approach_height_m" => of(&r.press_and_hold, |t| vec![t.approach_height_m]),
-        "press_and_hold.press_depth_m" => of(&r.press_and_hold, |t| vec![t.press_depth_m]),
-        "press_and_hold.point_m" => of(&r.press_and_hold, |t| t.point_m.to_vec()),
-        "ring.centre_m" => of(&r.ring, |g| g.centre_m.to_vec()),
-        "ring.radius_m" => of(&r.ring, |g| vec![g.radius_m]),
-        "ring.half_height_m" => of(&r.ring, |g| vec![g.half_height_m]),
-        "ring.stiffness_n_m" => of(&r.ring, |g| vec![g.stiffness_n_m]),
-        "ring.damping_n_s_m" => of(&r.ring, |g| vec![g.damping_n_s_m]),
-        "ring.friction" => of(&r.ring, |g| vec![g.friction]),
-        "ring.slip_speed_m_s" => of(&r.ring, |g| vec![g.slip_speed_m_s]),
-        "circle.centre_m" => of(&r.circle, |c| c.centre_m.to_vec()),
-        "circle.radius_m" => of(&r.circle, |c| vec![c.radius_m]),
-        "circle.omega_rad_s" => of(&r.circle, |c| vec![c.omega_rad_s]),
-        "circle.start_offset_m" => of(&r.circle, |c| {
-            c.start_offset_m.map(Vec::from).unwrap_or_default()
-        }),
-        "circle.rpy_rad" => of(&r.circle, |c| c.rpy_rad.map(Vec::from).unwrap_or_default()),
-        "metrics.pos_band_m" => vec![r.metrics.pos_band_m],
-        "metrics.force_band_n" => vec![r.metrics.force_band_n],
-        "impedance.mass_kg" => i.mass_kg.to_vec(),
-        "impedance.damping_n_s_m" => i.damping_n_s_m.map(Vec::from).unwrap_or_default(),
-        "impedance.damping_ratio" => i.damping_ratio.map(Vec::from).unwrap_or_default(),
-        "impedance.damping_ratio_env_stiffness_n_m" => opt(i.damping_ratio_env_stiffness_n_m),
-        "impedance.stiffness_n_m" => i.stiffness_n_m.to_vec(),
-        "impedance.rot_inertia_kg_m2" => i.rot_inertia_kg_m2.to_vec(),
-        "impedance.rot_damping_nm_s_rad" => i.rot_damping_nm_s_rad.to_vec(),
-        "impedance.rot_stiffness_nm_rad" => i.rot_stiffness_nm_rad.to_vec(),
-        "tdc.m_bar" => of(&r.tdc, |t| t.m_bar.clone()),
-        "tdc.k1" => of(&r.tdc, |t| t.k1.to_vec()),
-        "tdc.k2" => of(&r.tdc, |t| t.k2.to_vec()),
-        "dbic.k1" => r.dbic.k1.to_vec(),
-        "dbic.k2" => r.dbic.k2.to_vec(),
-        "tdc.posture_k1" => of(&r.tdc, |t| vec![t.posture_k1]),
-        "tdc.posture_k2" => of(&r.tdc, |t| vec![t.posture_k2]),
-        "dbic.posture_k1" => vec![r.dbic.posture_k1],
-        "dbic.posture_k2" => vec![r.dbic.posture_k2],
-        "controller.f_des_n" => vec![c.f_des_n],
-        "controller.tool_mass_kg" => opt(c.tool_mass_kg),
-        "controller.tool_com_m" => c.tool_com_m.map(Vec::from).unwrap_or_default(),
-        "joint.kp_nm_rad" => j.kp_nm_rad.to_vec(),
-        "joint.ki_nm_rad_s" => j.ki_nm_rad_s.to_vec(),
-        "joint.kd_nm_s_rad" => j.kd_nm_s_rad.to_vec(),
-        "joint.fuzzy_e_range_rad" => vec![j.fuzzy_e_range_rad],
-        "joint.fuzzy_ed_range_rad_s" => vec![j.fuzzy_ed_range_rad_s],
-        "nominal.armature_kg_m2" => n.armature_kg_m2.to_vec(),
-        "nominal.mass_scale" => vec![n.mass_scale],
-        "nominal.payload_kg" => vec![n.payload_kg],
-        "world.payload_kg" => vec![w.payload_kg],
-        "world.link_mass_scale" => opt(w.link_mass_scale),
-        "world.armature_scale" => opt(w.armature_scale),
-        "world.joint_frictionloss_nm" => w.joint_frictionloss_nm.clone().unwrap_or_default(),
-        "world.joint_damping_nm_s_rad" => w.joint_damping_nm_s_rad.clone().unwrap_or_default(),
-        "sensor.noise_scale" => vec![r.sensor.noise_scale],
-        "sensor.lowpass_cutoff_hz" => opt(r.sensor.lowpass_cutoff_hz),
-        _ => Vec::new(),
     }
 }
 
@@ -306,28 +134,18 @@ pub fn last_segment_key(r: &RawScenario) -> Option<String> {
     segments(r).pop().map(|s| s.0)
 }
 
-/// The physical range of every numeric field and the timing rules: the
-/// timestep and control period in their ranges, every segment at most
-/// [`MAX_DURATION_S`] and (unless zero) at least
+/// The timing rules (each value's own range is its description's,
+/// [`crate::schema::FIELDS`]): every segment (unless zero) at least
 /// [`MIN_PERIODS_PER_SEGMENT`] control periods, the whole run at most
 /// [`MAX_DURATION_S`], every re-zero time within the run.
 ///
 /// # Errors
 /// `(key, message)` of the first value out of its range.
 pub fn check(r: &RawScenario) -> Result<(), Invalid> {
-    let (dt, period) = (r.sim.timestep_s, r.sim.control_period_s);
-    within("sim.timestep_s", dt, TIMESTEP_S.0, TIMESTEP_S.1, "s")?;
-    within(
-        "sim.control_period_s",
-        period,
-        CONTROL_PERIOD_S.0,
-        CONTROL_PERIOD_S.1,
-        "s",
-    )?;
+    let period = r.sim.control_period_s;
     let mut total = 0.0;
     for (key, d) in segments(r) {
         let key = key.as_str();
-        within(key, d, 0.0, MAX_DURATION_S, "s")?;
         if d > 0.0 && d < MIN_PERIODS_PER_SEGMENT * period {
             return Err((
                 key.into(),
@@ -351,31 +169,7 @@ pub fn check(r: &RawScenario) -> Result<(), Invalid> {
             ),
         ));
     }
-    for &(key, lo, hi, unit) in RANGES {
-        all_within(key, &values(r, key), lo, hi, unit)?;
-    }
-    for (name, xy) in &r.world.dish_xy_m {
-        all_within(&format!("world.dish_xy_m.{name}"), xy, -3.0, 3.0, "m")?;
-    }
-    let s = &r.sensor;
-    for (key, v) in [
-        ("sensor.bias", &s.bias),
-        ("sensor.drift_per_min", &s.drift_per_min),
-    ] {
-        if let Some(v) = v {
-            all_within(key, &v[..3], -SENSOR_OFFSET.0, SENSOR_OFFSET.0, "N")?;
-            for (i, &x) in v[3..].iter().enumerate() {
-                within(
-                    &format!("{key}[{}]", i + 3),
-                    x,
-                    -SENSOR_OFFSET.1,
-                    SENSOR_OFFSET.1,
-                    "N·m",
-                )?;
-            }
-        }
-    }
-    for (i, &t) in s.rezero_at_s.iter().enumerate() {
+    for (i, &t) in r.sensor.rezero_at_s.iter().enumerate() {
         within(
             &format!("sensor.rezero_at_s[{i}]"),
             t,
@@ -546,54 +340,5 @@ mod tests {
         assert_eq!(ceiling(&doc).unwrap_err().0, "a.b");
         let doc: toml::Table = toml::from_str("[sweep]\nmax_runs = 99999999999999\n").unwrap();
         assert!(ceiling(&doc).is_ok());
-    }
-
-    #[test]
-    fn every_range_names_a_field() {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
-        let load = |f: &str| crate::Scenario::load(&dir.join(f)).unwrap().raw;
-        let raw = load("press_and_wipe.toml");
-        // the ring and the circle of the SCARA's; a press-and-hold of its own
-        let scara = load("scara_fuzzy_vs_pd.toml");
-        let text = std::fs::read_to_string(dir.join("press_and_wipe.toml")).unwrap();
-        let (head, rest) = text.split_once("[trajectory]\n").unwrap();
-        let (_, tail) = rest.split_once("\n\n").unwrap();
-        let hold_text = format!(
-            "task = \"press_and_hold\"\n{head}[press_and_hold]\napproach_height_m = 0.05\n\
-             press_depth_m = 0.01\npoint_m = [0.0, 0.0]\napproach_s = 1.0\ndescend_s = 1.0\n\
-             press_s = 1.0\nretract_s = 1.0\n\n{tail}"
-        );
-        let hold = crate::Scenario::parse(&dir.join("press_and_wipe.toml"), &hold_text)
-            .unwrap()
-            .raw;
-        for sc in [&scara, &hold] {
-            check(sc).unwrap();
-        }
-        for &(key, lo, hi, _) in RANGES {
-            assert!(lo < hi, "{key}");
-            // optional fields may be absent; every other field has values
-            let optional = [
-                "robot.start_q_rad",
-                "robot.posture_q_rad",
-                "impedance.damping_n_s_m",
-                "impedance.damping_ratio",
-                "impedance.damping_ratio_env_stiffness_n_m",
-                "plan.table_position_m",
-                "plan.table_rpy_rad",
-                "world.link_mass_scale",
-                "world.armature_scale",
-                "world.joint_frictionloss_nm",
-                "world.joint_damping_nm_s_rad",
-                "sensor.lowpass_cutoff_hz",
-                "controller.tool_mass_kg",
-                "controller.tool_com_m",
-                "circle.rpy_rad",
-            ];
-            let read = [&raw, &scara, &hold]
-                .iter()
-                .any(|r| !values(r, key).is_empty());
-            assert!(optional.contains(&key) || read, "{key} reads no value");
-        }
-        check(&raw).unwrap();
     }
 }

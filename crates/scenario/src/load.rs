@@ -4,6 +4,7 @@ use std::path::Path;
 
 use crate::document::*;
 use crate::error::{key_error, toml_error, ScenarioError};
+use crate::registry::Registry;
 
 impl Scenario {
     /// Reads and validates a scenario file.
@@ -14,15 +15,35 @@ impl Scenario {
         Self::parse(path, &read_text(path)?)
     }
 
+    /// [`Scenario::load`] for a program with user loops ([`Registry`]).
+    ///
+    /// # Errors
+    /// [`ScenarioError`] naming the file, line and key.
+    pub fn load_with(path: &Path, registry: &Registry) -> Result<Self, ScenarioError> {
+        Self::parse_with(path, &read_text(path)?, registry)
+    }
+
     /// Parses and validates scenario text; `path` names it in errors and
     /// anchors its relative paths.
     ///
     /// # Errors
     /// [`ScenarioError`] naming the file, line and key.
     pub fn parse(path: &Path, text: &str) -> Result<Self, ScenarioError> {
+        Self::parse_with(path, text, &Registry::new())
+    }
+
+    /// [`Scenario::parse`] for a program with user loops: the scenario may
+    /// name them and hold their sections; one that names no loop of a role
+    /// gets the registered one ([`Registry::name_defaults`]).
+    ///
+    /// # Errors
+    /// [`ScenarioError`] naming the file, line and key.
+    pub fn parse_with(path: &Path, text: &str, registry: &Registry) -> Result<Self, ScenarioError> {
         let mut doc: toml::Table = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
         merge_description(path, text, &mut doc)?;
-        let raw = check_doc(&doc).map_err(|(key, msg)| key_error(path, text, &key, msg))?;
+        registry.name_defaults(&mut doc);
+        let raw = check_doc_with(&doc, registry)
+            .map_err(|(key, msg)| key_error(path, text, &key, msg))?;
         let (scene_path, urdf_path) = model_files(path, text, &raw.robot.mjcf, &raw.robot.urdf)?;
         let sc = Scenario {
             path: path.to_path_buf(),
@@ -31,10 +52,36 @@ impl Scenario {
             raw,
             scene_path,
             urdf_path,
+            registry: registry.clone(),
         };
         // every case is a scenario of its own: refused here, by name
         sc.cases()?;
         Ok(sc)
+    }
+
+    /// Reads the scenario a run wrote into its folder (`<run>/scenario.toml`)
+    /// back, typed: whatever loops it names and sections they read are taken
+    /// as written ([`Registry::lenient`]: it was checked when it ran), and
+    /// its model files need not exist any more (a folder copied elsewhere).
+    ///
+    /// # Errors
+    /// [`ScenarioError`] naming the file, line and key.
+    pub fn load_record(path: &Path) -> Result<Self, ScenarioError> {
+        let text = read_text(path)?;
+        let doc: toml::Table = toml::from_str(&text).map_err(|e| toml_error(path, &text, &e))?;
+        let registry = Registry::lenient();
+        let raw = check_doc_with(&doc, &registry)
+            .map_err(|(key, msg)| key_error(path, &text, &key, msg))?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        Ok(Scenario {
+            path: path.to_path_buf(),
+            scene_path: dir.join(&raw.robot.mjcf),
+            urdf_path: dir.join(&raw.robot.urdf),
+            text,
+            doc,
+            raw,
+            registry,
+        })
     }
 }
 

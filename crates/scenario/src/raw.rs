@@ -1,14 +1,16 @@
 //! [`RawScenario`]: a whole scenario file as written, before validation.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::kinds::{EnvironmentKind, TaskKind};
+use crate::registry::UserSection;
 use crate::sections::*;
 
 /// A whole scenario file as written (before validation).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawScenario {
     /// Name of the scenario, used in plot titles.
@@ -99,6 +101,10 @@ pub struct RawScenario {
     /// How `--video` and `implab snapshot` film the run (optional).
     #[serde(default)]
     pub video: Option<VideoSection>,
+    /// The sections of the user's loops the scenario was read with
+    /// ([`crate::registry`]), by section name: as written, and their keys.
+    #[serde(skip)]
+    pub user: BTreeMap<String, UserSection>,
 }
 
 fn default_environment() -> EnvironmentKind {

@@ -1,4 +1,5 @@
-//! The sign rules of a value (positive, non-negative, finite), naming its key.
+//! The sign rules of a value (positive, non-negative, finite), naming its
+//! key: the wording of [`crate::schema::Sign`]'s checks.
 
 use crate::error::Invalid;
 use crate::number::num;
@@ -27,10 +28,11 @@ pub(crate) fn non_negative(key: &str, v: f64) -> Result<(), Invalid> {
     }
 }
 
-/// Finite values only.
-pub(crate) fn finite(key: &str, v: &[f64]) -> Result<(), Invalid> {
-    match v.iter().position(|x| !x.is_finite()) {
-        None => Ok(()),
-        Some(i) => Err((key.into(), format!("element {i} is not a finite number"))),
+/// A finite value.
+pub(crate) fn finite(key: &str, v: f64) -> Result<(), Invalid> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err((key.into(), format!("{} is not a finite number", num(v))))
     }
 }

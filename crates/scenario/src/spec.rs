@@ -2,7 +2,9 @@
 //! and outer loop, each with the section that holds its settings.
 
 use crate::error::Invalid;
-use crate::kinds::{EnvironmentKind, InnerLoopKind, OuterLoopKind, TaskKind};
+use crate::kinds::{
+    EnvironmentKind, InnerLoopKind, LoopChoice, OuterLoopChoice, OuterLoopKind, TaskKind,
+};
 use crate::number::num;
 use crate::raw::RawScenario;
 use crate::sections::*;
@@ -23,11 +25,13 @@ pub enum InnerLoopSpec<'a> {
     FuzzyPd(&'a JointSection),
     /// `dbic` with `[impedance]` (its compliant axes) and `[dbic]` (the others).
     Dbic(&'a ImpedanceSection, &'a DbicSection),
+    /// A user's loop, by its name (its settings: [`RawScenario::user`]).
+    User(&'a str),
 }
 
 /// The chosen outer loop with its own parameters: what a run builds its
 /// outer loop from, one arm per loop.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum OuterLoopSpec {
     /// `impedance`: x_r from x_d and F_int through the target impedance (eq. 1).
     Impedance {
@@ -44,15 +48,24 @@ pub enum OuterLoopSpec {
         /// B_d and K_d regulated by the fuzzy impedance regulator.
         fuzzy: bool,
     },
+    /// A user's loop, by its name; it receives `controller.f_des_n` where
+    /// contact is planned when the scenario gives one (≠ 0).
+    User {
+        /// The loop's name.
+        name: String,
+        /// The desired normal force, N (none: 0 is given).
+        f_des_n: Option<f64>,
+    },
 }
 
 impl OuterLoopSpec {
     /// The loop's `controller.outer` value.
     #[must_use]
-    pub fn kind(&self) -> OuterLoopKind {
+    pub fn kind(&self) -> OuterLoopChoice {
         match self {
-            OuterLoopSpec::Impedance { .. } => OuterLoopKind::Impedance,
-            OuterLoopSpec::ForceTracking { .. } => OuterLoopKind::ForceTracking,
+            OuterLoopSpec::Impedance { .. } => OuterLoopKind::Impedance.into(),
+            OuterLoopSpec::ForceTracking { .. } => OuterLoopKind::ForceTracking.into(),
+            OuterLoopSpec::User { name, .. } => LoopChoice::User(name.clone()),
         }
     }
 
@@ -63,6 +76,7 @@ impl OuterLoopSpec {
             OuterLoopSpec::Impedance { fuzzy } | OuterLoopSpec::ForceTracking { fuzzy, .. } => {
                 fuzzy
             }
+            OuterLoopSpec::User { .. } => false,
         }
     }
 
@@ -73,6 +87,7 @@ impl OuterLoopSpec {
         match *self {
             OuterLoopSpec::Impedance { .. } => None,
             OuterLoopSpec::ForceTracking { f_des_n, .. } => Some(f_des_n),
+            OuterLoopSpec::User { f_des_n, .. } => f_des_n,
         }
     }
 }
@@ -88,8 +103,18 @@ impl RawScenario {
     pub fn outer_loop(&self) -> Result<OuterLoopSpec, Invalid> {
         let c = &self.controller;
         let fuzzy = c.fuzzy_impedance;
-        let spec = match c.outer {
-            OuterLoopKind::Impedance if c.f_des_n != 0.0 => {
+        let spec = match &c.outer {
+            LoopChoice::User(name) if fuzzy => {
+                return Err((
+                    "controller.fuzzy_impedance".into(),
+                    format!("the fuzzy regulator tunes the built-in impedance loop, not `{name}`"),
+                ))
+            }
+            LoopChoice::User(name) => OuterLoopSpec::User {
+                name: name.clone(),
+                f_des_n: (c.f_des_n != 0.0).then_some(c.f_des_n),
+            },
+            LoopChoice::Builtin(OuterLoopKind::Impedance) if c.f_des_n != 0.0 => {
                 return Err((
                     "controller.f_des_n".into(),
                     format!(
@@ -99,8 +124,8 @@ impl RawScenario {
                     ),
                 ))
             }
-            OuterLoopKind::Impedance => OuterLoopSpec::Impedance { fuzzy },
-            OuterLoopKind::ForceTracking => OuterLoopSpec::ForceTracking {
+            LoopChoice::Builtin(OuterLoopKind::Impedance) => OuterLoopSpec::Impedance { fuzzy },
+            LoopChoice::Builtin(OuterLoopKind::ForceTracking) => OuterLoopSpec::ForceTracking {
                 f_des_n: c.f_des_n,
                 fuzzy,
             },
@@ -133,7 +158,11 @@ impl RawScenario {
                 )
             })
         };
-        Ok(match self.controller.inner {
+        let kind = match &self.controller.inner {
+            LoopChoice::User(name) => return Ok(InnerLoopSpec::User(name)),
+            LoopChoice::Builtin(k) => *k,
+        };
+        Ok(match kind {
             InnerLoopKind::Tdc => InnerLoopSpec::Tdc(tdc()?),
             InnerLoopKind::TdcPid => InnerLoopSpec::TdcPid(tdc()?),
             InnerLoopKind::JointPid => InnerLoopSpec::JointPid(&self.joint),

@@ -2,49 +2,24 @@
 
 use crate::error::Invalid;
 use crate::kinds::*;
-use crate::number::num;
 use crate::raw::RawScenario;
-use crate::rules::{finite, non_negative, positive};
 use crate::sections::*;
-use crate::spec::{EnvironmentSpec, TaskSpec};
+use crate::spec::TaskSpec;
 
 /// Checks every value of a parsed scenario; the error names the key.
 ///
 /// # Errors
 /// `(key, message)` of the first bad value.
 pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
-    positive("sim.timestep_s", r.sim.timestep_s)?;
-    positive("sim.control_period_s", r.sim.control_period_s)?;
     // each in its own range first, so that the multiple rule blames the right key
-    let (ts, cp) = (crate::limits::TIMESTEP_S, crate::limits::CONTROL_PERIOD_S);
-    crate::limits::within("sim.timestep_s", r.sim.timestep_s, ts.0, ts.1, "s")?;
-    crate::limits::within(
-        "sim.control_period_s",
-        r.sim.control_period_s,
-        cp.0,
-        cp.1,
-        "s",
-    )?;
+    crate::schema::check_keys(r, &["sim.timestep_s", "sim.control_period_s"])?;
     implab_sim::substeps(r.sim.control_period_s, r.sim.timestep_s)
         .map_err(|e| ("sim.control_period_s".to_string(), e.to_string()))?;
     validate_robot(r)?;
     validate_environment(r)?;
     validate_task(r)?;
-    positive("metrics.pos_band_m", r.metrics.pos_band_m)?;
-    positive("metrics.force_band_n", r.metrics.force_band_n)?;
-    if let Some(w) = r.metrics.late_window_s {
-        positive("metrics.late_window_s", w)?;
-    }
-    if let Some(k) = &r.world.joint_stiffness_nm_rad {
-        for &v in k {
-            positive("world.joint_stiffness_nm_rad", v)?;
-        }
-    }
-    if let Some(c) = &r.world.joint_elastic_damping_nm_s_rad {
-        for &v in c {
-            non_negative("world.joint_elastic_damping_nm_s_rad", v)?;
-        }
-    }
+    // every number against its description: sign rule and physical range
+    crate::schema::check_fields(r)?;
     let i = &r.impedance;
     match (i.damping_n_s_m, i.damping_ratio) {
         (Some(_), Some(_)) => {
@@ -59,94 +34,19 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
                 "missing damping: give damping_n_s_m or damping_ratio".into(),
             ))
         }
-        (Some(b), None) => {
-            for v in b {
-                non_negative("impedance.damping_n_s_m", v)?;
-            }
-            if i.damping_ratio_env_stiffness_n_m.is_some() {
-                return Err((
-                    "impedance.damping_ratio_env_stiffness_n_m".into(),
-                    "only with damping_ratio".into(),
-                ));
-            }
+        (Some(_), None) if i.damping_ratio_env_stiffness_n_m.is_some() => {
+            return Err((
+                "impedance.damping_ratio_env_stiffness_n_m".into(),
+                "only with damping_ratio".into(),
+            ))
         }
-        (None, Some(z)) => {
-            for v in z {
-                non_negative("impedance.damping_ratio", v)?;
-            }
-            non_negative(
-                "impedance.damping_ratio_env_stiffness_n_m",
-                i.damping_ratio_env_stiffness_n_m.unwrap_or(0.0),
-            )?;
-        }
+        _ => {}
     }
-    for k in 0..3 {
-        positive("impedance.mass_kg", i.mass_kg[k])?;
-        non_negative("impedance.stiffness_n_m", i.stiffness_n_m[k])?;
-        positive("impedance.rot_inertia_kg_m2", i.rot_inertia_kg_m2[k])?;
-        non_negative("impedance.rot_damping_nm_s_rad", i.rot_damping_nm_s_rad[k])?;
-        non_negative("impedance.rot_stiffness_nm_rad", i.rot_stiffness_nm_rad[k])?;
-    }
-    if let Some(tdc) = &r.tdc {
-        for &m in &tdc.m_bar {
-            positive("tdc.m_bar", m)?;
-        }
-        for k in 0..6 {
-            non_negative("tdc.k1", tdc.k1[k])?;
-            non_negative("tdc.k2", tdc.k2[k])?;
-        }
-        non_negative("tdc.posture_k1", tdc.posture_k1)?;
-        non_negative("tdc.posture_k2", tdc.posture_k2)?;
-    }
-    for k in 0..6 {
-        non_negative("dbic.k1", r.dbic.k1[k])?;
-        non_negative("dbic.k2", r.dbic.k2[k])?;
-    }
-    non_negative("dbic.posture_k1", r.dbic.posture_k1)?;
-    non_negative("dbic.posture_k2", r.dbic.posture_k2)?;
     r.inner_loop()?;
-    non_negative("controller.f_des_n", r.controller.f_des_n)?;
     r.outer_loop()?;
-    let j = &r.joint;
-    for (key, v) in [
-        ("joint.kp_nm_rad", &j.kp_nm_rad),
-        ("joint.ki_nm_rad_s", &j.ki_nm_rad_s),
-        ("joint.kd_nm_s_rad", &j.kd_nm_s_rad),
-    ] {
-        for &x in v {
-            non_negative(key, x)?;
-        }
-    }
-    positive("joint.fuzzy_e_range_rad", j.fuzzy_e_range_rad)?;
-    positive("joint.fuzzy_ed_range_rad_s", j.fuzzy_ed_range_rad_s)?;
-    for &a in &r.nominal.armature_kg_m2 {
-        non_negative("nominal.armature_kg_m2", a)?;
-    }
-    positive("nominal.mass_scale", r.nominal.mass_scale)?;
-    non_negative("nominal.payload_kg", r.nominal.payload_kg)?;
-    let w = &r.world;
-    non_negative("world.payload_kg", w.payload_kg)?;
-    if let Some(v) = w.link_mass_scale {
-        positive("world.link_mass_scale", v)?;
-    }
-    if let Some(v) = w.armature_scale {
-        non_negative("world.armature_scale", v)?;
-    }
-    for (key, v) in [
-        ("world.joint_frictionloss_nm", &w.joint_frictionloss_nm),
-        ("world.joint_damping_nm_s_rad", &w.joint_damping_nm_s_rad),
-    ] {
-        if let Some(v) = v {
-            for &x in v {
-                non_negative(key, x)?;
-            }
-        }
-    }
-    for xy in w.dish_xy_m.values() {
-        finite("world.dish_xy_m", xy)?;
-    }
     if let Some(sw) = &r.sweep {
-        validate_sweep(sw)?;
+        let user: Vec<String> = r.user.values().flat_map(|s| s.keys.clone()).collect();
+        validate_sweep(sw, &user)?;
     }
     if let Some(ex) = &r.excitation {
         ex.validate(r.sim.control_period_s)?;
@@ -158,50 +58,16 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     if let Some(v) = &r.video {
         v.validate()?;
     }
-    if !(100.0..=1000.0).contains(&r.sensor.rate_hz) {
-        return Err((
-            "sensor.rate_hz".into(),
-            format!(
-                "the AFT200 outputs 100–1000 Hz, got {}",
-                num(r.sensor.rate_hz)
-            ),
-        ));
-    }
-    non_negative("sensor.noise_scale", r.sensor.noise_scale)?;
-    finite("sensor.rezero_at_s", &r.sensor.rezero_at_s)?;
     r.sensor.config(r.seed)?;
-    if let Some(m) = r.controller.tool_mass_kg {
-        non_negative("controller.tool_mass_kg", m)?;
-    }
-    if let Some(c) = &r.controller.tool_com_m {
-        finite("controller.tool_com_m", c)?;
-    }
     crate::limits::check(r)?;
     Ok(())
 }
 
-/// The environment's section is the one its kind names, with sound mechanics.
+/// The environment's section is the one its kind names (its values:
+/// [`crate::schema::check_fields`]).
 fn validate_environment(r: &RawScenario) -> Result<(), Invalid> {
-    match r.environment_spec()? {
-        EnvironmentSpec::Table(t) => {
-            finite("table.position_m", &t.position_m)?;
-            finite("table.rpy_rad", &t.rpy_rad)?;
-            positive("table.stiffness_n_m", t.stiffness_n_m)?;
-            non_negative("table.damping_n_s_m", t.damping_n_s_m)?;
-            non_negative("table.friction", t.friction)?;
-            positive("table.slip_speed_m_s", t.slip_speed_m_s)?;
-        }
-        EnvironmentSpec::Ring(g) => {
-            finite("ring.centre_m", &g.centre_m)?;
-            positive("ring.radius_m", g.radius_m)?;
-            positive("ring.half_height_m", g.half_height_m)?;
-            positive("ring.stiffness_n_m", g.stiffness_n_m)?;
-            non_negative("ring.damping_n_s_m", g.damping_n_s_m)?;
-            non_negative("ring.friction", g.friction)?;
-            positive("ring.slip_speed_m_s", g.slip_speed_m_s)?;
-        }
-        EnvironmentSpec::FreeSpace => {}
-    }
+    // the chosen environment's section, and no other
+    r.environment_spec()?;
     let planned = r.plan.table_position_m.is_some() || r.plan.table_rpy_rad.is_some();
     if planned && r.environment != EnvironmentKind::Table {
         return Err((
@@ -212,17 +78,12 @@ fn validate_environment(r: &RawScenario) -> Result<(), Invalid> {
             ),
         ));
     }
-    if let Some(p) = &r.plan.table_position_m {
-        finite("plan.table_position_m", p)?;
-    }
-    if let Some(p) = &r.plan.table_rpy_rad {
-        finite("plan.table_rpy_rad", p)?;
-    }
     Ok(())
 }
 
-/// The task's section is the one its kind names, with a sound geometry and
-/// timing (durations' ranges are [`crate::limits::check`]'s).
+/// The task's section is the one its kind names, with a sound geometry
+/// (its values: [`crate::schema::check_fields`]; the segments' timing:
+/// [`crate::limits::check`]).
 fn validate_task(r: &RawScenario) -> Result<(), Invalid> {
     let needs_table = |what: &str| -> Result<(), Invalid> {
         if r.environment == EnvironmentKind::Table {
@@ -238,50 +99,9 @@ fn validate_task(r: &RawScenario) -> Result<(), Invalid> {
         }
     };
     match r.task_spec()? {
-        TaskSpec::PressAndWipe(t) => {
-            needs_table("`press_and_wipe`")?;
-            positive("trajectory.approach_height_m", t.approach_height_m)?;
-            non_negative("trajectory.press_depth_m", t.press_depth_m)?;
-            finite("trajectory.wipe_start_m", &t.wipe_start_m)?;
-            finite("trajectory.wipe_end_m", &t.wipe_end_m)?;
-            for (k, v) in [
-                ("trajectory.approach_s", t.approach_s),
-                ("trajectory.descend_s", t.descend_s),
-                ("trajectory.wipe_s", t.wipe_s),
-                ("trajectory.retract_s", t.retract_s),
-            ] {
-                positive(k, v)?;
-            }
-            non_negative("trajectory.press_s", t.press_s)?;
-            non_negative("trajectory.hold_s", t.hold_s)?;
-        }
-        TaskSpec::PressAndHold(t) => {
-            needs_table("`press_and_hold`")?;
-            positive("press_and_hold.approach_height_m", t.approach_height_m)?;
-            non_negative("press_and_hold.press_depth_m", t.press_depth_m)?;
-            finite("press_and_hold.point_m", &t.point_m)?;
-            for (k, v) in [
-                ("press_and_hold.approach_s", t.approach_s),
-                ("press_and_hold.descend_s", t.descend_s),
-                ("press_and_hold.press_s", t.press_s),
-                ("press_and_hold.retract_s", t.retract_s),
-            ] {
-                positive(k, v)?;
-            }
-        }
+        TaskSpec::PressAndWipe(_) => needs_table("`press_and_wipe`")?,
+        TaskSpec::PressAndHold(_) => needs_table("`press_and_hold`")?,
         TaskSpec::Circle(c) => {
-            finite("circle.centre_m", &c.centre_m)?;
-            positive("circle.radius_m", c.radius_m)?;
-            finite("circle.omega_rad_s", &[c.omega_rad_s])?;
-            positive("circle.duration_s", c.duration_s)?;
-            non_negative("circle.contact_from_s", c.contact_from_s)?;
-            non_negative("circle.lead_in_s", c.lead_in_s)?;
-            if let Some(o) = &c.start_offset_m {
-                finite("circle.start_offset_m", o)?;
-            }
-            if let Some(a) = &c.rpy_rad {
-                finite("circle.rpy_rad", a)?;
-            }
             if c.start_offset_m.is_none() && c.lead_in_s == 0.0 {
                 return Err((
                     "circle.lead_in_s".into(),
@@ -308,16 +128,6 @@ fn validate_task(r: &RawScenario) -> Result<(), Invalid> {
                     "waypoints.point".into(),
                     "needs at least one `[[waypoints.point]]`".into(),
                 ));
-            }
-            for (i, p) in w.point.iter().enumerate() {
-                let at = |k: &str, j: usize| format!("waypoints.point[{i}].{k}[{j}]");
-                for (j, &x) in p.p_m.iter().enumerate() {
-                    crate::limits::within(&at("p_m", j), x, -3.0, 3.0, "m")?;
-                }
-                for (j, &x) in p.rpy_rad.iter().flatten().enumerate() {
-                    crate::limits::within(&at("rpy_rad", j), x, -7.0, 7.0, "rad")?;
-                }
-                positive(&format!("waypoints.point[{i}].duration_s"), p.duration_s)?;
             }
         }
     }
@@ -383,7 +193,6 @@ fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
                 ),
             ));
         }
-        finite("robot.posture_q_rad", q)?;
     }
     for (i, a) in rb.task_axes.iter().enumerate() {
         if rb.task_axes[..i].contains(a) {
@@ -406,7 +215,6 @@ fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
     }
     if let Some(q) = &rb.start_q_rad {
         len("robot.start_q_rad", q.len())?;
-        finite("robot.start_q_rad", q)?;
     }
     if let Some(t) = &r.tdc {
         len("tdc.m_bar", t.m_bar.len())?;
@@ -416,8 +224,8 @@ fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
     }
     let j = &r.joint;
     let joint_loop = matches!(
-        r.controller.inner,
-        InnerLoopKind::JointPid | InnerLoopKind::JointPd | InnerLoopKind::FuzzyPd
+        r.controller.inner.builtin(),
+        Some(InnerLoopKind::JointPid | InnerLoopKind::JointPd | InnerLoopKind::FuzzyPd)
     );
     for (key, v, needed) in [
         ("joint.kp_nm_rad", &j.kp_nm_rad, joint_loop),
@@ -474,7 +282,10 @@ fn overlapping(a: &str, b: &str) -> bool {
     inside(a, b) || inside(b, a)
 }
 
-fn validate_sweep(sw: &SweepSection) -> Result<(), Invalid> {
+/// The sweep's axes: counts within bounds, every key one the description
+/// lets a sweep vary ([`crate::schema::sweepable`], or one of `user_keys`,
+/// the keys of the user loops' sections), once, and every axis' values.
+fn validate_sweep(sw: &SweepSection, user_keys: &[String]) -> Result<(), Invalid> {
     let max = crate::limits::MAX_SWEEP_RUNS;
     for (key, n) in [("sweep.seeds", sw.seeds), ("sweep.samples", sw.samples)] {
         if n == 0 || n as u64 > max {
@@ -484,19 +295,12 @@ fn validate_sweep(sw: &SweepSection) -> Result<(), Invalid> {
     let keys: Vec<(&str, &str)> = sw
         .grid
         .iter()
-        .map(|g| ("sweep.grid", g.key.as_str()))
+        .flat_map(|g| std::iter::once(&g.key).chain(&g.link))
+        .map(|k| ("sweep.grid", k.as_str()))
         .chain(sw.random.iter().map(|a| ("sweep.random", a.key.as_str())))
         .collect();
     for (i, &(section, key)) in keys.iter().enumerate() {
-        let root = key.split(['.', '[']).next().unwrap_or(key);
-        let why = match root {
-            "seed" => Some("every run has its own seed already; replicate with `sweep.seeds = N`"),
-            "sweep" | "expect" => Some("the sweep's own settings and the checks cannot be swept"),
-            "output_dir" => Some("a sweep writes every run into its own folder"),
-            _ if !key.contains('.') && root != "name" => Some("not a scenario key"),
-            _ => None,
-        };
-        if let Some(why) = why {
+        if let Err(why) = crate::schema::sweepable(key, user_keys) {
             return Err((section.into(), format!("`{key}` cannot be swept: {why}")));
         }
         if let Some(&(other_section, other)) = keys[..i].iter().find(|(_, k)| overlapping(k, key)) {

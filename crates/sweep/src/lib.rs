@@ -469,7 +469,8 @@ fn with_params(
     implab_scenario::overrides::drop_unused_outer_keys(&mut doc, &set);
     doc.insert("seed".into(), toml::Value::Integer(seed as i64));
     // the same path as a scenario file: types, lengths, values, limits
-    let raw = implab_scenario::check_doc(&doc).map_err(|(key, m)| fail(&key, m))?;
+    let raw =
+        implab_scenario::check_doc_with(&doc, &sc.registry).map_err(|(key, m)| fail(&key, m))?;
     // a sweep may change the files too
     let (scene_path, urdf_path) = implab_scenario::document::model_files(
         &sc.path,
@@ -604,8 +605,10 @@ impl SweepOutcome {
     }
 }
 
-/// The summary columns before the parameters.
-const LEAD: [&str; 3] = ["run_id", "seed", "status"];
+/// The summary columns before the parameters: the run, its seed, how it
+/// ended and the loops it ran (a user's by its name, a built-in one by its
+/// key).
+pub const LEAD: [&str; 5] = ["run_id", "seed", "status", "inner_loop", "outer_loop"];
 
 /// One finished run: its summary row and its wall-clock tick times.
 type Finished = (Status, Vec<String>, [f64; 2]);
@@ -630,10 +633,13 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepOutcome, Swe
     run_sweep_with(sweep, opts, &run::Builtin, &run::Builtin)
 }
 
-/// [`run_sweep`] with a user's inner loop, outer loop or both in every run
-/// in place of those `controller.inner` and `controller.outer` name
-/// ([`run::Builtin`] for either: the scenario's): each run builds its loops
-/// from its own copies of `inner` and `outer` ([`run::run_with_loops`]).
+/// [`run_sweep`] with a user's inner loop, outer loop or both ([`run::Builtin`]
+/// for either): each run builds the user's loop where its scenario names it
+/// or names no loop of that role (else the built-in loop it names), from its
+/// own copies of `inner` and `outer` ([`run::run_with_loops`]). The summary
+/// names every run's loops (`inner_loop`, `outer_loop`), and the manifest's
+/// fingerprint covers the user's loops (`--resume` never takes a folder of
+/// another controller for this sweep).
 ///
 /// # Errors
 /// As [`run_sweep`].
@@ -654,48 +660,22 @@ where
     // each run's MuJoCo buffers go back to the system when it ends (else the
     // heap fragments and the sweep's memory grows with its number of runs)
     implab_mujoco::alloc::fix_mmap_threshold(128 * 1024);
-    let manifest = manifest::Manifest::build(sweep, opts.shard)?;
-    // before the shard's folder exists, so a refused shard leaves nothing behind
-    check_siblings(&manifest, opts)?;
-    std::fs::create_dir_all(&dir).map_err(OutputError::io("creating", &dir))?;
-    let lock = lock::Lock::acquire(&dir, opts.break_lock)?;
-    check_resume(&dir, &manifest, opts)?;
-    manifest.write(&dir)?;
-    drop(manifest);
+    let lock = open_folder(sweep, opts, &dir, &|sc| run::user_loops(sc, inner, outer))?;
     // this folder's runs: indices first, first + step, … below the sweep's count
     let (first, step) = opts.shard.map_or((0, 1), |s| (s.index, s.count));
     let mine = sweep.len().saturating_sub(first).div_ceil(step);
     let index_of = |j: usize| first + j * step;
     let metrics = summary_metrics(sweep.scenario().raw.metrics.late_window_s.is_some());
     let header = header(&sweep.param_names(), &metrics);
-    let mut partial_header = header.clone();
-    partial_header.extend(TIMING_NAMES.iter().map(|s| s.to_string()));
     let partial_path = dir.join("summary.partial.csv");
-    let done = match opts.resume {
-        true if partial_path.exists() => read_partial(&partial_path, &partial_header)?,
-        true => read_finished(&dir, &header)?,
-        false => BTreeMap::new(),
-    };
-    // (re)start the partial file with the rows kept, so a truncated last line is dropped
-    let mut text = csv_line(&partial_header);
-    // where each run's line is in the partial file: the summary is assembled
-    // from there at the end, so no finished row stays in memory
-    let mut kept: BTreeMap<usize, Line> = BTreeMap::new();
-    if !done.is_empty() {
-        for i in (0..mine).map(index_of) {
-            if let Some(row) = done.get(&manifest::run_id(i)) {
-                let line = csv_line(row);
-                let status = from_partial(row, header.len()).0;
-                kept.insert(i, (status, text.len() as u64, line.len() as u32));
-                text.push_str(&line);
-            }
-        }
-    }
-    implab_core::output::write_bytes(&partial_path, &text)?;
-    let end_of_kept = text.len() as u64;
-    drop(text);
+    let (kept, end_of_kept) = restart_partial(
+        &dir,
+        &partial_path,
+        &header,
+        opts.resume,
+        (0..mine).map(index_of),
+    )?;
     let resumed = kept.len();
-    drop(done);
     // the summary of an earlier sweep in this folder is no longer its result
     for stale in ["summary.csv", "timing.csv"] {
         match std::fs::remove_file(dir.join(stale)) {
@@ -710,22 +690,7 @@ where
         .open(&partial_path)
         .map_err(OutputError::io("opening", &partial_path))?;
     let partial = Mutex::new((partial, end_of_kept));
-
-    // each distinct scene is parsed once, when a run first needs it; runs copy
-    // and edit it; a scene that does not load fails the runs that use it, not
-    // the sweep
-    let bases: Mutex<BTreeMap<PathBuf, Result<Arc<Model>, String>>> = Mutex::new(BTreeMap::new());
-    let base_of = |path: &Path| -> Result<Arc<Model>, String> {
-        let mut bases = bases.lock().map_err(|_| "a worker crashed".to_string())?;
-        bases
-            .entry(path.to_owned())
-            .or_insert_with(|| {
-                Model::from_xml(path)
-                    .map(Arc::new)
-                    .map_err(|e| e.to_string())
-            })
-            .clone()
-    };
+    let scenes = Scenes::default();
     let bar = progress_bar(mine, opts.progress);
     bar.inc(resumed as u64);
     let pool = rayon::ThreadPoolBuilder::new()
@@ -747,43 +712,12 @@ where
                 if stopped() {
                     return None;
                 }
-                let finished = match sweep.generate(i) {
-                    Ok((r, scenario)) => match base_of(&r.scene_path) {
-                        Ok(base) => {
-                            one_run(&r, scenario, &base, opts, &dir, (inner, outer), &metrics)
-                        }
-                        Err(why) => failed_spec(&r, &why, &metrics),
-                    },
-                    Err(e) => {
-                        let r = RunSpec {
-                            index: i,
-                            id: manifest::run_id(i),
-                            seed: sweep.seed(i),
-                            params: sweep.params(i),
-                            scene_path: PathBuf::new(),
-                            cost: implab_scenario::limits::Cost::default(),
-                            base: sweep.base.clone(),
-                        };
-                        failed_spec(&r, &e.to_string(), &metrics)
-                    }
-                };
-                let (status, mut line, timing) = finished;
+                let (status, mut line, timing) =
+                    finish_run(sweep, i, &scenes, opts, &dir, (inner, outer), &metrics);
                 line.extend(timing.iter().map(|v| implab_scenario::num(*v)));
                 let text = csv_line(&line);
                 drop(line);
-                // one write per row
-                let appended = partial
-                    .lock()
-                    .map_err(|_| "a worker crashed".to_string())
-                    .and_then(|mut f| {
-                        let at = f.1;
-                        f.0.write_all(text.as_bytes())
-                            .and_then(|()| f.0.flush())
-                            .map_err(|e| e.to_string())?;
-                        f.1 += text.len() as u64;
-                        Ok(at)
-                    });
-                match appended {
+                match append(&partial, &text) {
                     Err(e) => {
                         if let Ok(mut slot) = append_failed.lock() {
                             slot.get_or_insert(e);
@@ -826,6 +760,126 @@ where
     )?;
     let _ = std::fs::remove_file(&partial_path);
     Ok(outcome)
+}
+
+/// The sweep's folder `dir`, locked, with this sweep's manifest in it:
+/// refused when it (on `resume`) or a sibling shard holds another sweep.
+/// `user_loops` names the user's loops a run runs (the fingerprint's).
+fn open_folder(
+    sweep: &Sweep,
+    opts: &SweepOptions,
+    dir: &Path,
+    user_loops: &dyn Fn(&Scenario) -> Option<String>,
+) -> Result<lock::Lock, SweepError> {
+    let manifest = manifest::Manifest::build_with(sweep, opts.shard, user_loops)?;
+    // before the shard's folder exists, so a refused shard leaves nothing behind
+    check_siblings(&manifest, opts)?;
+    std::fs::create_dir_all(dir).map_err(OutputError::io("creating", dir))?;
+    let lock = lock::Lock::acquire(dir, opts.break_lock)?;
+    check_resume(dir, &manifest, opts)?;
+    manifest.write(dir)?;
+    Ok(lock)
+}
+
+/// (Re)starts the partial summary with the rows kept from an earlier sweep
+/// of this folder (`resume`) of the runs `mine`, so a truncated last line
+/// is dropped: where each kept run's line is, and where the file ends.
+fn restart_partial(
+    dir: &Path,
+    partial_path: &Path,
+    header: &[String],
+    resume: bool,
+    mine: impl Iterator<Item = usize>,
+) -> Result<(BTreeMap<usize, Line>, u64), SweepError> {
+    let mut partial_header = header.to_vec();
+    partial_header.extend(TIMING_NAMES.iter().map(|s| s.to_string()));
+    let done = match resume {
+        true if partial_path.exists() => read_partial(partial_path, &partial_header)?,
+        true => read_finished(dir, header)?,
+        false => BTreeMap::new(),
+    };
+    let mut text = csv_line(&partial_header);
+    // where each run's line is in the partial file: the summary is assembled
+    // from there at the end, so no finished row stays in memory
+    let mut kept: BTreeMap<usize, Line> = BTreeMap::new();
+    if !done.is_empty() {
+        for i in mine {
+            if let Some(row) = done.get(&manifest::run_id(i)) {
+                let line = csv_line(row);
+                let status = from_partial(row, header.len()).0;
+                kept.insert(i, (status, text.len() as u64, line.len() as u32));
+                text.push_str(&line);
+            }
+        }
+    }
+    implab_core::output::write_bytes(partial_path, &text)?;
+    Ok((kept, text.len() as u64))
+}
+
+/// Appends one row to the partial file in one write; where it starts.
+fn append(partial: &Mutex<(std::fs::File, u64)>, text: &str) -> Result<u64, String> {
+    let mut f = partial.lock().map_err(|_| "a worker crashed".to_string())?;
+    let at = f.1;
+    f.0.write_all(text.as_bytes())
+        .and_then(|()| f.0.flush())
+        .map_err(|e| e.to_string())?;
+    f.1 += text.len() as u64;
+    Ok(at)
+}
+
+/// Each distinct scene of a sweep, parsed once, when a run first needs it;
+/// runs copy and edit it; a scene that does not load fails the runs that
+/// use it, not the sweep.
+#[derive(Default)]
+struct Scenes(Mutex<BTreeMap<PathBuf, Result<Arc<Model>, String>>>);
+
+impl Scenes {
+    fn get(&self, path: &Path) -> Result<Arc<Model>, String> {
+        let mut bases = self.0.lock().map_err(|_| "a worker crashed".to_string())?;
+        bases
+            .entry(path.to_owned())
+            .or_insert_with(|| {
+                Model::from_xml(path)
+                    .map(Arc::new)
+                    .map_err(|e| e.to_string())
+            })
+            .clone()
+    }
+}
+
+/// Run `i` of the sweep, from its generation to its row (a run that cannot
+/// be generated or whose scene does not load is a failed row).
+fn finish_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
+    sweep: &Sweep,
+    i: usize,
+    scenes: &Scenes,
+    opts: &SweepOptions,
+    dir: &Path,
+    make: (&I, &O),
+    metrics: &[&str],
+) -> Finished {
+    match sweep.generate(i) {
+        Ok((r, scenario)) => match scenes.get(&r.scene_path) {
+            Ok(base) => one_run(&r, scenario, &base, opts, dir, make, metrics),
+            Err(why) => {
+                let names = run::loop_names(&scenario, make.0, make.1);
+                failed_spec(&r, &names, &why, metrics)
+            }
+        },
+        Err(e) => {
+            let r = RunSpec {
+                index: i,
+                id: manifest::run_id(i),
+                seed: sweep.seed(i),
+                params: sweep.params(i),
+                scene_path: PathBuf::new(),
+                cost: implab_scenario::limits::Cost::default(),
+                base: sweep.base.clone(),
+            };
+            let names = run::loop_names(sweep.scenario(), make.0, make.1);
+            failed_spec(&r, &names, &e.to_string(), metrics)
+        }
+    }
 }
 
 /// A finished run's line in the partial file: status, byte offset, length.
@@ -1131,7 +1185,9 @@ fn one_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
     metrics: &[&str],
 ) -> (Status, Vec<String>, [f64; 2]) {
     let mut row = vec![r.id.clone(), r.seed.to_string()];
-    let params: Vec<String> = r.params.iter().map(|(_, v)| value_text(v)).collect();
+    let names = run::loop_names(&scenario, make.0, make.1);
+    let mut params: Vec<String> = vec![names.inner.clone(), names.outer.clone()];
+    params.extend(r.params.iter().map(|(_, v)| value_text(v)));
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let world = World::build(&scenario, base)?;
         // memory flat in the run's duration; with --trace the trace streams
@@ -1211,10 +1267,16 @@ pub fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "panic".into())
 }
 
-/// The row of a run that could not start.
-fn failed_spec(r: &RunSpec, why: &str, metrics: &[&str]) -> Finished {
+/// The row of a run that could not start (with the loops it would have run).
+fn failed_spec(
+    r: &RunSpec,
+    loops: &implab_core::metrics::LoopNames,
+    why: &str,
+    metrics: &[&str],
+) -> Finished {
     let row = vec![r.id.clone(), r.seed.to_string()];
-    let params = r.params.iter().map(|(_, v)| value_text(v)).collect();
+    let mut params = vec![loops.inner.clone(), loops.outer.clone()];
+    params.extend(r.params.iter().map(|(_, v)| value_text(v)));
     failed_row(row, params, why, metrics)
 }
 

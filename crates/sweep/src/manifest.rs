@@ -86,6 +86,10 @@ pub struct Manifest {
     /// For a merged folder: the shards it was joined from.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub merged_from: Vec<MergedShard>,
+    /// The user's loops its runs run (`inner clik`, `outer admittance`),
+    /// sorted; none for a sweep of the built-in loops only.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub user_loops: Vec<String>,
 }
 
 /// The runs a manifest lists: read from a file (or assembled by a merge), or
@@ -172,6 +176,22 @@ impl Manifest {
     /// # Errors
     /// A run's scenario that cannot be rebuilt or a model file that cannot be read.
     pub fn build(sweep: &Sweep, shard: Option<Shard>) -> Result<Manifest, ManifestError> {
+        Self::build_with(sweep, shard, &|_| None)
+    }
+
+    /// [`Manifest::build`] for a sweep whose runs may run a user's loops:
+    /// `user_loops` names those a run runs (none: the built-in ones its
+    /// scenario names), and the fingerprint covers them, so that a folder of
+    /// one controller is never resumed as a sweep of another.
+    ///
+    /// # Errors
+    /// As [`Manifest::build`].
+    pub fn build_with(
+        sweep: &Sweep,
+        shard: Option<Shard>,
+        user_loops: &dyn Fn(&implab_scenario::Scenario) -> Option<String>,
+    ) -> Result<Manifest, ManifestError> {
+        let mut users = std::collections::BTreeSet::new();
         let mut hasher = Sha256::new();
         hasher.update(b"implab sweep fingerprint v1\n");
         let mut files: BTreeMap<String, String> = BTreeMap::new();
@@ -193,6 +213,11 @@ impl Manifest {
             let flat = flatten(&sc.doc);
             hasher.update(format!("run {}\n", r.id).as_bytes());
             hasher.update(canonical(&flat).as_bytes());
+            // only a user's loop adds a line: built-in sweeps keep their fingerprint
+            if let Some(loops) = user_loops(&sc) {
+                hasher.update(format!("loops {loops}\n").as_bytes());
+                users.insert(loops);
+            }
             for (key, path) in [
                 ("robot.mjcf", &sc.scene_path),
                 ("robot.urdf", &sc.urdf_path),
@@ -218,6 +243,7 @@ impl Manifest {
             files,
             runs: RunList::Generated(sweep.clone(), shard),
             merged_from: Vec::new(),
+            user_loops: users.into_iter().collect(),
         })
     }
 
@@ -284,6 +310,17 @@ impl Manifest {
             out.push(format!(
                 "the sweep expands to {} runs now, the folder holds a sweep of {}",
                 now.run_count, self.run_count
+            ));
+        }
+        if self.user_loops != now.user_loops {
+            let list = |l: &[String]| match l {
+                [] => "the built-in ones".to_string(),
+                l => l.join("; "),
+            };
+            out.push(format!(
+                "loops: {} in the folder, {} now",
+                list(&self.user_loops),
+                list(&now.user_loops)
             ));
         }
         if self.param_names != now.param_names {

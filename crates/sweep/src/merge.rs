@@ -110,6 +110,64 @@ struct Found {
 /// # Errors
 /// See [`MergeError`]; nothing is written unless every run is there once.
 pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<Merged, MergeError> {
+    let folders = shard_dirs(dirs)?;
+    let out = match out {
+        Some(o) => o.to_owned(),
+        None => common_parent(&folders)?,
+    };
+    std::fs::create_dir_all(&out).map_err(io(&out))?;
+    let _lock = Lock::acquire(&out, break_lock)?;
+    let found: Vec<Found> = folders
+        .into_iter()
+        .map(Found::read)
+        .collect::<Result<_, _>>()?;
+    let reference = reference(&found)?;
+    check_foreign(&found, &reference, &out)?;
+    let n = reference.run_count;
+    // the final window's figures are columns where the scenario asks for them
+    let late = reference.base.contains_key("metrics.late_window_s");
+    let header = super::header(&reference.param_names, &super::summary_metrics(late));
+    let g = gather(&found, n, &header)?;
+    if !g.duplicated.is_empty() {
+        let shown: Vec<String> = g.duplicated.iter().take(10).cloned().collect();
+        return Err(MergeError::Duplicated(format!(
+            "{} runs are in more than one shard (shards copied, or of different counts?):\n  {}\n\
+             give each run's shard once",
+            g.duplicated.len(),
+            shown.join("\n  ")
+        )));
+    }
+    let missing: Vec<usize> = (0..n).filter(|&i| g.rows[i].is_none()).collect();
+    if !missing.is_empty() {
+        return Err(MergeError::Missing(missing_message(
+            &reference,
+            &found,
+            &missing,
+            &g.unfinished,
+            &out,
+        )));
+    }
+    let (summary, times, status) = assemble(&header, &g.rows, &g.timing);
+    let mut merged = reference.clone();
+    merged.shard = None;
+    merged.host = super::lock::host_name();
+    merged.runs = RunList::Listed(g.records.into_iter().flatten().collect());
+    let mut merged_from = g.merged_from;
+    merged_from.sort_by_key(|m| m.shard.index);
+    merged.merged_from = merged_from;
+    implab_core::output::write_bytes(&out.join("timing.csv"), &times)?;
+    implab_core::output::write_bytes(&out.join("summary.csv"), &summary)?;
+    merged.write(&out)?;
+    Ok(Merged {
+        out,
+        runs: n,
+        shards: found.into_iter().map(|f| f.dir).collect(),
+        status,
+    })
+}
+
+/// The shard folders `dirs` name (each a shard, or a folder of them), each once.
+fn shard_dirs(dirs: &[PathBuf]) -> Result<Vec<PathBuf>, MergeError> {
     let mut folders = Vec::new();
     for d in dirs {
         let subs = shard_folders(d)?;
@@ -138,152 +196,177 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
             )));
         }
     }
-    let out = match out {
-        Some(o) => o.to_owned(),
-        None => {
-            let parents: Vec<PathBuf> = folders
-                .iter()
-                .map(|f| f.parent().map(Path::to_owned).unwrap_or_default())
-                .collect();
-            match parents.first() {
-                Some(p) if parents.iter().all(|q| q == p) => p.clone(),
-                _ => return Err(MergeError::NoOut),
-            }
-        }
-    };
-    std::fs::create_dir_all(&out).map_err(io(&out))?;
-    let _lock = Lock::acquire(&out, break_lock)?;
-    let mut found = Vec::new();
-    for dir in folders {
+    Ok(folders)
+}
+
+/// The one folder the shards lie in (where the merge goes without `--out`).
+fn common_parent(folders: &[PathBuf]) -> Result<PathBuf, MergeError> {
+    let parents: Vec<PathBuf> = folders
+        .iter()
+        .map(|f| f.parent().map(Path::to_owned).unwrap_or_default())
+        .collect();
+    match parents.first() {
+        Some(p) if parents.iter().all(|q| q == p) => Ok(p.clone()),
+        _ => Err(MergeError::NoOut),
+    }
+}
+
+impl Found {
+    /// A shard folder with its manifest, if it has one.
+    fn read(dir: PathBuf) -> Result<Found, MergeError> {
         let manifest = Manifest::read(&dir)?;
         let shard = manifest.as_ref().and_then(|m| m.shard).or_else(|| {
             dir.file_name()
                 .and_then(|n| n.to_str())
                 .and_then(Shard::from_dir_name)
         });
-        found.push(Found {
+        Ok(Found {
             dir,
             manifest,
             shard,
-        });
+        })
     }
-    let reference = reference(&found)?;
-    check_foreign(&found, &reference, &out)?;
-    let n = reference.run_count;
-    // the final window's figures are columns where the scenario asks for them
-    let late = reference.base.contains_key("metrics.late_window_s");
-    let header = super::header(&reference.param_names, &super::summary_metrics(late));
-    // each run's summary line, the shard it came from and its status
-    let mut rows: Vec<Option<(String, usize, String)>> = vec![None; n];
-    let mut timing: Vec<Option<String>> = vec![None; n];
-    let mut records: Vec<Option<manifest::RunRecord>> = vec![None; n];
-    let mut duplicated = Vec::new();
-    let mut unfinished: BTreeMap<usize, PathBuf> = BTreeMap::new();
-    let mut merged_from = Vec::new();
+}
+
+/// Every run's row of the finished shards, by run index.
+struct Gathered {
+    /// Each run's summary line, the shard it came from and its status.
+    rows: Vec<Option<(String, usize, String)>>,
+    /// Each run's `timing.csv` line.
+    timing: Vec<Option<String>>,
+    /// Each run's record in its shard's manifest.
+    records: Vec<Option<manifest::RunRecord>>,
+    /// The runs found in two shards, in words.
+    duplicated: Vec<String>,
+    /// The shards (by index) that did not finish.
+    unfinished: BTreeMap<usize, PathBuf>,
+    /// The shards joined.
+    merged_from: Vec<MergedShard>,
+}
+
+/// The rows of every finished shard of a sweep of `n` runs whose summary
+/// has `header`.
+fn gather(found: &[Found], n: usize, header: &[String]) -> Result<Gathered, MergeError> {
+    let mut g = Gathered {
+        rows: vec![None; n],
+        timing: vec![None; n],
+        records: vec![None; n],
+        duplicated: Vec::new(),
+        unfinished: BTreeMap::new(),
+        merged_from: Vec::new(),
+    };
     for (k, f) in found.iter().enumerate() {
-        let Some(m) = &f.manifest else {
-            if let Some(s) = f.shard {
-                unfinished.insert(s.index, f.dir.clone());
-            }
-            continue;
-        };
         let summary = f.dir.join("summary.csv");
-        if !summary.is_file() {
-            if let Some(s) = m.shard {
-                unfinished.insert(s.index, f.dir.clone());
+        let m = match &f.manifest {
+            Some(m) if summary.is_file() => m,
+            m => {
+                if let Some(s) = m.as_ref().map_or(f.shard, |m| m.shard) {
+                    g.unfinished.insert(s.index, f.dir.clone());
+                }
+                continue;
             }
-            continue;
-        }
+        };
         for r in m.runs.iter() {
             if let Some(i) = manifest::run_index(&r.id).filter(|&i| i < n) {
-                records[i] = Some(r);
+                g.records[i] = Some(r);
             }
         }
         if let Some(s) = m.shard {
-            merged_from.push(MergedShard {
+            g.merged_from.push(MergedShard {
                 shard: s,
                 dir: f.dir.display().to_string(),
                 host: m.host.clone(),
             });
         }
-        let bad = |why: String| MergeError::BadSummary {
-            path: summary.clone(),
-            why,
-        };
-        let mut reader = csv::Reader::from_path(&summary).map_err(|e| bad(e.to_string()))?;
-        let found_header: Vec<String> = reader
-            .headers()
-            .map_err(|e| bad(e.to_string()))?
-            .iter()
-            .map(String::from)
-            .collect();
-        if found_header != header {
-            return Err(bad("its columns are not those of this sweep".into()));
-        }
-        let expected = m.expected_ids();
-        let mut count = 0;
-        for rec in reader.records() {
-            let rec = rec.map_err(|e| bad(e.to_string()))?;
-            let row: Vec<String> = rec.iter().map(String::from).collect();
-            let id = &row[0];
-            let i = manifest::run_index(id)
-                .filter(|&i| i < n && m.shard.map_or(true, |s| s.contains(i)))
-                .ok_or_else(|| bad(format!("{id} is not a run of this shard")))?;
-            match &rows[i] {
-                Some((_, first, _)) => duplicated.push(format!(
-                    "{id} is in {} and in {}",
-                    found[*first].dir.display(),
-                    f.dir.display()
-                )),
-                None => {
-                    let status = row.get(2).cloned().unwrap_or_default();
-                    rows[i] = Some((implab_core::record::csv_line(&row), k, status));
-                }
-            }
-            count += 1;
-        }
-        if count != expected.len() {
-            return Err(bad(format!(
-                "{count} rows where the shard has {} runs",
-                expected.len()
-            )));
-        }
-        if let Ok(mut t) = csv::ReaderBuilder::new()
-            .flexible(true)
-            .from_path(f.dir.join("timing.csv"))
-        {
-            for rec in t.records().filter_map(Result::ok) {
-                let id = rec.get(0).unwrap_or_default();
-                if let Some(i) = manifest::run_index(id).filter(|&i| i < n) {
-                    timing[i] = Some(implab_core::record::csv_line(&rec));
-                }
+        read_rows(found, k, m, &summary, header, &mut g)?;
+        read_timing(&f.dir, &mut g.timing);
+    }
+    Ok(g)
+}
+
+/// The rows of shard `k`'s summary into `g` (a run already there from
+/// another shard is a duplicate).
+fn read_rows(
+    found: &[Found],
+    k: usize,
+    m: &Manifest,
+    summary: &Path,
+    header: &[String],
+    g: &mut Gathered,
+) -> Result<(), MergeError> {
+    let n = g.rows.len();
+    let bad = |why: String| MergeError::BadSummary {
+        path: summary.to_owned(),
+        why,
+    };
+    let mut reader = csv::Reader::from_path(summary).map_err(|e| bad(e.to_string()))?;
+    let found_header: Vec<String> = reader
+        .headers()
+        .map_err(|e| bad(e.to_string()))?
+        .iter()
+        .map(String::from)
+        .collect();
+    if found_header != header {
+        return Err(bad("its columns are not those of this sweep".into()));
+    }
+    let expected = m.expected_ids();
+    let mut count = 0;
+    for rec in reader.records() {
+        let rec = rec.map_err(|e| bad(e.to_string()))?;
+        let row: Vec<String> = rec.iter().map(String::from).collect();
+        let id = &row[0];
+        let i = manifest::run_index(id)
+            .filter(|&i| i < n && m.shard.map_or(true, |s| s.contains(i)))
+            .ok_or_else(|| bad(format!("{id} is not a run of this shard")))?;
+        match &g.rows[i] {
+            Some((_, first, _)) => g.duplicated.push(format!(
+                "{id} is in {} and in {}",
+                found[*first].dir.display(),
+                found[k].dir.display()
+            )),
+            None => {
+                let status = row.get(2).cloned().unwrap_or_default();
+                g.rows[i] = Some((implab_core::record::csv_line(&row), k, status));
             }
         }
+        count += 1;
     }
-    if !duplicated.is_empty() {
-        let shown: Vec<String> = duplicated.iter().take(10).cloned().collect();
-        return Err(MergeError::Duplicated(format!(
-            "{} runs are in more than one shard (shards copied, or of different counts?):\n  {}\n\
-             give each run's shard once",
-            duplicated.len(),
-            shown.join("\n  ")
+    if count != expected.len() {
+        return Err(bad(format!(
+            "{count} rows where the shard has {} runs",
+            expected.len()
         )));
     }
-    let missing: Vec<usize> = (0..n).filter(|&i| rows[i].is_none()).collect();
-    if !missing.is_empty() {
-        return Err(MergeError::Missing(missing_message(
-            &reference,
-            &found,
-            &missing,
-            &unfinished,
-            &out,
-        )));
+    Ok(())
+}
+
+/// The lines of a shard's `timing.csv` (if it has one) into `timing`, by run.
+fn read_timing(dir: &Path, timing: &mut [Option<String>]) {
+    let n = timing.len();
+    if let Ok(mut t) = csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_path(dir.join("timing.csv"))
+    {
+        for rec in t.records().filter_map(Result::ok) {
+            let id = rec.get(0).unwrap_or_default();
+            if let Some(i) = manifest::run_index(id).filter(|&i| i < n) {
+                timing[i] = Some(implab_core::record::csv_line(&rec));
+            }
+        }
     }
-    let mut summary = implab_core::record::csv_line(&header);
+}
+
+/// The merged `summary.csv` and `timing.csv` texts, and the runs by status.
+fn assemble(
+    header: &[String],
+    rows: &[Option<(String, usize, String)>],
+    timing: &[Option<String>],
+) -> (String, String, BTreeMap<String, usize>) {
+    let mut summary = implab_core::record::csv_line(header);
     let mut times = implab_core::record::csv_line(super::TIMING_HEADER);
     let mut status: BTreeMap<String, usize> = BTreeMap::new();
-    for (i, (row, t)) in rows.iter().zip(&timing).enumerate() {
-        let (line, _, st) = row.as_ref().expect("checked above");
+    for (i, (row, t)) in rows.iter().zip(timing).enumerate() {
+        let (line, _, st) = row.as_ref().expect("checked: every run is there");
         summary.push_str(line);
         *status.entry(st.clone()).or_default() += 1;
         match t {
@@ -295,21 +378,7 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
             ])),
         }
     }
-    let mut merged = reference.clone();
-    merged.shard = None;
-    merged.host = super::lock::host_name();
-    merged.runs = RunList::Listed(records.into_iter().flatten().collect());
-    merged_from.sort_by_key(|m| m.shard.index);
-    merged.merged_from = merged_from;
-    implab_core::output::write_bytes(&out.join("timing.csv"), &times)?;
-    implab_core::output::write_bytes(&out.join("summary.csv"), &summary)?;
-    merged.write(&out)?;
-    Ok(Merged {
-        out,
-        runs: n,
-        shards: found.into_iter().map(|f| f.dir).collect(),
-        status,
-    })
+    (summary, times, status)
 }
 
 /// The sweep the shards are of: the manifest most shards share (the first

@@ -24,7 +24,7 @@ where
     let files = implab_core::check::scenario_files(paths)?;
     let mut scenarios = Vec::new();
     for f in &files {
-        for (label, sc) in runs_of(load(f)?)? {
+        for (label, sc) in runs_of(load(f, loops)?)? {
             let Some(e) = &sc.raw.expect else {
                 continue;
             };

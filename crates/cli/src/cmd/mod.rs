@@ -131,10 +131,16 @@ fn cost_of(sc: &Scenario) -> anyhow::Result<Cost> {
         .map_err(|(k, m)| implab_scenario::key_error(&sc.path, &sc.text, &k, m))?)
 }
 
-/// A scenario file read once and parsed.
-fn load(path: &Path) -> anyhow::Result<Scenario> {
+/// A scenario file read once and parsed, with the user's loops of `loops`
+/// registered (it may name them and hold their sections).
+fn load<I, O>(path: &Path, loops: &Loops<I, O>) -> anyhow::Result<Scenario>
+where
+    I: InnerLoopFactory,
+    O: OuterLoopFactory,
+{
+    let registry = loops.registry()?;
     let text = implab_scenario::document::read_text(path)?;
-    Ok(Scenario::parse(path, &text)?)
+    Ok(Scenario::parse_with(path, &text, &registry)?)
 }
 
 /// A scenario's runs: itself, or each of its cases with its label.

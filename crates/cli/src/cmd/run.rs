@@ -29,7 +29,7 @@ where
     I: InnerLoopFactory + Clone,
     O: OuterLoopFactory + Clone,
 {
-    let sc = load(scenario)?;
+    let sc = load(scenario, loops)?;
     let dir = out.unwrap_or_else(|| sc.raw.output_dir.clone());
     let cases = sc.cases()?;
     if cases.is_empty() {
@@ -169,8 +169,12 @@ where
     Ok((Some(result), code))
 }
 
-/// The metrics table of a run, one figure a line with its reason where NaN.
+/// The metrics table of a run, one figure a line with its reason where NaN,
+/// after the loops that ran.
 fn print_metrics(result: &RunResult) {
+    let loops = &result.metrics.loops;
+    eprintln!("  {:<20} {:>12}", "inner_loop", loops.inner);
+    eprintln!("  {:<20} {:>12}", "outer_loop", loops.outer);
     for (name, value, note) in result.metrics.to_rows() {
         match note {
             Some(n) => eprintln!("  {name:<20} {value:>12.6e}  ({n})"),

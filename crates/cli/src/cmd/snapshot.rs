@@ -32,7 +32,7 @@ where
             })
         })
         .transpose()?;
-    let mut sc = load(scenario)?;
+    let mut sc = load(scenario, loops)?;
     within_budget(scenario, cost_of(&sc)?, false)?;
     if size_px.0.is_some() || size_px.1.is_some() {
         let mut v = sc.raw.video.clone().unwrap_or_default();

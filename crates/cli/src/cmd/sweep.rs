@@ -99,8 +99,12 @@ fn jobs_of(jobs: Option<usize>) -> anyhow::Result<usize> {
 }
 
 /// The scenario a sweep sweeps: the file, or the case `--case` names.
-fn swept(scenario: &Path, case: Option<&str>) -> anyhow::Result<Scenario> {
-    let base = load(scenario)?;
+fn swept<I, O>(scenario: &Path, case: Option<&str>, loops: &Loops<I, O>) -> anyhow::Result<Scenario>
+where
+    I: InnerLoopFactory,
+    O: OuterLoopFactory,
+{
+    let base = load(scenario, loops)?;
     let mut cases = base.cases()?;
     let labels = cases_list(&cases);
     Ok(match case {
@@ -156,7 +160,7 @@ where
 {
     // bounds first: nothing is read, expanded or spawned for an absurd --jobs
     let jobs = jobs_of(jobs)?;
-    let sc = swept(scenario, place.case.as_deref())?;
+    let sc = swept(scenario, place.case.as_deref(), loops)?;
     let Some(sw) = &sc.raw.sweep else {
         bail!("{} has no [sweep] section", scenario.display());
     };

@@ -83,6 +83,7 @@ pub fn compute(
         diverge_t_s,
         diverge_reason,
         late: None,
+        loops: super::LoopNames::default(),
     }
 }
 

@@ -263,7 +263,24 @@ pub struct Metrics {
     /// The final window's tracking figures (`[metrics] late_window_s`; none
     /// without it), after the contract's in [`Metrics::to_rows`].
     pub late: Option<late::LateFigures>,
+    /// The loops that ran (not a figure: set by the run; empty until then).
+    pub loops: LoopNames,
 }
+
+/// The names of the loops of a run: a user's loop by its name, a built-in
+/// one by its `controller.inner` / `controller.outer` key (`tdc`,
+/// `impedance`). `metrics.csv` and `metrics.json` end with them
+/// (`inner_loop`, `outer_loop`: no value, the name as the note).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct LoopNames {
+    /// The inner loop's name.
+    pub inner: String,
+    /// The outer loop's name.
+    pub outer: String,
+}
+
+/// The names of the rows that name the loops, after the figures.
+pub const LOOP_ROWS: [&str; 2] = ["inner_loop", "outer_loop"];
 
 pub use implab_scenario::contract::{NAMES, TIMING_NAMES};
 
@@ -323,13 +340,35 @@ impl Metrics {
         rows
     }
 
+    /// The rows of the output files: [`Metrics::to_rows`], then the loops'
+    /// names ([`LOOP_ROWS`]: value NaN, the name as the note) once the run
+    /// has set them.
+    fn output_rows(&self) -> Vec<(&'static str, f64, Option<String>)> {
+        let mut rows = self.to_rows();
+        for (row, name) in LOOP_ROWS
+            .into_iter()
+            .zip([&self.loops.inner, &self.loops.outer])
+        {
+            if !name.is_empty() {
+                rows.push((row, f64::NAN, Some(name.clone())));
+            }
+        }
+        rows
+    }
+
     /// The figures as CSV text: header `metric,value,note`, one row per figure of
-    /// [`Metrics::to_rows`]; NaN is written `NaN`, an absent note as an empty field,
-    /// notes quoted as RFC 4180 requires.
+    /// [`Metrics::to_rows`], then the loops' names (`inner_loop,,tdc`); NaN is
+    /// written `NaN`, an absent note as an empty field, notes quoted as RFC 4180
+    /// requires.
     #[must_use]
     pub fn to_csv_string(&self) -> String {
-        let rows = self.to_rows().into_iter().map(|(name, value, note)| {
-            [name.to_owned(), fmt_value(value), note.unwrap_or_default()]
+        let rows = self.output_rows().into_iter().map(|(name, value, note)| {
+            let value = if LOOP_ROWS.contains(&name) {
+                String::new()
+            } else {
+                fmt_value(value)
+            };
+            [name.to_owned(), value, note.unwrap_or_default()]
         });
         crate::record::csv_text(
             std::iter::once(["metric", "value", "note"].map(String::from)).chain(rows),
@@ -345,11 +384,12 @@ impl Metrics {
     }
 
     /// The figures as a JSON object `{ "name": { "value": number|null, "note":
-    /// string|null }, … }` in contract order; NaN (not representable in JSON) is
-    /// `null`, with its reason as the note.
+    /// string|null }, … }` in contract order, then the loops' names
+    /// (`"inner_loop": {"value": null, "note": "tdc"}`); NaN (not representable in
+    /// JSON) is `null`, with its reason as the note.
     #[must_use]
     pub fn to_json_string(&self) -> String {
-        json::to_string(&self.to_rows())
+        json::to_string(&self.output_rows())
     }
 
     /// Writes [`Metrics::to_json_string`] to `path`.
@@ -407,6 +447,7 @@ pub(crate) fn all_nan(
         diverge_t_s,
         diverge_reason,
         late: None,
+        loops: LoopNames::default(),
     }
 }
 
@@ -449,6 +490,20 @@ mod tests {
         assert!(lines.contains(&"force_settle_s,NaN,\"a \"\"quoted\"\", reason\""));
         assert!(lines.contains(&"diverged,0.0,"));
         assert!(lines.contains(&"diverge_reason,NaN,not diverged"));
+        // the loops' names, once a run has set them
+        m.loops = LoopNames {
+            inner: "clik".into(),
+            outer: "impedance".into(),
+        };
+        let named = m.to_csv_string();
+        assert!(
+            named.ends_with("inner_loop,,clik\nouter_loop,,impedance\n"),
+            "{named}"
+        );
+        assert!(m
+            .to_json_string()
+            .contains("\"inner_loop\": {\"value\": null, \"note\": \"clik\"}"));
+        m.loops = LoopNames::default();
 
         let json = m.to_json_string();
         assert!(json.contains("\"impact_peak_n\": {\"value\": 15.0, \"note\": null},"));

@@ -613,17 +613,7 @@ impl Stream {
         if let Some((start, _)) = self.hold {
             self.close_hold(start, n);
         }
-        let mut chatter_var = sum_start();
-        let (c_sum, c_n) = self.chatter;
-        let c_mean = c_sum / c_n as f64;
-        if c_n > 0 {
-            let r = self.spill.read(0, n, |r| {
-                if r.flags & CHATTER != 0 {
-                    chatter_var += (r.f_n - c_mean) * (r.f_n - c_mean);
-                }
-            });
-            self.io(r);
-        }
+        let contact_chatter = self.chatter_figure();
         let (diverged, diverge_t_s, diverge_reason) = match divergence {
             Some((t, r)) => (true, t, r),
             None => (false, f64::NAN, String::new()),
@@ -645,50 +635,8 @@ impl Stream {
                 Metric::nan("no contact phase")
             }
         };
-        let active = self.cfg.active.iter().any(|&a| a);
-        let resid_err = if !contact {
-            Some("no contact phase")
-        } else if !active {
-            Some("no active impedance axis")
-        } else {
-            None
-        };
-        let (imp_resid_rms_n, imp_resid_rel, imp_resid_rel_steady, imp_resid_impact_rms_n) =
-            match resid_err {
-                Some(e) => (
-                    Metric::nan(e),
-                    Metric::nan(e),
-                    Metric::nan(e),
-                    Metric::nan(e),
-                ),
-                None => {
-                    let rr = self.resid.value().unwrap_or(f64::NAN);
-                    let fr = self.f_contact.value().unwrap_or(f64::NAN);
-                    let rel = if fr == 0.0 {
-                        Metric::nan("F_int is zero on the active axes over the contact phase")
-                    } else {
-                        Metric::new(rr / fr)
-                    };
-                    let steady = if self.resid_steady.count == 0 {
-                        Metric::nan(
-                            "no steady window (every contact run is shorter than steady_skip_s)",
-                        )
-                    } else {
-                        let num = self.resid_steady.value().unwrap_or(f64::NAN);
-                        let den = self.f_steady.value().unwrap_or(f64::NAN);
-                        if den == 0.0 {
-                            Metric::nan("F_int is zero on the active axes over the steady window")
-                        } else {
-                            Metric::new(num / den)
-                        }
-                    };
-                    let impact = self
-                        .resid_impact
-                        .value()
-                        .map_or_else(|| Metric::nan("no impact window"), Metric::new);
-                    (Metric::new(rr), rel, steady, impact)
-                }
-            };
+        let [imp_resid_rms_n, imp_resid_rel, imp_resid_rel_steady, imp_resid_impact_rms_n] =
+            self.resid_figures(contact);
         let (imp_track_rms_m, imp_track_max_m) = if contact {
             let max = if self.imp_nan { f64::NAN } else { self.imp_max };
             (
@@ -701,55 +649,8 @@ impl Stream {
                 Metric::nan("no contact phase"),
             )
         };
-        // figures on the desired force: "no desired force" first, then contact
-        let with_fd = |r: Result<f64, String>| -> Metric {
-            if !self.any_fd {
-                Metric::nan("no desired force")
-            } else {
-                need_contact(r)
-            }
-        };
-        let force_err_rms_n = with_fd(
-            self.force_err
-                .value()
-                .ok_or_else(|| "no steady contact sample with a desired force".to_owned()),
-        );
-        let force_ss_err_n = with_fd(if self.ss.1 == 0 {
-            Err("no contact sample with a desired force".to_owned())
-        } else {
-            Ok(self.ss.0 / self.ss.1 as f64)
-        });
-        let force_overshoot_pct = with_fd(
-            self.overshoot
-                .ok_or_else(|| "no contact sample with a non-zero desired force".to_owned()),
-        );
-        let settle = if self.any_planned {
-            self.settle_planned.clone()
-        } else {
-            self.settle_whole.clone()
-        };
-        let force_settle_s = with_fd(settle.result());
-        let fconv = if self.any_planned {
-            self.fconv_planned
-        } else {
-            self.fconv_all
-        };
-        let force_converge_s: Metric = if !self.any_fd {
-            Metric::nan("no desired force")
-        } else if !fconv.seen {
-            Metric::nan("no planned contact with a desired force")
-        } else {
-            fconv
-                .start_t
-                .map(|t| t - self.t0)
-                .ok_or_else(|| {
-                    format!(
-                        "|F_n − F_des| does not stay within {} N at the end of the run",
-                        self.cfg.force_band_n
-                    )
-                })
-                .into()
-        };
+        let [force_err_rms_n, force_ss_err_n, force_overshoot_pct, force_settle_s, force_converge_s] =
+            self.force_figures(contact);
         let pos_converge_s: Metric = self
             .pos_conv
             .start_t
@@ -761,15 +662,6 @@ impl Stream {
                 )
             })
             .into();
-        let contact_chatter = if c_n == 0 {
-            Metric::nan(if contact {
-                "no steady window: no contact lasted the skipped onset time"
-            } else {
-                "no contact phase"
-            })
-        } else {
-            Metric::new((chatter_var / c_n as f64).sqrt() / c_mean)
-        };
         let port_energy_min_j = if n < 2 {
             Metric::nan("the port energy needs at least two samples")
         } else {
@@ -825,7 +717,140 @@ impl Stream {
             diverge_t_s,
             diverge_reason,
             late: None,
+            loops: super::LoopNames::default(),
         }
+    }
+
+    /// `contact_chatter`: the normal force's standard deviation over its mean
+    /// on the steady window, read back from the spill file.
+    fn chatter_figure(&mut self) -> Metric {
+        let mut chatter_var = sum_start();
+        let (c_sum, c_n) = self.chatter;
+        let c_mean = c_sum / c_n as f64;
+        if c_n > 0 {
+            let r = self.spill.read(0, self.n, |r| {
+                if r.flags & CHATTER != 0 {
+                    chatter_var += (r.f_n - c_mean) * (r.f_n - c_mean);
+                }
+            });
+            self.io(r);
+        }
+        if c_n == 0 {
+            Metric::nan(if self.runs > 0 {
+                "no steady window: no contact lasted the skipped onset time"
+            } else {
+                "no contact phase"
+            })
+        } else {
+            Metric::new((chatter_var / c_n as f64).sqrt() / c_mean)
+        }
+    }
+
+    /// `imp_resid_rms_n`, `imp_resid_rel`, `imp_resid_rel_steady`,
+    /// `imp_resid_impact_rms_n`.
+    fn resid_figures(&self, contact: bool) -> [Metric; 4] {
+        let active = self.cfg.active.iter().any(|&a| a);
+        let resid_err = if !contact {
+            Some("no contact phase")
+        } else if !active {
+            Some("no active impedance axis")
+        } else {
+            None
+        };
+        if let Some(e) = resid_err {
+            return [
+                Metric::nan(e),
+                Metric::nan(e),
+                Metric::nan(e),
+                Metric::nan(e),
+            ];
+        }
+        let rr = self.resid.value().unwrap_or(f64::NAN);
+        let fr = self.f_contact.value().unwrap_or(f64::NAN);
+        let rel = if fr == 0.0 {
+            Metric::nan("F_int is zero on the active axes over the contact phase")
+        } else {
+            Metric::new(rr / fr)
+        };
+        let steady = if self.resid_steady.count == 0 {
+            Metric::nan("no steady window (every contact run is shorter than steady_skip_s)")
+        } else {
+            let num = self.resid_steady.value().unwrap_or(f64::NAN);
+            let den = self.f_steady.value().unwrap_or(f64::NAN);
+            if den == 0.0 {
+                Metric::nan("F_int is zero on the active axes over the steady window")
+            } else {
+                Metric::new(num / den)
+            }
+        };
+        let impact = self
+            .resid_impact
+            .value()
+            .map_or_else(|| Metric::nan("no impact window"), Metric::new);
+        [Metric::new(rr), rel, steady, impact]
+    }
+
+    /// `force_err_rms_n`, `force_ss_err_n`, `force_overshoot_pct`,
+    /// `force_settle_s`, `force_converge_s`: "no desired force" first, then
+    /// the contact they need.
+    fn force_figures(&self, contact: bool) -> [Metric; 5] {
+        let with_fd = |r: Result<f64, String>| -> Metric {
+            if !self.any_fd {
+                Metric::nan("no desired force")
+            } else if contact {
+                r.into()
+            } else {
+                Metric::nan("no contact phase")
+            }
+        };
+        let force_err_rms_n = with_fd(
+            self.force_err
+                .value()
+                .ok_or_else(|| "no steady contact sample with a desired force".to_owned()),
+        );
+        let force_ss_err_n = with_fd(if self.ss.1 == 0 {
+            Err("no contact sample with a desired force".to_owned())
+        } else {
+            Ok(self.ss.0 / self.ss.1 as f64)
+        });
+        let force_overshoot_pct = with_fd(
+            self.overshoot
+                .ok_or_else(|| "no contact sample with a non-zero desired force".to_owned()),
+        );
+        let settle = if self.any_planned {
+            self.settle_planned.clone()
+        } else {
+            self.settle_whole.clone()
+        };
+        let force_settle_s = with_fd(settle.result());
+        let fconv = if self.any_planned {
+            self.fconv_planned
+        } else {
+            self.fconv_all
+        };
+        let force_converge_s: Metric = if !self.any_fd {
+            Metric::nan("no desired force")
+        } else if !fconv.seen {
+            Metric::nan("no planned contact with a desired force")
+        } else {
+            fconv
+                .start_t
+                .map(|t| t - self.t0)
+                .ok_or_else(|| {
+                    format!(
+                        "|F_n − F_des| does not stay within {} N at the end of the run",
+                        self.cfg.force_band_n
+                    )
+                })
+                .into()
+        };
+        [
+            force_err_rms_n,
+            force_ss_err_n,
+            force_overshoot_pct,
+            force_settle_s,
+            force_converge_s,
+        ]
     }
 }
 

@@ -10,7 +10,11 @@ use implab_control::{
 use nalgebra::{SVector, Vector3, Vector6};
 
 use super::error::{invalid_key, RunError};
-use implab_scenario::{InnerLoopSpec, OuterLoopSpec, Scenario};
+use crate::metrics::LoopNames;
+use implab_scenario::registry::RegistryError;
+use implab_scenario::{
+    InnerLoopSpec, LoopSettings, OuterLoopSpec, Registry, Role, Scenario, SettingsSection, UserLoop,
+};
 
 /// Half-width of the fuzzy impedance regulator's position-error universe, m.
 const FUZZY_E_RANGE_M: f64 = 0.005;
@@ -108,6 +112,7 @@ fn inner_loop<const N: usize>(
                 .with_gravity_compensation(nominal_model(sc, chain)?),
             )
         }
+        InnerLoopSpec::User(name) => return Err(not_here(sc, "inner", name).into()),
         InnerLoopSpec::Dbic(imp, gains) => {
             // the target impedance of the scenario on the compliant axes; elsewhere
             // the error dynamics of `[dbic]` (ë + K1 ė + K2 e = F/M)
@@ -156,6 +161,9 @@ fn outer_loop<const N: usize>(
 ) -> Result<Box<dyn OuterLoop>, RunError> {
     let sc = ctx.scenario;
     let spec = sc.raw.outer_loop().map_err(invalid_key(sc))?;
+    if let OuterLoopSpec::User { name, .. } = &spec {
+        return Err(not_here(sc, "outer", name).into());
+    }
     let imp = &sc.raw.impedance;
     let mut params = ImpedanceParams::new(
         stack(&imp.mass_kg.into(), &imp.rot_inertia_kg_m2.into()),
@@ -182,6 +190,17 @@ fn outer_loop<const N: usize>(
     Ok(Box::new(outer))
 }
 
+/// The error of a scenario that names a user's loop this program lacks.
+fn not_here(sc: &Scenario, role: &str, name: &str) -> implab_scenario::ScenarioError {
+    super::error::invalid(
+        sc,
+        format!(
+            "`controller.{role}`: `{name}` is a user's {role} loop, and this program has none \
+             of that name (a loop of your own runs from your program's `main_with`)"
+        ),
+    )
+}
+
 /// What a user's inner or outer loop is built from, once per run, before
 /// the first tick, for a robot of `N` joints.
 #[derive(Debug, Clone, Copy)]
@@ -204,9 +223,55 @@ pub struct ControllerContext<'a, const N: usize> {
     pub q0_rad: SVector<f64, N>,
 }
 
+impl<const N: usize> ControllerContext<'_, N> {
+    /// The settings of a user's loop, read from its section of the scenario
+    /// (`[clik]` for a type whose [`LoopSettings::SECTION`] is `"clik"`; a
+    /// section the scenario leaves out gives the type's defaults). The
+    /// scenario was checked against the same type when it was read, with
+    /// the loop registered ([`registry`]).
+    ///
+    /// # Errors
+    /// A section that does not fit the type (the scenario was read without
+    /// the loop registered), naming the file and key.
+    pub fn settings<T: LoopSettings>(&self) -> Result<T, RunError> {
+        let sc = self.scenario;
+        let empty = toml::Table::new();
+        let table = sc.raw.user.get(T::SECTION).map_or(&empty, |s| &s.table);
+        let value: T = implab_scenario::registry::settings_from(table).map_err(|(k, m)| {
+            let key = if k.is_empty() {
+                T::SECTION.to_string()
+            } else {
+                format!("{}.{k}", T::SECTION)
+            };
+            implab_scenario::key_error(&sc.path, &sc.text, &key, m)
+        })?;
+        Ok(value)
+    }
+}
+
 /// Builds a user's inner loop for one run (see [`run_with_inner_loop`]),
 /// for whatever joint count the scenario's robot has.
+///
+/// A run builds it where the scenario names it (`controller.inner =
+/// "<name>"`) or names no inner loop at all; a scenario (or a case, or a
+/// sweep's run) that names a built-in loop runs that one, so that one sweep
+/// can compare the user's loop with the built-in ones.
 pub trait InnerLoopFactory {
+    /// The loop's name: what `controller.inner` names it by, and what every
+    /// output of its runs calls it (the scenario copy, `metrics.csv`, the
+    /// sweep summary, the plots' legends, a sweep's fingerprint). A plain
+    /// name (a letter, then letters, digits, `_`, `-`) that no built-in loop
+    /// has. ([`Builtin`] answers `builtin`: it builds the loop the scenario
+    /// names, which outputs call by its key.)
+    fn name(&self) -> &str;
+
+    /// The loop's own settings section, if it takes one
+    /// ([`SettingsSection::of`]); its values reach `build` through
+    /// [`ControllerContext::settings`].
+    fn settings(&self) -> Option<SettingsSection> {
+        None
+    }
+
     /// The inner loop of one run.
     ///
     /// # Errors
@@ -228,8 +293,18 @@ pub trait InnerLoopFactory {
 }
 
 /// Builds a user's outer loop for one run (see [`run_with_outer_loop`]),
-/// for whatever joint count the scenario's robot has.
+/// for whatever joint count the scenario's robot has; where it runs, as
+/// [`InnerLoopFactory`] (`controller.outer`).
 pub trait OuterLoopFactory {
+    /// The loop's name (`controller.outer = "<name>"`), as
+    /// [`InnerLoopFactory::name`].
+    fn name(&self) -> &str;
+
+    /// The loop's own settings section, if it takes one.
+    fn settings(&self) -> Option<SettingsSection> {
+        None
+    }
+
     /// The outer loop of one run.
     ///
     /// # Errors
@@ -253,6 +328,10 @@ pub trait OuterLoopFactory {
 pub struct Builtin;
 
 impl InnerLoopFactory for Builtin {
+    fn name(&self) -> &str {
+        "builtin"
+    }
+
     fn build<const N: usize>(
         &mut self,
         ctx: &ControllerContext<'_, N>,
@@ -266,6 +345,10 @@ impl InnerLoopFactory for Builtin {
 }
 
 impl OuterLoopFactory for Builtin {
+    fn name(&self) -> &str {
+        "builtin"
+    }
+
     fn build<const N: usize>(
         &mut self,
         ctx: &ControllerContext<'_, N>,
@@ -275,6 +358,96 @@ impl OuterLoopFactory for Builtin {
 
     fn is_builtin(&self) -> bool {
         true
+    }
+}
+
+/// The user loops of `inner` and `outer` ([`Builtin`] brings none), for
+/// reading scenarios that name them ([`Scenario::load_with`]).
+///
+/// # Errors
+/// A name or settings section that cannot be registered (a built-in
+/// loop's name, a built-in section's, one used twice).
+pub fn registry<I: InnerLoopFactory, O: OuterLoopFactory>(
+    inner: &I,
+    outer: &O,
+) -> Result<Registry, RegistryError> {
+    let mut r = Registry::new();
+    if !inner.is_builtin() {
+        r.register(UserLoop {
+            role: Role::Inner,
+            name: inner.name().to_string(),
+            settings: inner.settings(),
+        })?;
+    }
+    if !outer.is_builtin() {
+        r.register(UserLoop {
+            role: Role::Outer,
+            name: outer.name().to_string(),
+            settings: outer.settings(),
+        })?;
+    }
+    Ok(r)
+}
+
+/// The names of the loops a run of `sc` builds with the factories `inner`
+/// and `outer`: a user's loop by its name where it runs, else the key of
+/// the built-in loop the scenario names.
+#[must_use]
+pub fn loop_names<I: InnerLoopFactory, O: OuterLoopFactory>(
+    sc: &Scenario,
+    inner: &I,
+    outer: &O,
+) -> LoopNames {
+    let c = &sc.raw.controller;
+    LoopNames {
+        inner: if runs_user(sc, Role::Inner, inner.is_builtin(), inner.name()) {
+            inner.name().to_string()
+        } else {
+            c.inner.key().to_string()
+        },
+        outer: if runs_user(sc, Role::Outer, outer.is_builtin(), outer.name()) {
+            outer.name().to_string()
+        } else {
+            c.outer.key().to_string()
+        },
+    }
+}
+
+/// The user's loops a run of `sc` runs with the factories `inner` and
+/// `outer`, in words (`inner clik`, `inner clik, outer admittance`); none
+/// when it runs only built-in loops.
+#[must_use]
+pub fn user_loops<I: InnerLoopFactory, O: OuterLoopFactory>(
+    sc: &Scenario,
+    inner: &I,
+    outer: &O,
+) -> Option<String> {
+    let mut parts = Vec::new();
+    if runs_user(sc, Role::Inner, inner.is_builtin(), inner.name()) {
+        parts.push(format!("inner {}", inner.name()));
+    }
+    if runs_user(sc, Role::Outer, outer.is_builtin(), outer.name()) {
+        parts.push(format!("outer {}", outer.name()));
+    }
+    (!parts.is_empty()).then(|| parts.join(", "))
+}
+
+/// Whether a run of `sc` builds the user's loop of `role` named `name`
+/// (`builtin`: the factory is [`Builtin`]): where the scenario names it, or
+/// names no loop of that role.
+pub(crate) fn runs_user(sc: &Scenario, role: Role, builtin: bool, name: &str) -> bool {
+    if builtin {
+        return false;
+    }
+    let key = &role.key()["controller.".len()..];
+    match sc
+        .doc
+        .get("controller")
+        .and_then(|c| c.get(key))
+        .and_then(toml::Value::as_str)
+    {
+        None => true,
+        Some(written) => written == name,
     }
 }
 

@@ -1,7 +1,12 @@
 //! The ways into a run: the scenario's own loops, a user's, a prepared world,
 //! options and an observer.
 
-use super::controllers::{Builtin, InnerLoopFactory, OuterLoopFactory};
+use implab_control::{InnerLoop, OuterLoop};
+use implab_scenario::Role;
+
+use super::controllers::{
+    loop_names, runs_user, Builtin, ControllerContext, InnerLoopFactory, OuterLoopFactory,
+};
 use super::error::RunError;
 use super::observer::TickObserver;
 use super::result::{RunOptions, RunResult};
@@ -73,8 +78,9 @@ pub fn run_in_with(
     run_in_with_loops(sc, world, opts, observer, &mut Builtin, &mut Builtin)
 }
 
-/// Runs a scenario with the user's own inner loop in place of the one
-/// `controller.inner` names: the same world, plan, sensor, outer loop
+/// Runs a scenario with the user's own inner loop (where the scenario names
+/// it or names no inner loop; see [`InnerLoopFactory`]): the same world,
+/// plan, sensor, outer loop
 /// (`[impedance]`, `controller.outer`, `fuzzy_impedance`) and metrics. The
 /// loop receives the reference x_r of the outer loop on the robot's task rows
 /// ([`ControllerContext::task_rows`]), the encoders and the measured
@@ -90,8 +96,8 @@ pub fn run_with_inner_loop<F: InnerLoopFactory>(
     run_with_loops(sc, make, &mut Builtin)
 }
 
-/// Runs a scenario with the user's own outer loop in place of the one
-/// `controller.outer` names: the same world, plan, sensor, inner loop and
+/// Runs a scenario with the user's own outer loop (where the scenario names
+/// it or names no outer loop): the same world, plan, sensor, inner loop and
 /// metrics (which judge the run against `[impedance]`, the target it
 /// names). The loop receives, every tick, the desired motion x_d, the task
 /// frame (with its angular velocity while it turns), the measured tool pose
@@ -145,9 +151,69 @@ pub fn run_in_with_loops<I: InnerLoopFactory, O: OuterLoopFactory>(
     inner: &mut I,
     outer: &mut O,
 ) -> Result<RunResult, RunError> {
+    let names = loop_names(sc, &*inner, &*outer);
+    let mut inner = Picked {
+        runs: runs_user(sc, Role::Inner, inner.is_builtin(), inner.name()),
+        user: inner,
+    };
+    let mut outer = Picked {
+        runs: runs_user(sc, Role::Outer, outer.is_builtin(), outer.name()),
+        user: outer,
+    };
     // the run loop compiled for the robot's joint count
-    with_joints!(
+    let mut result = with_joints!(
         world.scene.joints.len(),
-        run_joints(sc, world, opts, observer, inner, outer)
-    )
+        run_joints(sc, world, opts, observer, &mut inner, &mut outer)
+    )?;
+    result.metrics.loops = names;
+    Ok(result)
+}
+
+/// The loop a run builds of one role: the user's (`runs`), or the one the
+/// scenario names.
+struct Picked<'a, F> {
+    user: &'a mut F,
+    runs: bool,
+}
+
+impl<F: InnerLoopFactory> InnerLoopFactory for Picked<'_, F> {
+    fn name(&self) -> &str {
+        self.user.name()
+    }
+
+    fn build<const N: usize>(
+        &mut self,
+        ctx: &ControllerContext<'_, N>,
+    ) -> Result<Box<dyn InnerLoop<N>>, RunError> {
+        if self.runs {
+            self.user.build(ctx)
+        } else {
+            InnerLoopFactory::build(&mut Builtin, ctx)
+        }
+    }
+
+    fn is_builtin(&self) -> bool {
+        !self.runs
+    }
+}
+
+impl<F: OuterLoopFactory> OuterLoopFactory for Picked<'_, F> {
+    fn name(&self) -> &str {
+        self.user.name()
+    }
+
+    fn build<const N: usize>(
+        &mut self,
+        ctx: &ControllerContext<'_, N>,
+    ) -> Result<Box<dyn OuterLoop>, RunError> {
+        if self.runs {
+            self.user.build(ctx)
+        } else {
+            OuterLoopFactory::build(&mut Builtin, ctx)
+        }
+    }
+
+    fn is_builtin(&self) -> bool {
+        !self.runs
+    }
 }

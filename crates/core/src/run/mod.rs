@@ -21,14 +21,19 @@ pub mod result;
 pub mod tick;
 pub mod world;
 
-pub use controllers::{Builtin, ControllerContext, InnerLoopFactory, OuterLoopFactory};
+pub use controllers::{
+    loop_names, registry, user_loops, Builtin, ControllerContext, InnerLoopFactory,
+    OuterLoopFactory,
+};
 pub use entry::{
     run, run_in, run_in_with, run_in_with_loops, run_observed, run_with_inner_loop, run_with_loops,
     run_with_outer_loop,
 };
 pub use error::RunError;
 pub use observer::{Film, FilmMaker, TickObserver};
-pub use outputs::{rerunnable_doc, write_frf, write_outputs, RunFigures, OUTPUT_FILES, PLOT_ROWS};
+pub use outputs::{
+    name_loops, rerunnable_doc, write_frf, write_outputs, RunFigures, OUTPUT_FILES, PLOT_ROWS,
+};
 pub use plan::duration_s;
 pub use result::{LoopProfile, RunOptions, RunResult};
 pub use world::World;

@@ -77,7 +77,8 @@ pub fn write_frf(
 /// Writes a run's outputs into `dir`: `trace.csv`, `metrics.csv`,
 /// `metrics.json`, with `[excitation]` `frf.csv`, the `figures` (none:
 /// tables only), and `scenario.toml`: the scenario as this run used it (with
-/// a sweep's values and seed).
+/// a sweep's values and seed, and the loops that ran named:
+/// `controller.inner = "<name>"`).
 ///
 /// The outputs appear together or not at all ([`crate::output::Staged`]):
 /// each is written under a temporary name and all are renamed at the end.
@@ -124,9 +125,28 @@ pub fn write_outputs(
         };
         figures.draw(&mut set, sc, result, tr)?;
     }
-    let text = toml::to_string(&rerunnable_doc(sc)).map_err(RunError::Rerunnable)?;
+    let mut doc = rerunnable_doc(sc);
+    name_loops(&mut doc, &result.metrics.loops);
+    let text = toml::to_string(&doc).map_err(RunError::Rerunnable)?;
     set.write("scenario.toml", |p| std::fs::write(p, text))?;
     Ok(set.commit()?)
+}
+
+/// Names the loops that ran in a scenario document (`controller.inner`,
+/// `controller.outer`), so that a run's copy says which ran (a user's loop by
+/// its name); names not set (empty) leave the document as it is.
+pub fn name_loops(doc: &mut toml::Table, loops: &crate::metrics::LoopNames) {
+    for (key, name) in [("inner", &loops.inner), ("outer", &loops.outer)] {
+        if name.is_empty() {
+            continue;
+        }
+        let ctl = doc
+            .entry("controller")
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        if let Some(ctl) = ctl.as_table_mut() {
+            ctl.insert(key.into(), toml::Value::String(name.clone()));
+        }
+    }
 }
 
 /// The scenario document with its model files as absolute paths (a run's

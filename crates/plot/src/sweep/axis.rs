@@ -1,9 +1,9 @@
-//! Names, units and axes of the sweep plots: a quantity's label and unit from its
-//! name's suffix, SI prefixes, linear and logarithmic ticks.
+//! Names, units and axes of the sweep plots: a quantity's label and unit from the
+//! scenario schema or the metrics contract, SI prefixes, linear and logarithmic ticks.
 
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 
-/// The unit of a quantity, from its name's suffix.
+/// How an axis shows a quantity's unit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Unit {
     /// No unit (ratios, counts).
@@ -16,54 +16,23 @@ enum Unit {
     Degrees,
 }
 
-/// Name suffixes and their units, longest first.
-const SUFFIXES: [(&str, Unit); 18] = [
-    ("_n_s_m", Unit::Si("N·s/m")),
-    ("_rad_s", Unit::Fixed("rad/s")),
-    ("_m_s2", Unit::Si("m/s²")),
-    ("_n_m", Unit::Si("N/m")),
-    ("_m_s", Unit::Si("m/s")),
-    ("_frac", Unit::Plain),
-    ("_pct", Unit::Fixed("%")),
-    ("_deg", Unit::Fixed("°")),
-    ("_rad", Unit::Degrees),
-    ("_kg", Unit::Fixed("kg")),
-    ("_hz", Unit::Si("Hz")),
-    ("_us", Unit::Fixed("µs")),
-    ("_ms", Unit::Fixed("ms")),
-    ("_nm", Unit::Si("N·m")),
-    ("_m", Unit::Si("m")),
-    ("_n", Unit::Si("N")),
-    ("_s", Unit::Si("s")),
-    ("_rel", Unit::Plain),
+/// SI units that take a prefix on an axis (m → mm, N/m → kN/m).
+const PREFIXED: [&str; 10] = [
+    "m", "N", "s", "N/m", "N·s/m", "N·m", "m/s", "m/s²", "Hz", "J",
 ];
 
-/// Human names of the metrics of the contract and of common parameters.
-const NAMES: [(&str, &str); 23] = [
-    ("free_track_rms_m", "free-space RMS ‖p − p_d‖"),
-    ("imp_track_rms_m", "RMS ‖p − p_r‖ in contact"),
-    ("imp_track_max_m", "max ‖p − p_r‖ in contact"),
-    ("imp_resid_rms_n", "RMS impedance residual"),
-    ("imp_resid_rel", "relative impedance residual"),
-    ("k_id_rel_err", "identified K, relative error"),
-    ("b_id_rel_err", "identified B, relative error"),
-    ("force_err_rms_n", "RMS force error"),
-    ("force_ss_err_n", "steady-state force error"),
-    ("force_overshoot_pct", "force overshoot"),
-    ("force_settle_s", "force settling time"),
-    ("impact_peak_n", "impact peak force"),
-    ("contact_loss_frac", "contact loss fraction"),
-    ("dish_peak_force_n", "peak dish contact force"),
-    ("dish_disp_max_m", "max dish displacement"),
-    ("pos_converge_s", "position convergence time"),
-    ("force_converge_s", "force convergence time"),
-    ("ctrl_tick_p50_us", "controller tick, median"),
-    ("ctrl_tick_p99_us", "controller tick, 99th pct."),
-    ("diverged", "fraction diverged"),
-    ("table.stiffness_n_m", "table stiffness k_e"),
-    ("table.damping_n_s_m", "table damping b_e"),
-    ("controller.inner", "inner loop"),
-];
+impl Unit {
+    /// How an axis shows a quantity of the unit the schema gives
+    /// ([`implab_scenario::schema`], [`implab_scenario::contract`]).
+    fn of(unit: &'static str) -> Self {
+        match unit {
+            "" | "1" => Unit::Plain,
+            "rad" => Unit::Degrees,
+            u if PREFIXED.contains(&u) => Unit::Si(u),
+            u => Unit::Fixed(u),
+        }
+    }
+}
 
 /// A named quantity: its human name (no unit) and its unit.
 #[derive(Debug, Clone, PartialEq)]
@@ -73,43 +42,23 @@ pub(super) struct Quantity {
 }
 
 impl Quantity {
-    /// The quantity a metric or parameter name stands for: `table.rpy_rad[0]` is
-    /// "table roll" in degrees, `plan.table_position_m[2]` "planned table position z" in
-    /// m, `imp_track_rms_m` "RMS ‖p − p_r‖ in contact" in m.
+    /// The quantity a metric or parameter name stands for, as the scenario
+    /// schema and the metrics contract describe it: `table.rpy_rad[0]` is
+    /// "table roll" in degrees, `plan.table_position_m[2]` "planned table
+    /// position z" in m, `imp_track_rms_m` "RMS ‖p − p_r‖ in contact" in m. A
+    /// name neither knows (a user loop's own setting, `clik.gain`) is shown as
+    /// its words, without a unit.
     pub(super) fn of(name: &str) -> Self {
-        let (base, index) = match name.split_once('[') {
-            Some((b, rest)) => (b, rest.trim_end_matches(']').parse::<usize>().ok()),
-            None => (name, None),
-        };
-        let (stem, unit) = SUFFIXES
-            .iter()
-            .find(|(s, _)| base.len() > s.len() && base.ends_with(s))
-            .map_or((base, Unit::Plain), |(s, u)| {
-                (&base[..base.len() - s.len()], *u)
-            });
-        if let Some((_, human)) = NAMES.iter().find(|(n, _)| *n == name) {
-            return Quantity {
-                name: (*human).to_owned(),
-                unit,
-            };
+        match implab_scenario::schema::quantity(name) {
+            Some((label, unit)) => Quantity {
+                name: label,
+                unit: Unit::of(unit),
+            },
+            None => Quantity {
+                name: name.replace(['.', '_'], " "),
+                unit: Unit::Plain,
+            },
         }
-        let mut words = stem.replace(['.', '_'], " ");
-        if let Some(rest) = words.strip_prefix("plan ") {
-            words = format!("planned {rest}");
-        }
-        if let Some(i) = index {
-            let axis = if stem.ends_with("rpy") {
-                words.truncate(words.len() - 3);
-                ["roll", "pitch", "yaw"].get(i).copied()
-            } else {
-                ["x", "y", "z"].get(i).copied()
-            };
-            match axis {
-                Some(a) => words = format!("{} {a}", words.trim_end()),
-                None => words = format!("{words}[{i}]"),
-            }
-        }
-        Quantity { name: words, unit }
     }
 }
 
@@ -468,6 +417,10 @@ mod tests {
             Quantity::of("sensor.noise_scale").name,
             "sensor noise scale"
         );
+        assert_eq!(Quantity::of("z_phase_err_deg_max").unit, Unit::Fixed("°"));
+        assert_eq!(Quantity::of("port_energy_min_j").unit, Unit::Si("J"));
+        let user = Quantity::of("clik.gain");
+        assert_eq!((user.name.as_str(), user.unit), ("clik gain", Unit::Plain));
 
         // Linear metres get a prefix; wide positive spans go logarithmic.
         let q = Quantity::of("imp_track_rms_m");

@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use plotters::coord::Shift;
+use plotters::prelude::Cartesian2d;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -108,37 +109,62 @@ pub fn plot_heatmap_where(
         .collect();
     let lx = summary.levels(param_x);
     let ly = summary.levels(param_y);
+    // the runs of each cell that count, row by row (y), then column (x)
+    let in_cell = |xv: &Value, yv: &Value| {
+        runs.iter()
+            .filter(|r| counts(r, metric))
+            .filter(|r| r.params[px].same(xv) && r.params[py].same(yv))
+            .copied()
+            .collect::<Vec<&Run>>()
+    };
     let cells: Vec<Vec<Stats>> = ly
         .iter()
         .map(|yv| {
             lx.iter()
-                .map(|xv| {
-                    Stats::of(
-                        runs.iter()
-                            .filter(|r| counts(r, metric))
-                            .filter(|r| r.params[px].same(xv) && r.params[py].same(yv))
-                            .map(|r| r.metrics[m]),
-                    )
-                })
+                .map(|xv| Stats::of(in_cell(xv, yv).iter().map(|r| r.metrics[m])))
                 .collect()
         })
         .collect();
-    let level_axis = |param: &str, levels: &[Value]| {
-        let q = Quantity::of(param);
-        let nums: Vec<f64> = levels.iter().filter_map(Value::as_f64).collect();
-        if nums.len() == levels.len() && !nums.is_empty() {
-            let ax = Axis::numeric(&q, &nums, false, Reference::Geometric);
-            let labels = nums.iter().map(|&v| sig_label(ax.to_coord(v), 3)).collect();
-            let mut cat = Axis::categorical(&q.name, labels);
-            cat.unit = ax.unit;
-            cat
-        } else {
-            let labels = levels.iter().map(|l| group_name(param, l)).collect();
-            Axis::categorical(&q.name, labels)
-        }
-    };
+    let counted: Vec<usize> = ly
+        .iter()
+        .flat_map(|yv| lx.iter().map(|xv| in_cell(xv, yv).len()))
+        .collect();
     let means: Vec<f64> = cells.iter().flatten().map(|s| s.mean).collect();
-    let c = Axis::numeric(&Quantity::of(metric), &means, true, Reference::Max);
+    let (c, c_range) = colour_axis(metric, &means);
+    let fig = HeatFigure {
+        title: heat_title(summary, metric, only),
+        caption: heat_caption(&runs, metric, &cells, &counted),
+        x: level_axis(param_x, &lx),
+        y: level_axis(param_y, &ly),
+        c,
+        c_range,
+        cells,
+    };
+    crate::render(path, (WIDTH_PX, HEATMAP_HEIGHT_PX), &fig)?;
+    Ok(())
+}
+
+/// The axis of a parameter's levels: equally spaced slots, labelled with
+/// their values (in the unit of a numeric parameter) or their names.
+fn level_axis(param: &str, levels: &[Value]) -> Axis {
+    let q = Quantity::of(param);
+    let nums: Vec<f64> = levels.iter().filter_map(Value::as_f64).collect();
+    if nums.len() == levels.len() && !nums.is_empty() {
+        let ax = Axis::numeric(&q, &nums, false, Reference::Geometric);
+        let labels = nums.iter().map(|&v| sig_label(ax.to_coord(v), 3)).collect();
+        let mut cat = Axis::categorical(&q.name, labels);
+        cat.unit = ax.unit;
+        cat
+    } else {
+        let labels = levels.iter().map(|l| group_name(param, l)).collect();
+        Axis::categorical(&q.name, labels)
+    }
+}
+
+/// The colour axis over the cells' means, and its coordinate range (its
+/// ticks inside the range only).
+fn colour_axis(metric: &str, means: &[f64]) -> (Axis, (f64, f64)) {
+    let mut c = Axis::numeric(&Quantity::of(metric), means, true, Reference::Max);
     let coords: Vec<f64> = means
         .iter()
         .map(|&v| c.to_coord(v))
@@ -153,8 +179,6 @@ pub fn plot_heatmap_where(
     } else {
         crate::finite_range(lo - 0.5 * lo.abs().max(1e-9), hi + 0.5 * hi.abs().max(1e-9))
     };
-    // Colour-bar ticks inside its range only.
-    let mut c = c;
     c.ticks
         .retain(|t| *t >= c_range.0 - 1e-9 && *t <= c_range.1 + 1e-9);
     c.minor.retain(|t| *t >= c_range.0 && *t <= c_range.1);
@@ -163,18 +187,11 @@ pub fn plot_heatmap_where(
         c.decimals = (-step.log10().floor()).clamp(0.0, 12.0) as usize;
         c.ticks = linear_ticks(c_range, step);
     }
+    (c, c_range)
+}
 
-    let counted: Vec<usize> = ly
-        .iter()
-        .flat_map(|yv| {
-            lx.iter().map(|xv| {
-                runs.iter()
-                    .filter(|r| counts(r, metric))
-                    .filter(|r| r.params[px].same(xv) && r.params[py].same(yv))
-                    .count()
-            })
-        })
-        .collect();
+/// The caption: the runs per cell, those left out, the hatching.
+fn heat_caption(runs: &[&Run], metric: &str, cells: &[Vec<Stats>], counted: &[usize]) -> String {
     let (nmin, nmax) = (
         counted.iter().copied().min().unwrap_or(0),
         counted.iter().copied().max().unwrap_or(0),
@@ -197,7 +214,13 @@ pub fn plot_heatmap_where(
     if cells.iter().flatten().any(|s| s.n == 0) {
         caption.push_str(" · hatched: no value");
     }
-    let mut title = Quantity::of(metric).name;
+    caption
+}
+
+/// The title: the metric, and the condition on the runs (the inner loop by
+/// its name alone).
+fn heat_title(summary: &Summary, metric: &str, only: &[(&str, &str)]) -> String {
+    let title = Quantity::of(metric).name;
     let cond: Vec<String> = only
         .iter()
         .map(|(p, v)| {
@@ -207,27 +230,18 @@ pub fn plot_heatmap_where(
                 .into_iter()
                 .find(|l| l.matches(v))
                 .map_or_else(|| (*v).to_owned(), |l| group_name(p, &l));
-            if q.name == "inner loop" {
+            if *p == super::GROUP_PARAM {
                 val
             } else {
                 format!("{} = {val}", q.name)
             }
         })
         .collect();
-    if !cond.is_empty() {
-        title = format!("{title}: {}", cond.join(", "));
+    if cond.is_empty() {
+        title
+    } else {
+        format!("{title}: {}", cond.join(", "))
     }
-    let fig = HeatFigure {
-        title,
-        caption,
-        x: level_axis(param_x, &lx),
-        y: level_axis(param_y, &ly),
-        c,
-        c_range,
-        cells,
-    };
-    crate::render(path, (WIDTH_PX, HEATMAP_HEIGHT_PX), &fig)?;
-    Ok(())
 }
 
 /// Diagonal hatch segments of the unit cell at `(i, j)` (cell centred on the integers).
@@ -285,6 +299,19 @@ impl Figure for HeatFigure {
             .y_label_formatter(&yf);
         mesh.draw().map_err(e)?;
 
+        self.draw_cells(&mut chart)?;
+        // Colour bar, aligned with the plotting area of the map.
+        self.draw_bar(&right, top_m, x_area)
+    }
+}
+
+impl HeatFigure {
+    /// The cells: their colour and value, grey and hatched without one.
+    fn draw_cells<DB: DrawingBackend>(
+        &self,
+        chart: &mut ChartContext<'_, DB, Cartesian2d<Ticked, Ticked>>,
+    ) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let span = (self.c_range.1 - self.c_range.0).max(f64::MIN_POSITIVE);
         let t_of = |v: f64| (self.c.to_coord(v) - self.c_range.0) / span;
         let nx = self.cells.first().map_or(0, Vec::len);
@@ -341,8 +368,20 @@ impl Figure for HeatFigure {
             }
         }
 
-        // Colour bar, aligned with the plotting area of the map.
-        let mut bar = ChartBuilder::on(&right)
+        Ok(())
+    }
+
+    /// The colour bar beside the map, `top_m` px below its top and
+    /// `top_m + x_area` above its bottom, as the map's plotting area.
+    fn draw_bar<DB: DrawingBackend>(
+        &self,
+        right: &DrawingArea<DB, Shift>,
+        top_m: u32,
+        x_area: u32,
+    ) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let span = (self.c_range.1 - self.c_range.0).max(f64::MIN_POSITIVE);
+        let mut bar = ChartBuilder::on(right)
             .margin_top(top_m)
             .margin_bottom(top_m + x_area)
             .margin_left(14)

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 
 use crate::{Figure, ImageFormat};
 
-use super::axis::{Axis, Quantity, Reference};
+use super::axis::{Axis, Quantity, Reference, Ticked};
 use super::style::{
     draw_caption, draw_legend_sample, draw_marker, group_style, style_mesh, LegendEntry,
 };
@@ -142,8 +142,35 @@ impl Figure for LineFigure {
         }
         mesh.draw().map_err(e)?;
 
-        let yc = |v: f64| self.y.to_coord(v);
         // Bands (or error bars) first, then the lines, then the markers on top.
+        self.draw_bands(root, &mut chart)?;
+        self.draw_means(&mut chart, format)?;
+        let yc = |v: f64| self.y.to_coord(v);
+        for (k, g) in self.groups.iter().enumerate() {
+            let (color, _, marker) = group_style(k);
+            for (p, &x) in g.points.iter().zip(&self.xs[k]) {
+                let y = yc(p.stats.mean);
+                if x.is_finite() && y.is_finite() {
+                    draw_marker(root, chart.backend_coord(&(x, y)), marker, color)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The chart of a [`LineFigure`].
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Ticked, Ticked>>;
+
+impl LineFigure {
+    /// Each group's min–max band (error bars on a categorical x axis).
+    fn draw_bands<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        chart: &mut Chart<'_, DB>,
+    ) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let yc = |v: f64| self.y.to_coord(v);
         for (k, g) in self.groups.iter().enumerate() {
             let (color, _, _) = group_style(k);
             let pts: Vec<(f64, f64, f64)> = g
@@ -184,6 +211,17 @@ impl Figure for LineFigure {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Each group's line through its means (none on a categorical x axis).
+    fn draw_means<DB: DrawingBackend>(
+        &self,
+        chart: &mut Chart<'_, DB>,
+        format: ImageFormat,
+    ) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let yc = |v: f64| self.y.to_coord(v);
         for (k, g) in self.groups.iter().enumerate() {
             let (color, dash, _) = group_style(k);
             let mean: Vec<(f64, f64)> = g
@@ -209,15 +247,6 @@ impl Figure for LineFigure {
                             .map(|l| PathElement::new(l, style)),
                     )
                     .map_err(e)?;
-            }
-        }
-        for (k, g) in self.groups.iter().enumerate() {
-            let (color, _, marker) = group_style(k);
-            for (p, &x) in g.points.iter().zip(&self.xs[k]) {
-                let y = yc(p.stats.mean);
-                if x.is_finite() && y.is_finite() {
-                    draw_marker(root, chart.backend_coord(&(x, y)), marker, color)?;
-                }
             }
         }
         Ok(())

@@ -2,9 +2,10 @@
 //! re-drawing of one run's time-series plots from its `trace.csv`.
 //!
 //! # The summary CSV
-//! One row per run: `run_id`, `seed`, `status` (`ok`, `diverged` or `failed`), then one
+//! One row per run: `run_id`, `seed`, `status` (`ok`, `diverged` or `failed`), the loops
+//! it ran (`inner_loop`, `outer_loop`; a summary written before them has none), then one
 //! column per swept parameter named by its dotted scenario key (every column between
-//! `status` and the first metric column [`FIRST_METRIC`]), then the metric columns (names
+//! those and the first metric column [`FIRST_METRIC`]), then the metric columns (names
 //! of [`implab_core::metrics::Metrics::to_rows`]) and `diverge_reason`. A column after the
 //! parameters is a *metric* when every cell is a number (`NaN`, `inf` and an empty cell
 //! included), otherwise (and always for `diverge_reason`) a text *note*. A parameter
@@ -23,10 +24,10 @@
 //! and every other swept parameter are pooled. The spread is the **min–max range** of
 //! those runs (a shaded band; error bars on a categorical x axis), not ±1 std, which is
 //! meaningless for the two or three seeds a sweep usually has. An axis is logarithmic
-//! when all its values are > 0 and span more than two decades. Units come from the name's
-//! suffix (`_m` m, `_n` N, `_s` s, `_n_m` N/m, `_n_s_m` N·s/m, `_nm` N·m, `_m_s` m/s,
-//! `_rad` shown in degrees, `_pct` %, `_us` µs, …); a linear axis takes an SI prefix
-//! (mm, µm, kN/m, …) so that its tick labels stay short.
+//! when all its values are > 0 and span more than two decades. Labels and units come from
+//! the scenario's schema ([`implab_scenario::schema::FIELDS`]) and the metrics contract
+//! ([`implab_scenario::contract::FIGURES`]); radians are shown in degrees, and a linear
+//! axis in an SI unit takes a prefix (mm, µm, kN/m, …) so that its tick labels stay short.
 //!
 //! The figures are [`WIDTH_PX`] px wide: one journal column (3.5 in) at 300 dpi, with
 //! type of 7–8 pt and lines of 1.2 pt at that size. The format follows the extension
@@ -47,6 +48,7 @@ use plotters::prelude::*;
 use crate::{ImageFormat, PlotError};
 use implab_core::metrics::MetricsConfig;
 use implab_core::record::read::{self, TraceCsvError};
+use implab_scenario::{RawScenario, Scenario};
 
 mod axis;
 mod bode;
@@ -288,79 +290,62 @@ pub fn plot_all(summary_path: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, Plo
     Ok(written)
 }
 
-/// The target impedance of a run from the `[impedance]` section of its copied
-/// `scenario.toml` (`mass_kg`, `damping_n_s_m`, `stiffness_n_m`, `active`), the task frame
-/// from the planned table tilt (`plan.table_rpy_rad`, else `table.rpy_rad`); `None` when
-/// the file or the gains are missing.
-fn impedance_target(doc: &toml::Table) -> Option<MetricsConfig> {
-    let v3 = |t: &toml::Table, k: &str| -> Option<Vector3<f64>> {
-        let a = t.get(k)?.as_array()?;
-        let v: Vec<f64> = a
-            .iter()
-            .filter_map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
-            .collect();
-        (v.len() == 3 && a.len() == 3).then(|| Vector3::new(v[0], v[1], v[2]))
-    };
-    let imp = doc.get("impedance")?.as_table()?;
-    let (m, k) = (v3(imp, "mass_kg")?, v3(imp, "stiffness_n_m")?);
-    let b = v3(imp, "damping_n_s_m").or_else(|| {
-        let z = v3(imp, "damping_ratio")?;
-        let k_env = imp
-            .get("damping_ratio_env_stiffness_n_m")
-            .and_then(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
-            .unwrap_or(0.0);
-        Some(Vector3::from(implab_scenario::damping_from_ratio(
-            m.into(),
-            k.into(),
-            z.into(),
-            k_env,
-        )))
-    })?;
-    let mut cfg = MetricsConfig::new(m, b, k);
-    if let Some(a) = imp.get("active").and_then(|a| a.as_array()) {
-        let b: Vec<bool> = a.iter().filter_map(toml::Value::as_bool).collect();
-        if b.len() == 3 {
-            cfg.active = [b[0], b[1], b[2]];
-        }
-    }
-    let section = |s: &str, k: &str| doc.get(s).and_then(|t| t.as_table()).and_then(|t| v3(t, k));
-    let rpy = section("plan", "table_rpy_rad")
-        .or_else(|| section("table", "rpy_rad"))
-        .unwrap_or_else(Vector3::zeros);
-    cfg.task_rot = Rotation3::from_euler_angles(rpy.x, rpy.y, rpy.z);
-    Some(cfg)
+/// The target impedance of a run as its scenario gives it (`[impedance]`: M_d, B_d
+/// (written or from the damping ratio), K_d, the compliant axes), the task frame
+/// from the planned table tilt (`plan.table_rpy_rad`, else `table.rpy_rad`).
+fn impedance_target(r: &RawScenario) -> MetricsConfig {
+    let imp = &r.impedance;
+    let mut cfg = MetricsConfig::new(
+        Vector3::from(imp.mass_kg),
+        Vector3::from(imp.damping()),
+        Vector3::from(imp.stiffness_n_m),
+    );
+    cfg.active = imp.active;
+    let rpy = r
+        .plan
+        .table_rpy_rad
+        .or_else(|| r.table().map(|t| t.rpy_rad))
+        .unwrap_or_default();
+    cfg.task_rot = Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+    cfg
 }
 
 /// Re-draws the time-series plots of one run from `run_dir/trace.csv` into `run_dir`,
 /// each as PNG and SVG: `position`, `force`, `wrench` and `impedance_error` (the
-/// residual panel with the target impedance of `run_dir/scenario.toml` when it has an
-/// `[impedance]` section). The title is the scenario's `name` (and the folder's name
-/// when it differs, as for the runs of a sweep). Returns the files written.
+/// residual panel with the target impedance of the run's own scenario,
+/// `run_dir/scenario.toml`, read back typed: [`Scenario::load_record`]; without
+/// one, or with one that does not read, the panel has no target). The title is the
+/// scenario's `name` (and the folder's name when it differs, as for the runs of a
+/// sweep). Returns the files written.
 ///
 /// # Errors
 /// [`PlotSweepError::Trace`] when `trace.csv` cannot be read, [`PlotSweepError::Plot`]
 /// when a plot cannot be written.
 pub fn replot_run(run_dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
     let trace = read::read_csv_file(&run_dir.join("trace.csv"))?;
-    let doc: Option<toml::Table> = std::fs::read_to_string(run_dir.join("scenario.toml"))
-        .ok()
-        .and_then(|t| t.parse().ok());
+    let copy = run_dir.join("scenario.toml");
+    let run = copy
+        .is_file()
+        .then(|| Scenario::load_record(&copy))
+        .and_then(|r| match r {
+            Ok(sc) => Some(sc),
+            Err(e) => {
+                eprintln!("implab: {e}: the impedance panel has no target");
+                None
+            }
+        });
     let dir_name = run_dir
         .canonicalize()
         .ok()
         .and_then(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
         .unwrap_or_default();
-    let name = doc
-        .as_ref()
-        .and_then(|d| d.get("name"))
-        .and_then(toml::Value::as_str)
-        .map(str::to_owned);
+    let name = run.as_ref().map(|sc| sc.raw.name.clone());
     let title = match name {
         Some(n) if !dir_name.is_empty() && n != dir_name => format!("{n} ({dir_name})"),
         Some(n) => n,
         None => dir_name,
     };
-    let target = doc.as_ref().and_then(impedance_target);
+    let target = run.as_ref().map(|sc| impedance_target(&sc.raw));
     let mut written = Vec::new();
     for f in [ImageFormat::Png, ImageFormat::Svg] {
         let p = |stem: &str| run_dir.join(format!("{stem}.{}", f.extension()));
@@ -511,10 +496,12 @@ mod tests {
                             seed.to_string(),
                             status.to_owned(),
                             (*ctrl).to_owned(),
+                            "impedance".to_owned(),
+                            (*ctrl).to_owned(),
                             format!("{k}"),
                             format!("{z}"),
                         ];
-                        for name in &h[6..h.len() - 1] {
+                        for name in &h[8..h.len() - 1] {
                             let v = match name.as_str() {
                                 "imp_track_rms_m" if id == 5 => f64::NAN,
                                 _ if id == 3 => 1e3,
@@ -804,20 +791,25 @@ mod tests {
         let dir = tmp_dir("run").join("run_0003");
         std::fs::create_dir_all(&dir).unwrap();
         implab_core::record::write_csv_file(&synthetic_trace(), &dir.join("trace.csv")).unwrap();
-        std::fs::write(
-            dir.join("scenario.toml"),
-            "name = \"press\"\n[table]\nrpy_rad = [0.0, 0.0, 0.0]\n\
-             [impedance]\nmass_kg = [2.0, 2.0, 2.0]\ndamping_n_s_m = [600, 600, 600]\n\
-             stiffness_n_m = [1000.0, 1000.0, 1000.0]\nactive = [false, false, true]\n",
-        )
-        .unwrap();
-        let doc: toml::Table = std::fs::read_to_string(dir.join("scenario.toml"))
-            .unwrap()
-            .parse()
-            .unwrap();
-        let cfg = impedance_target(&doc).unwrap();
-        assert_eq!(cfg.active, [false, false, true]);
-        assert_eq!(cfg.b_d, Vector3::repeat(600.0));
+        // the run's copy of its scenario, as a run writes it (a user's loop named)
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let file = root.join("scenarios/press_and_wipe.toml");
+        let sc = Scenario::load(&file).unwrap();
+        let mut doc = implab_core::run::rerunnable_doc(&sc);
+        implab_core::run::name_loops(
+            &mut doc,
+            &implab_core::metrics::LoopNames {
+                inner: "clik".into(),
+                outer: "impedance".into(),
+            },
+        );
+        doc.insert("clik".into(), toml::Value::Table(toml::Table::new()));
+        std::fs::write(dir.join("scenario.toml"), toml::to_string(&doc).unwrap()).unwrap();
+        let back = Scenario::load_record(&dir.join("scenario.toml")).unwrap();
+        assert_eq!(back.raw.controller.inner.key(), "clik");
+        let cfg = impedance_target(&back.raw);
+        assert_eq!(cfg.active, sc.raw.impedance.active);
+        assert_eq!(cfg.b_d, Vector3::from(sc.raw.impedance.damping()));
         let files = replot_run(&dir).unwrap();
         assert_eq!(files.len(), 8);
         for f in &files {

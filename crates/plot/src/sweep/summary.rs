@@ -83,6 +83,10 @@ pub struct Run {
     pub seed: u64,
     /// Its outcome.
     pub status: Status,
+    /// The inner and outer loop it ran (`inner_loop`, `outer_loop`: a user's
+    /// loop by its name, a built-in one by its key; empty in a summary that
+    /// predates those columns).
+    pub loops: (String, String),
     /// Its parameter values, in the order of [`Summary::param_names`].
     pub params: Vec<Value>,
     /// Its metric values, in the order of [`Summary::metric_names`] (NaN where missing).
@@ -162,6 +166,11 @@ impl Summary {
             .iter()
             .position(|h| h == FIRST_METRIC)
             .ok_or_else(|| fmt_err(format!("no metric column `{FIRST_METRIC}`")))?;
+        // the loops' columns (a summary written before them has none)
+        let named = header
+            .get(3..5)
+            .is_some_and(|h| h == ["inner_loop", "outer_loop"]);
+        let lead = if named { 5 } else { 3 };
         let mut records = Vec::new();
         for rec in rdr.records() {
             let rec = rec.map_err(csv_err)?;
@@ -175,8 +184,8 @@ impl Summary {
                 .all(|(_, r)| parse_num(&cell(r, k)).is_some())
         };
 
-        let params: Vec<String> = header[3..first].to_vec();
-        let numeric: Vec<bool> = (3..first).map(numeric_col).collect();
+        let params: Vec<String> = header[lead..first].to_vec();
+        let numeric: Vec<bool> = (lead..first).map(numeric_col).collect();
         let (mut metric_cols, mut note_cols) = (Vec::new(), Vec::new());
         for (k, name) in header.iter().enumerate().skip(first) {
             if NOTE_COLUMNS.contains(&name.as_str()) || !numeric_col(k) {
@@ -201,7 +210,7 @@ impl Summary {
                     )))
                 }
             };
-            let params = (3..first)
+            let params = (lead..first)
                 .zip(&numeric)
                 .map(|(k, &num)| {
                     let c = cell(rec, k);
@@ -216,6 +225,11 @@ impl Summary {
                 run_id: cell(rec, 0),
                 seed,
                 status,
+                loops: if named {
+                    (cell(rec, 3), cell(rec, 4))
+                } else {
+                    Default::default()
+                },
                 params,
                 metrics: metric_cols
                     .iter()

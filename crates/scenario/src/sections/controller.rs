@@ -1,28 +1,30 @@
 //! `[controller]` and the sections of the loops under it: `[impedance]`,
 //! `[tdc]`, `[dbic]`, `[joint]`, `[nominal]`.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
-use crate::kinds::{InnerLoopKind, OuterLoopKind};
+use crate::kinds::{InnerLoopChoice, InnerLoopKind, OuterLoopChoice, OuterLoopKind};
 
 /// `[controller]`: the outer loop and the inner loop under it.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSection {
     /// Inner loop: `tdc` (eq. 6), `tdc_pid` (eq. 7), `joint_pid` (joint PID
     /// with nominal gravity compensation: the commercial baseline),
     /// `joint_pd`, `fuzzy_pd` (paper 001) or `dbic` (dynamics-based impedance
-    /// control from the nominal model; it replaces the outer loop).
+    /// control from the nominal model; it replaces the outer loop), or the
+    /// name of a user's loop that the program registers
+    /// ([`crate::registry`]).
     #[serde(default = "default_inner")]
-    pub inner: InnerLoopKind,
+    pub inner: InnerLoopChoice,
     /// Outer loop: `impedance` (eq. 1: x_r from x_d and F_int) or
     /// `force_tracking` (the impedance driven by F_int − F_des on the
-    /// compliant axes, paper 001).
+    /// compliant axes, paper 001), or the name of a user's loop.
     #[serde(default = "default_outer")]
-    pub outer: OuterLoopKind,
+    pub outer: OuterLoopChoice,
     /// Desired normal force while contact is planned, N (pressing is
-    /// positive); used by `force_tracking` only (another outer loop refuses
-    /// a value other than 0).
+    /// positive); used by `force_tracking` and a user's outer loop (the
+    /// built-in `impedance` refuses a value other than 0).
     #[serde(default)]
     pub f_des_n: f64,
     /// Regulate B_d and K_d with the fuzzy impedance regulator (paper 001).
@@ -37,12 +39,12 @@ pub struct ControllerSection {
     pub tool_com_m: Option<[f64; 3]>,
 }
 
-fn default_inner() -> InnerLoopKind {
-    InnerLoopKind::Tdc
+fn default_inner() -> InnerLoopChoice {
+    InnerLoopKind::Tdc.into()
 }
 
-fn default_outer() -> OuterLoopKind {
-    OuterLoopKind::Impedance
+fn default_outer() -> OuterLoopChoice {
+    OuterLoopKind::Impedance.into()
 }
 
 impl Default for ControllerSection {
@@ -65,7 +67,7 @@ pub const INNER_LOOPS: &[InnerLoopKind] = InnerLoopKind::ALL;
 /// axes the impedance does not make compliant (the translations where
 /// `impedance.active` is false, and every rotation), with M the impedance mass
 /// there ([`DBIC_ROT_INERTIA_KG_M2`] on the rotations).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct DbicSection {
     /// K1 per task axis (x, y, z, rx, ry, rz), 1/s (ignored on compliant axes).
@@ -109,7 +111,7 @@ impl Default for DbicSection {
 
 /// `[joint]`: gains of the joint-space inner loops, one per joint (the
 /// robot's description may give defaults).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct JointSection {
     /// Proportional gains, N·m/rad (required by `joint_pid`, `joint_pd`,
@@ -152,7 +154,7 @@ impl Default for JointSection {
 
 /// `[nominal]`: the controller's dynamic model (from the URDF) where it needs
 /// one (joint_pid, joint_pd, fuzzy_pd gravity compensation; dbic).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct NominalSection {
     /// Armature (reflected rotor inertia) per joint, kg·m² (the URDF has
@@ -179,7 +181,7 @@ impl Default for NominalSection {
 
 /// `[impedance]`: translational target impedance along the task axes (task
 /// frame = planned table frame, z = surface normal).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ImpedanceSection {
     /// M_d per task axis x, y, z, kg.
@@ -256,7 +258,7 @@ fn default_rot_stiffness() -> [f64; 3] {
 }
 
 /// `[tdc]`: time-delay control gains, eq. (6).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TdcSection {
     /// Diagonal of the constant M̄ per joint, kg·m².

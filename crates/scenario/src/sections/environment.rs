@@ -1,9 +1,9 @@
 //! What the tool touches: `[table]`, `[ring]`, and the believed table `[plan]`.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// `[table]`
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TableSection {
     /// Centre of the top surface in the robot base frame, m.
@@ -34,7 +34,7 @@ fn default_slip_speed() -> f64 {
 /// `[ring]`: the inner wall of a ring around a vertical axis, pressed from
 /// inside (the tool pushes radially outward), with the compliant surface law
 /// of the table.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RingSection {
     /// A point of the ring's vertical axis at the middle of the wall's band,
@@ -62,7 +62,7 @@ fn default_half_height() -> f64 {
 }
 
 /// `[plan]`: the table pose the trajectory is planned on.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanSection {
     /// Believed centre of the top surface, m (default: the true one).

@@ -1,10 +1,10 @@
 //! `[excitation]` as written: a virtual hand's known force (its signal is
 //! built by [`crate::plan::excitation`]).
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// `[excitation]` as written in a scenario.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ExcitationSection {
     /// `multisine` or `chirp`.

@@ -1,6 +1,6 @@
 //! `[metrics]`: thresholds of the figures.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// Default band of `pos_converge_s` on ‖p − p_d‖, m.
 pub const DEFAULT_POS_BAND_M: f64 = 1e-3;
@@ -8,7 +8,7 @@ pub const DEFAULT_POS_BAND_M: f64 = 1e-3;
 pub const DEFAULT_FORCE_BAND_N: f64 = 0.5;
 
 /// `[metrics]`: thresholds of the figures.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MetricsSection {
     /// Band on ‖p − p_d‖ of `pos_converge_s`, m.

@@ -3,12 +3,12 @@
 use std::path::PathBuf;
 
 use implab_control::{TaskRow, TaskRows};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// `[robot]`: the arm, its model files and the names in them. Every key may
 /// come from the robot description file that `description` names (a
 /// robot's `robot.toml` beside its models); a key given here wins.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSection {
     /// The robot description file the other keys default from, relative to
@@ -63,7 +63,7 @@ pub struct RobotSection {
 
 /// One Cartesian task axis: a translation (m) or a rotation (rad) about a
 /// base-frame axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TaskAxis {
     /// Translation along x.
@@ -78,6 +78,25 @@ pub enum TaskAxis {
     Ry,
     /// Rotation about z.
     Rz,
+}
+
+impl crate::kinds::Setting for TaskAxis {
+    fn all() -> &'static [Self] {
+        &[
+            TaskAxis::X,
+            TaskAxis::Y,
+            TaskAxis::Z,
+            TaskAxis::Rx,
+            TaskAxis::Ry,
+            TaskAxis::Rz,
+        ]
+    }
+    fn key(self) -> &'static str {
+        ["x", "y", "z", "rx", "ry", "rz"][self.row()]
+    }
+    fn label(self) -> &'static str {
+        self.key()
+    }
 }
 
 impl TaskAxis {

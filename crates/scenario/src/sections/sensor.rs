@@ -1,12 +1,12 @@
 //! `[sensor]`: the emulated AFT200.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::Invalid;
 use crate::kinds::{Quantisation, SensorMode, SensorPreset};
 
 /// `[sensor]`: the emulated AFT200. Start from a preset, then override.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSection {
     /// `ideal` (no non-ideality), `datasheet` (σ 0.4 N / 0.025 N·m) or

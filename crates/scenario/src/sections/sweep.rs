@@ -1,12 +1,12 @@
 //! `[sweep]`: grid and random axes over dotted keys.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// `[sweep]`: a deterministic set of runs around the base scenario.
 ///
 /// Grid axes form a Cartesian product; random axes draw a value per run from
 /// the run's own seed; every combination is repeated for `seeds` seeds.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepSection {
     /// Replicates of every grid point with different seeds.
@@ -35,7 +35,7 @@ fn default_max_runs() -> usize {
 }
 
 /// One grid axis: either explicit `values`, or `from`/`to`/`steps` with `spacing`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct GridAxis {
     /// Dotted scenario key, e.g. `table.stiffness_n_m` or `plan.table_position_m[2]`.
@@ -58,7 +58,7 @@ pub struct GridAxis {
 }
 
 /// Spacing of a grid range.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Spacing {
     /// Evenly spaced values.
@@ -69,7 +69,7 @@ pub enum Spacing {
 }
 
 /// One random axis.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RandomAxis {
     /// Dotted scenario key.
@@ -87,11 +87,41 @@ pub struct RandomAxis {
 }
 
 /// Distribution of a random axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Distribution {
     /// Uniform on [low, high].
     Uniform,
     /// Normal with mean and std.
     Normal,
+}
+
+impl crate::kinds::Setting for Spacing {
+    fn all() -> &'static [Self] {
+        &[Spacing::Linear, Spacing::Log]
+    }
+    fn key(self) -> &'static str {
+        match self {
+            Spacing::Linear => "linear",
+            Spacing::Log => "log",
+        }
+    }
+    fn label(self) -> &'static str {
+        self.key()
+    }
+}
+
+impl crate::kinds::Setting for Distribution {
+    fn all() -> &'static [Self] {
+        &[Distribution::Uniform, Distribution::Normal]
+    }
+    fn key(self) -> &'static str {
+        match self {
+            Distribution::Uniform => "uniform",
+            Distribution::Normal => "normal",
+        }
+    }
+    fn label(self) -> &'static str {
+        self.key()
+    }
 }

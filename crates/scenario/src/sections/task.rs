@@ -1,11 +1,11 @@
 //! The task sections: `[trajectory]`, `[press_and_hold]`, `[circle]`, `[waypoints]`.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::kinds::{CircleContact, WaypointFrame};
 
 /// `[trajectory]`: approach, press, wipe a line, retract; table-frame geometry.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrajectorySection {
     /// Height of the approach and retract points above the planned surface, m.
@@ -32,7 +32,7 @@ pub struct TrajectorySection {
 
 /// `[press_and_hold]`: approach, press one point of the planned table, hold,
 /// retract; table-frame geometry.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PressAndHoldSection {
     /// Height of the approach and retract points above the planned surface, m.
@@ -54,7 +54,7 @@ pub struct PressAndHoldSection {
 /// `[circle]`: a horizontal circle `x = c_x + r·sin ωτ`, `y = c_y + r·cos ωτ`
 /// at the height of its centre (τ the time on the circle), with the planned
 /// contact (and `controller.f_des_n`) from `contact_from_s` on.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CircleSection {
     /// Centre, base frame, m (its z is the tool point's height on the circle).
@@ -94,7 +94,7 @@ fn default_circle_contact() -> CircleContact {
 
 /// `[waypoints]`: minimum-jerk moves from the start pose through a list of
 /// poses, each reached after its duration.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct WaypointsSection {
     /// The frame the poses are written in: `base` (default) or `table` (the
@@ -110,7 +110,7 @@ fn default_waypoint_frame() -> WaypointFrame {
 }
 
 /// One waypoint.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct WaypointSection {
     /// Tool-point position, m, in the waypoints' frame.

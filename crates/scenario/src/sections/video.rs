@@ -1,14 +1,13 @@
 //! The `[video]` section of a scenario.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::Invalid;
-use crate::rules::{finite, non_negative, positive};
 
 /// `[video]`: how `implab run --video`, `implab snapshot` and
 /// `implab sweep --video-runs` film the run. Every key has a default, so
 /// `--video` works on a scenario without the section.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct VideoSection {
     /// `free` (orbit `lookat_m` at `distance_m`, `azimuth_deg`,
@@ -117,7 +116,9 @@ impl Default for VideoSection {
 }
 
 impl VideoSection {
-    /// Checks every value of the section; the error names the key.
+    /// Checks what the section's description does not (each value's sign
+    /// and range: [`crate::schema::FIELDS`]): a camera named, even image
+    /// sizes, the last frame after the first, a background an MP4 can have.
     ///
     /// # Errors
     /// `(key, message)` of the first bad value.
@@ -129,36 +130,17 @@ impl VideoSection {
                 "give free, tracking or a camera name of the scene".into(),
             ));
         }
-        finite("video.lookat_m", &v.lookat_m)?;
-        positive("video.distance_m", v.distance_m)?;
-        finite("video.azimuth_deg", &[v.azimuth_deg])?;
-        if !(v.elevation_deg.is_finite() && (-90.0..=90.0).contains(&v.elevation_deg)) {
-            return Err((
-                "video.elevation_deg".into(),
-                format!("must lie in [-90, 90] deg, got {}", v.elevation_deg),
-            ));
-        }
         for (key, px) in [
             ("video.width_px", v.width_px),
             ("video.height_px", v.height_px),
         ] {
-            if !(16..=8192).contains(&px) || px % 2 != 0 {
+            if px % 2 != 0 {
                 return Err((
                     key.into(),
-                    format!(
-                    "must be an even number of pixels from 16 to 8192 (H.264 in yuv420p), got {px}"
-                ),
+                    format!("must be an even number of pixels (H.264 in yuv420p), got {px}"),
                 ));
             }
         }
-        positive("video.fps", v.fps)?;
-        if v.fps > 1000.0 {
-            return Err((
-                "video.fps".into(),
-                format!("at most 1000 frames/s, got {}", v.fps),
-            ));
-        }
-        non_negative("video.start_s", v.start_s)?;
         if let Some(end) = v.end_s {
             if !(end.is_finite() && end > v.start_s) {
                 return Err((
@@ -200,16 +182,12 @@ mod tests {
             f(&mut v);
             v.validate().unwrap_err().0
         };
+        // the values' signs and ranges: the schema's tests
         assert_eq!(bad(|v| v.width_px = 641), "video.width_px");
-        assert_eq!(bad(|v| v.height_px = 0), "video.height_px");
-        assert_eq!(bad(|v| v.fps = 0.0), "video.fps");
-        assert_eq!(bad(|v| v.distance_m = -1.0), "video.distance_m");
-        assert_eq!(bad(|v| v.elevation_deg = 95.0), "video.elevation_deg");
         assert_eq!(bad(|v| v.end_s = Some(0.0)), "video.end_s");
         assert_eq!(
             bad(|v| v.background = "transparent".into()),
             "video.background"
         );
-        assert_eq!(bad(|v| v.lookat_m = [f64::NAN, 0.0, 0.0]), "video.lookat_m");
     }
 }

@@ -1,11 +1,11 @@
 //! `[world]` (the truth where it differs from the controller's model) and
 //! `[sim]`.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// `[world]`: the truth the simulation holds where it differs from the
 /// controller's nominal (URDF) model. Every default leaves MuJoCo as built.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct WorldSection {
     /// Extra payload at the tool point, kg (the controller does not know it).
@@ -36,7 +36,7 @@ pub struct WorldSection {
 }
 
 /// `[sim]`
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimSection {
     /// Physics timestep, s.
