@@ -14,7 +14,8 @@
 //!    figures of the metrics [`contract`]; [`registry`] holds the user's
 //!    own loops a scenario may name, with their settings sections;
 //! 4. [`document::Scenario`] is a validated file with its resolved model
-//!    files ([`load`]: reading, a robot description merged in; [`cases`]:
+//!    files ([`load`]: reading, [`include`]d overlays and a robot
+//!    description merged in; [`cases`]:
 //!    its named variants, set through [`overrides`]);
 //! 5. [`plan`] turns a task into the desired motion, and
 //!    [`plan::excitation`] an `[excitation]` into the virtual hand's force.
@@ -27,6 +28,7 @@ pub mod contract;
 pub mod document;
 pub mod error;
 pub mod expect;
+pub mod include;
 pub mod kinds;
 pub mod limits;
 pub mod load;
@@ -40,13 +42,15 @@ pub mod schema;
 pub mod sections;
 pub mod spec;
 pub mod text;
+pub mod tuned;
 pub mod validate;
 
 pub use document::{check_doc, check_doc_with, deserialize_doc, Scenario};
 pub use error::{key_error, Invalid, ScenarioError};
 pub use kinds::{
-    CircleContact, EnvironmentKind, InnerLoopChoice, InnerLoopKind, LoopChoice, OuterLoopChoice,
-    OuterLoopKind, Quantisation, SensorMode, SensorPreset, TaskKind, WaypointFrame,
+    CircleContact, EnvironmentKind, FrictionModel, InnerLoopChoice, InnerLoopKind, LoopChoice,
+    OuterLoopChoice, OuterLoopKind, Quantisation, SensorMode, SensorPreset, TaskKind,
+    WaypointFrame,
 };
 pub use number::num;
 pub use raw::RawScenario;

@@ -40,6 +40,7 @@ impl Scenario {
     /// [`ScenarioError`] naming the file, line and key.
     pub fn parse_with(path: &Path, text: &str, registry: &Registry) -> Result<Self, ScenarioError> {
         let mut doc: toml::Table = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
+        crate::include::merge_includes(path, text, &mut doc)?;
         merge_description(path, text, &mut doc)?;
         registry.name_defaults(&mut doc);
         let raw = check_doc_with(&doc, registry)

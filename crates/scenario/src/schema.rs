@@ -161,6 +161,7 @@ pub struct Field {
 const SECTIONS_ARE_CHOSEN: &str = "it chooses which sections the file must hold; compare them \
                                    with [cases] or one sweep per choice";
 const SWEEP_OWN: &str = "the sweep's own settings and the checks cannot be swept";
+const TUNING: &str = "the tuning's own settings cannot be swept (`implab tune` runs its own)";
 
 /// A number in `unit`.
 const fn number(key: &'static str, unit: &'static str, label: &'static str) -> Field {
@@ -295,6 +296,29 @@ pub const FIELDS: &[Field] = &[
         .finite()
         .within(-7.0, 7.0)
         .each(Joints),
+    int(
+        "robot.encoder_counts_per_turn",
+        "",
+        "encoder counts per motor turn",
+    )
+    .each(Joints),
+    number("robot.gear_ratio", "", "gear ratio")
+        .positive()
+        .within(0.0, 1e4)
+        .each(Joints),
+    number("robot.encoder_noise_rad", "rad", "encoder noise")
+        .non_negative()
+        .within(0.0, 1.0),
+    number("robot.encoder_jitter_s", "s", "encoder jitter")
+        .non_negative()
+        .within(0.0, 1e-3),
+    number(
+        "robot.encoder_velocity_lowpass_hz",
+        "Hz",
+        "encoder velocity low-pass",
+    )
+    .positive()
+    .within(0.0, 1e5),
     choice::<EnvironmentKind>("environment", "environment").fixed(SECTIONS_ARE_CHOSEN),
     // [table]
     number("table.position_m", "m", "table position")
@@ -642,6 +666,14 @@ pub const FIELDS: &[Field] = &[
     number("nominal.payload_kg", "kg", "believed payload")
         .non_negative()
         .within(0.0, 100.0),
+    choice::<FrictionModel>("nominal.friction", "believed joint friction"),
+    number(
+        "nominal.friction_slip_rad_s",
+        "rad/s",
+        "believed friction slip speed",
+    )
+    .positive()
+    .within(0.0, 10.0),
     // [sweep]
     int("sweep.seeds", "", "seeds").fixed(SWEEP_OWN),
     int("sweep.samples", "", "samples").fixed(SWEEP_OWN),
@@ -678,6 +710,44 @@ pub const FIELDS: &[Field] = &[
     of("expect", Kind::Table, "bounds").fixed(SWEEP_OWN),
     of("cases", Kind::Table, "cases")
         .fixed("a case is a variant of its own; a sweep crosses its grid with one (`--case`)"),
+    of("tuned", Kind::Table, "tuned values").fixed(TUNING),
+    // [tune]
+    choice::<InnerLoopKind>("tune.loops", "tuned loops")
+        .each(List)
+        .fixed(TUNING),
+    number("tune.free_table_drop_m", "m", "free-space table drop")
+        .positive()
+        .within(0.0, 3.0)
+        .fixed(TUNING),
+    number(
+        "tune.contact_stiffness_n_m",
+        "N/m",
+        "tuning contact stiffness",
+    )
+    .positive()
+    .within(0.0, 1e9)
+    .fixed(TUNING),
+    number("tune.stiffest_table_n_m", "N/m", "stiffest table")
+        .positive()
+        .within(0.0, 1e9)
+        .fixed(TUNING),
+    number("tune.torque_noise_max_frac", "", "most torque noise")
+        .positive()
+        .within(0.0, 1.0)
+        .fixed(TUNING),
+    number("tune.payload_kg", "kg", "tuning payloads")
+        .non_negative()
+        .within(0.0, 100.0)
+        .each(List)
+        .fixed(TUNING),
+    number("tune.link_mass_scale", "", "tuning link mass scales")
+        .positive()
+        .within(0.01, 100.0)
+        .each(List)
+        .fixed(TUNING),
+    int("tune.evaluations", "", "candidates per loop").fixed(TUNING),
+    int("tune.seed", "", "tuning seed").fixed(TUNING),
+    flag("tune.dbic_friction", "DB-IC friction model").fixed(TUNING),
     // [video]
     text("video.camera", "camera"),
     number("video.lookat_m", "m", "camera look-at point")
@@ -701,6 +771,16 @@ pub const FIELDS: &[Field] = &[
     flag("video.surface_force", "surface force"),
     flag("video.overlay", "overlay"),
     text("video.background", "background"),
+    text("video.views", "camera views").each(List),
+    number("video.closeup_distance_m", "m", "close-up distance").positive(),
+    number("video.playback_speed", "", "playback speed")
+        .positive()
+        .within(0.0, 100.0),
+    flag("video.force_plot", "force panel"),
+    int("video.plot_height_px", "px", "force panel height"),
+    flag("video.labels", "labels"),
+    text("video.label", "controller label"),
+    text("video.title", "video title"),
 ];
 
 /// The key of the description that holds `key`: an element's (`tdc.k1[2]`

@@ -2,6 +2,7 @@
 
 use crate::error::Invalid;
 use crate::kinds::*;
+use crate::number::num;
 use crate::raw::RawScenario;
 use crate::sections::*;
 use crate::spec::TaskSpec;
@@ -44,9 +45,18 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     }
     r.inner_loop()?;
     r.outer_loop()?;
+    if r.nominal.friction_slip_rad_s.is_some() && r.nominal.friction != FrictionModel::Urdf {
+        return Err((
+            "nominal.friction_slip_rad_s".into(),
+            "a slip speed belongs to a friction model: set `nominal.friction = \"urdf\"`".into(),
+        ));
+    }
     if let Some(sw) = &r.sweep {
         let user: Vec<String> = r.user.values().flat_map(|s| s.keys.clone()).collect();
         validate_sweep(sw, &user)?;
+    }
+    if let Some(t) = &r.tune {
+        validate_tune(r, t)?;
     }
     if let Some(ex) = &r.excitation {
         ex.validate(r.sim.control_period_s)?;
@@ -216,6 +226,7 @@ fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
     if let Some(q) = &rb.start_q_rad {
         len("robot.start_q_rad", q.len())?;
     }
+    validate_encoders(r)?;
     if let Some(t) = &r.tdc {
         len("tdc.m_bar", t.m_bar.len())?;
     }
@@ -269,6 +280,98 @@ fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
             "elastic joints need their drive stiffness, one per joint (here or in the robot \
              description)"
                 .into(),
+        ));
+    }
+    Ok(())
+}
+
+/// The joint encoders: one count and one gear ratio per joint (or none), a
+/// sound noise, jitter and low-pass (the sim's own rules, naming the key).
+fn validate_encoders(r: &RawScenario) -> Result<(), Invalid> {
+    let rb = &r.robot;
+    let n = rb.n_joints();
+    for (key, got) in [
+        (
+            "robot.encoder_counts_per_turn",
+            rb.encoder_counts_per_turn.len(),
+        ),
+        ("robot.gear_ratio", rb.gear_ratio.len()),
+    ] {
+        if got != 0 && got != n {
+            return Err((
+                key.into(),
+                format!("has {got} elements; the robot has {n} joints (`robot.joints`)"),
+            ));
+        }
+    }
+    // their signs and ranges first: their descriptions
+    crate::schema::check_keys(
+        r,
+        &[
+            "robot.gear_ratio",
+            "robot.encoder_noise_rad",
+            "robot.encoder_jitter_s",
+            "robot.encoder_velocity_lowpass_hz",
+        ],
+    )?;
+    let period = r.sim.control_period_s;
+    for c in rb.encoders().iter().flatten() {
+        c.validate().map_err(|e| {
+            let field = e.field.split('[').next().unwrap_or(&e.field);
+            let key = match field {
+                "gear_ratio" => "robot.gear_ratio",
+                "noise_std_rad" => "robot.encoder_noise_rad",
+                "lowpass_cutoff_hz" | "velocity" => "robot.encoder_velocity_lowpass_hz",
+                _ => "robot.encoder_jitter_s",
+            };
+            (key.to_string(), e.message)
+        })?;
+        // a reading is taken within its control period (3σ of jitter at most a tenth of it)
+        let most = implab_sim::encoder::MAX_JITTER_PERIODS * period
+            / implab_sim::encoder::JITTER_CLIP_SIGMAS;
+        if c.jitter_std_s > most {
+            return Err((
+                "robot.encoder_jitter_s".into(),
+                format!(
+                    "{} s: at most {} s at this control period ({} s): a reading's time may \
+                     move by 3σ, at most a tenth of a period",
+                    num(c.jitter_std_s),
+                    num(most),
+                    num(period)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `[tune]`: a press at a table with an excitation, sound constraints and
+/// budget.
+fn validate_tune(r: &RawScenario, t: &TuneSection) -> Result<(), Invalid> {
+    if r.environment != EnvironmentKind::Table
+        || !matches!(r.task, TaskKind::PressAndWipe | TaskKind::PressAndHold)
+    {
+        return Err((
+            "tune".into(),
+            "the tuner runs a press at a table (`task = \"press_and_hold\"` or              `\"press_and_wipe\"`, `environment = \"table\"`)"
+                .into(),
+        ));
+    }
+    if r.excitation.is_none() {
+        return Err((
+            "tune".into(),
+            "the tuner measures the rendered impedance: give an [excitation] along the task normal"
+                .into(),
+        ));
+    }
+    if t.loops.is_empty() {
+        return Err(("tune.loops".into(), "names no inner loop to tune".into()));
+    }
+    // the values' signs and ranges: their descriptions ([`crate::schema`])
+    if !(4..=10_000).contains(&t.evaluations) {
+        return Err((
+            "tune.evaluations".into(),
+            format!("{} candidates: between 4 and 10000", t.evaluations),
         ));
     }
     Ok(())

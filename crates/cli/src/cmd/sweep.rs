@@ -84,7 +84,7 @@ fn cases_list(cases: &[(String, Scenario)]) -> String {
 }
 
 /// The worker threads of `--jobs` (none or 0: every core), bounded.
-fn jobs_of(jobs: Option<usize>) -> anyhow::Result<usize> {
+pub(super) fn jobs_of(jobs: Option<usize>) -> anyhow::Result<usize> {
     let cores = std::thread::available_parallelism()
         .map(usize::from)
         .unwrap_or(1);
@@ -153,6 +153,7 @@ pub(super) fn sweep<I, O>(
     resume: bool,
     video_runs: Vec<usize>,
     loops: &Loops<I, O>,
+    code: &str,
 ) -> anyhow::Result<ExitCode>
 where
     I: InnerLoopFactory + Clone + Send + Sync,
@@ -209,7 +210,8 @@ where
     opts.resume = resume;
     opts.stop = Some(stop_flag()?);
     opts.video_runs = video_runs;
-    opts.film = Some(Arc::new(implab_video::Films));
+    opts.film = Some(Arc::new(implab_video::Films::new(code)));
+    opts.code_version = code.to_owned();
     opts.figures = Some(Arc::new(implab_plot::RunPlots));
     opts.shard = place.shard;
     opts.break_lock = place.break_lock;

@@ -11,19 +11,22 @@
 //! - [`tick`]: the loop itself (build, tick, finish);
 //! - [`entry`]: the ways into a run; [`outputs`]: its output folder.
 
+mod build;
 pub mod controllers;
+mod dispatch;
 pub mod entry;
 pub mod error;
 pub mod observer;
 pub mod outputs;
 pub mod plan;
+mod recording;
 pub mod result;
 pub mod tick;
 pub mod world;
 
 pub use controllers::{
-    loop_names, registry, user_loops, Builtin, ControllerContext, InnerLoopFactory,
-    OuterLoopFactory,
+    loop_names, nominal_inertia, registry, user_loops, Builtin, ControllerContext,
+    InnerLoopFactory, OuterLoopFactory,
 };
 pub use entry::{
     run, run_in, run_in_with, run_in_with_loops, run_observed, run_with_inner_loop, run_with_loops,
