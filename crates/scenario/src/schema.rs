@@ -14,6 +14,30 @@
 //! Keys are dotted; an array of tables is written `[]` (`waypoints.point[].p_m`:
 //! every point's), a table of named values is one key (`world.dish_xy_m`:
 //! every dish's). A rule on an array holds for every element.
+//!
+//! # Adding a section (or a key)
+//!
+//! 1. Write its serde type in `sections/` (`#[derive(Deserialize, Serialize)]`,
+//!    `#[serde(deny_unknown_fields)]`, units in the field names and docs) and
+//!    add it to [`RawScenario`].
+//! 2. Add one row per key to [`FIELDS`], in a block `// [section]` at the
+//!    section's place in [`RawScenario`]: `number(key, unit, label)` (or
+//!    `int`, `flag`, `text`, `choice::<Setting>`, `of(key, Kind::…)`), then
+//!    its rules: `.positive()` / `.non_negative()` / `.finite()`,
+//!    `.within(lo, hi)` (the physical range, in the unit), `.each(Xyz)` for
+//!    an array (how its elements are named), `.fixed(why)` when a sweep may
+//!    not vary it.
+//!
+//! That is all: validation checks the values against the row (no code per
+//! key), a sweep may vary the key, figures label it with its unit. The
+//! test `the_description_and_the_serde_types_name_the_same_keys` fails until
+//! every key of the types has its row and every row a key, so neither can be
+//! forgotten. Only rules between keys (one key given with another, lengths
+//! per joint, the timing) are code, in [`crate::validate`] or the section's
+//! own `validate`.
+//!
+//! A user's own loop brings its section without touching this table:
+//! [`crate::registry::LoopSettings`].
 
 use crate::error::Invalid;
 use crate::kinds::{self, *};

@@ -161,16 +161,7 @@ fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
             ),
         ));
     }
-    let len = |key: &str, got: usize| -> Result<(), Invalid> {
-        if got == n {
-            Ok(())
-        } else {
-            Err((
-                key.into(),
-                format!("has {got} elements; the robot has {n} joints (`robot.joints`)"),
-            ))
-        }
-    };
+    let len = |key: &str, got: usize| joint_count(n, key, got);
     len("robot.actuators", rb.actuators.len())?;
     let rows = rb.task_axes.len() + rb.posture_joints.len();
     if rows != n {
@@ -227,6 +218,26 @@ fn validate_robot(r: &RawScenario) -> Result<(), Invalid> {
         len("robot.start_q_rad", q.len())?;
     }
     validate_encoders(r)?;
+    validate_joint_arrays(r)
+}
+
+/// `key` has `got` elements: one per joint of the robot's `n`.
+fn joint_count(n: usize, key: &str, got: usize) -> Result<(), Invalid> {
+    if got == n {
+        Ok(())
+    } else {
+        Err((
+            key.into(),
+            format!("has {got} elements; the robot has {n} joints (`robot.joints`)"),
+        ))
+    }
+}
+
+/// The per-joint arrays of the loops' and the world's sections: one value
+/// per joint, and the gains the chosen loop needs.
+fn validate_joint_arrays(r: &RawScenario) -> Result<(), Invalid> {
+    let n = r.robot.n_joints();
+    let len = |key: &str, got: usize| joint_count(n, key, got);
     if let Some(t) = &r.tdc {
         len("tdc.m_bar", t.m_bar.len())?;
     }

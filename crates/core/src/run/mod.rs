@@ -38,5 +38,6 @@ pub use outputs::{
     name_loops, rerunnable_doc, write_frf, write_outputs, RunFigures, OUTPUT_FILES, PLOT_ROWS,
 };
 pub use plan::duration_s;
+pub use recording::metrics_config;
 pub use result::{LoopProfile, RunOptions, RunResult};
 pub use world::World;

@@ -301,8 +301,11 @@ fn not_in_a_turning_frame(metrics: &mut Metrics) {
     }
 }
 
-/// The target impedance and task frame the metrics judge a run against.
-fn metrics_config(r: &RawScenario, task_rot: Rotation3<f64>) -> MetricsConfig {
+/// The target impedance (`[impedance]`: M_d, B_d as written or from the
+/// damping ratio, K_d, the compliant axes), the task frame `task_rot` and
+/// the bands (`[metrics]`) the metrics judge a run of `r` against.
+#[must_use]
+pub fn metrics_config(r: &RawScenario, task_rot: Rotation3<f64>) -> MetricsConfig {
     let imp = &r.impedance;
     let mut cfg = MetricsConfig::new(
         Vector3::from(imp.mass_kg),

@@ -42,7 +42,7 @@
 
 use std::path::{Path, PathBuf};
 
-use nalgebra::{Rotation3, Vector3};
+use nalgebra::Rotation3;
 use plotters::prelude::*;
 
 use crate::{ImageFormat, PlotError};
@@ -290,24 +290,16 @@ pub fn plot_all(summary_path: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, Plo
     Ok(written)
 }
 
-/// The target impedance of a run as its scenario gives it (`[impedance]`: M_d, B_d
-/// (written or from the damping ratio), K_d, the compliant axes), the task frame
-/// from the planned table tilt (`plan.table_rpy_rad`, else `table.rpy_rad`).
+/// The target impedance of a run as its scenario gives it (as the run's own
+/// metrics took it: [`implab_core::run::metrics_config`]), the task frame from the
+/// planned table tilt (`plan.table_rpy_rad`, else `table.rpy_rad`).
 fn impedance_target(r: &RawScenario) -> MetricsConfig {
-    let imp = &r.impedance;
-    let mut cfg = MetricsConfig::new(
-        Vector3::from(imp.mass_kg),
-        Vector3::from(imp.damping()),
-        Vector3::from(imp.stiffness_n_m),
-    );
-    cfg.active = imp.active;
     let rpy = r
         .plan
         .table_rpy_rad
         .or_else(|| r.table().map(|t| t.rpy_rad))
         .unwrap_or_default();
-    cfg.task_rot = Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
-    cfg
+    implab_core::run::metrics_config(r, Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]))
 }
 
 /// Re-draws the time-series plots of one run from `run_dir/trace.csv` into `run_dir`,
@@ -451,7 +443,7 @@ pub fn value_label(param: &str, value: &Value) -> String {
 mod tests {
     use super::*;
     use implab_core::record::Trace;
-    use nalgebra::Vector6;
+    use nalgebra::{Vector3, Vector6};
 
     pub(super) const CONTROLLERS: [&str; 3] = ["tdc", "tdc_pid", "joint_pid"];
     pub(super) const STIFFNESS: [f64; 4] = [1e3, 1e4, 1e5, 1e6];
