@@ -479,7 +479,7 @@ fn inner_loop_rows(
 /// A sweep of 4 runs per core, on one thread and on all: the parallel efficiency.
 fn sweep_row(sc: &Scenario) -> Result<Row, BenchError> {
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
-    let runs = seeds_sweep(&sc, 4 * cores)?;
+    let runs = seeds_sweep(sc, 4 * cores)?;
     let mut times = Vec::new();
     for jobs in [1, cores] {
         let dir = std::env::temp_dir().join(format!("implab-bench-{}-{jobs}", std::process::id()));

@@ -115,7 +115,7 @@ impl Elements {
 
     /// How many elements a fixed-length array has (none: any number).
     #[must_use]
-    pub fn len(self) -> Option<usize> {
+    pub fn count(self) -> Option<usize> {
         match self {
             Elements::One => Some(1),
             Elements::Xy => Some(2),
@@ -927,7 +927,6 @@ pub fn quantity(name: &str) -> Option<(String, &'static str)> {
 /// Why `key` cannot be a sweep axis, if it cannot: not a scenario key (nor
 /// one of `user_keys`, the leaf keys of the registered loops' own
 /// sections), or a key the description marks as not sweepable.
-#[must_use]
 pub fn sweepable(key: &str, user_keys: &[String]) -> Result<(), String> {
     if user_keys.iter().any(|k| k == key || generic_key(key) == *k) {
         return Ok(());

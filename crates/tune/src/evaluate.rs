@@ -428,6 +428,8 @@ impl Bench {
     }
 
     /// Stability and passivity of a press without excitation.
+    // `!(x <= limit)`: a NaN figure fails the constraint too
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn judge_press(&self, name: &str, m: &Metrics, ev: &mut Evaluation) {
         let loss = m.contact_loss_frac.value;
         let chatter = m.contact_chatter.value;
@@ -464,6 +466,8 @@ impl Bench {
     /// The torque the sensing noise causes: the difference of the two free
     /// runs' torques over the quiet window, its mean removed, RMS per joint,
     /// over each joint's limit.
+    // `!(x <= limit)`: a NaN figure fails the constraint too
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn noise(&self, noisy: &RunResult, ideal: &RunResult, ev: &mut Evaluation) {
         let (lo, hi) = self.noise_window_s;
         let n = self.tau_max_nm.len();

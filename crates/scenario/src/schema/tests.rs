@@ -26,7 +26,7 @@ fn sample(f: &Field) -> toml::Value {
     };
     match f.elements {
         Elements::One => one,
-        e => V::Array(vec![one; e.len().unwrap_or(2)]),
+        e => V::Array(vec![one; e.count().unwrap_or(2)]),
     }
 }
 
