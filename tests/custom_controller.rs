@@ -238,7 +238,8 @@ fn a_sweep_compares_a_user_loop_with_a_builtin_one() {
     let dir = common::temp_dir("user-vs-tdc");
     let file = dir.join("vs.toml");
     let text = format!(
-        "{}\n[cartesian_pd]\n\n[sweep]\n[[sweep.grid]]\nkey = \"controller.inner\"\n\
+        "{}\n[cartesian_pd]\nkp = [3000.0, 3000.0, 3000.0, 300.0, 300.0, 300.0]\n\n\
+         [sweep]\n[[sweep.grid]]\nkey = \"controller.inner\"\n\
          values = [\"cartesian_pd\", \"tdc\"]\n[[sweep.grid]]\nkey = \"cartesian_pd.kp[2]\"\n\
          values = [1500.0, 6000.0]\n",
         common::short_scenario_text()
