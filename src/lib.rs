@@ -13,6 +13,7 @@
 //! | [`sim`], [`mujoco`] | `implab-sim`, `implab-mujoco` | the plant: MuJoCo, the AFT200, the environment |
 //! | `plot` (feature `plot`) | `implab-plot` | figures |
 //! | `video` (feature `video`) | `implab-video` | films and stills |
+//! | `io` (feature `io`) | `implab-io` | Parquet tables beside the CSV, MCAP recordings |
 //! | `cli` (feature `cli`, default) | `implab-cli` | the command line, reusable from a user's `main` |
 //! | `tune` (feature `cli`) | `implab-tune` | one stated tuning procedure for every inner loop |
 //! | `testing` (feature `testing`) | | test helpers for a user's loops (no allocation per tick) |
@@ -22,7 +23,7 @@
 
 pub use implab_control as control;
 pub use implab_core::{
-    cases, check, frf, metrics, output, provenance, record, run, zwidth, BoxError, BuildInfo,
+    cases, check, frf, metrics, output, provenance, record, robot, run, zwidth, BoxError, BuildInfo,
 };
 pub use implab_mujoco as mujoco;
 pub use implab_scenario as scenario;
@@ -62,6 +63,8 @@ pub mod cli {
 }
 #[cfg(feature = "cli")]
 pub use implab_cli::bench;
+#[cfg(feature = "io")]
+pub use implab_io as io;
 #[cfg(feature = "plot")]
 pub use implab_plot as plot;
 #[cfg(feature = "cli")]

@@ -12,9 +12,14 @@ use common::{root, temp_dir};
 /// One entry of `docs/figures.toml`.
 struct Figure {
     file: PathBuf,
+    /// implab's arguments (empty with `shell`).
     command: Vec<String>,
+    /// A shell command run from the repository root instead.
+    shell: Option<String>,
     take: String,
     compare: String,
+    /// Compared by the test (else only remade by `scripts/figures.sh`).
+    ci: bool,
 }
 
 fn figures() -> Vec<Figure> {
@@ -25,16 +30,26 @@ fn figures() -> Vec<Figure> {
     list.iter()
         .map(|f| {
             let s = |k: &str| f[k].as_str().unwrap_or_else(|| panic!("{k}")).to_string();
+            let ci = f.get("ci").and_then(toml::Value::as_bool).unwrap_or(true);
+            assert!(
+                ci || f.get("why").and_then(toml::Value::as_str).is_some(),
+                "{}: ci = false needs its reason in `why`",
+                s("file")
+            );
             Figure {
                 file: root().join(s("file")),
-                command: f["command"]
-                    .as_array()
-                    .unwrap()
-                    .iter()
-                    .map(|a| a.as_str().unwrap().to_string())
-                    .collect(),
+                command: f
+                    .get("command")
+                    .and_then(toml::Value::as_array)
+                    .map(|a| a.iter().map(|a| a.as_str().unwrap().to_string()).collect())
+                    .unwrap_or_default(),
+                shell: f
+                    .get("shell")
+                    .and_then(toml::Value::as_str)
+                    .map(String::from),
                 take: s("take"),
                 compare: s("compare"),
+                ci,
             }
         })
         .collect()
@@ -75,7 +90,10 @@ fn difference(file: &Path, made: &Path, compare: &str) -> Option<String> {
     }
     let diffs: Vec<u8> = a.iter().zip(&b).map(|(x, y)| x.abs_diff(*y)).collect();
     let mean = diffs.iter().map(|&d| f64::from(d)).sum::<f64>() / diffs.len() as f64;
-    let far = diffs.chunks(4).filter(|p| p.iter().any(|&d| d > 32)).count() as f64
+    let far = diffs
+        .chunks(4)
+        .filter(|p| p.iter().any(|&d| d > 32))
+        .count() as f64
         / f64::from(w0 * h0);
     match compare {
         "exact" if diffs.iter().any(|&d| d > 0) => Some(format!(
@@ -93,25 +111,39 @@ fn difference(file: &Path, made: &Path, compare: &str) -> Option<String> {
 
 #[test]
 fn committed_figures_are_what_their_commands_make() {
-    let write = std::env::var_os("IMPLAB_FIGURES_WRITE").is_some();
+    // `IMPLAB_FIGURES_WRITE=1` writes every figure, `=ci` the ones CI checks
+    let write = std::env::var("IMPLAB_FIGURES_WRITE").ok();
+    let only_ci = write.as_deref() == Some("ci");
+    let write = write.is_some();
     let mut wrong = Vec::new();
     for (i, f) in figures().iter().enumerate() {
+        if !f.ci && (!write || only_ci) {
+            continue;
+        }
         let out = temp_dir(&format!("figure-{i}"));
-        let args: Vec<String> = f
-            .command
-            .iter()
-            .map(|a| a.replace("{out}", out.to_str().unwrap()))
-            .collect();
-        let o = Command::new(env!("CARGO_BIN_EXE_implab"))
-            .args(&args)
-            .current_dir(root())
-            .output()
-            .unwrap();
+        let o = out.to_str().unwrap();
+        let (what, output) = match &f.shell {
+            Some(sh) => {
+                let sh = sh.replace("{out}", o);
+                let run = Command::new("sh")
+                    .args(["-c", &sh])
+                    .current_dir(root())
+                    .output();
+                (sh, run.unwrap())
+            }
+            None => {
+                let args: Vec<String> = f.command.iter().map(|a| a.replace("{out}", o)).collect();
+                let run = Command::new(env!("CARGO_BIN_EXE_implab"))
+                    .args(&args)
+                    .current_dir(root())
+                    .output();
+                (format!("implab {}", args.join(" ")), run.unwrap())
+            }
+        };
         assert!(
-            o.status.success(),
-            "implab {}: {}",
-            args.join(" "),
-            String::from_utf8_lossy(&o.stderr)
+            output.status.success(),
+            "{what}: {}",
+            String::from_utf8_lossy(&output.stderr)
         );
         let made = out.join(&f.take);
         if write {
@@ -119,9 +151,8 @@ fn committed_figures_are_what_their_commands_make() {
             eprintln!("wrote {}", f.file.display());
         } else if let Some(why) = difference(&f.file, &made, &f.compare) {
             wrong.push(format!(
-                "{} is not what `implab {}` makes today: {why} (scripts/figures.sh remakes it)",
-                f.file.display(),
-                f.command.join(" ")
+                "{} is not what `{what}` makes today: {why} (scripts/figures.sh remakes it)",
+                f.file.display()
             ));
         }
         let _ = std::fs::remove_dir_all(&out);
@@ -132,11 +163,7 @@ fn committed_figures_are_what_their_commands_make() {
 #[test]
 fn every_figure_the_docs_show_has_its_command() {
     let listed: Vec<PathBuf> = figures().into_iter().map(|f| f.file).collect();
-    let mut docs = vec![root().join("README.md")];
-    if let Ok(rd) = std::fs::read_dir(root().join("docs/src")) {
-        docs.extend(rd.filter_map(Result::ok).map(|e| e.path()));
-    }
-    for doc in docs.iter().filter(|p| p.extension().is_some_and(|e| e == "md")) {
+    for doc in &common::markdown_documents() {
         let text = std::fs::read_to_string(doc).unwrap();
         for target in text.split("](").skip(1).filter_map(|s| s.split(')').next()) {
             if !(target.ends_with(".png") || target.ends_with(".gif") || target.ends_with(".svg")) {
@@ -145,7 +172,9 @@ fn every_figure_the_docs_show_has_its_command() {
             let file = doc.parent().unwrap().join(target);
             let file = file.canonicalize().unwrap_or(file);
             assert!(
-                listed.iter().any(|l| l.canonicalize().is_ok_and(|l| l == file)),
+                listed
+                    .iter()
+                    .any(|l| l.canonicalize().is_ok_and(|l| l == file)),
                 "{} shows {target}, which docs/figures.toml does not make",
                 doc.display()
             );

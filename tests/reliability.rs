@@ -216,6 +216,25 @@ fn a_bench_on_a_diverging_scenario_says_so_and_fails() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The scratch memory, bytes, with which the table scene compiles but its
+/// first step overflows MuJoCo's stack (a fatal error), on this engine: 2.2
+/// sizes the stack alone (2300 mjtNums). 4.x's arena also holds the step's
+/// contacts: a bare `mj_step` of the scene overflows at 5.0–5.5 kB (4.2.0),
+/// but in implab's run MuJoCo first warns that it dropped constraints, which
+/// ends the run as diverged before the overflow: these tests fail on 4.x.
+fn tiny_stack_size() -> String {
+    let e = implab_mujoco::engine();
+    let bytes = match e.scratch_size_attribute {
+        "nstack" => 2300 * 8,
+        _ => 5000,
+    };
+    format!(
+        "<size {}=\"{}\"/>",
+        e.scratch_size_attribute,
+        bytes / e.scratch_size_unit_bytes
+    )
+}
+
 /// The scene with a MuJoCo stack big enough to compile but too small to step,
 /// written into `dir`.
 fn tiny_stack_scene(dir: &Path) -> std::path::PathBuf {
@@ -232,7 +251,7 @@ fn tiny_stack_scene(dir: &Path) -> std::path::PathBuf {
             "<include file=\"m1013.xml\"/>",
             &format!("<include file=\"{robot}\"/>"),
         )
-        .replacen("<option ", "<size nstack=\"2300\"/>\n  <option ", 1);
+        .replacen("<option ", &format!("{}\n  <option ", tiny_stack_size()), 1);
     let bad = dir.join("tiny_stack.xml");
     std::fs::write(&bad, scene).unwrap();
     bad
@@ -508,7 +527,7 @@ fn a_mujoco_fatal_error_fails_only_its_own_run() {
     let dir = temp_dir("fatal");
     let root = common::root();
     // the scene with a MuJoCo stack big enough to compile but too small to step:
-    // mj_stackAlloc raises a fatal error in the first steps (2300 mjtNums, MuJoCo 2.2.2)
+    // mj_stackAlloc raises a fatal error in the first steps (tiny_stack_size)
     let bad = tiny_stack_scene(&dir);
     let good = root.join("assets/doosan_m1013/scene_table.xml");
     let sweep = short_scenario_text()

@@ -30,6 +30,14 @@ pub enum Command {
         /// Run even if the run costs more than the budget (see the README's limits).
         #[arg(long)]
         yes: bool,
+        /// The formats of the tables: `csv`, `parquet` or `both`.
+        #[arg(long, value_enum, default_value_t)]
+        format: crate::formats::Format,
+        /// Also record the run as `run.mcap` (Foxglove, PlotJuggler): the
+        /// wrenches, the tool, the joints, the normal force and, with
+        /// `--video`, the frames.
+        #[arg(long)]
+        mcap: bool,
     },
     /// Write PNG stills of a scenario's scene at given simulated times.
     Snapshot {
@@ -100,6 +108,10 @@ pub enum Command {
         /// them later; a shard never draws them, its merge does).
         #[arg(long)]
         no_plots: bool,
+        /// The formats of the summary and of the runs' tables: `csv`,
+        /// `parquet` or `both`.
+        #[arg(long, value_enum, default_value_t)]
+        format: crate::formats::Format,
     },
     /// Join the shards of a sweep into one `summary.csv`, identical to the
     /// single-machine sweep's, and draw its plots.
@@ -114,6 +126,50 @@ pub enum Command {
         #[arg(long)]
         break_lock: bool,
         /// Do not draw the merged sweep's plots.
+        #[arg(long)]
+        no_plots: bool,
+        /// The formats of the merged summary: `csv`, `parquet` or `both`
+        /// (the shards' are read in either).
+        #[arg(long, value_enum, default_value_t)]
+        format: crate::formats::Format,
+    },
+    /// Trace the stability and passivity map of a scenario's `[zwidth]`: for every
+    /// panel and K_d, the limits on B_d by bisection (resumable, shardable).
+    Zwidth {
+        /// The scenario file (TOML) with `[zwidth]` and `[perturbation]`.
+        scenario: PathBuf,
+        /// Output folder (default: the scenario's `output_dir`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default, or 0: every core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Keep the points an interrupted map evaluated and run only the rest.
+        #[arg(long)]
+        resume: bool,
+        /// Run only shard K of N of the lines (line i belongs to shard i mod N), into
+        /// `<out>/shard_K_of_N/`; `env` takes it from a Slurm job array or a
+        /// Kubernetes Indexed Job.
+        #[arg(long, value_name = "K/N|env")]
+        shard: Option<String>,
+        /// The number of shards for `--shard env`.
+        #[arg(long, value_name = "N")]
+        shard_count: Option<usize>,
+        /// Join the shards in the output folder into the whole map (runs nothing).
+        #[arg(long, conflicts_with_all = ["shard", "resume"])]
+        merge: bool,
+        /// A TOML file of tunings, one table per inner loop of dotted keys
+        /// (`[tdc]` `"tdc.k1" = [...]`), set on that loop's panels.
+        #[arg(long)]
+        tuning: Option<PathBuf>,
+        /// Set a key of the scenario, `KEY=TOML` (e.g. `zwidth.inner=["dbic"]`);
+        /// repeatable.
+        #[arg(long = "set", value_name = "KEY=TOML")]
+        set: Vec<String>,
+        /// Take the output folder over even if a lock names another holder.
+        #[arg(long)]
+        break_lock: bool,
+        /// Do not draw the maps.
         #[arg(long)]
         no_plots: bool,
     },
@@ -136,6 +192,14 @@ pub enum Command {
         /// Only the memory measurement.
         #[arg(long, conflicts_with = "no_memory")]
         memory_only: bool,
+    },
+    /// Check a robot: its MJCF and URDF against each other and every name
+    /// against what it claims to be (`robot check`), or write a template
+    /// robot to start from (`robot new`).
+    Robot {
+        /// What to do.
+        #[command(subcommand)]
+        action: RobotCommand,
     },
     /// Tune every inner loop of a scenario's `[tune]` for its target impedance
     /// by one stated procedure; writes `tuned.toml` (an overlay scenarios
@@ -171,6 +235,27 @@ pub enum Command {
         /// Run even if a scenario costs more than the budget.
         #[arg(long)]
         yes: bool,
+    },
+}
+
+/// What `implab robot` does.
+#[derive(Debug, Subcommand)]
+pub enum RobotCommand {
+    /// Check a robot description (`robot.toml`), or a scenario's robot and
+    /// task: one line per check, exit 2 on a mismatch.
+    Check {
+        /// A robot description or a scenario file (TOML).
+        file: PathBuf,
+    },
+    /// Write a minimal working robot folder `<DIR>/<NAME>/` (a four-joint
+    /// arm with the AFT200 and a pad at a table: MJCF, URDF, robot.toml and
+    /// a press-and-hold scenario) that runs and passes `robot check`.
+    New {
+        /// The robot's name (letters, digits, `_` and `-`): its folder and model name.
+        name: String,
+        /// The folder to write it in.
+        #[arg(long, default_value = ".")]
+        dir: PathBuf,
     },
 }
 

@@ -10,6 +10,7 @@
 pub mod args;
 pub mod bench;
 mod cmd;
+pub mod formats;
 
 use std::process::ExitCode;
 
@@ -94,7 +95,15 @@ pub fn command_of(build: &BuildInfo) -> clap::Command {
         build.version,
         build.describe(),
         // the simulation engine: the library this binary runs on
-        format_args!("engine: MuJoCo {}", implab_mujoco::version_string())
+        format_args!(
+            "engine: MuJoCo {} (native sleeping: {})",
+            implab_mujoco::version_string(),
+            if implab_mujoco::engine().native_sleep {
+                "yes"
+            } else {
+                "no"
+            }
+        )
     );
     // clap keeps 'static texts; a process makes its command once
     let short: &'static str = Box::leak(build.code_version().into_boxed_str());
@@ -125,6 +134,8 @@ where
     O: OuterLoopFactory + Clone + Send + Sync,
 {
     let code = build.code_version();
+    // the Parquet tables and MCAP recordings record it too
+    implab_io::set_code_version(&code);
     quiet_panics();
     // MuJoCo's large buffers are mappings of their own, freed to the system:
     // a run's and a sweep's peak memory do not depend on the heap's history

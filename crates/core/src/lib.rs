@@ -21,7 +21,10 @@ pub mod metrics;
 pub mod output;
 pub mod provenance;
 pub mod record;
+pub mod robot;
 pub mod run;
+pub mod stale;
+pub mod tables;
 pub mod zwidth;
 
 pub use provenance::BuildInfo;

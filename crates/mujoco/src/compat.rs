@@ -11,8 +11,9 @@
 //!
 //! - enum modules are named after the enum tag, which lost its trailing
 //!   underscore (`mjtObj_` → `mjtObj`, likewise `mjtGeom`, `mjtTimer`,
-//!   `mjtWarning`, `mjtDisableBit`, `mjtEnableBit`): re-exported as
-//!   [`obj`], [`geom`], [`timer`], [`warning`], [`disable`];
+//!   `mjtWarning`, `mjtDisableBit`, `mjtEnableBit`, `mjtJoint`, `mjtSensor`):
+//!   re-exported as [`obj`], [`geom`], [`timer`], [`warning`], [`disable`],
+//!   [`joint`], [`sensor`];
 //! - `mjtWarning` lost `mjWARN_VGEOMFULL` (8 → 7 counters): implab keeps the
 //!   eight kinds of 2.2 and maps the engine's counters onto them;
 //! - `mjtTimer` lost `mjTIMER_ACCELERATION` and gained `mjTIMER_ADVANCE`
@@ -21,14 +22,19 @@
 //!   `mj_fullM(m, d, dst)` (the sparse `qM` is gone; `mjData.M` is CSR);
 //! - the size of `mjData`'s scratch memory: `nstack` (mjtNums) became
 //!   `narena` (bytes, stack included), and every size became `mjtSize` (i64);
+//! - `exclude_signature` holds the body ids of an `<exclude>` pair as they
+//!   are on 4.x, each plus one on 2.2 ([`EXCLUDE_SIGNATURE_OFFSET`]);
 //! - the virtual file system: `mj_makeEmptyFileVFS` plus a copy into
 //!   `filedata[nfile - 1]` became `mj_addBufferVFS` (the `mjVFS` struct is
 //!   opaque);
 //! - `mjv_makeConnector(g, type, width, a0, a1, a2, b0, b1, b2)` was removed
 //!   for `mjv_connector(g, type, width, from, to)`;
+//! - the MJCF attribute of that size: `<size nstack=…>` (mjtNums) became
+//!   `<size memory=…>` (bytes; 4.x ignores `nstack`);
 //! - native sleeping of resting kinematic trees (`mjENBL_SLEEP`) exists only
 //!   on 4.x;
-//! - `mjVERSION_HEADER`'s encoding: `222` for 2.2.2, `4002000` for 4.2.0.
+//! - `mjVERSION_HEADER`'s encoding: `222` for 2.2.2, `4002000` for 4.2.0
+//!   (decoded by magnitude, without a cfg, in `version.rs`).
 //!
 //! Boolean arrays of the model (`jnt_limited`) are `mjtByte` in 2.2 and
 //! `mjtBool` (C `_Bool`) in 4.x; both are one byte holding 0 or 1 and are
@@ -42,27 +48,29 @@ use crate::sys;
 
 #[cfg(mujoco_v4)]
 pub use sys::{
-    mjtDisableBit as disable, mjtGeom as geom, mjtObj as obj, mjtTimer as timer,
-    mjtWarning as warning,
+    mjtDisableBit as disable, mjtGeom as geom, mjtJoint as joint, mjtObj as obj,
+    mjtSensor as sensor, mjtTimer as timer, mjtWarning as warning,
 };
 #[cfg(not(mujoco_v4))]
 pub use sys::{
-    mjtDisableBit_ as disable, mjtGeom_ as geom, mjtObj_ as obj, mjtTimer_ as timer,
-    mjtWarning_ as warning,
+    mjtDisableBit_ as disable, mjtGeom_ as geom, mjtJoint_ as joint, mjtObj_ as obj,
+    mjtSensor_ as sensor, mjtTimer_ as timer, mjtWarning_ as warning,
 };
-
-/// `(major, minor, patch)` of a version number as `mj_version()` and
-/// `mjVERSION_HEADER` encode it.
-#[must_use]
-pub(crate) fn decode_version(v: u32) -> (u32, u32, u32) {
-    #[cfg(not(mujoco_v4))]
-    return (v / 100, (v / 10) % 10, v % 10);
-    #[cfg(mujoco_v4)]
-    return (v / 1_000_000, (v / 1000) % 1000, v % 1000);
-}
 
 /// Whether the engine puts resting kinematic trees to sleep by itself.
 pub(crate) const NATIVE_SLEEP: bool = cfg!(mujoco_v4);
+
+/// What `mjModel.exclude_signature` adds to each body id of an
+/// `<exclude>` pair (`(body1 + o) << 16 | (body2 + o)`): 1 on 2.2, 0 on 4.x.
+pub(crate) const EXCLUDE_SIGNATURE_OFFSET: i32 = if cfg!(mujoco_v4) { 0 } else { 1 };
+
+/// The MJCF `<size>` attribute that sizes the scratch memory of a step:
+/// 2.2's `nstack` (mjtNums); 4.x's `memory` (bytes of the arena, which also
+/// holds the contacts and constraints; 4.x ignores `nstack`).
+#[cfg(not(mujoco_v4))]
+pub(crate) const SCRATCH_SIZE: (&str, usize) = ("nstack", std::mem::size_of::<f64>());
+#[cfg(mujoco_v4)]
+pub(crate) const SCRATCH_SIZE: (&str, usize) = ("memory", 1);
 
 /// The `mjModel.opt.enableflags` bit of native sleeping, on an engine that has it.
 pub(crate) fn sleep_enable_bit() -> Option<i32> {

@@ -465,7 +465,7 @@ impl Data {
         unsafe { compat::full_inertia(self.m(), self.ptr.as_ptr(), out.as_mut_ptr()) };
     }
 
-    fn reals(&self, p: *mut f64, len: usize) -> &[f64] {
+    pub(crate) fn reals(&self, p: *mut f64, len: usize) -> &[f64] {
         if len == 0 {
             return &[];
         }

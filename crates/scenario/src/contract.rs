@@ -15,7 +15,7 @@ pub struct Figure {
 }
 
 /// The per-run figures (`metrics.csv`), in their order.
-pub const FIGURES: [Figure; 32] = [
+pub const FIGURES: [Figure; 45] = [
     Figure {
         name: "free_track_rms_m",
         unit: "m",
@@ -90,6 +90,71 @@ pub const FIGURES: [Figure; 32] = [
         name: "z_coherence_min",
         unit: "",
         label: "min coherence",
+    },
+    Figure {
+        name: "z_distortion_db",
+        unit: "dB",
+        label: "distortion at unexcited lines",
+    },
+    Figure {
+        name: "z_linearity_err_db",
+        unit: "dB",
+        label: "linearity error, magnitude",
+    },
+    Figure {
+        name: "z_linearity_err_deg",
+        unit: "°",
+        label: "linearity error, phase",
+    },
+    Figure {
+        name: "z_active_band_hz",
+        unit: "Hz",
+        label: "active (Re Z < 0) from",
+    },
+    Figure {
+        name: "z_re_min_n_s_m",
+        unit: "N·s/m",
+        label: "min equivalent damping",
+    },
+    Figure {
+        name: "z_condition_max",
+        unit: "",
+        label: "max |Z_hand|/|Z|",
+    },
+    Figure {
+        name: "z_rel_err_max",
+        unit: "",
+        label: "max relative standard error of Z",
+    },
+    Figure {
+        name: "z_periods_needed",
+        unit: "",
+        label: "periods for 3 % error",
+    },
+    Figure {
+        name: "z_pred_err_db_max",
+        unit: "dB",
+        label: "max prediction error, magnitude",
+    },
+    Figure {
+        name: "z_pred_err_deg_max",
+        unit: "°",
+        label: "max prediction error, phase",
+    },
+    Figure {
+        name: "id_fit_residual_rel",
+        unit: "",
+        label: "second-order fit residual",
+    },
+    Figure {
+        name: "id_band_lo_hz",
+        unit: "Hz",
+        label: "fit band, low end",
+    },
+    Figure {
+        name: "id_band_hi_hz",
+        unit: "Hz",
+        label: "fit band, high end",
     },
     Figure {
         name: "tdc_stability_margin_min",
@@ -245,7 +310,7 @@ const fn names<const N: usize>(figures: &[Figure; N]) -> [&'static str; N] {
 }
 
 /// The per-run figures' names (`metrics.csv`), in their order.
-pub const NAMES: [&str; 32] = names(&FIGURES);
+pub const NAMES: [&str; 45] = names(&FIGURES);
 
 /// The figures measured with the wall clock (not reproducible run to run).
 pub const TIMING_NAMES: [&str; 2] = ["ctrl_tick_p50_us", "ctrl_tick_p99_us"];

@@ -23,6 +23,7 @@
 //! Every error names the file, the line and the dotted key ([`error`],
 //! [`text`]); numbers in messages have bounded length ([`number`]).
 
+pub mod case_keys;
 pub mod cases;
 pub mod contract;
 pub mod document;
@@ -40,10 +41,12 @@ pub mod registry;
 pub mod rules;
 pub mod schema;
 pub mod sections;
+pub mod settings;
 pub mod spec;
 pub mod text;
 pub mod tuned;
 pub mod validate;
+pub mod windows;
 
 pub use document::{check_doc, check_doc_with, deserialize_doc, Scenario};
 pub use error::{key_error, Invalid, ScenarioError};

@@ -45,6 +45,8 @@ impl Scenario {
         registry.name_defaults(&mut doc);
         let raw = check_doc_with(&doc, registry)
             .map_err(|(key, msg)| key_error(path, text, &key, msg))?;
+        crate::settings::check_written(&crate::settings::written_keys(text), &raw)
+            .map_err(|(key, msg)| key_error(path, text, &key, msg))?;
         let (scene_path, urdf_path) = model_files(path, text, &raw.robot.mjcf, &raw.robot.urdf)?;
         let sc = Scenario {
             path: path.to_path_buf(),
@@ -92,6 +94,9 @@ mod tests {
     use crate::*;
 
     const GOOD: &str = include_str!("../../../scenarios/press_and_wipe.toml");
+    /// The tuned values the default scenario includes (they would set the
+    /// loops' sections over a test's own).
+    const TUNED: &str = "include = \"../assets/doosan_m1013/tuned.toml\"\n";
 
     fn parse(text: &str) -> Result<Scenario, ScenarioError> {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/test.toml");
@@ -195,6 +200,18 @@ mod tests {
     }
 
     #[test]
+    fn a_pipe_is_refused_before_it_is_opened() {
+        let p = std::env::temp_dir().join(format!("implab-fifo-{}", std::process::id()));
+        let _ = std::fs::remove_file(&p);
+        let made = std::process::Command::new("mkfifo").arg(&p).status();
+        if made.is_ok_and(|s| s.success()) {
+            let e = Scenario::load(&p).unwrap_err();
+            assert!(e.to_string().contains("not a regular file"), "{e}");
+            std::fs::remove_file(&p).unwrap();
+        }
+    }
+
+    #[test]
     fn wrong_type_is_an_error() {
         let text = GOOD.replace("seed = 1", "seed = \"one\"");
         let err = parse(&text).unwrap_err();
@@ -247,8 +264,8 @@ k2 = [400.0, 400.0, 400.0, 400.0, 400.0, 400.0]
 
     #[test]
     fn only_the_chosen_inner_loop_needs_its_section() {
-        assert!(GOOD.contains(TDC));
-        let no_tdc = GOOD.replace(TDC, "");
+        assert!(GOOD.contains(TDC) && GOOD.contains(TUNED));
+        let no_tdc = GOOD.replace(TDC, "").replace(TUNED, "");
         // tdc without [tdc]: refused at controller.inner
         let err = parse(&no_tdc).unwrap_err();
         assert!(err.message.contains("[tdc]"), "{err}");
@@ -354,7 +371,7 @@ k2 = [400.0, 400.0, 400.0, 400.0, 400.0, 400.0]
 
     #[test]
     fn dbic_rigid_axes_take_their_own_gains() {
-        let text = GOOD.replace(
+        let text = GOOD.replace(TUNED, "").replace(
             "[sensor]\n",
             "[controller]\ninner = \"dbic\"\n[dbic]\nk1 = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]\n[sensor]\n",
         );

@@ -186,6 +186,7 @@ const SECTIONS_ARE_CHOSEN: &str = "it chooses which sections the file must hold;
                                    with [cases] or one sweep per choice";
 const SWEEP_OWN: &str = "the sweep's own settings and the checks cannot be swept";
 const TUNING: &str = "the tuning's own settings cannot be swept (`implab tune` runs its own)";
+const ZWIDTH: &str = "the map's own settings cannot be swept (`implab zwidth` runs its own panels)";
 
 /// A number in `unit`.
 const fn number(key: &'static str, unit: &'static str, label: &'static str) -> Field {
@@ -320,11 +321,14 @@ pub const FIELDS: &[Field] = &[
         .finite()
         .within(-7.0, 7.0)
         .each(Joints),
+    // a count sizes a buffer or a loop: each is bounded (checked before
+    // anything is built, [`check_counts`]); here a 32-bit encoder
     int(
         "robot.encoder_counts_per_turn",
         "",
         "encoder counts per motor turn",
     )
+    .within(0.0, 4_294_967_296.0)
     .each(Joints),
     number("robot.gear_ratio", "", "gear ratio")
         .positive()
@@ -585,7 +589,8 @@ pub const FIELDS: &[Field] = &[
     choice::<SensorPreset>("sensor.preset", "sensor preset"),
     choice::<SensorMode>("sensor.mode", "sensor mode"),
     number("sensor.rate_hz", "Hz", "sensor rate").within(100.0, 1000.0),
-    int("sensor.latency_samples", "", "sensor latency, samples"),
+    // a delay line of this many samples: at most 10 s at 1 kHz
+    int("sensor.latency_samples", "", "sensor latency, samples").within(0.0, 10_000.0),
     number("sensor.noise_scale", "", "sensor noise scale")
         .non_negative()
         .within(0.0, 1e3),
@@ -727,10 +732,64 @@ pub const FIELDS: &[Field] = &[
     text("excitation.axis", "excited axis"),
     number("excitation.start_s", "s", "excitation start").non_negative(),
     number("excitation.duration_s", "s", "excitation length").positive(),
-    int("excitation.settle_periods", "", "settling periods"),
-    int("excitation.lines", "", "excited lines"),
+    int("excitation.settle_periods", "", "settling periods").within(0.0, 1000.0),
+    // each excited line is summed at every tick
+    int("excitation.lines", "", "excited lines").within(0.0, 4096.0),
     number("excitation.resolution_hz", "Hz", "line spacing"),
     number("excitation.segment_s", "s", "Welch segment"),
+    text("excitation.design", "multisine design"),
+    number(
+        "excitation.linearity_amplitude_n",
+        "N",
+        "linearity check amplitude",
+    )
+    .positive(),
+    // [perturbation]
+    text("perturbation.axis", "pulse axis"),
+    number("perturbation.force_n", "N", "pulse force").finite(),
+    number("perturbation.width_s", "s", "pulse width").positive(),
+    number("perturbation.at_s", "s", "pulse times")
+        .non_negative()
+        .each(List),
+    number("perturbation.window_s", "s", "response window").positive(),
+    number("perturbation.before_s", "s", "quiet window").positive(),
+    number("perturbation.decay_to", "", "decay fraction")
+        .positive()
+        .within(0.0, 1.0),
+    number("perturbation.min_decay_per_s", "1/s", "least decay rate").positive(),
+    // [zwidth]
+    number("zwidth.k_d_n_m", "N/m", "K_d range")
+        .positive()
+        .each(Xy)
+        .fixed(ZWIDTH),
+    int("zwidth.k_d_steps", "", "K_d steps").fixed(ZWIDTH),
+    number("zwidth.b_d_n_s_m", "N·s/m", "B_d bracket")
+        .positive()
+        .each(Xy)
+        .fixed(ZWIDTH),
+    number("zwidth.resolution", "", "resolution")
+        .positive()
+        .fixed(ZWIDTH),
+    int("zwidth.scan_per_decade", "", "scan points per decade").fixed(ZWIDTH),
+    choice::<InnerLoopKind>("zwidth.inner", "mapped inner loops")
+        .each(List)
+        .fixed(ZWIDTH),
+    flag("zwidth.joint_elastic", "mapped joint models")
+        .each(List)
+        .fixed(ZWIDTH),
+    number("zwidth.control_period_s", "s", "mapped control periods")
+        .positive()
+        .each(List)
+        .fixed(ZWIDTH),
+    number(
+        "zwidth.table_stiffness_n_m",
+        "N/m",
+        "mapped table stiffnesses",
+    )
+    .positive()
+    .each(List)
+    .fixed(ZWIDTH),
+    of("zwidth.tuning", Kind::Table, "panel tunings").fixed(ZWIDTH),
     of("expect", Kind::Table, "bounds").fixed(SWEEP_OWN),
     of("cases", Kind::Table, "cases")
         .fixed("a case is a variant of its own; a sweep crosses its grid with one (`--case`)"),
@@ -1053,6 +1112,24 @@ fn check_values(root: &toml::Value, keys: &mut dyn Iterator<Item = &Field>) -> R
 /// The scenario as the values its description checks (the defaults filled in).
 fn as_value(r: &RawScenario) -> Result<toml::Value, Invalid> {
     toml::Value::try_from(r).map_err(|e| (String::new(), format!("cannot be checked: {e}")))
+}
+
+/// Every count of a scenario (an integer key with a range: it sizes a
+/// buffer or a loop, e.g. `excitation.lines`) within its range, so that
+/// an absurd one is refused naming its key before anything sized by it is
+/// built. Counts whose bound is a rule between keys are bounded elsewhere:
+/// `[sweep]` seeds, samples and steps ([`crate::limits::MAX_SWEEP_RUNS`]),
+/// `[tune]` evaluations (its section's rules).
+///
+/// # Errors
+/// `(key, message)` of the first count out of its range.
+pub fn check_counts(r: &RawScenario) -> Result<(), Invalid> {
+    check_values(
+        &as_value(r)?,
+        &mut FIELDS
+            .iter()
+            .filter(|f| matches!(f.kind, Kind::Integer) && f.range != Range::None),
+    )
 }
 
 /// Every number of a scenario held against its description's sign rule and

@@ -16,6 +16,8 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     crate::schema::check_keys(r, &["sim.timestep_s", "sim.control_period_s"])?;
     implab_sim::substeps(r.sim.control_period_s, r.sim.timestep_s)
         .map_err(|e| ("sim.control_period_s".to_string(), e.to_string()))?;
+    // counts before anything sized by them is built (the excitation's lines)
+    crate::schema::check_counts(r)?;
     validate_robot(r)?;
     validate_environment(r)?;
     validate_task(r)?;
@@ -61,6 +63,13 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     if let Some(ex) = &r.excitation {
         ex.validate(r.sim.control_period_s)?;
     }
+    if let Some(p) = &r.perturbation {
+        let duration: f64 = crate::limits::segments(r).iter().map(|s| s.1).sum();
+        p.validate(r.sim.control_period_s, duration)?;
+    }
+    if let Some(z) = &r.zwidth {
+        z.validate(r.perturbation.is_some())?;
+    }
     // with cases, each case's own `[expect.<case>]` is checked in its scenario
     if let (Some(e), None) = (&r.expect, &r.cases) {
         crate::expect::parse(e)?;
@@ -70,6 +79,7 @@ pub fn validate(r: &RawScenario) -> Result<(), Invalid> {
     }
     r.sensor.config(r.seed)?;
     crate::limits::check(r)?;
+    crate::windows::check(r)?;
     Ok(())
 }
 

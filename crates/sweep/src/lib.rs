@@ -15,6 +15,8 @@ pub mod lock;
 pub mod manifest;
 pub mod merge;
 pub mod shard;
+mod summary_rows;
+pub mod zwidth;
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -193,6 +195,18 @@ pub fn count(sw: &SweepSection) -> usize {
         .saturating_mul(sw.seeds)
 }
 
+/// A run count of [`count`] as words: "12 runs", or, where the count
+/// saturated, "more than 18446744073709551614 runs" (never a capped count
+/// shown as exact).
+#[must_use]
+pub fn runs_text(n: usize) -> String {
+    if n == usize::MAX {
+        format!("more than {} runs", usize::MAX - 1)
+    } else {
+        format!("{n} runs")
+    }
+}
+
 /// A sweep's runs, generated one at a time from their index: run `i`'s
 /// values, seed and scenario are a function of the scenario and `i` alone, so
 /// nothing is kept per run and a sweep's memory does not grow with its number
@@ -233,12 +247,16 @@ impl Sweep {
                         &sc.text,
                         "sweep",
                         format!(
-                            "the sweep expands to {n} runs, more than the {} a sweep may have; \
+                            "the sweep expands to {}, more than the {} a sweep may have; \
                              split it into several",
+                            runs_text(n),
                             implab_scenario::limits::MAX_SWEEP_RUNS
                         ),
                     ));
                 }
+                let keys: Vec<&str> = sw.grid.iter().map(|g| g.key.as_str()).collect();
+                implab_scenario::settings::check_axes(&keys, &sc.raw)
+                    .map_err(|(k, m)| implab_scenario::key_error(&sc.path, &sc.text, &k, m))?;
                 (sw.grid.iter().map(grid_values).collect(), n)
             }
         };
@@ -539,6 +557,8 @@ pub struct SweepOptions {
     pub shard: Option<shard::Shard>,
     /// Take the folder over even if its lock names another holder.
     pub break_lock: bool,
+    /// The formats of the summary and of the runs' tables (default: CSV).
+    pub tables: implab_core::tables::Tables,
     /// The code version the manifest and every run's outputs record
     /// (`implab_core::BuildInfo::code_version`; empty: `unknown`). Resuming a
     /// folder, or merging shards, of another code version is refused.
@@ -558,6 +578,7 @@ impl std::fmt::Debug for SweepOptions {
             .field("figures", &self.figures.is_some())
             .field("shard", &self.shard)
             .field("break_lock", &self.break_lock)
+            .field("tables", &self.tables)
             .field("code_version", &self.code_version)
             .finish_non_exhaustive()
     }
@@ -579,6 +600,7 @@ impl SweepOptions {
             figures: None,
             shard: None,
             break_lock: false,
+            tables: implab_core::tables::Tables::default(),
             code_version: String::new(),
         }
     }
@@ -666,7 +688,13 @@ where
     // each run's MuJoCo buffers go back to the system when it ends (else the
     // heap fragments and the sweep's memory grows with its number of runs)
     implab_mujoco::alloc::fix_mmap_threshold(128 * 1024);
-    let lock = open_folder(sweep, opts, &dir, &|sc| run::user_loops(sc, inner, outer))?;
+    let (manifest, pool) = prepare(sweep, opts, &|sc| run::user_loops(sc, inner, outer))?;
+    // a folder this sweep makes is removed again if it fails before its first run
+    let unmade = Unmade {
+        dir: dir.clone(),
+        armed: !dir.exists(),
+    };
+    let lock = open_folder(&dir, manifest, opts)?;
     // this folder's runs: indices first, first + step, … below the sweep's count
     let (first, step) = opts.shard.map_or((0, 1), |s| (s.index, s.count));
     let mine = sweep.len().saturating_sub(first).div_ceil(step);
@@ -674,16 +702,11 @@ where
     let metrics = summary_metrics(sweep.scenario().raw.metrics.late_window_s.is_some());
     let header = header(&sweep.param_names(), &metrics);
     let partial_path = dir.join("summary.partial.csv");
-    let (kept, end_of_kept) = restart_partial(
-        &dir,
-        &partial_path,
-        &header,
-        opts.resume,
-        (0..mine).map(index_of),
-    )?;
+    let (kept, end_of_kept) =
+        restart_partial(&dir, &partial_path, &header, opts, (0..mine).map(index_of))?;
     let resumed = kept.len();
     // the summary of an earlier sweep in this folder is no longer its result
-    for stale in ["summary.csv", "timing.csv"] {
+    for stale in ["summary.csv", "summary.parquet", "timing.csv"] {
         match std::fs::remove_file(dir.join(stale)) {
             Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
                 return Err(OutputError::io("removing", &dir.join(stale))(e).into())
@@ -699,10 +722,7 @@ where
     let scenes = Scenes::default();
     let bar = progress_bar(mine, opts.progress);
     bar.inc(resumed as u64);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.jobs.max(1))
-        .build()
-        .map_err(SweepError::Threads)?;
+    unmade.disarm();
     // a failed append ends the sweep: without its rows on disk it is no longer crash-safe
     let append_failed: Mutex<Option<String>> = Mutex::new(None);
     let failed = || append_failed.lock().map_or(true, |f| f.is_some());
@@ -745,7 +765,10 @@ where
             why: e,
         });
     }
-    let summary = dir.join("summary.csv");
+    let summary = match opts.tables.other_name("summary") {
+        Some(name) if !opts.tables.csv => dir.join(name),
+        _ => dir.join("summary.csv"),
+    };
     let status: Vec<Option<Status>> = rows.iter().map(|r| r.as_ref().map(|f| f.0)).collect();
     let outcome = SweepOutcome {
         summary: summary.clone(),
@@ -762,47 +785,76 @@ where
         &header,
         &rows,
         &dir.join("timing.csv"),
-        &summary,
+        opts.tables.csv.then(|| dir.join("summary.csv")).as_deref(),
     )?;
+    if let (Some(o), Some(name)) = (
+        opts.tables.writes_other(),
+        opts.tables.other_name("summary"),
+    ) {
+        let partial = summary_rows::PartialRows::open(&partial_path, &header, &rows)?;
+        let path = dir.join(name);
+        o.write_table(&path, &partial, &summary_rows::metadata(sweep.scenario()))
+            .map_err(|source| OutputError::Write { path, source })?;
+    }
     let _ = std::fs::remove_file(&partial_path);
     Ok(outcome)
 }
 
-/// The sweep's folder `dir`, locked, with this sweep's manifest in it:
-/// refused when it (on `resume`) or a sibling shard holds another sweep.
-/// `user_loops` names the user's loops a run runs (the fingerprint's).
-fn open_folder(
+/// This sweep's manifest and its worker threads, made before its folder
+/// exists, so that a refused sweep leaves nothing behind: refused when a
+/// sibling shard holds another sweep, the threads cannot start (a memory
+/// limit) or the renderer of a filmed sweep does not work. `user_loops`
+/// names the user's loops a run runs (the fingerprint's).
+fn prepare(
     sweep: &Sweep,
     opts: &SweepOptions,
-    dir: &Path,
     user_loops: &dyn Fn(&Scenario) -> Option<String>,
-) -> Result<lock::Lock, SweepError> {
+) -> Result<(manifest::Manifest, rayon::ThreadPool), SweepError> {
     let mut manifest = manifest::Manifest::build_with(sweep, opts.shard, user_loops)?;
     manifest.code_version = implab_core::provenance::or_unknown(&opts.code_version).to_owned();
-    // before the shard's folder exists, so a refused shard leaves nothing behind
     check_siblings(&manifest, opts)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.max(1))
+        .build()
+        .map_err(SweepError::Threads)?;
+    if let (Some(film), false) = (&opts.film, opts.video_runs.is_empty()) {
+        film.preflight(sweep.scenario()).map_err(SweepError::Film)?;
+    }
+    Ok((manifest, pool))
+}
+
+/// The sweep's folder `dir`, made and locked, with `manifest` in it:
+/// refused when it holds another sweep (on `resume`); the temporaries of a
+/// killed sweep in it (its summary's, a manifest's) removed.
+fn open_folder(
+    dir: &Path,
+    manifest: manifest::Manifest,
+    opts: &SweepOptions,
+) -> Result<lock::Lock, SweepError> {
     std::fs::create_dir_all(dir).map_err(OutputError::io("creating", dir))?;
     let lock = lock::Lock::acquire(dir, opts.break_lock)?;
+    implab_core::stale::remove_stale_temps(dir);
     check_resume(dir, &manifest, opts)?;
     manifest.write(dir)?;
     Ok(lock)
 }
 
 /// (Re)starts the partial summary with the rows kept from an earlier sweep
-/// of this folder (`resume`) of the runs `mine`, so a truncated last line
-/// is dropped: where each kept run's line is, and where the file ends.
+/// of this folder (on `opts.resume`) of the runs `mine`, so a truncated last
+/// line is dropped (and a run that failed for an I/O reason is run again):
+/// where each kept run's line is, and where the file ends.
 fn restart_partial(
     dir: &Path,
     partial_path: &Path,
     header: &[String],
-    resume: bool,
+    opts: &SweepOptions,
     mine: impl Iterator<Item = usize>,
 ) -> Result<(BTreeMap<usize, Line>, u64), SweepError> {
     let mut partial_header = header.to_vec();
     partial_header.extend(TIMING_NAMES.iter().map(|s| s.to_string()));
-    let done = match resume {
+    let done = match opts.resume {
         true if partial_path.exists() => read_partial(partial_path, &partial_header)?,
-        true => read_finished(dir, header)?,
+        true => read_finished(dir, header, &opts.tables)?,
         false => BTreeMap::new(),
     };
     let mut text = csv_line(&partial_header);
@@ -811,7 +863,10 @@ fn restart_partial(
     let mut kept: BTreeMap<usize, Line> = BTreeMap::new();
     if !done.is_empty() {
         for i in mine {
-            if let Some(row) = done.get(&manifest::run_id(i)) {
+            if let Some(row) = done
+                .get(&manifest::run_id(i))
+                .filter(|row| !failed_for_io(row, header.len()))
+            {
                 let line = csv_line(row);
                 let status = from_partial(row, header.len()).0;
                 kept.insert(i, (status, text.len() as u64, line.len() as u32));
@@ -889,6 +944,30 @@ fn finish_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone
     }
 }
 
+/// The output folder a sweep made, removed (with the manifest and partial
+/// summary written into it) if the sweep fails before its first run starts:
+/// a refused sweep leaves nothing behind. The lock is released first (it is
+/// declared after this guard).
+struct Unmade {
+    dir: PathBuf,
+    armed: bool,
+}
+
+impl Unmade {
+    /// The runs start: the folder stays, whatever happens next.
+    fn disarm(mut self) {
+        self.armed = false;
+    }
+}
+
+impl Drop for Unmade {
+    fn drop(&mut self) {
+        if self.armed {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
+}
+
 /// A finished run's line in the partial file: status, byte offset, length.
 type Line = (Status, u64, u32);
 
@@ -900,42 +979,56 @@ fn write_summary(
     header: &[String],
     lines: &[Option<Line>],
     timing: &Path,
-    summary: &Path,
+    summary: Option<&Path>,
 ) -> Result<(), OutputError> {
     use std::io::BufWriter;
     use std::os::unix::fs::FileExt;
     let f = std::fs::File::open(partial).map_err(OutputError::io("opening", partial))?;
-    implab_core::output::write_with(timing, |timing_tmp| {
-        implab_core::output::write_with(
-            summary,
-            |summary_tmp| -> Result<(), implab_core::BoxError> {
-                let mut t =
-                    csv::Writer::from_writer(BufWriter::new(std::fs::File::create(timing_tmp)?));
-                let mut s =
-                    csv::Writer::from_writer(BufWriter::new(std::fs::File::create(summary_tmp)?));
-                t.write_record(TIMING_HEADER)?;
-                s.write_record(header)?;
-                let mut buf = Vec::new();
-                for &(_, at, len) in lines.iter().flatten() {
-                    buf.resize(len as usize, 0);
-                    f.read_exact_at(&mut buf, at)
-                        .map_err(OutputError::io("reading", partial))?;
-                    let rec = csv::ReaderBuilder::new()
-                        .has_headers(false)
-                        .from_reader(&buf[..])
-                        .records()
-                        .next()
-                        .transpose()?
-                        .ok_or_else(|| format!("{}: a run's line is empty", partial.display()))?;
-                    s.write_record(rec.iter().take(header.len()))?;
-                    let cell = |k: usize| rec.get(header.len() + k).unwrap_or("NaN");
-                    t.write_record([&rec[0], cell(0), cell(1)])?;
-                }
-                s.flush()?;
-                t.flush()?;
-                Ok(())
-            },
-        )
+    let write = |timing_tmp: &Path,
+                 summary_tmp: Option<&Path>|
+     -> Result<(), implab_core::BoxError> {
+        let mut t = csv::Writer::from_writer(BufWriter::new(std::fs::File::create(timing_tmp)?));
+        // without the CSV summary (another format alone) only the timing is written here
+        let mut s = match summary_tmp {
+            Some(p) => Some(csv::Writer::from_writer(BufWriter::new(
+                std::fs::File::create(p)?,
+            ))),
+            None => None,
+        };
+        t.write_record(TIMING_HEADER)?;
+        if let Some(s) = s.as_mut() {
+            s.write_record(header)?;
+        }
+        let mut buf = Vec::new();
+        for &(_, at, len) in lines.iter().flatten() {
+            buf.resize(len as usize, 0);
+            f.read_exact_at(&mut buf, at)
+                .map_err(OutputError::io("reading", partial))?;
+            let rec = csv::ReaderBuilder::new()
+                .has_headers(false)
+                .from_reader(&buf[..])
+                .records()
+                .next()
+                .transpose()?
+                .ok_or_else(|| format!("{}: a run's line is empty", partial.display()))?;
+            if let Some(s) = s.as_mut() {
+                s.write_record(rec.iter().take(header.len()))?;
+            }
+            let cell = |k: usize| rec.get(header.len() + k).unwrap_or("NaN");
+            t.write_record([&rec[0], cell(0), cell(1)])?;
+        }
+        if let Some(s) = s.as_mut() {
+            s.flush()?;
+        }
+        t.flush()?;
+        Ok(())
+    };
+    implab_core::output::write_with(timing, |timing_tmp| match summary {
+        Some(summary) => implab_core::output::write_with(summary, |summary_tmp| {
+            write(timing_tmp, Some(summary_tmp))
+        })
+        .map_err(implab_core::BoxError::from),
+        None => write(timing_tmp, None),
     })
 }
 
@@ -971,7 +1064,7 @@ fn check_resume(
                 }
             }
             None => {
-                if ["summary.partial.csv", "summary.csv"]
+                if ["summary.partial.csv", "summary.csv", "summary.parquet"]
                     .iter()
                     .any(|f| dir.join(f).exists())
                 {
@@ -1030,10 +1123,18 @@ fn check_siblings(now: &manifest::Manifest, opts: &SweepOptions) -> Result<(), S
 /// The rows of a finished sweep folder (`summary.csv` and `timing.csv`) in
 /// the partial file's layout, by run id: what `resume` keeps when there is
 /// no partial file.
-fn read_finished(dir: &Path, header: &[String]) -> Result<Rows, SweepError> {
+fn read_finished(
+    dir: &Path,
+    header: &[String],
+    tables: &implab_core::tables::Tables,
+) -> Result<Rows, SweepError> {
     let mut out = BTreeMap::new();
     let path = dir.join("summary.csv");
     if !path.exists() {
+        // a sweep that wrote its summary in another format alone
+        if let Some(other) = tables.find(dir, "summary") {
+            return read_finished_rows(dir, &other, header, tables);
+        }
         return Ok(out);
     }
     let csv_error = |source| SweepError::Csv {
@@ -1050,14 +1151,7 @@ fn read_finished(dir: &Path, header: &[String]) -> Result<Rows, SweepError> {
     if found != header {
         return Err(other_columns(&path));
     }
-    let mut timing: BTreeMap<String, [String; 2]> = BTreeMap::new();
-    if let Ok(mut t) = csv::Reader::from_path(dir.join("timing.csv")) {
-        for rec in t.records().filter_map(Result::ok) {
-            if rec.len() == 3 {
-                timing.insert(rec[0].to_string(), [rec[1].to_string(), rec[2].to_string()]);
-            }
-        }
-    }
+    let mut timing = read_timing(dir);
     for rec in reader.records() {
         let rec = rec.map_err(csv_error)?;
         let mut row: Vec<String> = rec.iter().map(String::from).collect();
@@ -1066,6 +1160,43 @@ fn read_finished(dir: &Path, header: &[String]) -> Result<Rows, SweepError> {
         out.insert(row[0].clone(), row);
     }
     Ok(out)
+}
+
+/// [`read_finished`] of a summary in another format.
+fn read_finished_rows(
+    dir: &Path,
+    path: &Path,
+    header: &[String],
+    tables: &implab_core::tables::Tables,
+) -> Result<Rows, SweepError> {
+    let timing = read_timing(dir);
+    let mut out = BTreeMap::new();
+    let found = tables
+        .read_rows(path, &mut |cells| {
+            let mut row = cells.to_vec();
+            let t = timing.get(&row[0]).cloned();
+            row.extend(t.unwrap_or_else(|| ["NaN".to_string(), "NaN".to_string()]));
+            out.insert(row[0].clone(), row);
+            Ok(())
+        })
+        .map_err(|e| SweepError::OtherSweep(format!("{}: {e}", path.display())))?;
+    if found != header {
+        return Err(other_columns(path));
+    }
+    Ok(out)
+}
+
+/// A finished folder's `timing.csv` by run id (none where it is missing).
+fn read_timing(dir: &Path) -> BTreeMap<String, [String; 2]> {
+    let mut timing = BTreeMap::new();
+    if let Ok(mut t) = csv::Reader::from_path(dir.join("timing.csv")) {
+        for rec in t.records().filter_map(Result::ok) {
+            if rec.len() == 3 {
+                timing.insert(rec[0].to_string(), [rec[1].to_string(), rec[2].to_string()]);
+            }
+        }
+    }
+    timing
 }
 
 /// The finished rows of an interrupted sweep, by run id; lines that are not
@@ -1195,13 +1326,28 @@ fn one_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
     let names = run::loop_names(&scenario, make.0, make.1);
     let mut params: Vec<String> = vec![names.inner.clone(), names.outer.clone()];
     params.extend(r.params.iter().map(|(_, v)| value_text(v)));
+    // a failed run leaves no half-written folder (its streamed trace goes)
+    let streamed =
+        implab_core::output::Streamed::new(&dir.join(&r.id), &["trace.csv", "trace.csv.partial"]);
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let world = World::build(&scenario, base)?;
         // memory flat in the run's duration; with --trace the trace streams
         // into the run's folder
+        let tables = &opts.tables;
         let run_opts = run::RunOptions {
             bounded: true,
-            trace_csv: opts.trace.then(|| dir.join(&r.id).join("trace.csv")),
+            trace_csv: (opts.trace && tables.csv).then(|| dir.join(&r.id).join("trace.csv")),
+            sinks: match (
+                opts.trace,
+                tables.writes_other(),
+                tables.other_name("trace"),
+            ) {
+                (true, Some(o), Some(name)) => vec![implab_core::record::SinkTo::new(
+                    o.clone(),
+                    dir.join(&r.id).join(name),
+                )],
+                _ => Vec::new(),
+            },
             code_version: opts.code_version.clone(),
             ..run::RunOptions::default()
         };
@@ -1226,15 +1372,16 @@ fn one_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
         };
         let figures = opts.figures.as_deref();
         if opts.trace {
-            run::write_outputs(&scenario, &result, &dir.join(&r.id), figures)?;
+            run::write_outputs_as(&scenario, &result, &dir.join(&r.id), figures, tables)?;
         } else if let Some(frf) = &result.frf {
             // the frequency response is small: kept for every run (`implab plot`)
-            run::write_frf(&scenario, frf, &dir.join(&r.id), figures)?;
+            run::write_frf_as(&scenario, frf, &dir.join(&r.id), figures, tables)?;
         }
         Ok::<_, SweepError>(result)
     }));
     match outcome {
         Ok(Ok(result)) => {
+            streamed.keep();
             let status = if result.divergence.is_some() {
                 Status::Diverged
             } else {
@@ -1254,7 +1401,13 @@ fn one_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
             );
             (status, row, timing)
         }
-        Ok(Err(e)) => failed_row(row, params, &chain_text(&e), metrics),
+        Ok(Err(e)) => {
+            let why = match io_caused(&e) {
+                true => format!("{IO_FAILURE}{}", chain_text(&e)),
+                false => chain_text(&e),
+            };
+            failed_row(row, params, &why, metrics)
+        }
         Err(panic) => failed_row(
             row,
             params,
@@ -1262,6 +1415,39 @@ fn one_run<I: run::InnerLoopFactory + Clone, O: run::OuterLoopFactory + Clone>(
             metrics,
         ),
     }
+}
+
+/// The start of a failed run's reason when a file operation failed (a full
+/// disk, a folder that vanished): not the run's fault, so `--resume` runs
+/// it again.
+pub const IO_FAILURE: &str = "I/O failure: ";
+
+/// Whether a file operation failed somewhere in `e`'s causes: an
+/// [`std::io::Error`], a CSV writer's I/O error, or (for errors that keep
+/// only the text of theirs, as plotters' and the PNG encoder's do) the
+/// operating system's error text, which every OS error's message ends with.
+fn io_caused(e: &(dyn std::error::Error + 'static)) -> bool {
+    let mut cause = Some(e);
+    while let Some(c) = cause {
+        let csv_io = c
+            .downcast_ref::<csv::Error>()
+            .is_some_and(csv::Error::is_io_error);
+        if c.is::<std::io::Error>() || csv_io || c.to_string().contains("(os error ") {
+            return true;
+        }
+        cause = c.source();
+    }
+    false
+}
+
+/// Whether a summary row (as the partial file keeps it, `summary_len`
+/// summary columns first) is a run that failed for an I/O reason.
+fn failed_for_io(row: &[String], summary_len: usize) -> bool {
+    row.get(2).is_some_and(|s| s == Status::Failed.as_str())
+        && summary_len
+            .checked_sub(1)
+            .and_then(|k| row.get(k))
+            .is_some_and(|why| why.starts_with(IO_FAILURE))
 }
 
 /// The text of a panic's payload (a MuJoCo fatal error, a message, or "panic").
@@ -1342,5 +1528,36 @@ mod tests {
         // the impedance run drops the file's force; the force-tracking run keeps it
         assert_eq!(specs[0], OuterLoopSpec::Impedance { fuzzy: false });
         assert_eq!(specs[1].f_des_n(), Some(10.0));
+    }
+
+    /// Every way a file operation's failure reaches a run's error is
+    /// classed I/O (so `--resume` reruns the run); a run's own failure is not.
+    #[test]
+    fn io_failures_are_told_from_the_runs_own() {
+        let full = || std::io::Error::from_raw_os_error(28);
+        let out = implab_core::output::OutputError::io("writing", Path::new("x"))(full());
+        let csv_err = csv::Error::from(full());
+        let text_only = implab_core::BoxError::from(format!("cannot draw x.png: {}", full()));
+        let ios: [&(dyn std::error::Error + 'static); 4] =
+            [&out, &csv_err, text_only.as_ref(), &full()];
+        for e in ios {
+            assert!(io_caused(e), "{e}");
+        }
+        let own = SweepError::OtherSweep("the run diverged".into());
+        assert!(!io_caused(&own));
+        let row = |status: &str, why: &str| -> Vec<String> {
+            ["run_00000", "1", status, "0.5", why]
+                .iter()
+                .map(|s| s.to_string())
+                .collect()
+        };
+        let io_row = row("failed", &format!("{IO_FAILURE}writing x"));
+        assert!(failed_for_io(&io_row, 5));
+        assert!(!failed_for_io(&row("failed", "crashed: panic"), 5));
+        assert!(!failed_for_io(&row("ok", &format!("{IO_FAILURE}x")), 5));
+        // the partial file's rows carry the tick times after the summary's columns
+        let mut with_timing = io_row.clone();
+        with_timing.extend(["1.0".to_string(), "2.0".to_string()]);
+        assert!(failed_for_io(&with_timing, 5));
     }
 }

@@ -51,6 +51,10 @@ pub enum MergeError {
     /// Runs that no finished shard holds.
     #[error("{0}")]
     Missing(String),
+    /// `--out` is one of the shards (or inside one): the merge would
+    /// overwrite a shard's own files.
+    #[error("{0}")]
+    OutIsInput(String),
     /// A shard's summary that does not fit its manifest.
     #[error("{path}: {why}")]
     BadSummary {
@@ -100,6 +104,41 @@ fn shard_folders(dir: &Path) -> Result<Vec<PathBuf>, MergeError> {
     Ok(found.into_iter().map(|(_, p)| p).collect())
 }
 
+/// `path` made absolute through its nearest existing ancestor (symlinks
+/// resolved), so a folder not yet made compares with the ones that are.
+fn resolved(path: &Path) -> PathBuf {
+    if let Ok(c) = path.canonicalize() {
+        return c;
+    }
+    match (path.parent(), path.file_name()) {
+        (Some(parent), Some(name)) => {
+            let parent = if parent.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                parent
+            };
+            resolved(parent).join(name)
+        }
+        _ => path.to_owned(),
+    }
+}
+
+/// Refuses an output folder that is one of the shard folders or inside
+/// one: the merged summary would overwrite that shard's, and later merges
+/// would find a shard whose rows are the whole sweep's.
+fn refuse_out_among_shards(out: &Path, shards: &[PathBuf]) -> Result<(), MergeError> {
+    let o = resolved(out);
+    match shards.iter().find(|s| o.starts_with(resolved(s))) {
+        Some(s) => Err(MergeError::OutIsInput(format!(
+            "--out {} is the shard folder {} (or inside it): the merge would overwrite that \
+             shard; merge into the folder that holds the shards, or another one",
+            out.display(),
+            s.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// A shard folder as found.
 struct Found {
     dir: PathBuf,
@@ -115,11 +154,31 @@ struct Found {
 /// # Errors
 /// See [`MergeError`]; nothing is written unless every run is there once.
 pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<Merged, MergeError> {
+    merge_as(
+        dirs,
+        out,
+        break_lock,
+        &implab_core::tables::Tables::default(),
+    )
+}
+
+/// [`merge`] reading the shards' summaries in CSV or in `tables`' other
+/// format, and writing the merged summary in the formats of `tables`.
+///
+/// # Errors
+/// As [`merge`].
+pub fn merge_as(
+    dirs: &[PathBuf],
+    out: Option<&Path>,
+    break_lock: bool,
+    tables: &implab_core::tables::Tables,
+) -> Result<Merged, MergeError> {
     let folders = shard_dirs(dirs)?;
     let out = match out {
         Some(o) => o.to_owned(),
         None => common_parent(&folders)?,
     };
+    refuse_out_among_shards(&out, &folders)?;
     std::fs::create_dir_all(&out).map_err(io(&out))?;
     let _lock = Lock::acquire(&out, break_lock)?;
     let found: Vec<Found> = folders
@@ -133,7 +192,7 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
     // the final window's figures are columns where the scenario asks for them
     let late = reference.base.contains_key("metrics.late_window_s");
     let header = super::header(&reference.param_names, &super::summary_metrics(late));
-    let g = gather(&found, n, &header)?;
+    let g = gather(&found, n, &header, tables)?;
     if !g.duplicated.is_empty() {
         let shown: Vec<String> = g.duplicated.iter().take(10).cloned().collect();
         return Err(MergeError::Duplicated(format!(
@@ -162,7 +221,7 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
     merged_from.sort_by_key(|m| m.shard.index);
     merged.merged_from = merged_from;
     implab_core::output::write_bytes(&out.join("timing.csv"), &times)?;
-    implab_core::output::write_bytes(&out.join("summary.csv"), &summary)?;
+    write_summaries(&out, tables, &header, &g.rows, &summary, &reference)?;
     merged.write(&out)?;
     Ok(Merged {
         out,
@@ -170,6 +229,38 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>, break_lock: bool) -> Result<M
         shards: found.into_iter().map(|f| f.dir).collect(),
         status,
     })
+}
+
+/// The merged summary in the formats of `tables` (`summary`: its CSV
+/// text), and no summary of a format not asked for left in `out`.
+fn write_summaries(
+    out: &Path,
+    tables: &implab_core::tables::Tables,
+    header: &[String],
+    rows: &[Option<(String, usize, String)>],
+    summary: &str,
+    reference: &Manifest,
+) -> Result<(), MergeError> {
+    if let (Some(o), Some(name)) = (tables.writes_other(), tables.other_name("summary")) {
+        let lines = super::summary_rows::LineRows {
+            header,
+            lines: rows.iter().flatten().map(|(l, _, _)| l.as_str()).collect(),
+        };
+        let path = out.join(name);
+        let meta = super::summary_rows::merged_metadata(reference);
+        o.write_table(&path, &lines, &meta)
+            .map_err(|source| implab_core::output::OutputError::Write { path, source })?;
+    }
+    for stale in ["summary.csv", "summary.parquet"] {
+        let path = out.join(stale);
+        if !tables.names("summary").iter().any(|n| n == stale) && path.is_file() {
+            std::fs::remove_file(&path).map_err(io(&path))?;
+        }
+    }
+    if tables.csv {
+        implab_core::output::write_bytes(&out.join("summary.csv"), summary)?;
+    }
+    Ok(())
 }
 
 /// The shard folders `dirs` name (each a shard, or a folder of them), each once.
@@ -252,7 +343,12 @@ struct Gathered {
 
 /// The rows of every finished shard of a sweep of `n` runs whose summary
 /// has `header`.
-fn gather(found: &[Found], n: usize, header: &[String]) -> Result<Gathered, MergeError> {
+fn gather(
+    found: &[Found],
+    n: usize,
+    header: &[String],
+    tables: &implab_core::tables::Tables,
+) -> Result<Gathered, MergeError> {
     let mut g = Gathered {
         rows: vec![None; n],
         timing: vec![None; n],
@@ -262,7 +358,9 @@ fn gather(found: &[Found], n: usize, header: &[String]) -> Result<Gathered, Merg
         merged_from: Vec::new(),
     };
     for (k, f) in found.iter().enumerate() {
-        let summary = f.dir.join("summary.csv");
+        let summary = tables
+            .find(&f.dir, "summary")
+            .unwrap_or_else(|| f.dir.join("summary.csv"));
         let m = match &f.manifest {
             Some(m) if summary.is_file() => m,
             m => {
@@ -284,7 +382,7 @@ fn gather(found: &[Found], n: usize, header: &[String]) -> Result<Gathered, Merg
                 host: m.host.clone(),
             });
         }
-        read_rows(found, k, m, &summary, header, &mut g)?;
+        read_rows(found, k, m, &summary, header, tables, &mut g)?;
         read_timing(&f.dir, &mut g.timing);
     }
     Ok(g)
@@ -298,6 +396,7 @@ fn read_rows(
     m: &Manifest,
     summary: &Path,
     header: &[String],
+    tables: &implab_core::tables::Tables,
     g: &mut Gathered,
 ) -> Result<(), MergeError> {
     let n = g.rows.len();
@@ -305,37 +404,39 @@ fn read_rows(
         path: summary.to_owned(),
         why,
     };
-    let mut reader = csv::Reader::from_path(summary).map_err(|e| bad(e.to_string()))?;
-    let found_header: Vec<String> = reader
-        .headers()
-        .map_err(|e| bad(e.to_string()))?
-        .iter()
-        .map(String::from)
-        .collect();
-    if found_header != header {
-        return Err(bad("its columns are not those of this sweep".into()));
-    }
     let expected = m.expected_ids();
     let mut count = 0;
-    for rec in reader.records() {
-        let rec = rec.map_err(|e| bad(e.to_string()))?;
-        let row: Vec<String> = rec.iter().map(String::from).collect();
-        let id = &row[0];
-        let i = manifest::run_index(id)
-            .filter(|&i| i < n && m.shard.map_or(true, |s| s.contains(i)))
-            .ok_or_else(|| bad(format!("{id} is not a run of this shard")))?;
-        match &g.rows[i] {
-            Some((_, first, _)) => g.duplicated.push(format!(
-                "{id} is in {} and in {}",
-                found[*first].dir.display(),
-                found[k].dir.display()
-            )),
-            None => {
-                let status = row.get(2).cloned().unwrap_or_default();
-                g.rows[i] = Some((implab_core::record::csv_line(&row), k, status));
+    // the columns are checked before any row is taken (the first row's call)
+    let mut checked = false;
+    let found_header = tables
+        .read_rows(summary, &mut |row| {
+            if !checked {
+                checked = true;
+                if row.len() != header.len() {
+                    return Err("its columns are not those of this sweep".into());
+                }
             }
-        }
-        count += 1;
+            let id = &row[0];
+            let i = manifest::run_index(id)
+                .filter(|&i| i < n && m.shard.map_or(true, |s| s.contains(i)))
+                .ok_or_else(|| format!("{id} is not a run of this shard"))?;
+            match &g.rows[i] {
+                Some((_, first, _)) => g.duplicated.push(format!(
+                    "{id} is in {} and in {}",
+                    found[*first].dir.display(),
+                    found[k].dir.display()
+                )),
+                None => {
+                    let status = row.get(2).cloned().unwrap_or_default();
+                    g.rows[i] = Some((implab_core::record::csv_line(row), k, status));
+                }
+            }
+            count += 1;
+            Ok(())
+        })
+        .map_err(|e| bad(e.to_string()))?;
+    if found_header != header {
+        return Err(bad("its columns are not those of this sweep".into()));
     }
     if count != expected.len() {
         return Err(bad(format!(
@@ -533,4 +634,41 @@ fn missing_message(
         out.display()
     ));
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every way of naming a shard as `--out` is refused; the folder that
+    /// holds the shards and a fresh one are not.
+    #[test]
+    fn an_output_folder_among_the_shards_is_refused_however_it_is_named() {
+        let root = std::env::temp_dir().join(format!("implab-merge-out-{}", std::process::id()));
+        let (a, b) = (root.join("shard_0_of_2"), root.join("shard_1_of_2"));
+        std::fs::create_dir_all(&a).unwrap();
+        std::fs::create_dir_all(&b).unwrap();
+        let link = root.join("link");
+        let _ = std::os::unix::fs::symlink(&a, &link);
+        let shards = [a.clone(), b.clone()];
+        for bad in [
+            a.clone(),
+            b.clone(),
+            a.join("merged"),
+            root.join("shard_1_of_2/../shard_0_of_2"),
+            link.clone(),
+            link.join("new"),
+        ] {
+            let e = refuse_out_among_shards(&bad, &shards).unwrap_err();
+            assert!(matches!(e, MergeError::OutIsInput(_)), "{}", bad.display());
+        }
+        for good in [
+            root.clone(),
+            root.join("merged"),
+            root.join("shard_0_of_2x"),
+        ] {
+            refuse_out_among_shards(&good, &shards).unwrap();
+        }
+        let _ = std::fs::remove_dir_all(&root);
+    }
 }

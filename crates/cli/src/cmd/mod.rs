@@ -1,12 +1,15 @@
 //! The commands, one module each, and what they share.
 
 mod check;
+mod guards;
 mod plot;
+mod robot;
 mod run;
 mod snapshot;
 mod sweep;
 mod tune;
 mod video;
+mod zwidth;
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -31,7 +34,20 @@ where
             out,
             video,
             yes,
-        } => run::run(&scenario, out, video, yes, loops, code),
+            format,
+            mcap,
+        } => run::run(
+            &scenario,
+            out,
+            run::Records {
+                video,
+                mcap,
+                tables: format.tables(),
+            },
+            yes,
+            loops,
+            code,
+        ),
         Command::Snapshot {
             scenario,
             at,
@@ -62,21 +78,16 @@ where
             video_runs,
             case,
             no_plots,
+            format,
         } => {
-            let shard = match shard.as_deref() {
-                None => None,
-                Some("env") => Some(implab_sweep::shard::Shard::from_env(
-                    |v| std::env::var(v).ok(),
-                    shard_count,
-                )?),
-                Some(text) => Some(implab_sweep::shard::Shard::parse(text)?),
-            };
+            let shard = shard_of(shard.as_deref(), shard_count)?;
             let place = sweep::Placement {
                 out,
                 shard,
                 break_lock,
                 plots: !no_plots,
                 case,
+                tables: format.tables(),
             };
             let video_runs = match video_runs {
                 Some(v) => implab_video::parse_runs(&v)?,
@@ -91,9 +102,47 @@ where
             out,
             break_lock,
             no_plots,
-        } => sweep::merge(&dirs, out.as_deref(), break_lock, !no_plots),
+            format,
+        } => sweep::merge(
+            &dirs,
+            out.as_deref(),
+            break_lock,
+            !no_plots,
+            &format.tables(),
+        ),
+        Command::Zwidth {
+            scenario,
+            out,
+            jobs,
+            resume,
+            shard,
+            shard_count,
+            merge,
+            tuning,
+            set,
+            break_lock,
+            no_plots,
+        } => {
+            let shard = shard_of(shard.as_deref(), shard_count)?;
+            zwidth::zwidth(
+                &scenario,
+                zwidth::Request {
+                    out,
+                    jobs,
+                    resume,
+                    shard,
+                    merge,
+                    tuning,
+                    set,
+                    break_lock,
+                    plots: !no_plots,
+                },
+                loops,
+            )
+        }
         Command::Video { command } => video::video(command, code),
         Command::Check { paths, yes } => check::check(&paths, yes, loops),
+        Command::Robot { action } => robot::robot(action, loops),
         Command::Tune {
             scenario,
             out,
@@ -160,5 +209,21 @@ fn runs_of(sc: Scenario) -> anyhow::Result<Vec<(Option<String>, Scenario)>> {
         vec![(None, sc)]
     } else {
         cases.into_iter().map(|(l, c)| (Some(l), c)).collect()
+    })
+}
+
+/// The shard of `--shard K/N|env` (with `--shard-count N` for `env`).
+fn shard_of(
+    shard: Option<&str>,
+    shard_count: Option<usize>,
+) -> anyhow::Result<Option<implab_sweep::shard::Shard>> {
+    guards::shard_count_needs_env(shard, shard_count)?;
+    Ok(match shard {
+        None => None,
+        Some("env") => Some(implab_sweep::shard::Shard::from_env(
+            |v| std::env::var(v).ok(),
+            shard_count,
+        )?),
+        Some(text) => Some(implab_sweep::shard::Shard::parse(text)?),
     })
 }

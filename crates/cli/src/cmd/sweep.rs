@@ -27,6 +27,8 @@ pub(super) struct Placement {
     pub(super) plots: bool,
     /// The case to sweep, of a scenario with `[cases]`.
     pub(super) case: Option<String>,
+    /// The formats of the summary and the runs' tables.
+    pub(super) tables: implab_core::tables::Tables,
 }
 
 /// Draws a finished sweep's plots into `dir/plots/`; a sweep with nothing to
@@ -58,15 +60,16 @@ pub(super) fn merge(
     out: Option<&Path>,
     break_lock: bool,
     plots: bool,
+    tables: &implab_core::tables::Tables,
 ) -> anyhow::Result<ExitCode> {
-    let m = sweeps::merge::merge(dirs, out, break_lock)?;
+    let m = sweeps::merge::merge_as(dirs, out, break_lock, tables)?;
     let status: Vec<String> = m.status.iter().map(|(s, n)| format!("{n} {s}")).collect();
     eprintln!(
         "implab: merged {} runs from {} shards ({}) into {}",
         m.runs,
         m.shards.len(),
         status.join(", "),
-        m.out.join("summary.csv").display()
+        m.out.join(tables.names("summary").join(" and ")).display()
     );
     if plots {
         sweep_plots(&m.out)?;
@@ -129,7 +132,7 @@ where
 /// Ctrl-C (or SIGTERM, as a batch system's time limit sends it, or SIGHUP):
 /// finish the runs in flight, start no new one, keep every row, release the
 /// lock; a second one leaves at once (the finished rows are on disk already).
-fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
+pub(super) fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     ctrlc::set_handler(move || {
@@ -171,9 +174,10 @@ where
     }
     if n > sw.max_runs && !yes {
         bail!(
-            "{}: the sweep expands to {n} runs, more than its max_runs = {}; \
+            "{}: the sweep expands to {}, more than its max_runs = {}; \
              pass --yes to run them all or raise sweep.max_runs",
             scenario.display(),
+            sweeps::runs_text(n),
             sw.max_runs
         );
     }
@@ -187,6 +191,9 @@ where
     }
     let cost = runs.cost();
     within_budget(scenario, cost, yes)?;
+    // a robot whose models disagree is refused before the sweep writes anything
+    // (each run checks its own robot too, once per distinct one)
+    implab_core::robot::ensure_fit(&sc, &implab_mujoco::Model::from_xml(&sc.scene_path)?)?;
     let out_dir = place.out.unwrap_or_else(|| sc.raw.output_dir.clone());
     let (mine, of) = match place.shard {
         Some(s) => (
@@ -215,6 +222,7 @@ where
     opts.figures = Some(Arc::new(implab_plot::RunPlots));
     opts.shard = place.shard;
     opts.break_lock = place.break_lock;
+    opts.tables = place.tables;
     let outcome = sweeps::run_sweep_with(&runs, &opts, &loops.inner, &loops.outer)?;
     if let Some(h) = &outcome.took_over {
         eprintln!("implab: took over the stale lock of {h} (that process is gone)");

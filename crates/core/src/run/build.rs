@@ -54,6 +54,9 @@ pub(super) struct Rig<const N: usize> {
     pub(super) excitation: Option<Excitation>,
     /// TDC's stability margin along the path (ground truth, metrics only).
     pub(super) tdc_margin: Tracker<N>,
+    /// The simulator's state where the excitation starts, for the frequency
+    /// response's linear prediction (ground truth, metrics only).
+    pub(super) capture: crate::frf::Capture,
     /// The desired normal force where contact is planned, N (none: the outer
     /// loop tracks no force).
     pub(super) f_des_n: Option<f64>,
@@ -105,9 +108,21 @@ pub(super) fn build<const N: usize>(
         Some(e) => Some(e.build(period, frame0).map_err(invalid_key(sc))?),
         None => None,
     };
-    if let Some(ex) = &excitation {
-        let ex = ex.clone();
-        plant.set_hand_force(Some(Box::new(move |t| ex.force_vec_n(t))));
+    let pulses = match &r.perturbation {
+        Some(p) => Some(
+            p.build(period, plan.duration_s(), frame0)
+                .map_err(invalid_key(sc))?,
+        ),
+        None => None,
+    };
+    // the virtual hand: the excitation's force and the perturbation's pulses
+    match (excitation.clone(), pulses) {
+        (None, None) => {}
+        (Some(ex), None) => plant.set_hand_force(Some(Box::new(move |t| ex.force_vec_n(t)))),
+        (None, Some(p)) => plant.set_hand_force(Some(Box::new(move |t| p.force_vec_n(t)))),
+        (Some(ex), Some(p)) => plant.set_hand_force(Some(Box::new(move |t| {
+            ex.force_vec_n(t) + p.force_vec_n(t)
+        }))),
     }
     let mut tdc_margin = Tracker::new(sc, &plant)?;
 
@@ -126,6 +141,8 @@ pub(super) fn build<const N: usize>(
     if !make_inner.is_builtin() {
         tdc_margin.disable();
     }
+    let builtin = make_inner.is_builtin() && make_outer.is_builtin();
+    let capture = crate::frf::Capture::new(excitation.as_ref(), builtin);
     let ctx = ControllerContext {
         scenario: sc,
         chain: &models.chain,
@@ -152,6 +169,7 @@ pub(super) fn build<const N: usize>(
         frame0,
         excitation,
         tdc_margin,
+        capture,
         f_des_n,
         dbic,
         outer,

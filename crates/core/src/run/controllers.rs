@@ -63,7 +63,7 @@ pub fn nominal_inertia(sc: &Scenario, q_rad: &[f64]) -> Result<Vec<Vec<f64>>, Ru
 }
 
 /// The controller's nominal dynamic model from the URDF chain.
-fn nominal_model<const N: usize>(
+pub(crate) fn nominal_model<const N: usize>(
     sc: &Scenario,
     chain: &Chain<N>,
 ) -> Result<NominalModel<N>, RunError> {

@@ -35,7 +35,8 @@ pub use entry::{
 pub use error::RunError;
 pub use observer::{Film, FilmMaker, TickObserver};
 pub use outputs::{
-    name_loops, rerunnable_doc, write_frf, write_outputs, RunFigures, OUTPUT_FILES, PLOT_ROWS,
+    name_loops, output_files, rerunnable_doc, write_frf, write_frf_as, write_outputs,
+    write_outputs_as, RunFigures, OUTPUT_FILES, PLOT_ROWS,
 };
 pub use plan::duration_s;
 pub use recording::metrics_config;

@@ -34,6 +34,8 @@ pub struct RunResult {
     pub ticks: usize,
     /// Simulation time of the last tick, s (0 without a tick).
     pub end_s: f64,
+    /// The files of [`RunOptions::sinks`], written and in place.
+    pub streamed: Vec<PathBuf>,
     /// The code that ran it ([`RunOptions::code_version`]), recorded in its outputs.
     pub code_version: String,
 }
@@ -56,6 +58,9 @@ pub struct RunOptions {
     pub bounded: bool,
     /// How dishes sleep when `[sim] sleep` is on.
     pub sleep: SleepParams,
+    /// Where else every tick goes as it is recorded (a Parquet trace, an
+    /// MCAP recording), each file complete only when the run ends.
+    pub sinks: Vec<crate::record::SinkTo>,
     /// The code version to record in the outputs
     /// ([`crate::BuildInfo::code_version`]; empty: `unknown`).
     pub code_version: String,

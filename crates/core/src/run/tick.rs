@@ -74,10 +74,15 @@ pub(crate) fn run_joints<const N: usize>(
         p.wall_us = wall_s * 1e6;
         p.plant = rig.plant.profile().unwrap_or_default();
     }
+    let prediction = rig
+        .excitation
+        .as_ref()
+        .map(|ex| rig.capture.loop_model(sc, &rig.models.chain, rig.rows, ex));
     rec.finish(
         opts,
         Finish {
             tdc_margin: rig.tdc_margin.metric(),
+            prediction,
             turning: rig.turning,
             excitation: rig.excitation,
             sleep: rig.plant.sleep_stats(),
@@ -170,6 +175,7 @@ fn record_truth<const N: usize>(
 ) -> LateSample {
     let since = rec.clock();
     rig.tdc_margin.sample(&rig.plant);
+    rig.capture.sample(&rig.plant, obs.t_s, rec.period_s());
     let truth = rig.plant.truth();
     let c = &truth.contact;
     let d = &step.desired;

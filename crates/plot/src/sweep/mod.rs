@@ -47,16 +47,18 @@ use plotters::prelude::*;
 
 use crate::{ImageFormat, PlotError};
 use implab_core::metrics::MetricsConfig;
-use implab_core::record::read::{self, TraceCsvError};
+use implab_core::record::read::TraceCsvError;
 use implab_scenario::{RawScenario, Scenario};
 
 mod axis;
 mod bode;
+pub mod files;
 mod heatmap;
 mod line;
 mod style;
 mod summary;
 pub mod zwidth;
+pub mod zwidth_map;
 
 pub use heatmap::{plot_heatmap, plot_heatmap_where};
 pub use line::plot_metric_vs_param;
@@ -314,7 +316,8 @@ fn impedance_target(r: &RawScenario) -> MetricsConfig {
 /// [`PlotSweepError::Trace`] when `trace.csv` cannot be read, [`PlotSweepError::Plot`]
 /// when a plot cannot be written.
 pub fn replot_run(run_dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
-    let trace = read::read_csv_file(&run_dir.join("trace.csv"))?;
+    let path = files::table_file(run_dir, "trace").unwrap_or_else(|| run_dir.join("trace.csv"));
+    let trace = files::read_trace(&path)?;
     let copy = run_dir.join("scenario.toml");
     let run = copy
         .is_file()
@@ -354,6 +357,31 @@ pub fn replot_run(run_dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
         crate::plot_impedance_error_with(&trace, target.as_ref(), &path, &title)?;
         written.push(path);
     }
+    written.extend(replot_bode(run_dir, &title)?);
+    Ok(written)
+}
+
+/// A run folder's Bode plot (`bode.png`, `bode.svg`) from its `frf.csv`,
+/// as the run drew it (none without the file).
+///
+/// # Errors
+/// A malformed `frf.csv` (naming the file and line) or a plot that cannot be written.
+pub fn replot_bode(run_dir: &Path, title: &str) -> Result<Vec<PathBuf>, PlotSweepError> {
+    let frf = run_dir.join("frf.csv");
+    if !frf.is_file() {
+        return Ok(Vec::new());
+    }
+    let rows = implab_core::frf::read_csv(&frf).map_err(|msg| PlotSweepError::Format {
+        path: frf.clone(),
+        msg,
+    })?;
+    let curves = [("rendered".to_owned(), rows)];
+    let mut written = Vec::new();
+    for f in [ImageFormat::Png, ImageFormat::Svg] {
+        let path = run_dir.join(format!("bode.{}", f.extension()));
+        crate::bode::plot_bode(&curves, &path, title)?;
+        written.push(path);
+    }
     Ok(written)
 }
 
@@ -368,14 +396,14 @@ pub fn plot_dir(dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
     let mut written = Vec::new();
     // a summary with nothing to plot is an error unless the runs' traces are there
     let mut nothing = None;
-    if dir.join("summary.csv").is_file() {
+    if files::table_file(dir, "summary").is_some() {
         match plot_sweep_dir(dir) {
             Ok(w) => written.extend(w),
             Err(e @ PlotSweepError::Nothing { .. }) => nothing = Some(e),
             Err(e) => return Err(e),
         }
     }
-    if dir.join("trace.csv").is_file() {
+    if files::table_file(dir, "trace").is_some() {
         written.extend(replot_run(dir)?);
     }
     let io = |source| PlotSweepError::Io {
@@ -386,7 +414,7 @@ pub fn plot_dir(dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
         .map_err(io)?
         .filter_map(Result::ok)
         .map(|e| e.path())
-        .filter(|p| p.join("trace.csv").is_file())
+        .filter(|p| files::table_file(p, "trace").is_some())
         .collect();
     subs.sort();
     for s in subs {
@@ -406,7 +434,7 @@ pub fn plot_dir(dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
 /// [`PlotSweepError::Nothing`] when no figure can be drawn (the sweep varies nothing
 /// numeric), or reading the summary or writing a plot.
 pub fn plot_sweep_dir(dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
-    let summary = dir.join("summary.csv");
+    let summary = files::table_file(dir, "summary").unwrap_or_else(|| dir.join("summary.csv"));
     let plots = dir.join("plots");
     let mut written = Vec::new();
     let mut nothing = None;

@@ -204,7 +204,11 @@ fn a_sweep_axis_must_be_a_key_a_sweep_may_vary() {
 /// key it sets).
 fn with(section: &str, line: &str) -> Result<crate::Scenario, crate::ScenarioError> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
-    let text = std::fs::read_to_string(dir.join("press_and_wipe.toml")).unwrap();
+    // without the tuned values it includes: they would set the loops'
+    // sections over the line given here
+    let text = std::fs::read_to_string(dir.join("press_and_wipe.toml"))
+        .unwrap()
+        .replace("include = \"../assets/doosan_m1013/tuned.toml\"\n", "");
     let key = line.split(' ').next().unwrap();
     let header = format!("[{section}]\n");
     let text = if text.contains(&header) {
@@ -258,4 +262,38 @@ fn a_value_out_of_its_rule_names_its_key_and_element() {
         assert!(m.starts_with(&format!("`{key}`")), "{line}: {m}");
     }
     with("video", "fps = 25.0").unwrap();
+}
+
+/// Every count that sizes a buffer or a loop has an upper bound, and one
+/// above it is refused naming its key (before anything is built); one at
+/// the bound passes that check.
+#[test]
+fn every_count_is_bounded_and_refused_above_its_bound() {
+    let counts: Vec<&Field> = FIELDS
+        .iter()
+        .filter(|f| matches!(f.kind, Kind::Integer) && f.range != Range::None)
+        .collect();
+    for key in [
+        "excitation.lines",
+        "excitation.settle_periods",
+        "sensor.latency_samples",
+        "robot.encoder_counts_per_turn",
+    ] {
+        assert!(counts.iter().any(|f| f.key == key), "{key} is not bounded");
+    }
+    let m = with("sensor", "latency_samples = 10001")
+        .unwrap_err()
+        .message;
+    assert!(m.starts_with("`sensor.latency_samples`"), "{m}");
+    assert!(m.contains("[0, 10000]"), "{m}");
+    let excitation = "signal = \"multisine\"\nband_hz = [1.0, 20.0]\namplitude_n = 1.0\n\
+                      axis = \"z\"\nstart_s = 2.0\nduration_s = 3.0\nsettle_periods = 1";
+    let m = with("excitation", &format!("lines = 100000\n{excitation}"))
+        .unwrap_err()
+        .message;
+    assert!(m.starts_with("`excitation.lines`"), "{m}");
+    let m = with("excitation", &format!("lines = 10\n{excitation}00000"))
+        .unwrap_err()
+        .message;
+    assert!(m.starts_with("`excitation.settle_periods`"), "{m}");
 }
