@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::deserialize::deserialize_doc;
 use crate::error::{key_error, toml_error, Invalid, ScenarioError};
 use crate::raw::RawScenario;
 use crate::registry::{Registry, Role};
@@ -163,27 +164,6 @@ pub fn check_doc_with(doc: &toml::Table, registry: &Registry) -> Result<RawScena
     validate(&raw)?;
     crate::limits::ceiling(doc)?;
     Ok(raw)
-}
-
-/// A document deserialized into `T`, with the dotted key of the first value
-/// that does not fit (fixed-length arrays must have exactly their length).
-///
-/// # Errors
-/// `(key, message)`.
-pub fn deserialize_doc<T: serde::de::DeserializeOwned>(doc: &toml::Table) -> Result<T, Invalid> {
-    serde_path_to_error::deserialize(toml::Value::Table(doc.clone())).map_err(|e| {
-        let key = e.path().to_string();
-        let msg = e.inner().message().to_string();
-        // serde's wording for an over-long array is obscure
-        let msg = match msg.strip_prefix("invalid length ") {
-            Some(rest) if rest.contains("expected fewer elements") => format!(
-                "has {} elements, more than it takes",
-                rest.split(',').next().unwrap_or("too many")
-            ),
-            _ => msg,
-        };
-        (if key == "." { String::new() } else { key }, msg)
-    })
 }
 
 /// Reads a scenario file once (a pipe cannot be read twice), at most

@@ -303,16 +303,6 @@ impl Quantisation {
     }
 }
 
-/// The display label of a scenario value of `key` (`controller.inner = "tdc_pid"` →
-/// `TDC-PID`), or `None` when `key` is no setting or the value is none of its
-/// spellings (a user's loop is shown by its own name). Figures that show a
-/// swept setting name it through this; the choices come from the schema
-/// ([`crate::schema::FIELDS`]).
-#[must_use]
-pub fn label_of(key: &str, value: &str) -> Option<&'static str> {
-    crate::schema::field(key).and_then(|f| f.value_label(value))
-}
-
 /// `controller.inner` or `controller.outer` as written: one of the built-in
 /// loops (`K`: [`InnerLoopKind`] or [`OuterLoopKind`]) or a user's loop by
 /// the name its factory registers (see [`crate::registry`]).
@@ -420,7 +410,6 @@ mod tests {
         for &v in InnerLoopKind::ALL {
             assert_eq!(InnerLoopKind::from_key(v.key()), Some(v));
             assert_eq!(v.to_string(), v.label());
-            assert_eq!(label_of("controller.inner", v.key()), Some(v.label()));
         }
         let mut labels: Vec<_> = InnerLoopKind::ALL.iter().map(|v| v.label()).collect();
         labels.sort_unstable();
@@ -435,8 +424,6 @@ mod tests {
             e.contains("tdcc") && e.contains("tdc, tdc_pid, joint_pid"),
             "{e}"
         );
-        assert_eq!(label_of("controller.inner", "tdcc"), None);
-        assert_eq!(label_of("table.friction", "tdc"), None);
     }
 
     #[test]

@@ -26,6 +26,7 @@
 pub mod case_keys;
 pub mod cases;
 pub mod contract;
+pub mod deserialize;
 pub mod document;
 pub mod error;
 pub mod expect;
@@ -48,7 +49,8 @@ pub mod tuned;
 pub mod validate;
 pub mod windows;
 
-pub use document::{check_doc, check_doc_with, deserialize_doc, Scenario};
+pub use deserialize::deserialize_doc;
+pub use document::{check_doc, check_doc_with, Scenario};
 pub use error::{key_error, Invalid, ScenarioError};
 pub use kinds::{
     CircleContact, EnvironmentKind, FrictionModel, InnerLoopChoice, InnerLoopKind, LoopChoice,

@@ -6,7 +6,6 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use crate::kinds::{EnvironmentKind, TaskKind};
-use crate::registry::UserSection;
 use crate::sections::*;
 
 /// A whole scenario file as written (before validation).
@@ -128,4 +127,15 @@ fn default_environment() -> EnvironmentKind {
 
 fn default_task() -> TaskKind {
     TaskKind::PressAndWipe
+}
+
+/// A user's settings section of one scenario, as read (the loop's
+/// [`crate::registry::Registry`] reads it).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct UserSection {
+    /// The section as written (what the loop's settings are read from).
+    pub table: toml::Table,
+    /// Its leaf keys with the defaults filled in, dotted with the section's
+    /// name (`clik.gain`): the keys a sweep may vary.
+    pub keys: Vec<String>,
 }

@@ -18,6 +18,7 @@ use serde::Serialize;
 
 use crate::error::Invalid;
 use crate::kinds::{InnerLoopKind, LoopChoice, OuterLoopKind, Setting};
+pub use crate::raw::UserSection;
 
 /// The settings of a user's loop: the section it is read from, deserialised
 /// with serde (use `#[serde(deny_unknown_fields)]` to refuse a misspelt key,
@@ -99,7 +100,7 @@ fn read_section<T: LoopSettings>(table: &toml::Table) -> Result<Vec<String>, Inv
 /// # Errors
 /// `(key, message)`, the key relative to the section.
 pub fn settings_from<T: DeserializeOwned>(table: &toml::Table) -> Result<T, Invalid> {
-    crate::document::deserialize_doc(table)
+    crate::deserialize::deserialize_doc(table)
 }
 
 /// The leaf keys of a value: its tables' keys, dotted; arrays are leaves.
@@ -169,16 +170,6 @@ pub struct UserLoop {
     pub name: String,
     /// Its settings section, if it takes one.
     pub settings: Option<SettingsSection>,
-}
-
-/// A user's settings section of one scenario, as read.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct UserSection {
-    /// The section as written (what the loop's settings are read from).
-    pub table: toml::Table,
-    /// Its leaf keys with the defaults filled in, dotted with the section's
-    /// name (`clik.gain`): the keys a sweep may vary.
-    pub keys: Vec<String>,
 }
 
 /// Why a loop cannot be registered.

@@ -915,6 +915,15 @@ pub fn field(key: &str) -> Option<&'static Field> {
         })
 }
 
+/// The display label of a scenario value of `key` (`controller.inner = "tdc_pid"` →
+/// `TDC-PID`), or `None` when `key` is no setting or the value is none of its
+/// spellings (a user's loop is shown by its own name). Figures that show a
+/// swept setting name it through this.
+#[must_use]
+pub fn label_of(key: &str, value: &str) -> Option<&'static str> {
+    field(key).and_then(|f| f.value_label(value))
+}
+
 /// The file's top-level keys and sections (`name`, `sim`, `table`, …).
 #[must_use]
 pub fn sections() -> Vec<&'static str> {

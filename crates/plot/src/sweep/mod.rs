@@ -461,7 +461,7 @@ pub fn plot_sweep_dir(dir: &Path) -> Result<Vec<PathBuf>, PlotSweepError> {
 pub fn value_label(param: &str, value: &Value) -> String {
     match value {
         Value::Cat(s) => {
-            implab_scenario::kinds::label_of(param, s).map_or_else(|| s.clone(), str::to_owned)
+            implab_scenario::schema::label_of(param, s).map_or_else(|| s.clone(), str::to_owned)
         }
         Value::Num(_) => value.to_string(),
     }

@@ -297,3 +297,14 @@ fn every_count_is_bounded_and_refused_above_its_bound() {
         .message;
     assert!(m.starts_with("`excitation.settle_periods`"), "{m}");
 }
+
+/// A setting's value is labelled as its enum labels it; a value that is
+/// none of its spellings, or a key that is no setting, has no label.
+#[test]
+fn a_setting_value_has_its_enum_label() {
+    for &v in InnerLoopKind::ALL {
+        assert_eq!(label_of("controller.inner", v.key()), Some(v.label()));
+    }
+    assert_eq!(label_of("controller.inner", "tdcc"), None);
+    assert_eq!(label_of("table.friction", "tdc"), None);
+}
