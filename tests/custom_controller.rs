@@ -237,12 +237,16 @@ fn a_user_loop_is_named_and_has_its_own_section() {
 fn a_sweep_compares_a_user_loop_with_a_builtin_one() {
     let dir = common::temp_dir("user-vs-tdc");
     let file = dir.join("vs.toml");
+    // an ideal sensor: every run of a sweep has its own seed, and the
+    // measured sensor's noise would make two TDC runs differ by their seeds
+    // alone (the check below is that TDC ignores the PD's gain)
+    let base = common::short_scenario_text().replace("preset = \"measured\"", "preset = \"ideal\"");
+    assert!(base.contains("preset = \"ideal\""));
     let text = format!(
-        "{}\n[cartesian_pd]\nkp = [3000.0, 3000.0, 3000.0, 300.0, 300.0, 300.0]\n\n\
+        "{base}\n[cartesian_pd]\nkp = [3000.0, 3000.0, 3000.0, 300.0, 300.0, 300.0]\n\n\
          [sweep]\n[[sweep.grid]]\nkey = \"controller.inner\"\n\
          values = [\"cartesian_pd\", \"tdc\"]\n[[sweep.grid]]\nkey = \"cartesian_pd.kp[2]\"\n\
-         values = [1500.0, 6000.0]\n",
-        common::short_scenario_text()
+         values = [1500.0, 6000.0]\n"
     );
     std::fs::write(&file, &text).unwrap();
     let pd = cartesian_pd::Factory;

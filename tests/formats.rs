@@ -157,6 +157,12 @@ fn every_parquet_table_of_a_run_is_its_csv_bit_for_bit() {
     assert_eq!(rows.len(), values.len());
     for ((row, v), n) in rows.iter().zip(&values).zip(&names) {
         assert_eq!(&row[0], n);
+        // the loops' rows name a loop in the note and hold no number: empty in
+        // the CSV, NaN in the Parquet table
+        if implab::metrics::LOOP_ROWS.contains(&n.as_str()) {
+            assert!(row[1].is_empty() && v.is_nan() && !row[2].is_empty(), "{n}");
+            continue;
+        }
         assert!(same_bits(csv_f64(&row[1]), *v), "{n}: {} vs {v:?}", row[1]);
     }
     // the code version: the last row of both, and every file's metadata
