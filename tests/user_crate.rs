@@ -181,10 +181,13 @@ fn a_user_crate_sweeps_its_own_setting_with_its_own_loop() {
 
     // its own section, swept, and its loop against TDC
     let scenario = dir.join("clik.toml");
+    // an ideal sensor: each run of a sweep has its own seed, and the measured
+    // sensor's noise alone would make the two TDC runs differ
+    let base = common::short_scenario_text().replace("preset = \"measured\"", "preset = \"ideal\"");
+    assert!(base.contains("preset = \"ideal\""));
     let text = format!(
-        "{}\n[clik]\ngain = 1.0\n\n[sweep]\n\n[[sweep.grid]]\nkey = \"controller.inner\"\n\
-         values = [\"clik\", \"tdc\"]\n\n[[sweep.grid]]\nkey = \"clik.gain\"\nvalues = [0.5, 2.0]\n",
-        common::short_scenario_text()
+        "{base}\n[clik]\ngain = 1.0\n\n[sweep]\n\n[[sweep.grid]]\nkey = \"controller.inner\"\n\
+         values = [\"clik\", \"tdc\"]\n\n[[sweep.grid]]\nkey = \"clik.gain\"\nvalues = [0.5, 2.0]\n"
     );
     std::fs::write(&scenario, &text).unwrap();
     let out = dir.join("sweep");
