@@ -110,6 +110,10 @@ fn start(obj: &Py<PyAny>, n: usize, period_s: f64) -> Result<(), RunError> {
     .map_err(|e| RunError::user(e.to_string()))
 }
 
+/// The name a Python loop goes by in a run's outputs (`controller.inner`,
+/// `inner_loop` in the metrics).
+const LOOP_NAME: &str = "python";
+
 /// Builds a run's inner loop from a Python object.
 pub(crate) struct PyInner {
     obj: Py<PyAny>,
@@ -123,6 +127,10 @@ impl PyInner {
 }
 
 impl InnerLoopFactory for PyInner {
+    fn name(&self) -> &str {
+        LOOP_NAME
+    }
+
     fn build<const N: usize>(
         &mut self,
         ctx: &ControllerContext<'_, N>,
@@ -232,6 +240,10 @@ impl PyOuter {
 }
 
 impl OuterLoopFactory for PyOuter {
+    fn name(&self) -> &str {
+        LOOP_NAME
+    }
+
     fn build<const N: usize>(
         &mut self,
         ctx: &ControllerContext<'_, N>,

@@ -1,6 +1,6 @@
 //! A scenario's `[cases]`: named variants, each a scenario of its own.
 
-use crate::document::{check_doc, model_files, Scenario};
+use crate::document::{check_doc_with, model_files, Scenario};
 use crate::error::{key_error, ScenarioError};
 use crate::overrides::{drop_unused_outer_keys, set_key};
 
@@ -86,7 +86,7 @@ impl Scenario {
                 .map_err(|(key, msg)| err(&key, msg))?;
                 doc.insert("expect".into(), b.clone());
             }
-            let raw = check_doc(&doc)
+            let raw = check_doc_with(&doc, &self.registry)
                 .map_err(|(key, msg)| err(&here, format!("case `{label}`: `{key}`: {msg}")))?;
             let mut written = crate::settings::written_keys(&self.text);
             written.extend(set.iter().map(|k| k.to_string()));
@@ -103,6 +103,7 @@ impl Scenario {
                     raw,
                     scene_path,
                     urdf_path,
+                    registry: self.registry.clone(),
                 },
             ));
         }

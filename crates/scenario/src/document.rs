@@ -3,8 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::deserialize::deserialize_doc;
 use crate::error::{key_error, toml_error, Invalid, ScenarioError};
 use crate::raw::RawScenario;
+use crate::registry::{Registry, Role};
 use crate::validate::validate;
 
 /// A validated scenario with resolved paths.
@@ -22,6 +24,9 @@ pub struct Scenario {
     pub scene_path: PathBuf,
     /// URDF file, resolved.
     pub urdf_path: PathBuf,
+    /// The user loops it was read with (what its cases and a sweep's runs
+    /// are checked with too).
+    pub registry: Registry,
 }
 
 impl Scenario {
@@ -33,7 +38,7 @@ impl Scenario {
     /// [`ScenarioError`] for a value of `doc` that does not validate, or a
     /// model file it names that does not exist.
     pub fn with_doc(&self, doc: toml::Table, what: &str) -> Result<Scenario, ScenarioError> {
-        let raw = check_doc(&doc).map_err(|(key, msg)| {
+        let raw = check_doc_with(&doc, &self.registry).map_err(|(key, msg)| {
             key_error(&self.path, &self.text, &key, format!("{what}: {msg}"))
         })?;
         let (scene_path, urdf_path) =
@@ -45,6 +50,7 @@ impl Scenario {
             raw,
             scene_path,
             urdf_path,
+            registry: self.registry.clone(),
         })
     }
 }
@@ -137,34 +143,27 @@ pub fn merge_description(
 /// # Errors
 /// `(key, message)` of the first bad value.
 pub fn check_doc(doc: &toml::Table) -> Result<RawScenario, Invalid> {
+    check_doc_with(doc, &Registry::new())
+}
+
+/// [`check_doc`] for a program with user loops: the loops may be named, and
+/// their sections are read into their settings types
+/// ([`RawScenario::user`]).
+///
+/// # Errors
+/// `(key, message)` of the first bad value.
+pub fn check_doc_with(doc: &toml::Table, registry: &Registry) -> Result<RawScenario, Invalid> {
     // the running loop's tuned values over the document's own
     let tuned = crate::tuned::apply(doc)?;
     let doc = tuned.as_ref().unwrap_or(doc);
-    let raw: RawScenario = deserialize_doc(doc)?;
+    let (rest, user) = registry.split(doc)?;
+    let mut raw: RawScenario = deserialize_doc(&rest)?;
+    registry.check_choice(Role::Inner, &raw.controller.inner)?;
+    registry.check_choice(Role::Outer, &raw.controller.outer)?;
+    raw.user = user;
     validate(&raw)?;
     crate::limits::ceiling(doc)?;
     Ok(raw)
-}
-
-/// A document deserialized into `T`, with the dotted key of the first value
-/// that does not fit (fixed-length arrays must have exactly their length).
-///
-/// # Errors
-/// `(key, message)`.
-pub fn deserialize_doc<T: serde::de::DeserializeOwned>(doc: &toml::Table) -> Result<T, Invalid> {
-    serde_path_to_error::deserialize(toml::Value::Table(doc.clone())).map_err(|e| {
-        let key = e.path().to_string();
-        let msg = e.inner().message().to_string();
-        // serde's wording for an over-long array is obscure
-        let msg = match msg.strip_prefix("invalid length ") {
-            Some(rest) if rest.contains("expected fewer elements") => format!(
-                "has {} elements, more than it takes",
-                rest.split(',').next().unwrap_or("too many")
-            ),
-            _ => msg,
-        };
-        (if key == "." { String::new() } else { key }, msg)
-    })
 }
 
 /// Reads a scenario file once (a pipe cannot be read twice), at most

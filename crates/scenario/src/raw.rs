@@ -1,14 +1,15 @@
 //! [`RawScenario`]: a whole scenario file as written, before validation.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::kinds::{EnvironmentKind, TaskKind};
 use crate::sections::*;
 
 /// A whole scenario file as written (before validation).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawScenario {
     /// Name of the scenario, used in plot titles.
@@ -114,6 +115,10 @@ pub struct RawScenario {
     /// How `--video` and `implab snapshot` film the run (optional).
     #[serde(default)]
     pub video: Option<VideoSection>,
+    /// The sections of the user's loops the scenario was read with
+    /// ([`crate::registry`]), by section name: as written, and their keys.
+    #[serde(skip)]
+    pub user: BTreeMap<String, UserSection>,
 }
 
 fn default_environment() -> EnvironmentKind {
@@ -122,4 +127,15 @@ fn default_environment() -> EnvironmentKind {
 
 fn default_task() -> TaskKind {
     TaskKind::PressAndWipe
+}
+
+/// A user's settings section of one scenario, as read (the loop's
+/// [`crate::registry::Registry`] reads it).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct UserSection {
+    /// The section as written (what the loop's settings are read from).
+    pub table: toml::Table,
+    /// Its leaf keys with the defaults filled in, dotted with the section's
+    /// name (`clik.gain`): the keys a sweep may vary.
+    pub keys: Vec<String>,
 }

@@ -439,14 +439,15 @@ pub fn controller_label(sc: &Scenario) -> String {
         return c.inner.label().to_owned();
     }
     let fuzzy = if c.fuzzy_impedance { "fuzzy " } else { "" };
-    let outer = match c.outer {
-        OuterLoopKind::ForceTracking => {
+    // a user's loop by its own name
+    let outer = match c.outer.builtin() {
+        Some(OuterLoopKind::ForceTracking) => {
             format!(
                 "{fuzzy}force tracking {} N",
                 implab_scenario::num(c.f_des_n)
             )
         }
-        o => format!("{fuzzy}{}", o.label()),
+        _ => format!("{fuzzy}{}", c.outer.label()),
     };
     format!("{} + {outer}", c.inner.label())
 }

@@ -9,7 +9,9 @@ use implab_core::robot;
 
 use super::load;
 use crate::args::RobotCommand;
+use crate::Loops;
 use crate::EXIT_ERROR;
+use implab_core::run::{InnerLoopFactory, OuterLoopFactory};
 
 /// The template robot's files (`assets/template/`): name and text.
 const TEMPLATE: [(&str, &str); 6] = [
@@ -39,23 +41,31 @@ const TEMPLATE: [(&str, &str); 6] = [
     ),
 ];
 
-/// Runs `implab robot …`.
-pub(super) fn robot(action: RobotCommand) -> anyhow::Result<ExitCode> {
+/// Runs `implab robot …` (a scenario may name the user's loops of `loops`).
+pub(super) fn robot<I, O>(action: RobotCommand, loops: &Loops<I, O>) -> anyhow::Result<ExitCode>
+where
+    I: InnerLoopFactory,
+    O: OuterLoopFactory,
+{
     match action {
-        RobotCommand::Check { file } => check(&file),
+        RobotCommand::Check { file } => check(&file, loops),
         RobotCommand::New { name, dir } => new(&name, &dir),
     }
 }
 
 /// Checks a robot description or a scenario's robot; exit 2 on a mismatch.
-fn check(file: &Path) -> anyhow::Result<ExitCode> {
+fn check<I, O>(file: &Path, loops: &Loops<I, O>) -> anyhow::Result<ExitCode>
+where
+    I: InnerLoopFactory,
+    O: OuterLoopFactory,
+{
     let text = implab_scenario::document::read_text(file)?;
     let doc: toml::Table =
         toml::from_str(&text).map_err(|e| implab_scenario::error::toml_error(file, &text, &e))?;
     let report = if robot::is_description(&doc) {
         robot::check_description(file)?
     } else {
-        robot::check_scenario(&load(file)?)?
+        robot::check_scenario(&load(file, loops)?)?
     };
     println!("implab robot check {}", file.display());
     print!("{report}");

@@ -8,7 +8,7 @@ use anyhow::bail;
 use implab_scenario::InnerLoopKind;
 use implab_tune::TuneOptions;
 
-use super::{load, sweep::jobs_of};
+use super::sweep::jobs_of;
 
 /// Tunes `scenario` into `out` (default `<output_dir>/tune`).
 pub(super) fn tune(
@@ -19,7 +19,8 @@ pub(super) fn tune(
     loops: Option<&str>,
 ) -> anyhow::Result<ExitCode> {
     let jobs = jobs_of(jobs)?;
-    let sc = load(scenario)?;
+    // the built-in loops only: the tuning rules are theirs
+    let sc = implab_scenario::Scenario::load(scenario)?;
     if sc.raw.tune.is_none() {
         bail!("{} has no [tune] section", scenario.display());
     }

@@ -123,7 +123,7 @@ where
     O: OuterLoopFactory + Clone + Send + Sync,
 {
     let jobs = jobs_of(req.jobs)?;
-    let sc = with_overrides(load(scenario)?, &req.set)?;
+    let sc = with_overrides(load(scenario, loops)?, &req.set)?;
     let tuning = req.tuning.as_deref().map(read_tuning).transpose()?;
     let map = Map::new(&sc, tuning.as_ref())?;
     let out_dir = req.out.unwrap_or_else(|| sc.raw.output_dir.clone());

@@ -310,6 +310,12 @@ fn controller_model<const N: usize>(
         InnerLoopSpec::Dbic(..) => {
             return Err("dbic: the prediction models the position-based loops".into())
         }
+        InnerLoopSpec::User(name) => {
+            return Err(format!(
+                "{name}: a user's loop has no linear model (the prediction models the \
+                 built-in position-based loops)"
+            ))
+        }
     };
     Ok(ControllerModel {
         inner,
@@ -326,6 +332,9 @@ fn outer_model(sc: &Scenario, period_s: f64, ex: &Excitation) -> Result<OuterMod
     let spec = sc.raw.outer_loop().map_err(|(k, m)| format!("{k}: {m}"))?;
     if spec.fuzzy() {
         return Err("the fuzzy impedance regulator changes B_d and K_d (not a linear loop)".into());
+    }
+    if let OuterLoopSpec::User { name, .. } = &spec {
+        return Err(format!("{name}: a user's outer loop has no linear model"));
     }
     let imp = &sc.raw.impedance;
     let stack =

@@ -25,7 +25,8 @@ pub mod tick;
 pub mod world;
 
 pub use controllers::{
-    nominal_inertia, Builtin, ControllerContext, InnerLoopFactory, OuterLoopFactory,
+    loop_names, nominal_inertia, registry, user_loops, Builtin, ControllerContext,
+    InnerLoopFactory, OuterLoopFactory,
 };
 pub use entry::{
     run, run_in, run_in_with, run_in_with_loops, run_observed, run_with_inner_loop, run_with_loops,
@@ -34,9 +35,10 @@ pub use entry::{
 pub use error::RunError;
 pub use observer::{Film, FilmMaker, TickObserver};
 pub use outputs::{
-    output_files, rerunnable_doc, write_frf, write_frf_as, write_outputs, write_outputs_as,
-    RunFigures, OUTPUT_FILES, PLOT_ROWS,
+    name_loops, output_files, rerunnable_doc, write_frf, write_frf_as, write_outputs,
+    write_outputs_as, RunFigures, OUTPUT_FILES, PLOT_ROWS,
 };
 pub use plan::duration_s;
+pub use recording::metrics_config;
 pub use result::{LoopProfile, RunOptions, RunResult};
 pub use world::World;

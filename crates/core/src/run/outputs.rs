@@ -97,8 +97,9 @@ pub fn write_frf_as(
 /// Writes a run's outputs into `dir`: `trace.csv`, `metrics.csv`,
 /// `metrics.json`, with `[excitation]` `frf.csv`, the `figures` (none:
 /// tables only), and `scenario.toml`: the scenario as this run used it (with
-/// a sweep's values and seed). The metrics end with a `code_version` row and
-/// the scenario copy starts with a comment naming it
+/// a sweep's values and seed, and the loops that ran named:
+/// `controller.inner = "<name>"`). The metrics end with a `code_version` row
+/// and the scenario copy starts with a comment naming it
 /// ([`RunResult::code_version`]).
 ///
 /// The outputs appear together or not at all ([`crate::output::Staged`]):
@@ -189,10 +190,29 @@ pub fn write_outputs_as(
         };
         figures.draw(&mut set, sc, result, tr)?;
     }
+    let mut doc = rerunnable_doc(sc);
+    name_loops(&mut doc, &result.metrics.loops);
     let text = crate::provenance::scenario_comment(code)
-        + &toml::to_string(&rerunnable_doc(sc)).map_err(RunError::Rerunnable)?;
+        + &toml::to_string(&doc).map_err(RunError::Rerunnable)?;
     set.write("scenario.toml", |p| std::fs::write(p, text))?;
     Ok(set.commit()?)
+}
+
+/// Names the loops that ran in a scenario document (`controller.inner`,
+/// `controller.outer`), so that a run's copy says which ran (a user's loop by
+/// its name); names not set (empty) leave the document as it is.
+pub fn name_loops(doc: &mut toml::Table, loops: &crate::metrics::LoopNames) {
+    for (key, name) in [("inner", &loops.inner), ("outer", &loops.outer)] {
+        if name.is_empty() {
+            continue;
+        }
+        let ctl = doc
+            .entry("controller")
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        if let Some(ctl) = ctl.as_table_mut() {
+            ctl.insert(key.into(), toml::Value::String(name.clone()));
+        }
+    }
 }
 
 /// Writes a whole trace through a format's streaming sink.

@@ -2,10 +2,10 @@
 //! decay tells whether the closed loop is stable (built by
 //! [`crate::plan::perturbation`]).
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// `[perturbation]` as written in a scenario.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PerturbationSection {
     /// Task-frame axis the pulses push along: `x`, `y` or `z`.

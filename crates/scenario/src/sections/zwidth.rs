@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::Invalid;
 use crate::kinds::InnerLoopKind;
@@ -19,7 +19,7 @@ pub const ZWIDTH_B_D_KEY: &str = "impedance.damping_n_s_m[2]";
 /// period × table stiffness, in that order, the first slowest) and every K_d of a
 /// log-spaced range, the stable and the passive limits on B_d are searched in a bracket
 /// to a relative resolution. Each point is judged by `[perturbation]` (required).
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ZwidthSection {
     /// The K_d range along the contact normal, [first, last], N/m.
