@@ -268,6 +268,63 @@ setting! {
 }
 
 setting! {
+    /// `excitation.signal`: the virtual hand's signal family.
+    pub enum Signal {
+        /// Schroeder-phased multisine on exact DFT bins.
+        Multisine = ("multisine", "multisine"),
+        /// Logarithmic chirp, analysed with Welch's method.
+        Chirp = ("chirp", "chirp"),
+    }
+}
+
+setting! {
+    /// `excitation.design`: which DFT bins a multisine excites (see
+    /// [`crate::plan::excitation`]).
+    pub enum Design {
+        /// Odd bins, with the middle one of every three left unexcited (and every even bin).
+        Odd = ("odd", "odd"),
+        /// Log-spaced bins over the band.
+        Log = ("log", "log"),
+    }
+}
+
+setting! {
+    /// `excitation.axis`, `perturbation.axis`: a translation axis of the task frame.
+    pub enum TranslationAxis {
+        /// The task frame's x.
+        X = ("x", "x"),
+        /// The task frame's y.
+        Y = ("y", "y"),
+        /// The task frame's z (the surface normal of a press).
+        Z = ("z", "z"),
+    }
+}
+
+impl TranslationAxis {
+    /// The axis' index in the task frame (x 0, y 1, z 2).
+    #[must_use]
+    pub fn index(self) -> usize {
+        match self {
+            TranslationAxis::X => 0,
+            TranslationAxis::Y => 1,
+            TranslationAxis::Z => 2,
+        }
+    }
+}
+
+setting! {
+    /// `video.background`: what the film shows behind the scene.
+    pub enum Background {
+        /// The scene's own sky.
+        Scene = ("scene", "scene"),
+        /// Plain white.
+        White = ("white", "white"),
+        /// No background (stills only: an MP4 has no transparency).
+        Transparent = ("transparent", "transparent"),
+    }
+}
+
+setting! {
     /// `waypoints.frame`: the frame the waypoints' poses are written in.
     pub enum WaypointFrame {
         /// The robot's base frame.
@@ -479,5 +536,37 @@ mod tests {
         check::<EnvironmentKind>(&EnvironmentKind::keys());
         check::<CircleContact>(&CircleContact::keys());
         check::<WaypointFrame>(&WaypointFrame::keys());
+        check::<Signal>(&Signal::keys());
+        check::<Design>(&Design::keys());
+        check::<TranslationAxis>(&TranslationAxis::keys());
+        check::<Background>(&Background::keys());
+    }
+
+    /// The class, from the file: a scenario whose excitation signal, design or
+    /// axis, perturbation axis or video background is a number is refused at
+    /// that key's line, listing the accepted names.
+    #[test]
+    fn a_number_for_a_named_setting_is_refused_listing_the_names() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+        let file = dir.join("impedance_response.toml");
+        let text = std::fs::read_to_string(&file).unwrap();
+        for (line, keys) in [
+            ("signal = \"multisine\"", Signal::keys()),
+            ("axis = \"z\"", TranslationAxis::keys()),
+        ] {
+            assert!(text.contains(line), "{line}");
+            let bad = text.replacen(line, &format!("{} = 5", line.split(' ').next().unwrap()), 1);
+            let e = crate::Scenario::parse(&file, &bad).unwrap_err().to_string();
+            assert!(
+                e.contains(&keys) && e.contains("excitation."),
+                "{line}: {e}"
+            );
+        }
+        let bad = text.replacen("[excitation]\n", "[excitation]\ndesign = 5\n", 1);
+        let e = crate::Scenario::parse(&file, &bad).unwrap_err().to_string();
+        assert!(
+            e.contains(&Design::keys()) && e.contains("excitation.design"),
+            "{e}"
+        );
     }
 }

@@ -53,9 +53,9 @@ pub use deserialize::deserialize_doc;
 pub use document::{check_doc, check_doc_with, Scenario};
 pub use error::{key_error, Invalid, ScenarioError};
 pub use kinds::{
-    CircleContact, EnvironmentKind, FrictionModel, InnerLoopChoice, InnerLoopKind, LoopChoice,
-    OuterLoopChoice, OuterLoopKind, Quantisation, SensorMode, SensorPreset, TaskKind,
-    WaypointFrame,
+    Background, CircleContact, Design, EnvironmentKind, FrictionModel, InnerLoopChoice,
+    InnerLoopKind, LoopChoice, OuterLoopChoice, OuterLoopKind, Quantisation, SensorMode,
+    SensorPreset, Signal, TaskKind, TranslationAxis, WaypointFrame,
 };
 pub use number::num;
 pub use raw::RawScenario;

@@ -331,6 +331,7 @@ mod tests {
         let doc: toml::Table = toml::from_str("[a]\nb = nan\n").unwrap();
         assert_eq!(ceiling(&doc).unwrap_err().0, "a.b");
         let doc: toml::Table = toml::from_str("[sweep]\nmax_runs = 99999999999999\n").unwrap();
+        // not a number out of every range (its own range is the schema's)
         assert!(ceiling(&doc).is_ok());
     }
 }

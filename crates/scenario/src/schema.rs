@@ -706,7 +706,10 @@ pub const FIELDS: &[Field] = &[
     // [sweep]
     int("sweep.seeds", "", "seeds").fixed(SWEEP_OWN),
     int("sweep.samples", "", "samples").fixed(SWEEP_OWN),
-    int("sweep.max_runs", "", "most runs").fixed(SWEEP_OWN),
+    // a threshold of the confirmation, above the most runs a sweep may expand to
+    int("sweep.max_runs", "", "most runs")
+        .within(0.0, crate::limits::MAX_SWEEP_RUNS as f64)
+        .fixed(SWEEP_OWN),
     text("sweep.grid[].key", "grid key").fixed(SWEEP_OWN),
     of("sweep.grid[].values", Kind::Values, "grid values").fixed(SWEEP_OWN),
     number("sweep.grid[].from", "", "grid from").fixed(SWEEP_OWN),
@@ -724,12 +727,12 @@ pub const FIELDS: &[Field] = &[
     number("sweep.random[].mean", "", "mean").fixed(SWEEP_OWN),
     number("sweep.random[].std", "", "standard deviation").fixed(SWEEP_OWN),
     // [excitation]
-    text("excitation.signal", "excitation signal"),
+    choice::<kinds::Signal>("excitation.signal", "excitation signal"),
     number("excitation.band_hz", "Hz", "excited band")
         .positive()
         .each(Xy),
     number("excitation.amplitude_n", "N", "excitation amplitude").positive(),
-    text("excitation.axis", "excited axis"),
+    choice::<kinds::TranslationAxis>("excitation.axis", "excited axis"),
     number("excitation.start_s", "s", "excitation start").non_negative(),
     number("excitation.duration_s", "s", "excitation length").positive(),
     int("excitation.settle_periods", "", "settling periods").within(0.0, 1000.0),
@@ -737,7 +740,7 @@ pub const FIELDS: &[Field] = &[
     int("excitation.lines", "", "excited lines").within(0.0, 4096.0),
     number("excitation.resolution_hz", "Hz", "line spacing"),
     number("excitation.segment_s", "s", "Welch segment"),
-    text("excitation.design", "multisine design"),
+    choice::<kinds::Design>("excitation.design", "multisine design"),
     number(
         "excitation.linearity_amplitude_n",
         "N",
@@ -745,7 +748,7 @@ pub const FIELDS: &[Field] = &[
     )
     .positive(),
     // [perturbation]
-    text("perturbation.axis", "pulse axis"),
+    choice::<kinds::TranslationAxis>("perturbation.axis", "pulse axis"),
     number("perturbation.force_n", "N", "pulse force").finite(),
     number("perturbation.width_s", "s", "pulse width").positive(),
     number("perturbation.at_s", "s", "pulse times")
@@ -853,7 +856,7 @@ pub const FIELDS: &[Field] = &[
     flag("video.contact_forces", "contact forces"),
     flag("video.surface_force", "surface force"),
     flag("video.overlay", "overlay"),
-    text("video.background", "background"),
+    choice::<kinds::Background>("video.background", "background"),
     text("video.views", "camera views").each(List),
     number("video.closeup_distance_m", "m", "close-up distance").positive(),
     number("video.playback_speed", "", "playback speed")

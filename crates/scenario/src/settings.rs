@@ -27,11 +27,13 @@ fn elastic(r: &RawScenario) -> bool {
 fn multisine(r: &RawScenario) -> bool {
     r.excitation
         .as_ref()
-        .is_some_and(|e| e.signal == "multisine")
+        .is_some_and(|e| e.signal == crate::Signal::Multisine)
 }
 
 fn chirp(r: &RawScenario) -> bool {
-    r.excitation.as_ref().is_some_and(|e| e.signal == "chirp")
+    r.excitation
+        .as_ref()
+        .is_some_and(|e| e.signal == crate::Signal::Chirp)
 }
 
 /// Every conditional setting of the schema.

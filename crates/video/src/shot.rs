@@ -202,7 +202,7 @@ impl Shot {
             views.push((view_title(name), cam));
         }
         let background = background
-            .or_else(|| super::parse_background(&v.background))
+            .or_else(|| super::parse_background(v.background.key()))
             .unwrap_or_default();
         let (width, height) = v.frame_size();
         let options = RenderOptions {

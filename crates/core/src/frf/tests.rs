@@ -111,15 +111,15 @@ fn target(m_kg: f64, b_n_s_m: f64, k_n_m: f64) -> Target {
 
 fn section(signal: &str, duration_s: f64, settle: usize) -> ExcitationSection {
     ExcitationSection {
-        signal: signal.into(),
+        signal: signal.parse().unwrap(),
         band_hz: [1.0, 40.0],
         amplitude_n: 5.0,
-        axis: "z".into(),
+        axis: implab_scenario::TranslationAxis::Z,
         start_s: 0.5,
         duration_s,
         settle_periods: settle,
         lines: 20,
-        design: Some("log".into()),
+        design: Some(implab_scenario::Design::Log),
         linearity_amplitude_n: None,
         resolution_hz: None,
         segment_s: None,

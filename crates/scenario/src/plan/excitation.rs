@@ -65,23 +65,7 @@ use crate::rules::positive;
 use crate::sections::ExcitationSection;
 use nalgebra::{Rotation3, Vector3};
 
-/// The signal family.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Signal {
-    /// Schroeder-phased multisine on exact DFT bins.
-    Multisine,
-    /// Logarithmic chirp, analysed with Welch's method.
-    Chirp,
-}
-
-/// Which DFT bins a multisine excites (see the [module docs](self)).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Design {
-    /// Odd bins, with the middle one of every three left unexcited (and every even bin).
-    Odd,
-    /// Log-spaced bins over the band.
-    Log,
-}
+pub use crate::kinds::{Design, Signal};
 
 /// One analysis window of an excitation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -142,11 +126,6 @@ pub struct Excitation {
     pub linearity_amplitude_n: Option<f64>,
 }
 
-/// Which task axis a name is.
-fn axis_index(name: &str) -> Option<usize> {
-    ["x", "y", "z"].iter().position(|&a| a == name)
-}
-
 impl ExcitationSection {
     /// Checks the section against the control period `period_s` (s); the error names
     /// the key.
@@ -163,16 +142,7 @@ impl ExcitationSection {
     /// `(key, message)` of the first bad value.
     pub fn build(&self, period_s: f64, task_rot: Rotation3<f64>) -> Result<Excitation, Invalid> {
         let key = |k: &str| format!("excitation.{k}");
-        let signal = match self.signal.as_str() {
-            "multisine" => Signal::Multisine,
-            "chirp" => Signal::Chirp,
-            other => {
-                return Err((
-                    key("signal"),
-                    format!("unknown signal `{other}`; one of multisine, chirp"),
-                ))
-            }
-        };
+        let signal = self.signal;
         let [f_lo, f_hi] = self.band_hz;
         positive(&key("band_hz"), f_lo)?;
         positive(&key("band_hz"), f_hi)?;
@@ -187,12 +157,7 @@ impl ExcitationSection {
             ));
         }
         positive(&key("amplitude_n"), self.amplitude_n)?;
-        let axis = axis_index(&self.axis).ok_or_else(|| {
-            (
-                key("axis"),
-                format!("unknown axis `{}`; one of x, y, z", self.axis),
-            )
-        })?;
+        let axis = self.axis.index();
         if !(self.start_s.is_finite() && self.start_s >= 0.0) {
             return Err((
                 key("start_s"),
@@ -203,16 +168,7 @@ impl ExcitationSection {
         if let Some(a) = self.linearity_amplitude_n {
             positive(&key("linearity_amplitude_n"), a)?;
         }
-        let design = match self.design.as_deref() {
-            None | Some("odd") => Design::Odd,
-            Some("log") => Design::Log,
-            Some(other) => {
-                return Err((
-                    key("design"),
-                    format!("unknown design `{other}`; one of odd, log"),
-                ))
-            }
-        };
+        let design = self.design.unwrap_or(Design::Odd);
         let whole = |x: f64| (x - x.round()).abs() < 1e-6 * x.abs().max(1.0);
         let direction = task_rot * Vector3::ith(axis, 1.0);
         let base = Excitation {
@@ -524,10 +480,10 @@ mod tests {
 
     fn section(signal: &str) -> ExcitationSection {
         ExcitationSection {
-            signal: signal.into(),
+            signal: signal.parse().unwrap(),
             band_hz: [1.0, 40.0],
             amplitude_n: 4.0,
-            axis: "z".into(),
+            axis: crate::TranslationAxis::Z,
             start_s: 1.0,
             duration_s: 6.0,
             settle_periods: 2,
@@ -542,7 +498,7 @@ mod tests {
     #[test]
     fn multisine_lines_are_on_the_grid_and_peak_is_the_amplitude() {
         let mut s = section("multisine");
-        s.design = Some("log".into());
+        s.design = Some(Design::Log);
         let ex = s.build(0.001, Rotation3::identity()).unwrap();
         assert_eq!(ex.period_s, 1.0);
         assert!(ex.lines.len() >= 15, "{}", ex.lines.len());
@@ -606,7 +562,7 @@ mod tests {
         assert_eq!((bins[0], bins[3]), (1, 29));
         assert!(ex.unexcited_bins().contains(&5) || ex.unexcited_bins().contains(&7));
         // the log design, for comparison: 20 requested log-spaced lines are 15 distinct
-        s.design = Some("log".into());
+        s.design = Some(Design::Log);
         s.lines = 20;
         let ex = s.build(0.001, Rotation3::identity()).unwrap();
         assert_eq!(ex.lines.len(), 15);
@@ -645,9 +601,6 @@ mod tests {
     #[test]
     fn bad_sections_name_their_key() {
         let mut s = section("multisine");
-        s.design = Some("even".into());
-        assert_eq!(s.validate(0.001).unwrap_err().0, "excitation.design");
-        let mut s = section("multisine");
         s.duration_s = 6.5;
         assert_eq!(s.validate(0.001).unwrap_err().0, "excitation.duration_s");
         let mut s = section("multisine");
@@ -656,12 +609,6 @@ mod tests {
         let mut s = section("multisine");
         s.resolution_hz = Some(0.3);
         assert_eq!(s.validate(0.001).unwrap_err().0, "excitation.resolution_hz");
-        let mut s = section("wobble");
-        s.signal = "wobble".into();
-        assert_eq!(s.validate(0.001).unwrap_err().0, "excitation.signal");
-        let mut s = section("chirp");
-        s.axis = "w".into();
-        assert_eq!(s.validate(0.001).unwrap_err().0, "excitation.axis");
         let mut s = section("chirp");
         s.segment_s = Some(4.0);
         assert_eq!(s.validate(0.001).unwrap_err().0, "excitation.segment_s");

@@ -72,15 +72,7 @@ impl PerturbationSection {
         task_rot: Rotation3<f64>,
     ) -> Result<Perturbation, Invalid> {
         let key = |k: &str| format!("perturbation.{k}");
-        let axis = ["x", "y", "z"]
-            .iter()
-            .position(|&a| a == self.axis)
-            .ok_or_else(|| {
-                (
-                    key("axis"),
-                    format!("unknown axis `{}`; one of x, y, z", self.axis),
-                )
-            })?;
+        let axis = self.axis.index();
         if !(self.force_n.is_finite() && self.force_n != 0.0) {
             return Err((
                 key("force_n"),
@@ -191,7 +183,7 @@ mod tests {
 
     fn section() -> PerturbationSection {
         PerturbationSection {
-            axis: "z".into(),
+            axis: crate::TranslationAxis::Z,
             force_n: -8.0,
             width_s: 0.01,
             at_s: vec![0.45, 1.2],
@@ -227,7 +219,6 @@ mod tests {
             f(&mut s);
             assert_eq!(s.validate(0.001, 2.0).unwrap_err().0, key);
         };
-        bad(|s| s.axis = "w".into(), "perturbation.axis");
         bad(|s| s.force_n = 0.0, "perturbation.force_n");
         bad(|s| s.width_s = 0.001, "perturbation.width_s");
         bad(|s| s.window_s = 0.02, "perturbation.window_s");

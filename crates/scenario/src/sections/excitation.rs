@@ -8,14 +8,14 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub struct ExcitationSection {
     /// `multisine` or `chirp`.
-    pub signal: String,
+    pub signal: crate::Signal,
     /// Excited band [f_lo, f_hi], Hz.
     pub band_hz: [f64; 2],
     /// Peak force of the signal, N.
     pub amplitude_n: f64,
     /// Task-frame axis the force pushes along: `x`, `y` or `z`.
     #[serde(default = "default_axis")]
-    pub axis: String,
+    pub axis: crate::TranslationAxis,
     /// Start of the excitation, s.
     pub start_s: f64,
     /// Length of the excitation, s.
@@ -31,7 +31,7 @@ pub struct ExcitationSection {
     /// Multisine: which DFT bins are excited, `odd` (default: odd bins, the
     /// middle one of every three consecutive odd bins and every even bin left
     /// unexcited to detect nonlinear distortion) or `log` (log-spaced bins).
-    pub design: Option<String>,
+    pub design: Option<crate::Design>,
     /// A second excitation window right after the first, as long and of the
     /// same lines, at this peak force, N: the linearity check
     /// (`z_linearity_err_db`, `z_linearity_err_deg`).
@@ -42,8 +42,8 @@ pub struct ExcitationSection {
     pub segment_s: Option<f64>,
 }
 
-fn default_axis() -> String {
-    "z".into()
+fn default_axis() -> crate::TranslationAxis {
+    crate::TranslationAxis::Z
 }
 
 fn default_settle() -> usize {

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 pub struct PerturbationSection {
     /// Task-frame axis the pulses push along: `x`, `y` or `z`.
     #[serde(default = "default_axis")]
-    pub axis: String,
+    pub axis: crate::TranslationAxis,
     /// Peak force of each pulse along `+axis`, N (negative: along `−axis`), ≠ 0.
     pub force_n: f64,
     /// Length of each half-sine pulse, s.
@@ -32,8 +32,8 @@ pub struct PerturbationSection {
     pub min_decay_per_s: f64,
 }
 
-fn default_axis() -> String {
-    "z".into()
+fn default_axis() -> crate::TranslationAxis {
+    crate::TranslationAxis::Z
 }
 
 fn default_before() -> f64 {

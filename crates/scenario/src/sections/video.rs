@@ -60,7 +60,7 @@ pub struct VideoSection {
     pub overlay: bool,
     /// `scene` (the scene's sky) or `white`.
     #[serde(default = "default_background")]
-    pub background: String,
+    pub background: crate::Background,
     /// Several camera views side by side, each `width_px` × `height_px`
     /// (names as for `camera`; empty: the one view of `camera`).
     #[serde(default)]
@@ -118,8 +118,8 @@ fn default_fps() -> f64 {
 fn yes() -> bool {
     true
 }
-fn default_background() -> String {
-    "scene".into()
+fn default_background() -> crate::Background {
+    crate::Background::Scene
 }
 
 impl Default for VideoSection {
@@ -188,22 +188,13 @@ impl VideoSection {
             }
         }
         v.validate_composition()?;
-        match v.background.as_str() {
-            "scene" | "white" => {}
-            "transparent" => {
-                return Err((
-                    "video.background".into(),
-                    "an MP4 has no transparency: scene or white (`implab snapshot --background \
+        if v.background == crate::Background::Transparent {
+            return Err((
+                "video.background".into(),
+                "an MP4 has no transparency: scene or white (`implab snapshot --background \
                  transparent` makes transparent stills)"
-                        .into(),
-                ))
-            }
-            other => {
-                return Err((
-                    "video.background".into(),
-                    format!("unknown background `{other}`; one of scene, white"),
-                ))
-            }
+                    .into(),
+            ));
         }
         Ok(())
     }
@@ -298,7 +289,7 @@ mod tests {
         assert_eq!(bad(|v| v.width_px = 641), "video.width_px");
         assert_eq!(bad(|v| v.end_s = Some(0.0)), "video.end_s");
         assert_eq!(
-            bad(|v| v.background = "transparent".into()),
+            bad(|v| v.background = crate::Background::Transparent),
             "video.background"
         );
         assert_eq!(bad(|v| v.plot_height_px = Some(97)), "video.plot_height_px");
