@@ -192,6 +192,20 @@ pub enum Command {
         /// Only the memory measurement.
         #[arg(long, conflicts_with = "no_memory")]
         memory_only: bool,
+        /// Only the scenario's own loop (sleep off and on, its profile) and
+        /// the Python loop: no other inner loop, video, sweep or memory.
+        #[arg(long, conflicts_with = "memory_only")]
+        quick: bool,
+        /// The Python interpreter (with mujoco and numpy) that runs
+        /// `bench/python_loop.py` beside implab's loop (default: the first
+        /// `python3` or `python` on PATH that imports them; none: the Python
+        /// loop is skipped, with the reason).
+        #[arg(long, value_name = "INTERPRETER")]
+        python: Option<PathBuf>,
+        /// Also write the report as JSON to this file (the rows, and implab's
+        /// loop against the Python loop with each side's engine).
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
     },
     /// Check a robot: its MJCF and URDF against each other and every name
     /// against what it claims to be (`robot check`), or write a template

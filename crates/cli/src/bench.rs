@@ -4,7 +4,7 @@
 //! Everything is measured in one process on the machine at hand (the memory
 //! figures in child processes, so that each sweep's peak is its own).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -16,6 +16,10 @@ use implab_core::run::{self, LoopProfile, RunError, RunOptions, RunResult, World
 use implab_scenario::sections::INNER_LOOPS;
 use implab_scenario::{Scenario, ScenarioError};
 use implab_sweep::{self as sweep, SweepError, SweepOptions};
+
+pub mod python;
+
+use python::PythonOutcome;
 
 /// Why the bench could not measure.
 #[derive(Debug, thiserror::Error)]
@@ -72,6 +76,96 @@ pub struct Row {
     pub value: String,
     /// The target, where the issue sets one.
     pub target: String,
+}
+
+/// What `implab bench` measures besides the loops against the engine.
+#[derive(Debug, Clone, Default)]
+pub struct BenchOptions {
+    /// The memory measurements (child processes, about half an hour).
+    pub memory: bool,
+    /// Only the scenario's own loop (sleep off and on, its profile) and the
+    /// Python loop: no other inner loop, video, sweep or memory figure.
+    pub quick: bool,
+    /// The interpreter for the Python user's loop (`bench/python_loop.py`);
+    /// `None`: the first `python3`/`python` on `PATH` that imports mujoco
+    /// and numpy, else the Python loop is skipped with the reason.
+    pub python: Option<PathBuf>,
+}
+
+/// The default scenario's loop against the Python user's loop, in control
+/// ticks per second, each with the engine it ran on.
+#[derive(Debug, Clone)]
+pub struct PythonComparison {
+    /// implab's engine (`mj_versionString`).
+    pub implab_engine: String,
+    /// implab's closed loop, control ticks per wall-clock second (the
+    /// fastest of its runs, the scenario's sleep setting).
+    pub implab_ticks_per_s: f64,
+    /// The Python loop's figure, or why it was skipped.
+    pub python: PythonOutcome,
+}
+
+impl PythonComparison {
+    /// implab's ticks/s over the Python loop's (`None`: skipped).
+    #[must_use]
+    pub fn ratio(&self) -> Option<f64> {
+        match &self.python {
+            PythonOutcome::Ran(p) => Some(self.implab_ticks_per_s / p.ticks_per_s),
+            PythonOutcome::Skipped(_) => None,
+        }
+    }
+
+    /// The comparison as a JSON object.
+    #[must_use]
+    pub fn to_json(&self) -> serde_json::Value {
+        let mut v = serde_json::json!({
+            "implab_engine": self.implab_engine,
+            "implab_ticks_per_s": self.implab_ticks_per_s,
+            "ratio": self.ratio(),
+        });
+        match &self.python {
+            PythonOutcome::Ran(p) => {
+                v["python"] = serde_json::json!({
+                    "interpreter": p.interpreter.display().to_string(),
+                    "mujoco": p.mujoco,
+                    "ticks_per_s": p.ticks_per_s,
+                    "ticks": p.ticks,
+                    "wall_s": p.wall_s,
+                    "sleep": p.sleep,
+                    "hold_normal_force_n": p.hold_normal_force_n,
+                });
+            }
+            PythonOutcome::Skipped(why) => v["python_skipped"] = why.clone().into(),
+        }
+        v
+    }
+}
+
+/// The bench's report: its rows and the comparison with the Python loop.
+#[derive(Debug, Clone)]
+pub struct Report {
+    /// The rows, in order.
+    pub rows: Vec<Row>,
+    /// implab's loop against the Python loop (`None`: memory only).
+    pub python: Option<PythonComparison>,
+}
+
+impl Report {
+    /// The report as JSON: `engine`, `rows` (`what`, `value`, `target`) and
+    /// `python` ([`PythonComparison::to_json`], or null).
+    #[must_use]
+    pub fn to_json(&self) -> serde_json::Value {
+        let rows: Vec<_> = self
+            .rows
+            .iter()
+            .map(|r| serde_json::json!({"what": r.what, "value": r.value, "target": r.target}))
+            .collect();
+        serde_json::json!({
+            "engine": implab_mujoco::engine().version,
+            "rows": rows,
+            "python": self.python.as_ref().map(PythonComparison::to_json),
+        })
+    }
 }
 
 /// Peak resident memory of this process so far (`VmHWM`), MiB, where the
@@ -281,15 +375,90 @@ fn loop_rate(result: &RunResult, substeps: usize) -> f64 {
     (result.trace.len() * substeps) as f64 / result.wall_s
 }
 
+/// The name of the scenario `bench/python_loop.py` writes out in Python.
+const PYTHON_SCENARIO: &str = "press_and_wipe";
+
+/// The Python user's loop timed beside implab's `own` loop (the scenario's
+/// sleep setting), and the report's rows of both.
+fn python_rows(sc: &Scenario, own: &Paired, opts: &BenchOptions) -> (Vec<Row>, PythonComparison) {
+    let sleep = sc.raw.sim.sleep;
+    let outcome = if sc.raw.name == PYTHON_SCENARIO {
+        python::measure(opts.python.as_deref(), run::duration_s(sc), sleep, REPEATS)
+    } else {
+        PythonOutcome::Skipped(format!(
+            "{} is the `{PYTHON_SCENARIO}` scenario's loop, not `{}`'s",
+            python::SCRIPT,
+            sc.raw.name
+        ))
+    };
+    let cmp = PythonComparison {
+        implab_engine: implab_mujoco::engine().version.to_owned(),
+        implab_ticks_per_s: own.result.trace.len() as f64 / own.result.wall_s,
+        python: outcome,
+    };
+    let sleeping = if sleep { "on" } else { "off" };
+    let mut rows = Vec::new();
+    match &cmp.python {
+        PythonOutcome::Ran(p) => {
+            rows.push(Row {
+                what: format!(
+                    "Python user's loop ({}, mujoco {} from PyPI + numpy, MuJoCo's sleeping {})",
+                    python::SCRIPT,
+                    p.mujoco,
+                    if p.sleep { "on" } else { "off" }
+                ),
+                value: format!(
+                    "{:.0} ticks/s (fastest of {REPEATS}; {} ticks in {:.3} s; hold force {} N)",
+                    p.ticks_per_s,
+                    p.ticks,
+                    p.wall_s,
+                    p.hold_normal_force_n
+                        .map_or_else(|| "—".to_owned(), |f| format!("{f:.2}"))
+                ),
+                target: String::new(),
+            });
+            rows.push(Row {
+                what: format!(
+                    "closed loop, {}, sleep {sleeping}, over the Python loop (control ticks/s)",
+                    sc.raw.controller.inner
+                ),
+                value: format!(
+                    "{:.2}× (implab on MuJoCo {}: {:.0} ticks/s; Python on mujoco {}: {:.0} \
+                     ticks/s)",
+                    cmp.ratio().unwrap_or(f64::NAN),
+                    cmp.implab_engine,
+                    cmp.implab_ticks_per_s,
+                    p.mujoco,
+                    p.ticks_per_s
+                ),
+                target: "≥ 10×".into(),
+            });
+        }
+        PythonOutcome::Skipped(why) => {
+            eprintln!("implab bench: the Python loop is skipped: {why}");
+            rows.push(Row {
+                what: "Python user's loop".into(),
+                value: format!("skipped: {why}"),
+                target: String::new(),
+            });
+        }
+    }
+    (rows, cmp)
+}
+
 /// Runs the benchmark on a scenario (the default press-and-wipe) and returns
 /// the report. `exe` is the implab binary, for the memory measurements.
 ///
 /// # Errors
 /// Loading the scenario or its models, writing the temporary sweeps, or a
 /// scenario that diverges or runs no tick.
-pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, BenchError> {
+pub fn bench(scenario: &Path, exe: &Path, opts: &BenchOptions) -> Result<Report, BenchError> {
     let sc = Scenario::load(scenario)?;
-    let mut rows = Vec::new();
+    let mut rows = vec![Row {
+        what: "engine".into(),
+        value: format!("MuJoCo {}", implab_mujoco::engine().version),
+        target: String::new(),
+    }];
     let substeps = implab_sim::substeps(sc.raw.sim.control_period_s, sc.raw.sim.timestep_s)?;
     // side by side: the loop without and with sleeping dinnerware, each timed
     // in alternation with the bare engine on the scene it steps
@@ -345,6 +514,9 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
         value: format!("{:.2}×", asleep.rate / awake.rate),
         target: "≥ 2.5×".into(),
     });
+    let (py_rows, comparison) =
+        python_rows(&sc, if sc.raw.sim.sleep { &asleep } else { &awake }, opts);
+    rows.extend(py_rows);
 
     // the per-step profile, in separate runs (the clock reads cost a little);
     // the fastest of the repetitions counts
@@ -394,6 +566,13 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
         ),
         target: "≥ 0.9".into(),
     });
+    let report = |rows| Report {
+        rows,
+        python: Some(comparison),
+    };
+    if opts.quick {
+        return Ok(report(rows));
+    }
 
     for &inner in INNER_LOOPS {
         let mut s = sc.clone();
@@ -464,10 +643,10 @@ pub fn bench(scenario: &Path, exe: &Path, memory: bool) -> Result<Vec<Row>, Benc
         ),
         target: "efficiency ≥ 0.9".into(),
     });
-    if memory {
+    if opts.memory {
         rows.extend(memory_rows(&sc, exe)?);
     }
-    Ok(rows)
+    Ok(report(rows))
 }
 
 /// Peak resident memory of child processes: sweeps of 100, 1 000 and 10 000

@@ -155,16 +155,32 @@ where
             scenario,
             no_memory,
             memory_only,
+            quick,
+            python,
+            json,
         } => {
             let exe = std::env::current_exe().context("locating the implab binary")?;
-            let rows = if memory_only {
-                crate::bench::memory_rows(&Scenario::load(&scenario)?, &exe)?
+            let report = if memory_only {
+                crate::bench::Report {
+                    rows: crate::bench::memory_rows(&Scenario::load(&scenario)?, &exe)?,
+                    python: None,
+                }
             } else {
-                crate::bench::bench(&scenario, &exe, !no_memory)?
+                let opts = crate::bench::BenchOptions {
+                    memory: !no_memory && !quick,
+                    quick,
+                    python,
+                };
+                crate::bench::bench(&scenario, &exe, &opts)?
             };
             println!("| measurement | value | target |\n|---|---|---|");
-            for r in rows {
+            for r in &report.rows {
                 println!("| {} | {} | {} |", r.what, r.value, r.target);
+            }
+            if let Some(path) = json {
+                let text = serde_json::to_string_pretty(&report.to_json())?;
+                std::fs::write(&path, text + "\n")
+                    .with_context(|| format!("writing {}", path.display()))?;
             }
             Ok(ExitCode::SUCCESS)
         }
