@@ -217,6 +217,34 @@ impl Data {
         // SAFETY: as `step`.
         unsafe { sys::mj_step2(self.m(), self.ptr.as_ptr()) }
     }
+    /// [`Data::step2`] without the acceleration-stage sensors
+    /// (`mj_sensorAcc`, which for force, torque and accelerometer sensors
+    /// also runs `mj_rnePostConstraint`): for a physics step whose sensor
+    /// readings nobody reads before the next step overwrites them. The
+    /// state it integrates is the same bit for bit (the sensors feed nothing
+    /// back); `sensordata` keeps its previous values, and `cacc`,
+    /// `cfrc_int` and `cfrc_ext` are left stale.
+    ///
+    /// The sensors are switched off on the model for the call
+    /// ([`Model::set_sensors_disabled`]), so this needs the state to be
+    /// its model's only owner ([`Data::model_mut`]); on a shared model it
+    /// is the full [`Data::step2`]. Returns whether the sensors were skipped.
+    pub fn step2_unsensed(&mut self) -> bool {
+        let Some(m) = self.model_mut() else {
+            self.step2();
+            return false;
+        };
+        if m.sensors_disabled() {
+            self.step2();
+            return true;
+        }
+        m.set_sensors_disabled(true);
+        self.step2();
+        if let Some(m) = self.model_mut() {
+            m.set_sensors_disabled(false);
+        }
+        true
+    }
     /// Full forward dynamics without integration (`mj_forward`).
     pub fn forward(&mut self) {
         // SAFETY: as `step`.

@@ -735,6 +735,25 @@ impl Model {
             opt.disableflags &= !bit;
         }
     }
+    /// Whether MuJoCo's sensors are switched off (`mjDSBL_SENSOR`).
+    #[must_use]
+    pub fn sensors_disabled(&self) -> bool {
+        self.raw().opt.disableflags & compat::disable::mjDSBL_SENSOR as i32 != 0
+    }
+    /// Switches MuJoCo's sensors off or on (`mjDSBL_SENSOR`): while off,
+    /// `mj_sensorPos`, `mj_sensorVel` and `mj_sensorAcc` return at once and
+    /// `sensordata` keeps its last values. Nothing else in a step reads the
+    /// flag.
+    pub fn set_sensors_disabled(&mut self, off: bool) {
+        let bit = compat::disable::mjDSBL_SENSOR as i32;
+        // SAFETY: the disable flags are a plain runtime option.
+        let opt = &mut unsafe { self.raw_mut() }.opt;
+        if off {
+            opt.disableflags |= bit;
+        } else {
+            opt.disableflags &= !bit;
+        }
+    }
     /// Whether the engine's own sleeping is on (`mjENBL_SLEEP`): resting
     /// kinematic trees leave the pipeline until something wakes them.
     /// Always `false` on an engine without it ([`crate::Engine::native_sleep`]).

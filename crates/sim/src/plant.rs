@@ -227,7 +227,10 @@ impl<const N: usize> Plant<N> {
         let sensor = Aft200::try_new(sensor).map_err(|e| SimError::Scene {
             message: format!("sensor: {e}"),
         })?;
-        let data = Data::new(model)?;
+        // a model of its own: the sensors are switched off on it for the
+        // physics steps whose readings nobody reads (`Data::step2_unsensed`)
+        let model = Arc::try_unwrap(model).unwrap_or_else(|shared| Model::clone(&shared));
+        let data = Data::new(Arc::new(model))?;
         let mut plant = Plant {
             full: data,
             scene,
@@ -712,14 +715,25 @@ impl<const N: usize> Plant<N> {
         // a reset in the observation's half step shows here too
         let t_start = self.t_end_s;
         self.couple_rotors(&applied);
-        timed(self.d_mut(), Data::step2);
+        // the sensors' acceleration stage only on the period's last physics
+        // step: the next observation reads that one, and each step's
+        // overwrites the one before
+        let last = self.substeps - 1;
+        let step2 = |k: usize| -> fn(&mut Data) {
+            if k == last {
+                Data::step2
+            } else {
+                step2_unsensed
+            }
+        };
+        timed(self.d_mut(), step2(0));
         self.pin_sleeping();
         self.check_step(t_start, 1)?;
         for k in 1..self.substeps {
             timed(self.d_mut(), Data::step1);
             self.apply_env();
             self.couple_rotors(&applied);
-            timed(self.d_mut(), Data::step2);
+            timed(self.d_mut(), step2(k));
             self.pin_sleeping();
             self.check_step(t_start, k + 1)?;
         }
@@ -1221,6 +1235,13 @@ pub(crate) fn finite(data: &Data) -> Result<(), SimError> {
         time_s: data.time(),
         reason: format!("non-finite {what}"),
     })
+}
+
+/// `mj_step2` without the acceleration-stage sensors, on a state that owns
+/// its model (both of the plant's do).
+fn step2_unsensed(d: &mut Data) {
+    let skipped = d.step2_unsensed();
+    debug_assert!(skipped, "the plant's states own their models");
 }
 
 /// The data being stepped: the robot-only model's while every dish sleeps,
