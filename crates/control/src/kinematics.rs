@@ -281,6 +281,20 @@ pub fn urdf_tool_inertial(
     Ok(LinkInertial::merge(&parts).transformed(&t))
 }
 
+/// The tool point's pose and geometric Jacobian at one joint position,
+/// from one pass of the chain ([`Chain::tip_kinematics_and_frame`]): what a
+/// run loop computes once per tick and hands to its inner loop
+/// ([`crate::InnerLoop::update_with_tip`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TipKinematics<const N: usize> {
+    /// Tool point pose in the base frame ([`Chain::fk`]); translation in m.
+    pub pose: Isometry3<f64>,
+    /// Geometric Jacobian of the tool point, base frame ([`Chain::jacobian`]):
+    /// rows 0–2 linear velocity (m/s), rows 3–5 angular velocity (rad/s),
+    /// per unit joint velocity (rad/s; m/s).
+    pub jacobian: SMatrix<f64, 6, N>,
+}
+
 impl<const N: usize> Chain<N> {
     /// Read the chain from `base_link` to `tip_link` of the URDF file at `path`.
     ///
@@ -500,15 +514,41 @@ impl<const N: usize> Chain<N> {
     /// [`Chain::fk`] and [`Chain::jacobian`] in one pass.
     #[must_use]
     pub fn fk_jacobian(&self, q: &SVector<f64, N>) -> (Isometry3<f64>, SMatrix<f64, 6, N>) {
+        let (tip, jac, _) = self.fk_jacobian_and_frame(q, None);
+        (tip, jac)
+    }
+
+    /// The tool point's [`TipKinematics`] at `q` and the pose of a second
+    /// frame fixed to the last body (as [`Chain::fk_and_frame`]), from one
+    /// pass: the same figures bit for bit as [`Chain::fk_jacobian`] and
+    /// [`Chain::fk_and_frame`].
+    #[must_use]
+    pub fn tip_kinematics_and_frame(
+        &self,
+        q: &SVector<f64, N>,
+        other_tip: &Isometry3<f64>,
+    ) -> (TipKinematics<N>, Isometry3<f64>) {
+        let (pose, jacobian, other) = self.fk_jacobian_and_frame(q, Some(other_tip));
+        (TipKinematics { pose, jacobian }, other.unwrap_or(pose))
+    }
+
+    /// The tool point's pose and Jacobian, and the pose of `other_tip` on
+    /// the last body, from one pass (the products in [`Chain::fk`]'s order).
+    fn fk_jacobian_and_frame(
+        &self,
+        q: &SVector<f64, N>,
+        other_tip: Option<&Isometry3<f64>>,
+    ) -> (Isometry3<f64>, SMatrix<f64, 6, N>, Option<Isometry3<f64>>) {
         let mut axes = [Vector3::zeros(); N];
         let mut points = [Vector3::zeros(); N];
         let mut t = Isometry3::identity();
         for (i, (j, &qi)) in self.joints.iter().zip(q.iter()).enumerate() {
-            t *= j.origin;
-            axes[i] = t.rotation * j.axis.into_inner();
-            points[i] = t.translation.vector;
-            t = j.apply_motion(&t, qi);
+            let at_joint = t * j.origin;
+            axes[i] = at_joint.rotation * j.axis.into_inner();
+            points[i] = at_joint.translation.vector;
+            t = j.apply_motion(&at_joint, qi);
         }
+        let other = other_tip.map(|o| t * o);
         let tip = t * self.tip_offset;
         let p_tip = tip.translation.vector;
         let mut jac = SMatrix::<f64, 6, N>::zeros();
@@ -521,7 +561,7 @@ impl<const N: usize> Chain<N> {
             jac.fixed_view_mut::<3, 1>(0, i).copy_from(&lin);
             jac.fixed_view_mut::<3, 1>(3, i).copy_from(&ang);
         }
-        (tip, jac)
+        (tip, jac, other)
     }
 
     /// Names of the movable joints, base to tip.
@@ -826,6 +866,11 @@ mod tests {
                 chain.fk_and_frame(&q, &other),
                 (t * chain.tip_offset(), t * other)
             );
+            // the run loop's one pass: the pose and frame of fk_and_frame
+            // and the Jacobian of fk_jacobian, bit for bit
+            let (tip, frame) = chain.tip_kinematics_and_frame(&q, &other);
+            assert_eq!((tip.pose, frame), chain.fk_and_frame(&q, &other));
+            assert_eq!((tip.pose, tip.jacobian), chain.fk_jacobian(&q));
         }
     }
 

@@ -85,6 +85,7 @@ pub use joint::{
 };
 pub use kinematics::{
     read_urdf, urdf_tool_inertial, Chain, ChainJoint, JointKind, JointLimits, LinkInertial,
+    TipKinematics,
 };
 pub use outer::{ImpedanceOuterLoop, OuterInput, OuterLoop};
 pub use spatial::{pose_err, rot_err, so3_left_jacobian, CartesianState};

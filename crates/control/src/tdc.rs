@@ -88,7 +88,7 @@
 use nalgebra::{SMatrix, SVector, Vector6};
 
 use crate::error::{check_non_negative, check_positive, ControlError};
-use crate::kinematics::Chain;
+use crate::kinematics::{Chain, TipKinematics};
 use crate::task::TaskRows;
 use crate::traits::{InnerLoop, InnerOutput, JointMeasurement, TaskTarget};
 
@@ -211,17 +211,17 @@ impl<const N: usize> TaskState<N> {
     fn new(
         params: &TdcParams<N>,
         rows: &TaskRows<N>,
-        chain: &Chain<N>,
         meas: &JointMeasurement<N>,
+        tip: &TipKinematics<N>,
         target: &TaskTarget<N>,
         f_int_base: &Vector6<f64>,
     ) -> Self {
-        let (x, j6) = chain.fk_jacobian(&meas.q_rad);
-        let j = rows.jacobian(&j6);
+        let (x, j6) = (&tip.pose, &tip.jacobian);
+        let j = rows.jacobian(j6);
         let (j_inv, dls) = invert_task_jacobian(&j, params.cond_max, params.dls_lambda);
         let mx = j_inv.transpose() * SMatrix::<f64, N, N>::from_diagonal(&params.m_bar) * j_inv;
         let xd = j * meas.qd_rad_s;
-        let e = rows.error(&target.x_r, &x, &meas.q_rad);
+        let e = rows.error(&target.x_r, x, &meas.q_rad);
         let e_dot = target.v_r - xd;
         let u = target.a_r + params.k1.component_mul(&e_dot) + params.k2.component_mul(&e);
         Self {
@@ -341,14 +341,21 @@ impl<const N: usize> Tdc<N> {
         target: &TaskTarget<N>,
         f_int_base: &Vector6<f64>,
     ) -> TdcOutput<N> {
-        let s = TaskState::new(
-            &self.params,
-            &self.task_rows,
-            chain,
-            meas,
-            target,
-            f_int_base,
-        );
+        let (pose, jacobian) = chain.fk_jacobian(&meas.q_rad);
+        let tip = TipKinematics { pose, jacobian };
+        self.update_with_tip(meas, &tip, target, f_int_base)
+    }
+
+    /// [`Tdc::update`] with the tool point's kinematics at `meas.q_rad`
+    /// already computed (see [`InnerLoop::update_with_tip`]).
+    pub fn update_with_tip(
+        &mut self,
+        meas: &JointMeasurement<N>,
+        tip: &TipKinematics<N>,
+        target: &TaskTarget<N>,
+        f_int_base: &Vector6<f64>,
+    ) -> TdcOutput<N> {
+        let s = TaskState::new(&self.params, &self.task_rows, meas, tip, target, f_int_base);
         let tde = match &self.hist {
             Some(h) => h.f - h.mx * ((s.xd - h.xd) / self.params.period_s) - h.f_int,
             None => s.j_inv.transpose() * self.tau_init - s.f_int,
@@ -380,6 +387,17 @@ impl<const N: usize> InnerLoop<N> for Tdc<N> {
         f_int_base: &Vector6<f64>,
     ) -> InnerOutput<N> {
         Tdc::update(self, chain, meas, target, f_int_base).into()
+    }
+
+    fn update_with_tip(
+        &mut self,
+        _chain: &Chain<N>,
+        meas: &JointMeasurement<N>,
+        tip: &TipKinematics<N>,
+        target: &TaskTarget<N>,
+        f_int_base: &Vector6<f64>,
+    ) -> InnerOutput<N> {
+        Tdc::update_with_tip(self, meas, tip, target, f_int_base).into()
     }
 
     fn reset(&mut self) {
@@ -485,9 +503,23 @@ impl<const N: usize> TdcPid<N> {
         target: &TaskTarget<N>,
         f_int_base: &Vector6<f64>,
     ) -> TdcOutput<N> {
+        let (pose, jacobian) = chain.fk_jacobian(&meas.q_rad);
+        let tip = TipKinematics { pose, jacobian };
+        self.update_with_tip(meas, &tip, target, f_int_base)
+    }
+
+    /// [`TdcPid::update`] with the tool point's kinematics at `meas.q_rad`
+    /// already computed (see [`InnerLoop::update_with_tip`]).
+    pub fn update_with_tip(
+        &mut self,
+        meas: &JointMeasurement<N>,
+        tip: &TipKinematics<N>,
+        target: &TaskTarget<N>,
+        f_int_base: &Vector6<f64>,
+    ) -> TdcOutput<N> {
         let p = &self.params;
         let l = p.period_s;
-        let s = TaskState::new(p, &self.task_rows, chain, meas, target, f_int_base);
+        let s = TaskState::new(p, &self.task_rows, meas, tip, target, f_int_base);
         let st = self.state.get_or_insert_with(|| {
             // ë_i = ẍ_r,i − ẍ(t_i − L) with ẍ(t_i − L) = 0 (first-tick convention).
             let bracket = target.a_r + p.k1.component_mul(&s.e_dot)
@@ -525,6 +557,17 @@ impl<const N: usize> InnerLoop<N> for TdcPid<N> {
         f_int_base: &Vector6<f64>,
     ) -> InnerOutput<N> {
         TdcPid::update(self, chain, meas, target, f_int_base).into()
+    }
+
+    fn update_with_tip(
+        &mut self,
+        _chain: &Chain<N>,
+        meas: &JointMeasurement<N>,
+        tip: &TipKinematics<N>,
+        target: &TaskTarget<N>,
+        f_int_base: &Vector6<f64>,
+    ) -> InnerOutput<N> {
+        TdcPid::update_with_tip(self, meas, tip, target, f_int_base).into()
     }
 
     fn reset(&mut self) {

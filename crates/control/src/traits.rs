@@ -10,7 +10,7 @@
 
 use nalgebra::{Isometry3, SVector, Vector6};
 
-use crate::kinematics::Chain;
+use crate::kinematics::{Chain, TipKinematics};
 use crate::spatial::CartesianState;
 use crate::task::TaskRows;
 
@@ -80,6 +80,24 @@ pub trait InnerLoop<const N: usize> {
         target: &TaskTarget<N>,
         f_int_base: &Vector6<f64>,
     ) -> InnerOutput<N>;
+
+    /// [`InnerLoop::update`] with the tool point's pose and Jacobian at
+    /// `meas.q_rad` already computed by the caller: `tip` is
+    /// [`Chain::tip_kinematics_and_frame`] of `chain` at `meas.q_rad` (the
+    /// same figures bit for bit as [`Chain::fk_jacobian`]), so a loop that
+    /// needs them reads them instead of running the chain again. The
+    /// default ignores `tip` and is [`InnerLoop::update`].
+    fn update_with_tip(
+        &mut self,
+        chain: &Chain<N>,
+        meas: &JointMeasurement<N>,
+        tip: &TipKinematics<N>,
+        target: &TaskTarget<N>,
+        f_int_base: &Vector6<f64>,
+    ) -> InnerOutput<N> {
+        let _ = tip;
+        self.update(chain, meas, target, f_int_base)
+    }
 
     /// Forget all history (the next `update` is treated as the first tick).
     fn reset(&mut self);

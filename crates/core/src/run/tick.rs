@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use implab_control::{CartesianState, JointMeasurement, OuterInput, TaskTarget};
+use implab_control::{CartesianState, JointMeasurement, OuterInput, TaskTarget, TipKinematics};
 use implab_scenario::plan::Desired;
 use implab_scenario::Scenario;
 use implab_sim::{f_int_at_point, Observation, SimError};
@@ -115,11 +115,16 @@ fn control<const N: usize>(rig: &mut Rig<N>, obs: &Observation<N>, rec: &mut Rec
         q_rad: q,
         qd_rad_s: SVector::from(obs.qd_rad_s),
     };
-    let (tcp, ft) = if m.same_joints {
-        m.chain.fk_and_frame(&q, m.sensor_chain.tip_offset())
+    // one pass of the chain for the tool point (pose and Jacobian, which
+    // the inner loop reads too) and, on the same joints, the sensor frame
+    let (tip, ft) = if m.same_joints {
+        m.chain
+            .tip_kinematics_and_frame(&q, m.sensor_chain.tip_offset())
     } else {
-        (m.chain.fk(&q), m.sensor_chain.fk(&q))
+        let (pose, jacobian) = m.chain.fk_jacobian(&q);
+        (TipKinematics { pose, jacobian }, m.sensor_chain.fk(&q))
     };
+    let tcp = tip.pose;
     let r_sensor = ft.rotation.to_rotation_matrix().into_inner();
     // a physical reading carries the tool's weight: remove the believed one
     let reading = match &m.tool {
@@ -154,7 +159,9 @@ fn control<const N: usize>(rig: &mut Rig<N>, obs: &Observation<N>, rec: &mut Rec
     regulated.pose.rotation =
         implab_control::align_free_rotations(&regulated.pose.rotation, &tcp.rotation, &rig.rows);
     let target = TaskTarget::from_cartesian(&regulated, &rig.rows);
-    let out = rig.inner.update(&m.chain, &meas, &target, &f_int);
+    let out = rig
+        .inner
+        .update_with_tip(&m.chain, &meas, &tip, &target, &f_int);
     rec.tick_time(tick.elapsed());
     Step {
         desired: d,
