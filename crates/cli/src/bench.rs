@@ -339,6 +339,26 @@ fn paired(sc: &Scenario, sleep: bool, substeps: usize) -> Result<Paired, BenchEr
     best.ok_or_else(|| BenchError::Unusable("no repetition ran".into()))
 }
 
+/// The controller's tick times of a sleeping loop: p50 and p99 of its
+/// fastest run, and of each tick's fastest over the runs.
+fn tick_row(inner: implab_scenario::InnerLoopKind, p: &Paired) -> Row {
+    let mut ticks = p.result.tick_times_us.clone();
+    let (p50, p99) = (percentile(&mut ticks, 0.5), percentile(&mut ticks, 0.99));
+    let mut best_ticks = p.best_ticks.clone();
+    let (b50, b99) = (
+        percentile(&mut best_ticks, 0.5),
+        percentile(&mut best_ticks, 0.99),
+    );
+    Row {
+        what: format!("controller tick, {inner}"),
+        value: format!(
+            "p50 {p50:.2} µs, p99 {p99:.2} µs in the fastest run; each tick's fastest of \
+             {REPEATS}: p50 {b50:.2} µs, p99 {b99:.2} µs"
+        ),
+        target: "p99 < 10 µs".into(),
+    }
+}
+
 fn percentile(v: &mut [f64], p: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
@@ -571,6 +591,7 @@ pub fn bench(scenario: &Path, exe: &Path, opts: &BenchOptions) -> Result<Report,
         python: Some(comparison),
     };
     if opts.quick {
+        rows.push(tick_row(sc.raw.controller.inner, &asleep));
         return Ok(report(rows));
     }
 
@@ -594,8 +615,6 @@ pub fn bench(scenario: &Path, exe: &Path, opts: &BenchOptions) -> Result<Report,
             fresh = paired(&s, true, substeps)?;
             &fresh
         };
-        let mut ticks = p.result.tick_times_us.clone();
-        let (p50, p99) = (percentile(&mut ticks, 0.5), percentile(&mut ticks, 0.99));
         rows.push(Row {
             what: format!("closed loop, {inner}, sleep on"),
             value: format!(
@@ -608,19 +627,7 @@ pub fn bench(scenario: &Path, exe: &Path, opts: &BenchOptions) -> Result<Report,
             ),
             target: "ratio ≥ 0.9".into(),
         });
-        let mut best_ticks = p.best_ticks.clone();
-        let (b50, b99) = (
-            percentile(&mut best_ticks, 0.5),
-            percentile(&mut best_ticks, 0.99),
-        );
-        rows.push(Row {
-            what: format!("controller tick, {inner}"),
-            value: format!(
-                "p50 {p50:.2} µs, p99 {p99:.2} µs in the fastest run; each tick's fastest of \
-                 {REPEATS}: p50 {b50:.2} µs, p99 {b99:.2} µs"
-            ),
-            target: "p99 < 10 µs".into(),
-        });
+        rows.push(tick_row(inner, p));
     }
     rows.extend(video_rows(&sc)?);
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
