@@ -5,7 +5,7 @@
 //! The test writes the crate into a temporary folder and builds it with
 //! cargo (offline, with this repository's lock file and target folder, so
 //! only the crate itself and its link are new). It compiles a binary, so it
-//! is ignored by default and CI runs it once:
+//! is ignored by default (CI does not run it); run it with
 //! `cargo test --release --test user_crate -- --ignored`.
 
 mod common;
