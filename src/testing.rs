@@ -18,7 +18,7 @@ use std::sync::Arc;
 
 use implab_control::{
     CartesianState, Chain, InnerLoop, InnerOutput, JointMeasurement, OuterInput, OuterLoop,
-    TaskTarget,
+    TaskTarget, TipKinematics,
 };
 use implab_core::run::{self, ControllerContext, InnerLoopFactory, OuterLoopFactory, RunError};
 use implab_scenario::{Scenario, SettingsSection};
@@ -106,6 +106,23 @@ impl<const N: usize> InnerLoop<N> for CountedInner<N> {
         f_int_base: &Vector6<f64>,
     ) -> InnerOutput<N> {
         let (out, n) = counted(|| self.inner.update(chain, meas, target, f_int_base));
+        self.counts.add(std::mem::take(&mut self.first), n);
+        out
+    }
+
+    // the run calls this one: the count is of the path the run takes
+    fn update_with_tip(
+        &mut self,
+        chain: &Chain<N>,
+        meas: &JointMeasurement<N>,
+        tip: &TipKinematics<N>,
+        target: &TaskTarget<N>,
+        f_int_base: &Vector6<f64>,
+    ) -> InnerOutput<N> {
+        let (out, n) = counted(|| {
+            self.inner
+                .update_with_tip(chain, meas, tip, target, f_int_base)
+        });
         self.counts.add(std::mem::take(&mut self.first), n);
         out
     }

@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex};
 
 use implab_control::{
     CartesianState, Chain, InnerLoop, InnerOutput, JointMeasurement, NominalModel, OuterInput,
-    OuterLoop, TaskRows, TaskTarget,
+    OuterLoop, TaskRows, TaskTarget, TipKinematics,
 };
 use implab_core::run::{ControllerContext, InnerLoopFactory, OuterLoopFactory, RunError};
 use nalgebra::{Isometry3, Quaternion, SVector, Translation3, UnitQuaternion, Vector6};
@@ -167,9 +167,26 @@ impl<const N: usize> InnerLoop<N> for PyInnerLoop<N> {
         target: &TaskTarget<N>,
         f_int_base: &Vector6<f64>,
     ) -> InnerOutput<N> {
+        self.update_with_tip(
+            chain,
+            meas,
+            &chain.tip_kinematics(&meas.q_rad),
+            target,
+            f_int_base,
+        )
+    }
+
+    // the run's own pass of the chain (the same figures as `fk` and `jacobian`)
+    fn update_with_tip(
+        &mut self,
+        _chain: &Chain<N>,
+        meas: &JointMeasurement<N>,
+        tip: &TipKinematics<N>,
+        target: &TaskTarget<N>,
+        f_int_base: &Vector6<f64>,
+    ) -> InnerOutput<N> {
         let q = meas.q_rad;
-        let x = chain.fk(&q);
-        let j6 = chain.jacobian(&q);
+        let (x, j6) = (tip.pose, tip.jacobian);
         let e = self.rows.error(&target.x_r, &x, &q);
         let nan = InnerOutput {
             tau_nm: SVector::repeat(f64::NAN),

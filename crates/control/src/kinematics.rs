@@ -518,6 +518,13 @@ impl<const N: usize> Chain<N> {
         (tip, jac)
     }
 
+    /// The tool point's [`TipKinematics`] at `q` ([`Chain::fk_jacobian`]).
+    #[must_use]
+    pub fn tip_kinematics(&self, q: &SVector<f64, N>) -> TipKinematics<N> {
+        let (pose, jacobian) = self.fk_jacobian(q);
+        TipKinematics { pose, jacobian }
+    }
+
     /// The tool point's [`TipKinematics`] at `q` and the pose of a second
     /// frame fixed to the last body (as [`Chain::fk_and_frame`]), from one
     /// pass: the same figures bit for bit as [`Chain::fk_jacobian`] and

@@ -341,9 +341,7 @@ impl<const N: usize> Tdc<N> {
         target: &TaskTarget<N>,
         f_int_base: &Vector6<f64>,
     ) -> TdcOutput<N> {
-        let (pose, jacobian) = chain.fk_jacobian(&meas.q_rad);
-        let tip = TipKinematics { pose, jacobian };
-        self.update_with_tip(meas, &tip, target, f_int_base)
+        self.update_with_tip(meas, &chain.tip_kinematics(&meas.q_rad), target, f_int_base)
     }
 
     /// [`Tdc::update`] with the tool point's kinematics at `meas.q_rad`
@@ -503,9 +501,7 @@ impl<const N: usize> TdcPid<N> {
         target: &TaskTarget<N>,
         f_int_base: &Vector6<f64>,
     ) -> TdcOutput<N> {
-        let (pose, jacobian) = chain.fk_jacobian(&meas.q_rad);
-        let tip = TipKinematics { pose, jacobian };
-        self.update_with_tip(meas, &tip, target, f_int_base)
+        self.update_with_tip(meas, &chain.tip_kinematics(&meas.q_rad), target, f_int_base)
     }
 
     /// [`TdcPid::update`] with the tool point's kinematics at `meas.q_rad`
